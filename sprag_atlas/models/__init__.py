@@ -1,0 +1,1 @@
+"""The paper's models: pure functions of numpy arrays."""

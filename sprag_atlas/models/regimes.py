@@ -1,0 +1,61 @@
+"""The regime vocabulary: a contract that the NetCDF files and other tools read.
+
+Codes are stored as ``int8`` with CF ``flag_values`` / ``flag_meanings``.
+The first five are the paper's 1-DOF Cases I-V in order (Sec. 3.1, Eqs. 37-46);
+``marginal`` is a centre (all Re(lambda) = 0), the 1-DOF beta = 0 line and the
+2-DOF Case II_2D (Eqs. 50-51).  Case III_2D (mode-coupling flutter, Eq. 52) is
+``spiral_out``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NO_STEADY_SLIDING = 0
+SOURCE = 1
+SINK = 2
+SPIRAL_IN = 3
+SPIRAL_OUT = 4
+MARGINAL = 5
+
+#: Kernel-internal code for "the fast filter could not decide; arbitrate exactly".
+UNDECIDED = 127
+
+REGIME_NAMES: tuple[str, ...] = (
+    "no_steady_sliding",
+    "source",
+    "sink",
+    "spiral_in",
+    "spiral_out",
+    "marginal",
+)
+FLAG_VALUES = np.arange(len(REGIME_NAMES), dtype=np.int8)
+FLAG_MEANINGS = " ".join(REGIME_NAMES)
+
+#: The paper's case labels, by model.
+CASE_LABELS_1D = {
+    NO_STEADY_SLIDING: "I",
+    SOURCE: "II",
+    SINK: "III",
+    SPIRAL_IN: "IV",
+    SPIRAL_OUT: "V",
+    MARGINAL: "marginal (beta = 0)",
+}
+CASE_LABELS_2D = {
+    NO_STEADY_SLIDING: "I_2D",
+    MARGINAL: "II_2D",
+    SPIRAL_OUT: "III_2D",
+    SOURCE: "source",
+    SINK: "sink",
+    SPIRAL_IN: "spiral-in",
+}
+
+
+def regime_name(code: int) -> str:
+    """The vocabulary word for an integer regime code."""
+    return REGIME_NAMES[int(code)]
+
+
+def regime_code(name: str) -> int:
+    """The integer code for a vocabulary word."""
+    return REGIME_NAMES.index(name)
