@@ -1,0 +1,31 @@
+"""What every paper figure provides to the ``figure`` and ``atlas`` commands.
+
+Figure recipes live in :mod:`sprag_atlas.plot.figures` (Figs. 4-13, linear atlas)
+and :mod:`sprag_atlas.simulate.figures` (Figs. 14-17, nonlinear response); each
+module exposes ``FIGURES: dict[str, FigureSpec]`` keyed by name (``"fig04"`` ...).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One paper figure.
+
+    ``render(out_path, quality)`` computes what the figure needs (its scene's sweep,
+    or its simulations) and writes one image to ``out_path`` (the suffix picks the
+    format). ``quality`` is ``"draft"`` (the default atlas: the whole atlas in about a
+    minute on 2 cores), ``"test"`` (tiny deterministic grids for figure regression)
+    or ``"fine"`` (publication grids). It returns a dict of the parameters shown,
+    for the atlas index page.
+    """
+
+    name: str
+    caption: str
+    render: Callable[[Path, str], dict]
+    scene: str | None = None  # the scene file in sweeps/, when the figure has one
+    tags: tuple[str, ...] = field(default_factory=tuple)
