@@ -1,0 +1,275 @@
+"""Closed-form regime boundaries of the sprag models, for exact overlays on the atlas maps.
+
+Every curve here comes from a closed form (an explicit formula, a parametrisation or
+the real roots of a polynomial with explicit coefficients), never from tracing a grid.
+Parameters and symbols (``[-]`` = dimensionless):
+
+==============  ======  ============================================================
+code name       paper   meaning
+==============  ======  ============================================================
+``mu``/``mu0``  μ, μ0   friction coefficient at the operating point [-]
+``theta``       θ_o     inclination angle of the spring [degrees], 0 < θ < 180
+``eps``         ε       sprag parameter ε = 1 − μ0 tan θ (Eq. 12) [-]
+``sigma``       σ       lateral stiffness ratio k2/k (Eq. 33) [-]
+``gamma``       γ       contact stiffness ratio kc/k (Eq. 34) [-]
+``beta``        β       friction-velocity slope parameter (Eq. 14) [-]
+==============  ======  ============================================================
+
+With μ0 > 0 fixed, ε and θ are in one-to-one correspondence: tan θ = (1 − ε)/μ0, so
+cos²θ = μ0²/(μ0² + (1 − ε)²) and sin²θ = (1 − ε)²/(μ0² + (1 − ε)²); θ < 90° is ε < 1
+and θ > 90° is ε > 1, θ → 90° is ε → −∞ (from θ < 90°) or +∞ (from θ > 90°).
+δ = cos²θ/σ (Eq. 15 with σ = k2/k).
+
+Departures from the printed paper (the transcription has formula errors; every form
+below was re-derived from the equations of motion, Eqs. 13 and 31-32):
+
+* Eqs. 40, 42, 44, 46 print the real/complex threshold as 2(1+εδ)^{3/2}/(1+δ)²; the
+  discriminant of Eq. 13 (equivalently Eq. 38) gives 2(1+εδ)^{3/2}/(1+δ), i.e.
+  β²(1+δ)² = 4(1+εδ)³.  :func:`real_complex_beta_1dof` uses the derived form.
+* Eq. 52 states mode coupling needs ε > 0 (from σ − γε < 0).  That is necessary but
+  not sufficient: writing Disc = (1+γ−σ)² + 4(σ−γε)cos²θ as a quadratic in σ, it can be
+  negative only where γ(ε − 1) > sin²θ, so mode coupling needs ε > 1 (θ > 90°).  See
+  :func:`mode_coupling_sigma_2dof`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "theta_from_eps",
+    "eps_from_theta",
+    "static_sprag_theta",
+    "sprag_sigma_1dof",
+    "sprag_sigma_1dof_theta",
+    "critical_sigma_1dof",
+    "critical_eps_1dof",
+    "sprag_angles_1dof",
+    "real_complex_beta_1dof",
+    "real_complex_curve_1dof",
+    "real_complex_sigma_1dof",
+    "transition_eps_1dof",
+    "sprag_sigma_2dof",
+    "mode_coupling_sigma_2dof",
+]
+
+
+def _cos2_sin2(eps, mu0):
+    """cos²θ and sin²θ from ε and μ0 (tan θ = (1 − ε)/μ0, Eq. 12)."""
+    eps = np.asarray(eps, dtype=float)
+    mu0 = np.asarray(mu0, dtype=float)
+    w2 = (1.0 - eps) ** 2
+    h = mu0**2 + w2
+    return mu0**2 / h, w2 / h
+
+
+def theta_from_eps(eps, mu0):
+    """Inclination angle θ [degrees, in (0, 180)] from ε and μ0 (inverting Eq. 12).
+
+    ε = 1 (θ = 0 or 180°) maps to 0; ε = ±∞ maps to 90°.
+    """
+    eps = np.asarray(eps, dtype=float)
+    theta = np.degrees(np.arctan2(1.0 - eps, np.asarray(mu0, dtype=float)))
+    return np.where(theta < 0.0, theta + 180.0, theta)
+
+
+def eps_from_theta(theta, mu0):
+    """Sprag parameter ε = 1 − μ0 tan θ (Eq. 12); ``theta`` in degrees."""
+    return 1.0 - np.asarray(mu0, dtype=float) * np.tan(np.radians(np.asarray(theta, dtype=float)))
+
+
+def static_sprag_theta(mu):
+    """Static sprag angle θ_s [degrees] with μ tan θ_s = 1 (Eq. 2), for μ > 0.
+
+    The static model (Eq. 1, N/L = 1/(1 − μ tan θ)) has no steady sliding for
+    θ_s ≤ θ < 90°, where 1 − μ tan θ ≤ 0.
+    """
+    return np.degrees(np.arctan2(1.0, np.asarray(mu, dtype=float)))
+
+
+def sprag_sigma_1dof(eps, mu0):
+    """The 1-DOF sprag curve σ(ε) where 1 + εδ = 0 (Eq. 16).
+
+    With δ = cos²θ/σ, 1 + εδ = 0 is σ = −ε cos²θ = −ε μ0²/(μ0² + (1 − ε)²).
+    Below this σ (for ε < 0) there is no steady sliding (Case I, Eq. 37).
+    NaN where ε ≥ 0 (the curve exists only for ε < 0).
+    """
+    cos2, _ = _cos2_sin2(eps, mu0)
+    sigma = -np.asarray(eps, dtype=float) * cos2
+    return np.where(sigma > 0.0, sigma, np.nan)
+
+
+def sprag_sigma_1dof_theta(theta, mu0):
+    """The 1-DOF sprag curve as σ(θ) = cos θ (μ0 sin θ − cos θ) (Eq. 16, θ in degrees).
+
+    Finite through θ = 90° (where ε → −∞); NaN where the value is ≤ 0.
+    """
+    t = np.radians(np.asarray(theta, dtype=float))
+    sigma = np.cos(t) * (np.asarray(mu0, dtype=float) * np.sin(t) - np.cos(t))
+    return np.where(sigma > 0.0, sigma, np.nan)
+
+
+def critical_sigma_1dof(mu0):
+    """σ_c, the largest σ at which the 1-DOF sprag condition (Eq. 16) can be met.
+
+    Maximising −ε μ0²/(μ0² + (1 − ε)²) over ε < 0 gives ε_c = −√(1 + μ0²) and
+    σ_c = (√(1 + μ0²) − 1)/2 (derived here; the paper states σ_c only graphically,
+    Fig. 6).  For μ0 = 0.7, σ_c ≈ 0.1103.
+    """
+    return 0.5 * (np.sqrt(1.0 + np.asarray(mu0, dtype=float) ** 2) - 1.0)
+
+
+def critical_eps_1dof(mu0):
+    """ε at the tip σ = σ_c of the 1-DOF sprag curve: ε_c = −√(1 + μ0²)."""
+    return -np.sqrt(1.0 + np.asarray(mu0, dtype=float) ** 2)
+
+
+def sprag_angles_1dof(sigma, mu0):
+    """The two sprag angles θ1 < θ2 [degrees] at which 1 + εδ = 0 for given σ (Eq. 16).
+
+    σ = μ0 sinθ cosθ − cos²θ is 2σ + 1 = R sin(2θ − φ) with R = √(1 + μ0²),
+    φ = atan2(1, μ0), so θ = (φ + asin a)/2 and (φ + π − asin a)/2, a = (2σ + 1)/R.
+    As σ → 0 they tend to φ = atan(1/μ0) (≈ 55.0° at μ0 = 0.7) and 90°, the paper's
+    "approximately 55° and 90°" (Sec. 3.1).  NaN where σ > σ_c (no sprag angle).
+    Steady sliding is impossible for θ1 ≤ θ ≤ θ2.
+    """
+    sigma = np.asarray(sigma, dtype=float)
+    mu0 = np.asarray(mu0, dtype=float)
+    r = np.sqrt(1.0 + mu0**2)
+    phi = np.arctan2(1.0, mu0)
+    a = (2.0 * sigma + 1.0) / r
+    ok = (a <= 1.0) & (sigma >= 0.0)
+    asin = np.arcsin(np.where(ok, a, np.nan))
+    theta1 = np.degrees(0.5 * (phi + asin))
+    theta2 = np.degrees(0.5 * (phi + np.pi - asin))
+    return theta1, theta2
+
+
+def real_complex_beta_1dof(eps, sigma, mu0):
+    """|β| at which the 1-DOF eigenvalues (Eq. 38) turn from complex to real.
+
+    β_c = 2(1 + εδ)^{3/2}/(1 + δ), from β²(1 + δ)² = 4(1 + εδ)³ (the discriminant of
+    Eq. 13).  The paper prints the denominator squared (Eqs. 40-46); see the module
+    notes.  Real (source/sink) for |β| > β_c, complex (spiral) for |β| < β_c.
+    NaN where 1 + εδ ≤ 0 (no steady sliding).
+    """
+    cos2, _ = _cos2_sin2(eps, mu0)
+    delta = cos2 / np.asarray(sigma, dtype=float)
+    k = 1.0 + np.asarray(eps, dtype=float) * delta
+    with np.errstate(invalid="ignore"):
+        beta_c = 2.0 * np.where(k > 0.0, k, np.nan) ** 1.5 / (1.0 + delta)
+    return beta_c
+
+
+def real_complex_curve_1dof(beta, mu0, num=4001):
+    """The Im λ = 0 curve of the 1-DOF model in the ε–σ plane at given β, as (ε, σ).
+
+    Parametrised by the stiffness q = 1 + εδ > 0: β²(1 + δ)² = 4q³ with 1 + δ > 0 gives
+    δ = 2q^{3/2}/|β| − 1, then ε = (q − 1)/δ and σ = cos²θ(ε)/δ.  δ > 0 needs
+    q > q0 = (|β|/2)^{2/3}; the curve runs from q → q0 (ε → ∓∞ for |β| ≶ 2, σ → 0) to
+    q → ∞ (ε → 0⁺, σ → 0).  Points are spaced geometrically in q − q0 and in q so that
+    both ends are resolved.  Eigenvalues are real on the small-σ side (δ large) for ε
+    not too large; see the map overlays.  β = 0 has no such curve (empty arrays).
+    """
+    beta = abs(float(beta))
+    if beta == 0.0:
+        return np.empty(0), np.empty(0)
+    q0 = (beta / 2.0) ** (2.0 / 3.0)
+    q = np.unique(
+        np.concatenate(
+            [q0 + q0 * np.logspace(-12, 1, num // 2), q0 * np.logspace(0, 12, num - num // 2)]
+        )
+    )
+    q = q[q > q0]
+    delta = 2.0 * q**1.5 / beta - 1.0
+    keep = delta > 0.0
+    q, delta = q[keep], delta[keep]
+    eps = (q - 1.0) / delta
+    cos2, _ = _cos2_sin2(eps, mu0)
+    sigma = cos2 / delta
+    return eps, sigma
+
+
+def real_complex_sigma_1dof(eps, beta, mu0):
+    """The σ at which Im λ = 0 (1-DOF) for each given ε at given β, shape ``eps.shape + (3,)``.
+
+    With δ = c/σ, c = cos²θ(ε), β²(1 + δ)² = 4(1 + εδ)³ times σ³ is the cubic
+    4(σ + εc)³ − β²σ(σ + c)² = 0 in σ.  Its real positive roots are returned sorted
+    ascending, NaN-padded.  The same curve as :func:`real_complex_curve_1dof`,
+    solved per ε instead of parametrised.
+    """
+    eps = np.atleast_1d(np.asarray(eps, dtype=float))
+    c, _ = _cos2_sin2(eps, mu0)
+    b2 = float(beta) ** 2
+    out = np.full(eps.shape + (3,), np.nan)
+    for idx in np.ndindex(eps.shape):
+        ec, ci = eps[idx] * c[idx], c[idx]
+        # 4(σ + εc)³ − β²σ(σ + c)², coefficients highest power first
+        coeffs = [4.0 - b2, 12.0 * ec - 2.0 * b2 * ci, 12.0 * ec**2 - b2 * ci**2, 4.0 * ec**3]
+        r = np.roots(coeffs)
+        r = np.real(r[(np.abs(np.imag(r)) <= 1e-9 * np.maximum(1.0, np.abs(r))) & (np.real(r) > 0.0)])
+        r = np.sort(r)
+        out[idx][: r.size] = r
+    return out
+
+
+def transition_eps_1dof(sigma, beta, mu0):
+    """The ε at which Im λ = 0 along a line of fixed σ and β (1-DOF; Fig. 8, A and B).
+
+    With t = tan θ, ε = 1 − μ0 t and δ = 1/(σ(1 + t²)), β²(1 + δ)² = 4(1 + εδ)³ becomes
+    the degree-6 polynomial 4(σ(1 + t²) + 1 − μ0 t)³ − β² σ(1 + t²)(σ(1 + t²) + 1)² = 0.
+    Its real roots t give ε = 1 − μ0 t, returned sorted ascending.  (The cubed factor
+    is then positive, so every root lies where steady sliding exists.)
+    """
+    sigma, beta, mu0 = float(sigma), float(beta), float(mu0)
+    if beta == 0.0:
+        return np.empty(0)
+    one_plus_t2 = np.polynomial.Polynomial([1.0, 0.0, 1.0])
+    stiff = sigma * one_plus_t2 + np.polynomial.Polynomial([1.0, -mu0])
+    lhs = 4.0 * stiff**3 - beta**2 * sigma * one_plus_t2 * (sigma * one_plus_t2 + 1.0) ** 2
+    roots = lhs.roots()
+    scale = max(1.0, float(np.max(np.abs(roots)))) if roots.size else 1.0
+    t = np.real(roots[np.abs(np.imag(roots)) <= 1e-9 * scale])
+    # polish each real root with Newton steps on the same polynomial
+    d = lhs.deriv()
+    for _ in range(3):
+        dt = d(t)
+        t = np.where(dt != 0.0, t - lhs(t) / np.where(dt != 0.0, dt, 1.0), t)
+    return np.sort(1.0 - mu0 * t)
+
+
+def sprag_sigma_2dof(eps, mu0, gamma):
+    """The 2-DOF sprag curve σ(ε) where 1 + εδ + sin²θ/γ = 0 (Eq. 35).
+
+    Multiplying by γσ: σ(γ + sin²θ) + γ ε cos²θ = 0, so σ = −γ ε cos²θ/(γ + sin²θ).
+    It tends to the 1-DOF curve (:func:`sprag_sigma_1dof`) as γ → ∞ and lies below it
+    for finite γ (Sec. 3.2: a softer contact needs less lateral stiffness to sprag).
+    NaN where ε ≥ 0.
+    """
+    cos2, sin2 = _cos2_sin2(eps, mu0)
+    gamma = np.asarray(gamma, dtype=float)
+    sigma = -gamma * np.asarray(eps, dtype=float) * cos2 / (gamma + sin2)
+    return np.where(sigma > 0.0, sigma, np.nan)
+
+
+def mode_coupling_sigma_2dof(eps, mu0, gamma):
+    """The mode-coupling boundary Disc = 0 of the 2-DOF model at β = 0, as (σ_low, σ_high).
+
+    Disc = (1 + γ − σ)² + 4σ(σ − γε)δ (Eqs. 48-52) with δ = cos²θ/σ is the quadratic
+    σ² + (4cos²θ − 2(1 + γ))σ + (1 + γ)² − 4γε cos²θ in σ, with roots
+    σ = 1 + γ − 2cos²θ ∓ 2|cos θ| √(γ(ε − 1) − sin²θ).  Disc < 0 (Case III_2D,
+    mode-coupling flutter) for σ_low < σ < σ_high.  Real distinct roots need γ(ε − 1) > sin²θ,
+    hence ε > 1 (θ > 90°): the paper's "ε > 0" (below Eq. 52) is necessary, not
+    sufficient.  NaN where the roots are not real or σ_high ≤ 0; σ_low is clipped at 0.
+    """
+    cos2, sin2 = _cos2_sin2(eps, mu0)
+    gamma = np.asarray(gamma, dtype=float)
+    radicand = gamma * (np.asarray(eps, dtype=float) - 1.0) - sin2
+    with np.errstate(invalid="ignore"):
+        root = 2.0 * np.sqrt(cos2) * np.sqrt(np.where(radicand > 0.0, radicand, np.nan))
+    mid = 1.0 + gamma - 2.0 * cos2
+    low = mid - root
+    high = mid + root
+    high = np.where(high > 0.0, high, np.nan)
+    low = np.where(np.isfinite(high), np.maximum(low, 0.0), np.nan)
+    return low, high
