@@ -1,0 +1,499 @@
+"""Scenes: what one sweep computes, from a TOML file and/or command-line flags.
+
+A scene names the model, the swept axes (in order: the order of the NetCDF
+dimensions), the fixed parameter values and the outputs. A TOML scene::
+
+    name = "example_1d"
+    title = "1-DOF regimes in the eps-sigma plane"
+    model = "1d"
+    outputs = ["regime", "growth_rate", "frequency"]
+
+    [axes]                       # swept axes, in dimension order
+    eps = "-3:1:201"             # inclusive range start:stop:num
+    sigma = "log:0.01:10:151"    # log-spaced range log:start:stop:num
+    beta = [-1.0, 0.0]           # a list (also "-1,0")
+
+    [fixed]
+    mu0 = 0.7
+
+Axis values are written the same way in TOML and on the command line: a number
+``0.5``, a list ``a,b,c``, an inclusive range ``start:stop:num`` or
+``log:start:stop:num``; in TOML native numbers and arrays work too. Everything under
+``[axes]`` is swept (a number there is a one-point axis); everything under
+``[fixed]`` is one number. On the command line (:func:`build_scene` overrides) a
+single number fixes the parameter and a list or range sweeps it; a flag replaces
+whatever the file said about that parameter (an axis keeps its place in the
+dimension order; a new axis goes after the file's axes, in the order
+eps|theta, mu0, sigma, beta, gamma). ``theta`` given as a flag replaces the file's
+``eps`` and vice versa; both in the same place is an error.
+
+Parameters (paper symbol, see README): ``eps`` = 1 - mu0 tan(theta) (Eq. 12) or
+``theta`` [deg], 0 < theta < 180 -- exactly one of them; ``mu0`` > 0 (Eq. 7);
+``sigma`` = k2/k > 0 (Eq. 33); ``beta`` = C_mu L / sqrt(m k2) (Eq. 14), any sign;
+``gamma`` = kc/k > 0 (Eq. 34, 2-DOF model only). Defaults for parameters a scene
+leaves out: :data:`DEFAULTS` (mu0 = 0.7, sigma = 0.3, beta = 0, gamma = 1); the
+geometry (eps or theta) has no default.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .errors import InputError
+
+#: Every parameter, in the fixed dimension order used when axes come from flags alone.
+PARAMETERS: tuple[str, ...] = ("eps", "theta", "mu0", "sigma", "beta", "gamma")
+
+MODELS: tuple[str, ...] = ("static", "1d", "2d")
+
+#: The parameters each model takes (besides the geometry, eps or theta).
+MODEL_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "static": ("mu0",),
+    "1d": ("mu0", "sigma", "beta"),
+    "2d": ("mu0", "sigma", "beta", "gamma"),
+}
+
+#: Values of parameters that a scene leaves out: mu0 = 0.7 is the paper's example
+#: throughout (Figs. 5-12), sigma = 0.3 that of Figs. 15-17, beta = 0 a friction law
+#: of zero slope, gamma = 1 that of Figs. 10(b), 11 and 13.
+DEFAULTS: dict[str, float] = {"mu0": 0.7, "sigma": 0.3, "beta": 0.0, "gamma": 1.0}
+
+OUTPUTS: tuple[str, ...] = (
+    "regime",
+    "growth_rate",
+    "frequency",
+    "eigenvalues",
+    "normal_force_ratio",
+)
+STATIC_OUTPUTS: tuple[str, ...] = ("regime", "normal_force_ratio")
+#: Outputs of a scene that names none.
+DEFAULT_OUTPUTS: dict[str, tuple[str, ...]] = {
+    "static": STATIC_OUTPUTS,
+    "1d": ("regime", "growth_rate", "frequency", "normal_force_ratio"),
+    "2d": ("regime", "growth_rate", "frequency", "normal_force_ratio"),
+}
+
+_MISSING_STIFFNESS = {
+    ("static", "sigma"): "the static model has no lateral spring",
+    ("static", "beta"): "the static model has no friction-velocity slope",
+    ("static", "gamma"): "the static model has no contact stiffness",
+    ("1d", "gamma"): "the 1d model has no contact stiffness",
+}
+
+_TOP_LEVEL_KEYS = ("name", "title", "description", "model", "outputs", "axes", "fixed")
+
+_SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}" if math.isfinite(x) else str(x)
+
+
+# --------------------------------------------------------------------------- parsing
+def _number(name: str, text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(name, f"cannot read {text.strip()!r} as a number; expected {_SYNTAX}") from None
+
+
+def _count(name: str, text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise InputError(name, f"the number of points {text.strip()!r} is not an integer") from None
+    if n < 1:
+        raise InputError(name, f"empty range: the number of points must be >= 1, got {n}")
+    return n
+
+
+def parse_values(name: str, value: Any) -> tuple[np.ndarray, bool]:
+    """Values of one parameter from the axis syntax: ``(float64 array, is_scalar)``.
+
+    ``value`` is a string in the axis syntax, a number, or a sequence of numbers.
+    ``is_scalar`` tells a bare number (which fixes a parameter on the command line)
+    from a list or range.
+    """
+    if isinstance(value, bool):
+        raise InputError(name, f"expected {_SYNTAX}, got {value!r}")
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return np.array([float(value)]), True
+    if isinstance(value, str):
+        return _parse_text(name, value)
+    if isinstance(value, np.ndarray) or isinstance(value, Sequence):
+        items = list(np.asarray(value).ravel()) if isinstance(value, np.ndarray) else list(value)
+        if not items:
+            raise InputError(name, "empty list of values")
+        out = []
+        for item in items:
+            if isinstance(item, bool) or not isinstance(
+                item, (int, float, np.integer, np.floating)
+            ):
+                raise InputError(name, f"list items must be numbers, got {item!r}")
+            out.append(float(item))
+        return np.array(out, dtype=np.float64), False
+    raise InputError(name, f"expected {_SYNTAX}, got {value!r}")
+
+
+def _parse_text(name: str, text: str) -> tuple[np.ndarray, bool]:
+    s = text.strip()
+    if not s:
+        raise InputError(name, f"empty value; expected {_SYNTAX}")
+    if ":" in s:
+        parts = [p.strip() for p in s.split(":")]
+        log = parts[0].lower() == "log"
+        if log:
+            parts = parts[1:]
+        if len(parts) != 3 or any(not p for p in parts):
+            form = "log:start:stop:num" if log else "start:stop:num"
+            raise InputError(name, f"malformed range {s!r}; expected {form}")
+        start, stop = _number(name, parts[0]), _number(name, parts[1])
+        num = _count(name, parts[2])
+        for v in (start, stop):
+            if not math.isfinite(v):
+                raise InputError(name, f"range ends must be finite, got {_fmt(v)}")
+        if num == 1 and start != stop:
+            raise InputError(name, f"a range of 1 point needs start == stop, got {s!r}")
+        if log:
+            if start <= 0 or stop <= 0:
+                raise InputError(name, f"log range ends must be > 0, got {s!r}")
+            return np.logspace(math.log10(start), math.log10(stop), num), False
+        return np.linspace(start, stop, num), False
+    if "," in s:
+        parts = [p.strip() for p in s.split(",")]
+        if parts and parts[-1] == "":  # allow a trailing comma: "0.5," is a 1-point list
+            parts = parts[:-1]
+        if not parts or any(not p for p in parts):
+            raise InputError(name, f"malformed list {s!r}; expected a,b,c")
+        return np.array([_number(name, p) for p in parts], dtype=np.float64), False
+    return np.array([_number(name, s)]), True
+
+
+# ------------------------------------------------------------------------ validation
+def check_values(name: str, values: np.ndarray) -> None:
+    """Raise :class:`InputError` unless every value is allowed for parameter ``name``."""
+    for v in np.asarray(values, dtype=np.float64).ravel():
+        v = float(v)
+        if not math.isfinite(v):
+            raise InputError(name, f"must be a finite number, got {_fmt(v)}")
+        if name in ("mu0", "sigma", "gamma") and not v > 0:
+            raise InputError(name, f"must be > 0, got {_fmt(v)}")
+        if name == "theta" and not 0 < v < 180:
+            raise InputError(name, f"must be in (0, 180) degrees, got {_fmt(v)}")
+
+
+def check_model(model: Any, field_name: str = "model") -> str:
+    if not isinstance(model, str) or model not in MODELS:
+        raise InputError(field_name, f"unknown model {model!r}; allowed: {', '.join(MODELS)}")
+    return model
+
+
+def check_outputs(model: str, outputs: Any, field_name: str = "outputs") -> tuple[str, ...]:
+    """The outputs in canonical order, or :class:`InputError`."""
+    if isinstance(outputs, str):
+        items = [p.strip() for p in outputs.split(",")]
+        if items and items[-1] == "":
+            items = items[:-1]
+    elif isinstance(outputs, Sequence):
+        items = list(outputs)
+    else:
+        raise InputError(field_name, f"expected a list of outputs, got {outputs!r}")
+    if not items:
+        raise InputError(field_name, f"no outputs given; allowed: {', '.join(OUTPUTS)}")
+    for item in items:
+        if item not in OUTPUTS:
+            raise InputError(
+                field_name, f"unknown output {item!r}; allowed: {', '.join(OUTPUTS)}"
+            )
+        if model == "static" and item not in STATIC_OUTPUTS:
+            raise InputError(
+                field_name,
+                f"the static model gives no {item}; allowed: {', '.join(STATIC_OUTPUTS)}",
+            )
+    return tuple(o for o in OUTPUTS if o in items)
+
+
+def check_model_parameter(model: str, name: str) -> None:
+    """Raise unless ``name`` is a parameter of ``model``."""
+    if name not in PARAMETERS:
+        raise InputError(name, f"unknown parameter; allowed: {', '.join(PARAMETERS)}")
+    if name in ("eps", "theta"):
+        return
+    if name not in MODEL_PARAMETERS[model]:
+        allowed = ", ".join(("eps|theta",) + MODEL_PARAMETERS[model])
+        reason = _MISSING_STIFFNESS[(model, name)]
+        raise InputError(name, f"{reason}; its parameters are {allowed}")
+
+
+def check_point(model: str, params: Mapping[str, float]) -> dict[str, float]:
+    """Validate the parameters of one point; returns them with defaults filled in."""
+    check_model(model)
+    given = {k: v for k, v in params.items() if v is not None}
+    if "eps" in given and "theta" in given:
+        raise InputError("eps", "give the geometry as eps or as theta, not both")
+    if "eps" not in given and "theta" not in given:
+        raise InputError("eps", "the geometry is missing: give eps or theta")
+    out: dict[str, float] = {}
+    for name in PARAMETERS:
+        if name in given:
+            check_model_parameter(model, name)
+            values, scalar = parse_values(name, given[name])
+            if not scalar and values.size != 1:
+                raise InputError(name, "a point takes one number, not a list or range")
+            check_values(name, values)
+            out[name] = float(values[0])
+        elif name in MODEL_PARAMETERS[model]:
+            out[name] = DEFAULTS[name]
+    return out
+
+
+# ----------------------------------------------------------------------------- scene
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """One validated sweep: the model, the ordered axes, the fixed values, the outputs.
+
+    ``axes`` maps each swept parameter to its (read-only, float64) values, in
+    dimension order; ``fixed`` the other parameters of the model to one value each.
+    ``specs`` keeps each axis as it was written (``"-3:1:201"`` or a list), so that
+    :meth:`to_toml` stays short and re-reads to the same values.
+    """
+
+    model: str
+    axes: dict[str, np.ndarray]
+    fixed: dict[str, float]
+    outputs: tuple[str, ...]
+    name: str = "sweep"
+    title: str = ""
+    description: str = ""
+    specs: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def dims(self) -> tuple[str, ...]:
+        return tuple(self.axes)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(v) for v in self.axes.values())
+
+    @property
+    def n_points(self) -> int:
+        return int(np.prod(self.shape, dtype=np.int64))
+
+    @property
+    def geometry(self) -> str:
+        """``"eps"`` or ``"theta"``: how the scene gives the inclination."""
+        return "theta" if ("theta" in self.axes or "theta" in self.fixed) else "eps"
+
+    def to_dict(self) -> dict[str, Any]:
+        axes = {}
+        for name, values in self.axes.items():
+            spec = self.specs.get(name)
+            axes[name] = spec if isinstance(spec, str) else [float(v) for v in values]
+        d: dict[str, Any] = {"name": self.name}
+        if self.title:
+            d["title"] = self.title
+        if self.description:
+            d["description"] = self.description
+        d["model"] = self.model
+        d["outputs"] = list(self.outputs)
+        d["axes"] = axes
+        d["fixed"] = {k: float(v) for k, v in self.fixed.items()}
+        return d
+
+    def to_toml(self) -> str:
+        """The scene as TOML text; :func:`scene_from_toml` reads it back to the same scene."""
+        import tomli_w
+
+        return tomli_w.dumps(self.to_dict())
+
+
+def _scene_dict_from_text(text: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("scene", f"{source} is not valid TOML: {exc}") from None
+
+
+def read_scene_file(path: str | Path) -> dict[str, Any]:
+    """The raw table of a TOML scene file, or InputError("scene", ...)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("scene", f"no such file: {str(p)!r}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError("scene", f"cannot read {str(p)!r}: {exc}") from None
+    return _scene_dict_from_text(text, repr(str(p)))
+
+
+def _is_scalar_toml(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _from_raw(raw: Mapping[str, Any]) -> dict[str, Any]:
+    """Check the shape of a raw scene table; returns its parts (not yet validated)."""
+    for key in raw:
+        if key not in _TOP_LEVEL_KEYS:
+            raise InputError(
+                "scene", f"unknown key {key!r}; allowed: {', '.join(_TOP_LEVEL_KEYS)}"
+            )
+    for key in ("name", "title", "description", "model"):
+        if key in raw and not isinstance(raw[key], str):
+            raise InputError(key, f"must be a string, got {raw[key]!r}")
+    axes = raw.get("axes", {})
+    fixed = raw.get("fixed", {})
+    for key, table in (("axes", axes), ("fixed", fixed)):
+        if not isinstance(table, dict):
+            raise InputError(key, f"must be a table of parameters, got {table!r}")
+        for name in table:
+            if name not in PARAMETERS:
+                kind = "axis" if key == "axes" else "parameter"
+                raise InputError(
+                    key, f"unknown {kind} {name!r}; allowed: {', '.join(PARAMETERS)}"
+                )
+    for name, value in fixed.items():
+        if not _is_scalar_toml(value):
+            values, scalar = parse_values(name, value) if isinstance(value, str) else (None, False)
+            if not scalar:
+                raise InputError(name, f"a fixed value must be one number, got {value!r}")
+    both = set(axes) & set(fixed)
+    if both:
+        name = sorted(both)[0]
+        raise InputError(name, "given both as an axis and as a fixed value")
+    return {
+        "name": raw.get("name"),
+        "title": raw.get("title"),
+        "description": raw.get("description"),
+        "model": raw.get("model"),
+        "outputs": raw.get("outputs"),
+        "axes": dict(axes),
+        "fixed": dict(fixed),
+    }
+
+
+def build_scene(
+    scene: str | Path | Mapping[str, Any] | Scene | None = None,
+    *,
+    model: str | None = None,
+    outputs: str | Sequence[str] | None = None,
+    name: str | None = None,
+    title: str | None = None,
+    outputs_field: str = "outputs",
+    **params: Any,
+) -> Scene:
+    """A validated :class:`Scene` from a scene file (or table, or Scene) and overrides.
+
+    ``params`` are parameter overrides by name (``eps``, ``theta``, ``mu0``, ``sigma``,
+    ``beta``, ``gamma``); each is a string in the axis syntax, a number (fixes the
+    parameter) or a sequence of numbers (sweeps it); ``None`` means "not given".
+    ``outputs_field`` names the outputs in error messages (the CLI passes ``"vars"``).
+    Every bad input raises :class:`InputError` naming the field.
+    """
+    if isinstance(scene, Scene):
+        raw: dict[str, Any] = scene.to_dict()
+    elif isinstance(scene, Mapping):
+        raw = dict(scene)
+    elif scene is not None:
+        raw = read_scene_file(scene)
+    else:
+        raw = {}
+    parts = _from_raw(raw)
+
+    for key in params:
+        if key not in PARAMETERS:
+            raise InputError(key, f"unknown parameter; allowed: {', '.join(PARAMETERS)}")
+    flags = {k: v for k, v in params.items() if v is not None}
+    if "eps" in flags and "theta" in flags:
+        raise InputError("eps", "give the geometry as eps or as theta, not both")
+    file_entries: dict[str, tuple[str, Any]] = {}
+    for nm, v in parts["axes"].items():
+        file_entries[nm] = ("axis", v)
+    for nm, v in parts["fixed"].items():
+        file_entries[nm] = ("fixed", v)
+    if "eps" in file_entries and "theta" in file_entries:
+        raise InputError("eps", "give the geometry as eps or as theta, not both")
+    # A geometry flag replaces the file's geometry, whichever way the file gave it.
+    if "eps" in flags or "theta" in flags:
+        file_entries.pop("eps", None)
+        file_entries.pop("theta", None)
+
+    mdl = check_model(model if model is not None else parts["model"] or "1d")
+
+    # Axis order: the file's axes in file order, then new axes in PARAMETERS order.
+    order = [nm for nm in parts["axes"] if nm in file_entries]
+    order += [nm for nm in PARAMETERS if nm not in order]
+
+    axes: dict[str, np.ndarray] = {}
+    fixed: dict[str, float] = {}
+    specs: dict[str, Any] = {}
+    for nm in order:
+        if nm in flags:
+            value = flags[nm]
+            values, scalar = parse_values(nm, value)
+            as_axis = not scalar
+        elif nm in file_entries:
+            kind, value = file_entries[nm]
+            values, scalar = parse_values(nm, value)
+            as_axis = kind == "axis"
+        else:
+            continue
+        check_model_parameter(mdl, nm)
+        check_values(nm, values)
+        if as_axis:
+            arr = np.array(values, dtype=np.float64)
+            arr.setflags(write=False)
+            axes[nm] = arr
+            specs[nm] = value.strip() if isinstance(value, str) else [float(v) for v in arr]
+        else:
+            fixed[nm] = float(values[0])
+
+    if "eps" not in axes and "eps" not in fixed and "theta" not in axes and "theta" not in fixed:
+        raise InputError("eps", "the geometry is missing: give eps or theta")
+    for nm in MODEL_PARAMETERS[mdl]:
+        if nm not in axes and nm not in fixed:
+            fixed[nm] = DEFAULTS[nm]
+    if not axes:
+        raise InputError(
+            "axes", "nothing is swept: give at least one axis as a list or a range"
+        )
+    # fixed in the documented order
+    fixed = {nm: fixed[nm] for nm in PARAMETERS if nm in fixed}
+
+    if outputs is not None:
+        outs = check_outputs(mdl, outputs, outputs_field)
+    elif parts["outputs"] is not None:
+        outs = check_outputs(mdl, parts["outputs"], "outputs")
+    else:
+        outs = DEFAULT_OUTPUTS[mdl]
+
+    scene_name = name if name is not None else (parts["name"] or "sweep")
+    scene_title = title if title is not None else (parts["title"] or "")
+    if not re.fullmatch(r"[A-Za-z0-9_.\-]+", scene_name):
+        raise InputError("name", f"must be letters, digits, '_', '-' or '.', got {scene_name!r}")
+    return Scene(
+        model=mdl,
+        axes=axes,
+        fixed=fixed,
+        outputs=outs,
+        name=scene_name,
+        title=scene_title,
+        description=parts["description"] or "",
+        specs=specs,
+    )
+
+
+def load_scene(path: str | Path) -> Scene:
+    """The validated scene of a TOML file."""
+    return build_scene(path)
+
+
+def scene_from_toml(text: str) -> Scene:
+    """The validated scene of TOML text (for example a NetCDF file's ``scene`` attribute)."""
+    return build_scene(_scene_dict_from_text(text, "the scene text"))
