@@ -1,0 +1,423 @@
+"""The NetCDF schema of an atlas, and writing it atomically, block by block.
+
+Schema (a contract other tools read):
+
+* one dimension and coordinate variable per swept axis (``eps``, ``theta``, ``mu0``,
+  ``sigma``, ``beta``, ``gamma``) in the scene's order, each with ``units`` and
+  ``long_name``; the fixed parameters as 0-d coordinates (listed in every data
+  variable's ``coordinates`` attribute, so xarray reads them as coordinates);
+* ``regime`` int8 with CF ``flag_values`` / ``flag_meanings`` and no ``_FillValue``;
+* ``growth_rate``, ``frequency``, ``normal_force_ratio`` (float64 or float32, NaN
+  where there is no steady sliding, ``_FillValue`` NaN);
+* with the eigenvalues: ``eig_real``, ``eig_imag`` over a trailing dimension
+  ``root`` (2 for the 1-DOF model, 4 for the 2-DOF one), sorted by descending real
+  part, then descending imaginary part, and ``ill_conditioned`` (int8 0/1);
+* global attributes ``Conventions`` (CF-1.10), ``title``, ``source``
+  (``sprag-atlas <version>``), ``history``, ``scene`` (the scene as TOML text),
+  ``model`` and ``method``.
+
+:class:`AtlasWriter` creates a temporary file beside the target, writes blocks as
+they arrive, and on success flushes, fsyncs and renames it into place; on any failure
+it removes the temporary file, so the target is never a partial file.
+:class:`MemoryStore` fills the same variables in memory and returns the same schema
+as an :class:`xarray.Dataset`.
+
+Compression: ``zlib`` (level 1, with the shuffle filter) is the default: on atlas
+grids it gives most of the size reduction of higher levels and of zstd at a fraction
+of their write time; ``zstd`` (level 1) needs a netCDF4 build with zstd support;
+``none`` writes uncompressed chunks. HDF5 chunks are the engine's blocks (see
+:func:`sprag_atlas.engine.block_shape`), so each block write fills whole chunks.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from .errors import InputError
+from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
+from .scenes import Scene
+
+COMPRESSIONS = ("none", "zlib", "zstd")
+DEFAULT_COMPRESSION = "zlib"
+#: zlib level 1 + shuffle: see the module docstring.
+DEFAULT_COMPLEVEL = 1
+DTYPES = {"float64": np.float64, "float32": np.float32}
+
+CONVENTIONS = "CF-1.10"
+
+#: units and long_name of each parameter coordinate (paper symbol in brackets).
+COORDINATE_ATTRS: dict[str, dict[str, str]] = {
+    "eps": {"units": "1", "long_name": "sprag parameter eps = 1 - mu0 tan(theta) (Eq. 12)"},
+    "theta": {"units": "degree", "long_name": "inclination angle theta of the inclined spring"},
+    "mu0": {"units": "1", "long_name": "friction coefficient mu0 at the steady sliding speed (Eq. 7)"},
+    "sigma": {"units": "1", "long_name": "stiffness ratio sigma = k2/k (Eq. 33)"},
+    "beta": {"units": "1", "long_name": "friction-slope parameter beta = C_mu L / sqrt(m k2) (Eq. 14)"},
+    "gamma": {"units": "1", "long_name": "contact stiffness ratio gamma = kc/k (Eq. 34)"},
+}
+
+_TIME_NOTE = "per unit dimensionless time tau = t sqrt(k2/m)"
+
+#: attributes of each data variable
+VARIABLE_ATTRS: dict[str, dict[str, str]] = {
+    "regime": {
+        "long_name": "regime of the steady-sliding equilibrium",
+        "comment": "0 no steady sliding (paper Case I / I_2D); 1-4 the 1-DOF Cases II-V "
+        "(source, sink, spiral_in, spiral_out); 5 marginal (a centre: beta = 0, II_2D); "
+        "2-DOF mode-coupling flutter (III_2D) is spiral_out",
+    },
+    "growth_rate": {
+        "units": "1",
+        "long_name": f"largest real part of the eigenvalues, {_TIME_NOTE}",
+    },
+    "frequency": {
+        "units": "1",
+        "long_name": f"|imaginary part| of the leading eigenvalue (angular frequency {_TIME_NOTE})",
+    },
+    "normal_force_ratio": {
+        "units": "1",
+        "long_name": "normal contact force over pre-load N/L at steady sliding (Eqs. 1, 17, 36)",
+    },
+    "eig_real": {"units": "1", "long_name": f"real parts of the eigenvalues, {_TIME_NOTE}"},
+    "eig_imag": {"units": "1", "long_name": f"imaginary parts of the eigenvalues, {_TIME_NOTE}"},
+    "ill_conditioned": {
+        "long_name": "eigenvalues computed near a multiple root (reduced accuracy)",
+    },
+}
+
+NROOT = {"1d": 2, "2d": 4}
+
+
+def variables_for(outputs: Iterable[str]) -> tuple[str, ...]:
+    """The NetCDF data variables written for a scene's outputs, in file order."""
+    outs = set(outputs)
+    names = [v for v in ("regime", "growth_rate", "frequency", "normal_force_ratio") if v in outs]
+    if "eigenvalues" in outs:
+        names += ["eig_real", "eig_imag"]
+    if outs & {"growth_rate", "frequency", "eigenvalues"}:
+        names.append("ill_conditioned")
+    return tuple(names)
+
+
+def method_for(scene: Scene) -> str:
+    """The ``method`` attribute: how the model was evaluated."""
+    eigen = set(scene.outputs) & {"growth_rate", "frequency", "eigenvalues"}
+    if scene.model == "static":
+        return "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)"
+    base = {
+        "1d": "1-DOF dynamic sprag model (Eqs. 13-17, 37-46)",
+        "2d": "2-DOF dynamic sprag model (Eqs. 31-36, 47-52)",
+    }[scene.model]
+    parts = [base, "regime from exact sign criteria on the characteristic polynomial"]
+    if eigen:
+        parts.append("eigenvalues from closed-form roots of the characteristic polynomial")
+    return "; ".join(parts)
+
+
+def check_compression(compression: str, complevel: int | None = None) -> tuple[str, int]:
+    if compression not in COMPRESSIONS:
+        raise InputError(
+            "compression", f"unknown {compression!r}; allowed: {', '.join(COMPRESSIONS)}"
+        )
+    if compression == "zstd":
+        import netCDF4
+
+        if not getattr(netCDF4, "__has_zstandard_support__", 0):
+            raise InputError(
+                "compression",
+                "this netCDF4 build has no zstd support; use zlib or none",
+            )
+    level = DEFAULT_COMPLEVEL if complevel is None else int(complevel)
+    if not 0 <= level <= 9:
+        raise InputError("complevel", f"must be in 0..9, got {level}")
+    return compression, level
+
+
+def check_dtype(dtype: Any) -> type:
+    key = np.dtype(dtype).name if not isinstance(dtype, str) else dtype
+    if key not in DTYPES:
+        raise InputError("dtype", f"unknown {dtype!r}; allowed: {', '.join(DTYPES)}")
+    return DTYPES[key]
+
+
+def check_target(path: str | Path, overwrite: bool) -> Path:
+    """The output path, or InputError("output", ...) -- call before any computation."""
+    p = Path(path)
+    if p.is_dir():
+        raise InputError("output", f"{str(p)!r} is a directory")
+    if p.exists() and not overwrite:
+        raise InputError("output", f"{str(p)!r} exists; pass --overwrite to replace it")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError("output", f"the directory {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InputError("output", f"the directory {str(parent)!r} is not writable")
+    return p
+
+
+def history_line(command: str | None = None) -> str:
+    now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
+    cmd = command if command is not None else " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])
+    return f"{now}: {cmd}"
+
+
+def global_attrs(scene: Scene, history: str) -> dict[str, str]:
+    from . import __version__
+
+    return {
+        "Conventions": CONVENTIONS,
+        "title": scene.title or f"sprag-atlas {scene.model} sweep {scene.name}",
+        "source": f"sprag-atlas {__version__}",
+        "history": history,
+        "scene": scene.to_toml(),
+        "model": scene.model,
+        "method": method_for(scene),
+    }
+
+
+def _flag_attrs(name: str) -> dict[str, Any]:
+    if name == "regime":
+        return {"flag_values": FLAG_VALUES, "flag_meanings": FLAG_MEANINGS}
+    if name == "ill_conditioned":
+        return {
+            "flag_values": np.array([0, 1], dtype=np.int8),
+            "flag_meanings": "well_conditioned ill_conditioned",
+        }
+    return {}
+
+
+def _var_dims(scene: Scene, name: str) -> tuple[str, ...]:
+    return scene.dims + (("root",) if name in ("eig_real", "eig_imag") else ())
+
+
+def _var_dtype(name: str, dtype: type) -> type:
+    return np.int8 if name in ("regime", "ill_conditioned") else dtype
+
+
+def _coordinates_attr(scene: Scene) -> str | None:
+    return " ".join(scene.fixed) or None
+
+
+class AtlasWriter:
+    """Write one atlas NetCDF file atomically.
+
+    Use as a context manager::
+
+        with AtlasWriter(path, scene, chunk_shape=...) as w:
+            w.write(index, results)      # index: tuple of slices over scene.dims
+
+    Leaving the block normally publishes the file (fsync + os.replace); an exception
+    removes the temporary file and leaves any existing target untouched.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        scene: Scene,
+        *,
+        chunk_shape: tuple[int, ...],
+        overwrite: bool = False,
+        compression: str = DEFAULT_COMPRESSION,
+        complevel: int | None = None,
+        dtype: Any = "float64",
+        history: str | None = None,
+    ):
+        self.path = check_target(path, overwrite)
+        self.scene = scene
+        self.overwrite = overwrite
+        self.compression, self.complevel = check_compression(compression, complevel)
+        self.dtype = check_dtype(dtype)
+        self.chunk_shape = tuple(int(c) for c in chunk_shape)
+        self.history = history if history is not None else history_line()
+        self.variables = variables_for(scene.outputs)
+        self._ds = None
+        self._tmp: str | None = None
+
+    # -- lifecycle
+    def __enter__(self) -> "AtlasWriter":
+        self.open()
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.commit()
+        else:
+            self.abort()
+
+    def open(self) -> None:
+        import netCDF4
+
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or "."
+        )
+        os.close(fd)
+        self._tmp = tmp
+        try:
+            self._ds = netCDF4.Dataset(tmp, "w", format="NETCDF4", clobber=True)
+            self._define()
+        except BaseException:
+            self.abort()
+            raise
+
+    def _define(self) -> None:
+        ds, scene = self._ds, self.scene
+        for name, values in scene.axes.items():
+            ds.createDimension(name, len(values))
+            var = ds.createVariable(name, "f8", (name,), fill_value=False)
+            var.setncatts(COORDINATE_ATTRS[name])
+            var[:] = values
+        for name, value in scene.fixed.items():
+            var = ds.createVariable(name, "f8", (), fill_value=False)
+            var.setncatts(COORDINATE_ATTRS[name])
+            var.assignValue(value)
+        nroot = NROOT.get(scene.model)
+        if "eig_real" in self.variables:
+            ds.createDimension("root", nroot)
+            var = ds.createVariable("root", "i4", ("root",), fill_value=False)
+            var.long_name = (
+                "eigenvalue index, by descending real part then descending imaginary part"
+            )
+            var[:] = np.arange(nroot, dtype=np.int32)
+        coords = _coordinates_attr(scene)
+        for name in self.variables:
+            dims = _var_dims(scene, name)
+            chunks = list(self.chunk_shape) + ([nroot] if "root" in dims else [])
+            vtype = _var_dtype(name, self.dtype)
+            kwargs: dict[str, Any] = {"chunksizes": chunks}
+            if self.compression != "none":
+                kwargs.update(
+                    compression=self.compression,
+                    complevel=self.complevel,
+                    shuffle=True,
+                )
+            fill = False if vtype is np.int8 else vtype(np.nan)
+            var = ds.createVariable(name, vtype, dims, fill_value=fill, **kwargs)
+            var.set_auto_maskandscale(False)
+            attrs = dict(VARIABLE_ATTRS[name])
+            attrs.update(_flag_attrs(name))
+            if coords:
+                attrs["coordinates"] = coords
+            var.setncatts(attrs)
+        ds.setncatts(global_attrs(scene, self.history))
+
+    def write(self, index: tuple[slice, ...], results: Mapping[str, np.ndarray]) -> None:
+        """Write one block's results (as returned by ``evaluate_grid``) at ``index``."""
+        for name in self.variables:
+            arr = np.asarray(results[name])
+            vtype = _var_dtype(name, self.dtype)
+            if arr.dtype != vtype:
+                arr = arr.astype(vtype)
+            key = tuple(index) + ((slice(None),) if name in ("eig_real", "eig_imag") else ())
+            self._ds.variables[name][key] = arr
+
+    def commit(self) -> None:
+        """Close, fsync and rename the temporary file into place."""
+        try:
+            self._ds.close()
+            self._ds = None
+            fd = os.open(self._tmp, os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(self._tmp, 0o666 & ~umask)
+            if self.path.exists() and not self.overwrite:  # appeared while we computed
+                raise InputError("output", f"{str(self.path)!r} exists; pass --overwrite to replace it")
+            os.replace(self._tmp, self.path)
+            self._tmp = None
+            _fsync_dir(self.path.parent)
+        except BaseException:
+            self.abort()
+            raise
+
+    def abort(self) -> None:
+        """Drop the temporary file; the target is untouched."""
+        if self._ds is not None:
+            try:
+                self._ds.close()
+            except Exception:
+                pass
+            self._ds = None
+        if self._tmp is not None:
+            try:
+                os.unlink(self._tmp)
+            except FileNotFoundError:
+                pass
+            self._tmp = None
+
+
+def _fsync_dir(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+class MemoryStore:
+    """The same schema as :class:`AtlasWriter`, filled in memory; :meth:`dataset` returns it."""
+
+    def __init__(self, scene: Scene, *, dtype: Any = "float64", history: str | None = None):
+        self.scene = scene
+        self.dtype = check_dtype(dtype)
+        self.history = history if history is not None else history_line()
+        self.variables = variables_for(scene.outputs)
+        nroot = NROOT.get(scene.model)
+        self.arrays: dict[str, np.ndarray] = {}
+        for name in self.variables:
+            shape = scene.shape + ((nroot,) if name in ("eig_real", "eig_imag") else ())
+            vtype = _var_dtype(name, self.dtype)
+            fill = 0 if vtype is np.int8 else np.nan
+            self.arrays[name] = np.full(shape, fill, dtype=vtype)
+
+    def write(self, index: tuple[slice, ...], results: Mapping[str, np.ndarray]) -> None:
+        for name in self.variables:
+            self.arrays[name][tuple(index)] = results[name]
+
+    def dataset(self):
+        import xarray as xr
+
+        scene = self.scene
+        coords: dict[str, Any] = {}
+        for name, values in scene.axes.items():
+            coords[name] = xr.Variable((name,), np.array(values), COORDINATE_ATTRS[name])
+        for name, value in scene.fixed.items():
+            coords[name] = xr.Variable((), np.float64(value), COORDINATE_ATTRS[name])
+        if "eig_real" in self.variables:
+            coords["root"] = xr.Variable(
+                ("root",),
+                np.arange(NROOT[scene.model], dtype=np.int32),
+                {"long_name": "eigenvalue index, by descending real part then descending imaginary part"},
+            )
+        data = {}
+        for name in self.variables:
+            attrs = dict(VARIABLE_ATTRS[name])
+            attrs.update(_flag_attrs(name))
+            data[name] = xr.Variable(_var_dims(scene, name), self.arrays[name], attrs)
+        return xr.Dataset(data, coords=coords, attrs=global_attrs(scene, self.history))
+
+
+def open_atlas(path: str | Path):
+    """Open an atlas file with xarray (regime stays int8), or InputError("file", ...)."""
+    import xarray as xr
+
+    p = Path(path)
+    if not p.exists():
+        raise InputError("file", f"no such file: {str(p)!r}")
+    try:
+        return xr.open_dataset(p, engine="netcdf4")
+    except Exception as exc:  # unreadable, not NetCDF
+        raise InputError("file", f"cannot read {str(p)!r} as NetCDF: {exc}") from None
