@@ -1,0 +1,329 @@
+"""Scene -> grid -> blocks -> Dask tasks -> results streamed to a store.
+
+The grid of a scene is cut into rectangular blocks of about ``chunk_points`` points
+(:func:`block_shape`: whole trailing dimensions first, so a block is contiguous in C
+order). Each block is one Dask task calling :func:`sprag_atlas.models.evaluate_grid`
+on the block's sub-axes; the main process receives finished blocks and writes them
+to the store. At most a bounded number of blocks is pending at any time (a few per
+worker thread), so memory is bounded by the block size, not by the grid size.
+
+Schedulers:
+
+* local (default): Dask's threaded scheduler on a pool of ``workers`` threads (the
+  compiled kernels release the GIL). Blocks go to Dask in windows of
+  ``2 * workers``; the next window computes while the main thread writes the last.
+* ``scheduler="tcp://host:port"``: a :class:`dask.distributed.Client` on that
+  scheduler; blocks are submitted as futures, at most ``2 *`` the cluster's thread
+  count at a time, and written in completion order.
+
+The model functions are point-wise and deterministic, so the values written do not
+depend on the block size, the worker count or the scheduler: bit for bit.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any, Callable, Iterator, Mapping
+
+import numpy as np
+
+from .errors import InputError
+from .scenes import Scene, build_scene
+from .store import (
+    DEFAULT_COMPRESSION,
+    AtlasWriter,
+    MemoryStore,
+    check_compression,
+    check_dtype,
+    check_target,
+)
+
+#: Default block size: 2**18 points is 2 MB per float64 variable, a good HDF5 chunk
+#: and long enough per task (milliseconds) that scheduling overhead stays small.
+DEFAULT_CHUNK_POINTS = 2**18
+DEFAULT_WORKERS = 2
+
+Block = tuple[slice, ...]
+
+
+def block_shape(shape: tuple[int, ...], chunk_points: int) -> tuple[int, ...]:
+    """The shape of the blocks that tile ``shape`` with about ``chunk_points`` points each.
+
+    Filled from the last dimension: whole trailing dimensions while they fit, then a
+    part of the next one, and 1 along the leading ones.
+    """
+    if chunk_points < 1:
+        raise InputError("chunk_points", f"must be >= 1, got {chunk_points}")
+    out = [1] * len(shape)
+    budget = int(chunk_points)
+    for i in range(len(shape) - 1, -1, -1):
+        take = max(1, min(shape[i], budget))
+        out[i] = take
+        budget //= take
+        if budget <= 1:
+            break
+    return tuple(out)
+
+
+def iter_blocks(shape: tuple[int, ...], block: tuple[int, ...]) -> Iterator[Block]:
+    """The blocks' index tuples in C order."""
+    ranges = [range(0, n, b) for n, b in zip(shape, block)]
+    for starts in itertools.product(*ranges):
+        yield tuple(slice(s, min(s + b, n)) for s, b, n in zip(starts, block, shape))
+
+
+def n_blocks(shape: tuple[int, ...], block: tuple[int, ...]) -> int:
+    return int(np.prod([-(-n // b) for n, b in zip(shape, block)], dtype=np.int64))
+
+
+def evaluate_block(
+    model: str,
+    axes: list[tuple[str, np.ndarray]],
+    fixed: dict[str, float],
+    outputs: tuple[str, ...],
+    dtype: str,
+) -> dict[str, np.ndarray]:
+    """One task: the model on one block's sub-axes (runs on a worker)."""
+    from .models import evaluate_grid
+
+    return evaluate_grid(model, axes, fixed, outputs, dtype=np.dtype(dtype).type)
+
+
+def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
+    sub_axes = [(name, np.ascontiguousarray(values[sl])) for (name, values), sl in zip(scene.axes.items(), index)]
+    return (scene.model, sub_axes, dict(scene.fixed), tuple(scene.outputs), dtype)
+
+
+# ---------------------------------------------------------------------- schedulers
+def _run_local(
+    scene: Scene, blocks: Iterator[Block], dtype: str, workers: int
+) -> Iterator[tuple[Block, dict]]:
+    """Dask threaded scheduler, windows of 2*workers blocks, one window computing ahead."""
+    import dask
+
+    window = 2 * workers
+
+    def compute(batch: list[Block]) -> list[dict]:
+        tasks = [dask.delayed(evaluate_block, pure=True)(*_block_args(scene, ix, dtype)) for ix in batch]
+        return list(dask.compute(*tasks, scheduler="threads", pool=pool))
+
+    with ThreadPoolExecutor(workers, thread_name_prefix="sprag-worker") as pool, ThreadPoolExecutor(
+        1, thread_name_prefix="sprag-driver"
+    ) as driver:
+        batch = list(itertools.islice(blocks, window))
+        pending = driver.submit(compute, batch) if batch else None
+        while pending is not None:
+            results = pending.result()
+            done = batch
+            batch = list(itertools.islice(blocks, window))
+            pending = driver.submit(compute, batch) if batch else None
+            for ix, res in zip(done, results):
+                yield ix, res
+            del results, done
+
+
+def _run_distributed(
+    scene: Scene, blocks: Iterator[Block], dtype: str, address: str
+) -> Iterator[tuple[Block, dict]]:
+    """Futures on a dask.distributed cluster, a bounded number in flight."""
+    from distributed import Client, as_completed
+
+    try:
+        client = Client(address, timeout="10s", set_as_default=False)
+    except Exception as exc:
+        raise InputError("scheduler", f"cannot connect to {address!r}: {exc}") from None
+    try:
+        nthreads = sum(client.nthreads().values()) or 1
+        window = max(2, 2 * nthreads)
+        index_of: dict[str, Block] = {}
+
+        def submit(ix: Block):
+            fut = client.submit(evaluate_block, *_block_args(scene, ix, dtype), pure=False)
+            index_of[fut.key] = ix
+            return fut
+
+        first = [submit(ix) for ix in itertools.islice(blocks, window)]
+        ac = as_completed(first)
+        del first
+        for fut in ac:
+            res = fut.result()
+            ix = index_of.pop(fut.key)
+            fut.release()
+            nxt = next(blocks, None)
+            if nxt is not None:
+                ac.add(submit(nxt))
+            yield ix, res
+            del res
+    finally:
+        client.close()
+
+
+class _Progress:
+    """A one-line progress bar on stderr when it is a terminal; silent otherwise."""
+
+    def __init__(self, total: int, points: int, enabled: bool, stream=None):
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = bool(enabled) and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.total, self.points, self.done = total, points, 0
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+
+    def update(self, n: int = 1) -> None:
+        self.done += n
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if now - self.last < 0.1 and self.done < self.total:
+            return
+        self.last = now
+        frac = self.done / self.total if self.total else 1.0
+        width = 30
+        bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
+        rate = frac * self.points / max(now - self.t0, 1e-9)
+        self.stream.write(
+            f"\r[{bar}] {frac:6.1%}  {self.done}/{self.total} blocks  {rate:.3g} points/s"
+        )
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def run(
+    scene: Scene,
+    store: Any,
+    *,
+    block: tuple[int, ...],
+    dtype: str = "float64",
+    workers: int = DEFAULT_WORKERS,
+    scheduler: str | None = None,
+    progress: bool = True,
+    on_block: Callable[[Block], None] | None = None,
+) -> None:
+    """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``)."""
+    blocks = iter_blocks(scene.shape, block)
+    bar = _Progress(n_blocks(scene.shape, block), scene.n_points, progress)
+    if scheduler:
+        stream = _run_distributed(scene, blocks, dtype, scheduler)
+    else:
+        stream = _run_local(scene, blocks, dtype, workers)
+    try:
+        for ix, res in stream:
+            store.write(ix, res)
+            del res
+            if on_block is not None:
+                on_block(ix)
+            bar.update()
+    finally:
+        stream.close()
+        bar.close()
+
+
+def _check_run_options(workers: int, chunk_points: int, scheduler: str | None) -> None:
+    if not isinstance(workers, (int, np.integer)) or isinstance(workers, bool) or workers < 1:
+        raise InputError("workers", f"must be an integer >= 1, got {workers!r}")
+    if not isinstance(chunk_points, (int, np.integer)) or chunk_points < 1:
+        raise InputError("chunk_points", f"must be an integer >= 1, got {chunk_points!r}")
+    if scheduler is not None:
+        if not isinstance(scheduler, str) or "://" not in scheduler:
+            raise InputError(
+                "scheduler", f"expected an address like tcp://host:8786, got {scheduler!r}"
+            )
+
+
+def sweep_to_file(
+    scene: Scene,
+    output: str | Path,
+    *,
+    overwrite: bool = False,
+    workers: int = DEFAULT_WORKERS,
+    chunk_points: int = DEFAULT_CHUNK_POINTS,
+    scheduler: str | None = None,
+    progress: bool = True,
+    compression: str = DEFAULT_COMPRESSION,
+    complevel: int | None = None,
+    dtype: str = "float64",
+    history: str | None = None,
+) -> Path:
+    """Sweep ``scene`` into the NetCDF file ``output``, atomically; returns its path.
+
+    Every option is checked (and the target is refused if it exists and not
+    ``overwrite``) before any computation.
+    """
+    _check_run_options(workers, chunk_points, scheduler)
+    check_compression(compression, complevel)
+    dt = np.dtype(check_dtype(dtype)).name
+    path = check_target(output, overwrite)
+    block = block_shape(scene.shape, int(chunk_points))
+    with AtlasWriter(
+        path,
+        scene,
+        chunk_shape=block,
+        overwrite=overwrite,
+        compression=compression,
+        complevel=complevel,
+        dtype=dt,
+        history=history,
+    ) as writer:
+        run(scene, writer, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
+    return path
+
+
+def sweep(
+    scene_or_path: Scene | str | Path | Mapping[str, Any] | None = None,
+    *,
+    workers: int = DEFAULT_WORKERS,
+    chunk_points: int = DEFAULT_CHUNK_POINTS,
+    scheduler: str | None = None,
+    progress: bool = False,
+    dtype: str = "float64",
+    output: str | Path | None = None,
+    overwrite: bool = False,
+    compression: str = DEFAULT_COMPRESSION,
+    **overrides: Any,
+):
+    """Sweep a scene and return the atlas as an :class:`xarray.Dataset`.
+
+    ``scene_or_path`` is a :class:`~sprag_atlas.scenes.Scene`, a TOML scene file or a
+    scene table; ``overrides`` are those of :func:`~sprag_atlas.scenes.build_scene`
+    (``model``, ``outputs``, ``eps``, ``theta``, ``mu0``, ``sigma``, ``beta``,
+    ``gamma``: a string in the axis syntax, a number, or a sequence). Without
+    ``output`` the result is computed in memory (same schema as the file); with it,
+    the file is written as by the ``sweep`` command and opened lazily.
+
+    Example::
+
+        ds = sprag_atlas.sweep(model="1d", eps="-3:1:81", sigma="log:0.01:10:61", beta=-1.0)
+        ds.regime.plot()
+    """
+    if isinstance(scene_or_path, Scene) and not overrides:
+        scene = scene_or_path
+    else:
+        scene = build_scene(scene_or_path, **overrides)
+    if output is not None:
+        from .store import open_atlas
+
+        sweep_to_file(
+            scene,
+            output,
+            overwrite=overwrite,
+            workers=workers,
+            chunk_points=chunk_points,
+            scheduler=scheduler,
+            progress=progress,
+            compression=compression,
+            dtype=dtype,
+        )
+        return open_atlas(output)
+    _check_run_options(workers, chunk_points, scheduler)
+    dt = np.dtype(check_dtype(dtype)).name
+    store = MemoryStore(scene, dtype=dt)
+    block = block_shape(scene.shape, int(chunk_points))
+    run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
+    return store.dataset()
