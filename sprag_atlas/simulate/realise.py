@@ -1,0 +1,461 @@
+"""From atlas coordinates to a dimensional system that the integrators can run.
+
+The atlas works in (mu0, beta, eps or theta, sigma[, gamma]).  A nonlinear run needs a
+mass m [kg], stiffnesses k2, k, kc [N/m], a pre-load L [N], a belt speed V [m/s] and the
+parameters of the friction law of Eq. 53 (:class:`~.friction.FrictionLaw`).  We choose
+
+* m and k2 freely (default 1 kg and 1 N/m, so that physical time t [s] equals the
+  atlas's dimensionless time tau = t sqrt(k2/m));
+* k = k2/sigma (Eq. 33), kc = gamma k (Eq. 34);
+* theta from eps by tan(theta) = (1 - eps)/mu0 (Eq. 12), 0 <= theta < 180 deg;
+* V and the law so that mu(V) = mu0 on the branch whose slope has the sign of beta:
+  the falling branch (mu_s > mu_k, V past the law's peak) for beta < 0, a rising
+  branch for beta > 0, the peak itself for beta = 0;
+* L from Eq. 14, L = beta sqrt(m k2)/C_mu with C_mu = d mu/d w at w = V (Eq. 9).
+  beta and C_mu have the same sign, so L > 0; at beta = 0, L is free (``preload``).
+
+Sign convention (checked from Eqs. 7-10, our derivation): with mu = mu0 - C_mu xdot,
+Eq. 5 and N = L + k x sin cos (Eq. 6) give the damping term C_mu N0 xdot, and
+N0/L = (1 + delta)/(1 + eps delta) (Eq. 17) because eps k cos^2 + mu0 k sin cos = k cos^2.
+So beta = C_mu L/sqrt(m k2) is negative on the falling branch, which is what makes
+Cases II and V unstable.  The 2-DOF model (Eqs. 24-25, N = -kc y) gives the same
+beta with N0/L = (1 + delta)/(1 + eps delta + sin^2/gamma) (Eq. 36).
+
+Nonlinear runs depend on more than the atlas coordinates: in the dimensionless time
+tau and displacement unit L/k2 the law is felt through V/v0 and alpha v0, where
+v0 = L/sqrt(m k2) is the velocity unit.  With the defaults the operating point sits
+at decay_rate * V = 1 on a law with mu_k/mu_s = 1/2 and alpha = 100 decay_rate; that
+choice is reported with every result.
+
+How the law is fixed (``mu_static`` / ``mu_kinetic`` / ``belt_speed``):
+
+* neither level given: the law's shape is fixed by ``kinetic_ratio`` = mu_k/mu_s
+  (its inverse for beta > 0, which makes the law rise monotonically), alpha and
+  decay_rate; V is placed (1/decay_rate, or ``belt_speed``), and both levels are scaled
+  by one factor so that mu(V) = mu0 exactly (Eq. 53 is linear in the pair (mu_k, mu_s));
+* one level given: the other follows from ``kinetic_ratio`` and V is solved for;
+* both given: V is solved for on the branch the sign of beta needs; if mu0 is not on
+  it (e.g. beta < 0 with mu_s <= mu_k: no falling branch) an InputError says so.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.simulate.friction import FrictionLaw
+
+#: Tolerance on the reproduction of mu0 and beta by a realisation (issue #4, Sec. 2).
+REALISATION_TOLERANCE = 1e-10
+
+DEFAULT_ALPHA = 100.0  # [s/m]; 100x the decay rate: the rise is 1% of the fall's width
+DEFAULT_DECAY_RATE = 1.0  # [s/m]
+DEFAULT_KINETIC_RATIO = 0.5  # mu_k/mu_s of the default (falling) law
+
+
+def _finite(name: str, value, *, positive: bool = False) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(name, f"must be a number, got {value!r}") from None
+    if not math.isfinite(value):
+        raise InputError(name, f"must be finite, got {value!r}")
+    if positive and value <= 0.0:
+        raise InputError(name, f"must be > 0, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Realisation:
+    """A dimensional system realising one atlas point (SI units throughout).
+
+    ``friction_error`` = mu(V) - mu0 and ``beta_error`` = C_mu L/sqrt(m k2) - beta are
+    what the realisation actually achieved (both are checked to be below
+    :data:`REALISATION_TOLERANCE`).
+    """
+
+    model: str  # "1d" or "2d"
+    mu0: float
+    beta: float
+    eps: float
+    theta_deg: float
+    sigma: float
+    gamma: float | None
+    cos_theta: float
+    sin_theta: float
+    delta: float  # cos^2/sigma (Eq. 15)
+    mass: float  # m [kg]
+    lateral_stiffness: float  # k2 [N/m]
+    inclined_stiffness: float  # k [N/m]
+    contact_stiffness: float | None  # kc [N/m] (2-DOF only)
+    preload: float  # L [N]
+    belt_speed: float  # V [m/s]
+    law: FrictionLaw
+    friction_slope: float  # C_mu = dmu/dw at w = V [s/m] (Eq. 9)
+    branch: str  # "falling", "rising" or "peak"
+    steady_displacement: float  # x0 [m] (Eq. 11 / 26)
+    steady_vertical: float | None  # y0 [m] (Eq. 27, 2-DOF only)
+    normal_force_ratio: float  # N0/L (Eq. 17 / 36)
+    friction_error: float
+    beta_error: float
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def time_scale(self) -> float:
+        """sqrt(m/k2) [s]: one unit of the atlas's dimensionless time tau."""
+        return math.sqrt(self.mass / self.lateral_stiffness)
+
+    @property
+    def velocity_scale(self) -> float:
+        """v0 = L/sqrt(m k2) [m/s], the unit of u' when u is measured in L/k2."""
+        return self.preload / math.sqrt(self.mass * self.lateral_stiffness)
+
+    @property
+    def sliding_stiffness(self) -> float:
+        """K = k cos^2 + k2 [N/m], the stiffness in the sliding direction at mu = 0."""
+        return self.inclined_stiffness * self.cos_theta**2 + self.lateral_stiffness
+
+    @property
+    def coupling_stiffness(self) -> float:
+        """P = k sin cos [N/m]: N = L + P x (Eq. 6) and the x-y coupling of Eqs. 24-25."""
+        return self.inclined_stiffness * self.sin_theta * self.cos_theta
+
+    def to_attrs(self) -> dict:
+        """Flat attributes (prefixed ``realisation_``) for NetCDF and JSON reports."""
+        out = {
+            "model": self.model,
+            "mu0": self.mu0,
+            "beta": self.beta,
+            "eps": self.eps,
+            "theta_deg": self.theta_deg,
+            "sigma": self.sigma,
+            "delta": self.delta,
+            "mass": self.mass,
+            "lateral_stiffness": self.lateral_stiffness,
+            "inclined_stiffness": self.inclined_stiffness,
+            "preload": self.preload,
+            "belt_speed": self.belt_speed,
+            "friction_slope": self.friction_slope,
+            "branch": self.branch,
+            "steady_displacement": self.steady_displacement,
+            "normal_force_ratio": self.normal_force_ratio,
+            "friction_error": self.friction_error,
+            "beta_error": self.beta_error,
+            "time_scale": self.time_scale,
+            "velocity_scale": self.velocity_scale,
+        }
+        if self.model == "2d":
+            out["gamma"] = self.gamma
+            out["contact_stiffness"] = self.contact_stiffness
+            out["steady_vertical"] = self.steady_vertical
+        attrs = {"realisation_" + k: v for k, v in out.items()}
+        attrs.update(self.law.to_attrs("law_"))
+        if self.notes:
+            attrs["realisation_notes"] = "; ".join(self.notes)
+        return attrs
+
+
+def _solve_on_branch(law: FrictionLaw, mu0: float, beta: float) -> tuple[float, str]:
+    """Belt speed V with law(V) = mu0 on the branch that the sign of beta needs."""
+    peak = law.peak_speed()
+    if beta < 0.0:
+        if peak is None:
+            raise InputError(
+                "beta",
+                f"beta < 0 needs a falling branch of the friction law, but mu_static = {law.mu_static:g} "
+                f"<= mu_kinetic = {law.mu_kinetic:g} (with these alpha, decay_rate) gives a law that only rises",
+            )
+        top = float(law.coefficient(peak))
+        if not (law.mu_kinetic < mu0 < top):
+            raise InputError(
+                "mu0",
+                f"beta < 0 needs mu0 on the falling branch, between mu_kinetic = {law.mu_kinetic:g} and the "
+                f"peak {top:.6g}; got {mu0:g}",
+            )
+        hi = peak
+        while float(law.coefficient(hi)) > mu0:
+            hi *= 2.0
+        v = brentq(lambda w: float(law.coefficient(w)) - mu0, peak, hi, xtol=1e-300, rtol=8.9e-16)
+        return v, "falling"
+    if beta > 0.0:
+        top = float(law.coefficient(peak)) if peak is not None else law.mu_kinetic
+        if not (0.0 < mu0 < top):
+            raise InputError("mu0", f"beta > 0 needs mu0 on a rising branch, below {top:.6g}; got {mu0:g}")
+        hi = peak if peak is not None else 1.0 / law.decay_rate
+        while peak is None and float(law.coefficient(hi)) < mu0:
+            hi *= 2.0
+        v = brentq(lambda w: float(law.coefficient(w)) - mu0, 0.0, hi, xtol=1e-300, rtol=8.9e-16)
+        return v, "rising"
+    if peak is None:
+        raise InputError("beta", "beta = 0 needs a law with a maximum (mu_static > mu_kinetic)")
+    top = float(law.coefficient(peak))
+    if abs(top - mu0) > REALISATION_TOLERANCE:
+        raise InputError(
+            "mu0", f"beta = 0 needs mu0 at the law's peak {top:.12g}; got {mu0:g} (leave the levels unset to scale them)"
+        )
+    return peak, "peak"
+
+
+def realise(
+    *,
+    mu0: float,
+    beta: float,
+    sigma: float,
+    eps: float | None = None,
+    theta: float | None = None,
+    gamma: float | None = None,
+    model: str = "1d",
+    mass: float = 1.0,
+    lateral_stiffness: float = 1.0,
+    mu_static: float | None = None,
+    mu_kinetic: float | None = None,
+    alpha: float = DEFAULT_ALPHA,
+    decay_rate: float = DEFAULT_DECAY_RATE,
+    kinetic_ratio: float = DEFAULT_KINETIC_RATIO,
+    belt_speed: float | None = None,
+    preload: float = 1.0,
+) -> Realisation:
+    """Build the dimensional system of one atlas point (see the module docstring).
+
+    Parameters
+    ----------
+    mu0, beta, sigma : float
+        Atlas coordinates: friction coefficient at steady sliding, slope parameter
+        (Eq. 14) and stiffness ratio k2/k (Eq. 33).
+    eps, theta : float
+        Geometry, exactly one of them: sprag parameter (Eq. 12) or angle [deg], 0 <= theta < 180.
+    gamma : float
+        kc/k (Eq. 34), 2-DOF only.
+    model : "1d" or "2d"
+    mass, lateral_stiffness : float
+        m [kg] and k2 [N/m].
+    mu_static, mu_kinetic, alpha, decay_rate, kinetic_ratio, belt_speed : float
+        The friction law and the belt speed; see the module docstring.
+    preload : float
+        L [N], used only at beta = 0, where Eq. 14 leaves it free.
+
+    Raises
+    ------
+    InputError
+        On bad values, where there is no steady sliding (Case I: 1 + eps delta <= 0,
+        or 1 + eps delta + sin^2/gamma <= 0 for 2-DOF), or where the law cannot give
+        mu0 with a slope of beta's sign.
+    """
+    if model not in ("1d", "2d"):
+        raise InputError("model", f"must be '1d' or '2d', got {model!r}")
+    mu0 = _finite("mu0", mu0, positive=True)
+    beta = _finite("beta", beta)
+    sigma = _finite("sigma", sigma, positive=True)
+    mass = _finite("mass", mass, positive=True)
+    k2 = _finite("lateral_stiffness", lateral_stiffness, positive=True)
+    alpha = _finite("alpha", alpha, positive=True)
+    decay_rate = _finite("decay_rate", decay_rate, positive=True)
+    kinetic_ratio = _finite("kinetic_ratio", kinetic_ratio, positive=True)
+    if model == "2d":
+        if gamma is None:
+            raise InputError("gamma", "the 2-DOF model needs gamma = kc/k > 0")
+        gamma = _finite("gamma", gamma, positive=True)
+    elif gamma is not None:
+        raise InputError("gamma", "gamma applies to the 2-DOF model only (use --model 2d)")
+    if (eps is None) == (theta is None):
+        raise InputError("eps", "give exactly one of eps and theta")
+    if eps is not None:
+        eps = _finite("eps", eps)
+        h = math.hypot(mu0, 1.0 - eps)
+        c, s = mu0 / h, (1.0 - eps) / h
+        theta_deg = math.degrees(math.atan2(s, c))
+        if theta_deg < 0.0:
+            theta_deg += 180.0
+            c, s = -c, -s
+    else:
+        theta_deg = _finite("theta", theta)
+        if not (0.0 < theta_deg < 180.0):
+            raise InputError("theta", f"must be in (0, 180) degrees, got {theta_deg!r}")
+        c, s = math.cos(math.radians(theta_deg)), math.sin(math.radians(theta_deg))
+        if theta_deg == 90.0:
+            c = 0.0
+        eps = 1.0 - mu0 * s / c if c != 0.0 else -math.inf
+    c2, sc, s2 = c * c, s * c, s * s
+    epsc2 = c2 - mu0 * sc  # eps cos^2, finite at theta = 90 deg
+    delta = c2 / sigma
+    k = k2 / sigma
+    # Existence of steady sliding (Eqs. 16, 35), multiplied by sigma > 0.
+    if model == "1d":
+        margin = sigma + epsc2
+        if margin <= 0.0:
+            raise InputError(
+                "eps",
+                f"no steady sliding at this point (Case I): 1 + eps*delta = {margin / sigma:.6g} <= 0, "
+                "so there is no state to perturb",
+            )
+    else:
+        margin = sigma + epsc2 + sigma * s2 / gamma
+        if margin <= 0.0:
+            raise InputError(
+                "eps",
+                f"no steady sliding at this point (Case I_2D): 1 + eps*delta + sin^2/gamma = {margin / sigma:.6g} <= 0",
+            )
+
+    # ---- the friction law and the belt speed
+    notes = []
+    if mu_static is not None:
+        mu_static = _finite("mu_static", mu_static, positive=True)
+    if mu_kinetic is not None:
+        mu_kinetic = _finite("mu_kinetic", mu_kinetic, positive=True)
+    if belt_speed is not None:
+        belt_speed = _finite("belt_speed", belt_speed, positive=True)
+    ratio = kinetic_ratio if beta <= 0.0 else 1.0 / kinetic_ratio
+    if mu_static is None and mu_kinetic is None:
+        shape = FrictionLaw(1.0, ratio, alpha, decay_rate)
+        if beta == 0.0:
+            peak = shape.peak_speed()
+            if peak is None:
+                raise InputError("kinetic_ratio", "beta = 0 needs mu_k/mu_s < 1, so that the law has a peak")
+            if belt_speed is not None and belt_speed != peak:
+                raise InputError("belt_speed", f"beta = 0 puts the belt speed at the law's peak, {peak:.12g} m/s")
+            v = peak
+        else:
+            v = belt_speed if belt_speed is not None else 1.0 / decay_rate
+        slope_sign = float(np.sign(shape.slope(v)))
+        if slope_sign != np.sign(beta) and beta != 0.0:
+            raise InputError(
+                "belt_speed",
+                f"at V = {v:g} m/s the law's slope has the wrong sign for beta = {beta:g} "
+                f"({'falling' if slope_sign < 0 else 'rising'} branch); choose V "
+                + ("past the peak" if beta < 0 else "below the peak"),
+            )
+        scale = mu0 / float(shape.coefficient(v))
+        law = FrictionLaw(scale, scale * ratio, alpha, decay_rate)
+        branch = "peak" if beta == 0.0 else ("falling" if beta < 0.0 else "rising")
+        notes.append("levels scaled so that mu(V) = mu0 at the chosen V")
+    else:
+        if mu_static is None:
+            mu_static = mu_kinetic / ratio
+        if mu_kinetic is None:
+            mu_kinetic = mu_static * ratio
+        law = FrictionLaw(mu_static, mu_kinetic, alpha, decay_rate)
+        if belt_speed is not None:
+            v = belt_speed
+            err = float(law.coefficient(v)) - mu0
+            if abs(err) > REALISATION_TOLERANCE:
+                raise InputError(
+                    "belt_speed",
+                    f"with both the law and the belt speed given, mu(V) = {mu0 + err:.12g} must equal mu0 = {mu0:g}",
+                )
+            branch = "falling" if law.slope(v) < 0 else "rising"
+        else:
+            v, branch = _solve_on_branch(law, mu0, beta)
+            notes.append("belt speed solved for mu(V) = mu0")
+
+    c_mu = float(law.slope(v))
+    root_mk2 = math.sqrt(mass * k2)
+    if beta != 0.0:
+        if c_mu == 0.0 or np.sign(c_mu) != np.sign(beta):
+            raise InputError("beta", f"the law's slope at V is {c_mu:g} s/m, which cannot give beta = {beta:g}")
+        L = beta * root_mk2 / c_mu
+    else:
+        L = _finite("preload", preload, positive=True)
+    friction_error = float(law.coefficient(v)) - mu0
+    beta_error = c_mu * L / root_mk2 - beta
+    for name, err in (("mu0", friction_error), ("beta", beta_error)):
+        if not abs(err) <= REALISATION_TOLERANCE:
+            raise InputError(name, f"could not be realised to {REALISATION_TOLERANCE:g} (error {err:.3g})")
+
+    # ---- steady sliding
+    K = k * c2 + k2
+    P = k * sc
+    if model == "1d":
+        x0 = mu0 * L / (k * epsc2 + k2)  # Eq. 11
+        y0 = None
+        ratio_n = (L + P * x0) / L  # Eq. 6
+        kc = None
+    else:
+        kc = gamma * k
+        # Eqs. 24-25 at rest: [[K, P + mu0 kc], [P, k s^2 + kc]] [x0, y0] = [0, -L]
+        a = np.array([[K, P + mu0 * kc], [P, k * s2 + kc]])
+        x0, y0 = (float(z) for z in np.linalg.solve(a, np.array([0.0, -L])))
+        ratio_n = -kc * y0 / L  # Eq. 36
+        if ratio_n <= 0.0:  # guarded by the margin test above; kept for rounding at the edge
+            raise InputError("eps", f"no steady sliding: N/L = {ratio_n:.3g} <= 0")
+    return Realisation(
+        model=model,
+        mu0=mu0,
+        beta=beta,
+        eps=float(eps),
+        theta_deg=theta_deg,
+        sigma=sigma,
+        gamma=gamma,
+        cos_theta=c,
+        sin_theta=s,
+        delta=delta,
+        mass=mass,
+        lateral_stiffness=k2,
+        inclined_stiffness=k,
+        contact_stiffness=kc,
+        preload=L,
+        belt_speed=v,
+        law=law,
+        friction_slope=c_mu,
+        branch=branch,
+        steady_displacement=x0,
+        steady_vertical=y0,
+        normal_force_ratio=ratio_n,
+        friction_error=friction_error,
+        beta_error=beta_error,
+        notes=tuple(notes),
+    )
+
+
+def linearised_eigenvalues(real: Realisation) -> np.ndarray:
+    """Eigenvalues of the realised system's Jacobian at steady sliding, in units of 1/tau.
+
+    A direct numerical check on the atlas (Eq. 38 for 1-DOF; Eqs. 31-32 for 2-DOF):
+    the Jacobian of Eq. 5 (or 24-25) with mu = mu(V - xdot) is formed from the
+    realised dimensional parameters, its eigenvalues taken with numpy and multiplied
+    by sqrt(m/k2).  Sorted by descending real part, then descending imaginary part.
+    """
+    m, k, k2 = real.mass, real.inclined_stiffness, real.lateral_stiffness
+    c, s = real.cos_theta, real.sin_theta
+    K = k * c * c + k2
+    P = k * s * c
+    cm = real.friction_slope
+    if real.model == "1d":
+        n0 = real.preload + P * real.steady_displacement
+        # m x'' = mu(V - x') (L + P x) - K x
+        jac = np.array([[0.0, 1.0], [(real.mu0 * P - K) / m, -cm * n0 / m]])
+    else:
+        kc = real.contact_stiffness
+        n0 = -kc * real.steady_vertical
+        # m x'' = -mu kc y - K x - P y ;  m y'' = -P x - (k s^2 + kc) y - L
+        jac = np.zeros((4, 4))
+        jac[0, 1] = 1.0
+        jac[2, 3] = 1.0
+        jac[1, 0] = -K / m
+        jac[1, 1] = -cm * n0 / m
+        jac[1, 2] = (-real.mu0 * kc - P) / m
+        jac[3, 0] = -P / m
+        jac[3, 2] = -(k * s * s + kc) / m
+    lam = np.linalg.eigvals(jac) * real.time_scale
+    order = np.lexsort((-lam.imag, -lam.real))
+    return lam[order]
+
+
+def linear_eigenvalues_1d(mu0: float, beta: float, eps: float, sigma: float) -> np.ndarray:
+    """Closed form of Eq. 38 [1/tau]: roots of l^2 + beta (1+delta)/(1+eps delta) l + (1 + eps delta).
+
+    Derived here from Eq. 13 (not copied: the transcription's Eq. 38 is consistent with
+    it).  Returns the two roots, larger real part first.  Only for 1 + eps delta > 0.
+    """
+    h2 = mu0 * mu0 + (1.0 - eps) ** 2
+    delta = mu0 * mu0 / h2 / sigma
+    e = 1.0 + eps * delta
+    damping = beta * (1.0 + delta) / e
+    disc = complex(damping * damping - 4.0 * e)
+    root = np.sqrt(disc)
+    lam = np.array([(-damping + root) / 2.0, (-damping - root) / 2.0])
+    order = np.lexsort((-lam.imag, -lam.real))
+    return lam[order]
