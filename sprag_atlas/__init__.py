@@ -10,4 +10,23 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
-__all__ = ["__version__"]
+__all__ = ["__version__", "sweep", "point", "Scene", "build_scene", "load_scene", "InputError"]
+
+_LAZY = {
+    "sweep": ("sprag_atlas.api", "sweep"),
+    "point": ("sprag_atlas.api", "point"),
+    "Scene": ("sprag_atlas.scenes", "Scene"),
+    "build_scene": ("sprag_atlas.scenes", "build_scene"),
+    "load_scene": ("sprag_atlas.scenes", "load_scene"),
+    "InputError": ("sprag_atlas.errors", "InputError"),
+}
+
+
+def __getattr__(name):
+    # Lazy, so that ``import sprag_atlas.models`` does not pull in dask and netCDF4.
+    if name in _LAZY:
+        from importlib import import_module
+
+        module, attr = _LAZY[name]
+        return getattr(import_module(module), attr)
+    raise AttributeError(f"module 'sprag_atlas' has no attribute {name!r}")
