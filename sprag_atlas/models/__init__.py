@@ -1,1 +1,271 @@
-"""The paper's models: pure functions of numpy arrays."""
+"""The paper's models as pure functions of numpy arrays.
+
+:func:`evaluate_grid` evaluates a model over the outer product of 1-D axes (what a
+sweep chunk is); :func:`evaluate_points` over broadcast arrays; :func:`point` at one
+point, with the derived quantities.  Parameters:
+
+========  =====================================================  ==============
+name      meaning                                                 models
+========  =====================================================  ==============
+eps       sprag parameter 1 - mu0 tan(theta) (Eq. 12)              all
+theta     inclination angle [deg], 0 < theta < 180 (or eps)        all
+mu0       friction coefficient at steady sliding, > 0              all
+sigma     stiffness ratio k2/k, > 0 (Eq. 33)                       1d, 2d
+beta      friction-velocity slope C_mu L / sqrt(m k2) (Eq. 14)     1d, 2d
+gamma     contact stiffness ratio kc/k, > 0 (Eq. 34)               2d
+========  =====================================================  ==============
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Mapping
+
+import numpy as np
+
+from ..errors import InputError
+from . import exact
+from . import regimes as R
+from .geometry import (
+    GEOMETRY_EPS,
+    GEOMETRY_THETA,
+    eps_from_theta,
+    theta_from_eps,
+    trig_from_eps,
+    trig_from_theta,
+)
+from .kernels import FIXED, grid_1d, grid_2d, grid_static, undecided_indices
+
+MODELS = ("static", "1d", "2d")
+PARAMETERS = {
+    "static": ("mu0",),
+    "1d": ("mu0", "sigma", "beta"),
+    "2d": ("mu0", "sigma", "beta", "gamma"),
+}
+OUTPUTS = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
+OUTPUTS_BY_MODEL = {
+    "static": ("regime", "normal_force_ratio"),
+    "1d": OUTPUTS,
+    "2d": OUTPUTS,
+}
+NROOTS = {"1d": 2, "2d": 4}
+#: the method recorded in output files
+METHOD = {
+    "static": "closed form, Eq. 1",
+    "1d": "closed form, Eq. 38 in stable form; exact-sign criteria (Eqs. 37-46)",
+    "2d": "closed form, Eq. 49 (beta = 0); real quartic factorisation with Newton "
+    "refinement (beta != 0); exact-sign criteria (Eqs. 47-52, Routh-Hurwitz)",
+}
+
+
+def _check_values(name: str, v: np.ndarray) -> None:
+    if v.size == 0:
+        raise InputError(name, "no values given")
+    if not np.all(np.isfinite(v)):
+        raise InputError(name, "must be finite (got NaN or infinity)")
+    if name in ("mu0", "sigma", "gamma") and not np.all(v > 0):
+        raise InputError(name, f"must be > 0, got {float(v[~(v > 0)][0])!r}")
+    if name == "theta" and not np.all((v > 0) & (v < 180)):
+        bad = float(v[~((v > 0) & (v < 180))][0])
+        raise InputError(name, f"must be in (0, 180) degrees, got {bad!r}")
+
+
+def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
+    if model not in MODELS:
+        raise InputError("model", f"unknown model {model!r}; allowed: static, 1d, 2d")
+    names = set(names)
+    geo = [n for n in ("eps", "theta") if n in names]
+    if len(geo) == 2:
+        raise InputError("theta", "give eps or theta, not both")
+    if not geo:
+        raise InputError("eps", "the geometry is missing: give eps or theta")
+    wanted = (geo[0],) + PARAMETERS[model]
+    for n in names:
+        if n not in wanted:
+            if n == "gamma":
+                raise InputError("gamma", f"the {model} model has no contact stiffness gamma")
+            if n in ("sigma", "beta"):
+                raise InputError(n, f"the {model} model has no parameter {n}")
+            raise InputError(
+                n, "unknown parameter; allowed: eps, theta, mu0, sigma, beta, gamma"
+            )
+    for n in wanted:
+        if n not in names:
+            raise InputError(n, f"missing: the {model} model needs {', '.join(wanted)}")
+    kind = GEOMETRY_EPS if geo[0] == "eps" else GEOMETRY_THETA
+    return kind, wanted
+
+
+def evaluate_grid(
+    model: str,
+    axes: list[tuple[str, np.ndarray]] | Mapping[str, np.ndarray],
+    fixed: Mapping[str, float] | None = None,
+    outputs: Collection[str] = ("regime",),
+    dtype=np.float64,
+) -> dict[str, np.ndarray]:
+    """Evaluate ``model`` on the outer product of ``axes`` (in order), ``fixed`` held.
+
+    Returns ``regime`` (int8, one of :data:`.regimes.REGIME_NAMES`), and as asked
+    ``growth_rate`` (largest Re lambda), ``frequency`` (|Im| of that eigenvalue),
+    ``eig_real``/``eig_imag`` (trailing dimension ``root``, sorted by descending
+    real, then imaginary part), ``ill_conditioned`` (int8: 1 where a root's
+    relative condition number exceeds 1e3, so its last ~3 digits are not assured),
+    and ``normal_force_ratio`` (N/L).  Eigen values and N/L are NaN where there is no
+    steady sliding.  A regime-only evaluation computes no eigenvalues for 1d, and for
+    2d only where the exact criteria leave the rightmost root's type open.
+    Time is the paper's dimensionless tau = t sqrt(k2/m).
+    """
+    axes = list(axes.items()) if isinstance(axes, Mapping) else list(axes)
+    fixed = dict(fixed or {})
+    outputs = set(outputs)
+    names = [n for n, _ in axes] + list(fixed)
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise InputError(dup, "given twice (as an axis and fixed, or twice)")
+    kind, wanted = _resolve(model, names)
+    if len(axes) > 5:
+        raise InputError("axes", "at most 5 swept axes")
+    allowed = OUTPUTS_BY_MODEL[model]
+    for o in outputs:
+        if o not in allowed:
+            raise InputError("vars", f"unknown output {o!r} for the {model} model; allowed: {', '.join(allowed)}")
+    dtype = np.dtype(dtype)
+    if dtype not in (np.float64, np.float32):
+        raise InputError("dtype", "allowed: float64, float32")
+
+    values: dict[str, np.ndarray] = {}
+    dims: dict[str, int] = {}
+    shape = [1] * 5
+    for d, (n, v) in enumerate(axes):
+        arr = np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
+        _check_values(n, arr)
+        values[n], dims[n] = arr, d
+        shape[d] = arr.size
+    for n, v in fixed.items():
+        arr = np.asarray([v], dtype=np.float64).ravel()
+        if arr.size != 1:
+            raise InputError(n, "a fixed parameter takes one number")
+        _check_values(n, arr)
+        values[n], dims[n] = arr, FIXED
+    out_shape = tuple(shape[: len(axes)])
+    flat = _run(model, kind, [values[n] for n in wanted], [dims[n] for n in wanted], shape,
+                outputs, dtype)
+    return {k: v.reshape(out_shape + v.shape[1:]) for k, v in flat.items()}
+
+
+def evaluate_points(model: str, outputs: Collection[str] = ("regime",), dtype=np.float64,
+                    **params) -> dict[str, np.ndarray]:
+    """Evaluate ``model`` where the parameter arrays broadcast against each other."""
+    kind, wanted = _resolve(model, params)
+    for o in outputs:
+        if o not in OUTPUTS_BY_MODEL[model]:
+            raise InputError("vars", f"unknown output {o!r} for the {model} model")
+    arrays = np.broadcast_arrays(*[np.asarray(params[n], dtype=np.float64) for n in wanted])
+    shape = arrays[0].shape
+    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
+    for n, v in zip(wanted, flat):
+        _check_values(n, v)
+    # a 1-D "grid" of n points along which every parameter varies
+    out = _run(model, kind, flat, [0] * len(wanted), [flat[0].size, 1, 1, 1, 1],
+               set(outputs), np.dtype(dtype))
+    return {k: v.reshape(shape + v.shape[1:]) for k, v in out.items()}
+
+
+_EXACT = {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regime_2d}
+
+
+def _run(model, kind, vals, dims, shape, outputs, dtype) -> dict[str, np.ndarray]:
+    """Call the kernel of ``model`` and arbitrate the undecided labels exactly (flat arrays)."""
+    dim_arr = np.array(list(dims) + [FIXED] * (5 - len(dims)), np.int64)
+    shape_arr = np.array(shape, np.int64)
+    npts = math.prod(shape)
+    want_nl = "normal_force_ratio" in outputs
+    want_roots = bool(outputs & {"growth_rate", "frequency", "eigenvalues"}) and model != "static"
+    nroot = NROOTS.get(model, 1)
+    m = npts if want_roots else 0
+    regime = np.empty(npts, np.int8)
+    nl = np.empty(npts if want_nl else 0)
+    rre = np.empty((m, nroot))
+    rim = np.empty((m, nroot))
+    growth = np.empty(m)
+    freq = np.empty(m)
+    ill = np.empty(m, np.int8)
+    if model == "static":
+        grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, regime, nl, want_nl)
+    elif model == "1d":
+        grid_1d(kind, *vals, dim_arr, shape_arr, regime, rre, rim, growth, freq, nl, ill,
+                want_roots, want_nl)
+    else:
+        grid_2d(kind, *vals, dim_arr, shape_arr, regime, rre, rim, growth, freq, nl, ill,
+                want_roots, want_nl)
+
+    todo = undecided_indices(regime)
+    if todo.size:
+        index = np.unravel_index(todo, shape_arr)
+        for j, flat in enumerate(todo):
+            p = [float(v[index[d][j]]) if d != FIXED else float(v[0]) for v, d in zip(vals, dims)]
+            regime[flat] = _EXACT[model](kind, *p)
+            if regime[flat] == R.NO_STEADY_SLIDING:
+                if want_nl:
+                    nl[flat] = np.nan
+                if want_roots:
+                    rre[flat] = rim[flat] = np.nan
+                    growth[flat] = freq[flat] = np.nan
+
+    result: dict[str, np.ndarray] = {}
+    if "regime" in outputs or not outputs:
+        result["regime"] = regime
+    if want_nl:
+        result["normal_force_ratio"] = nl.astype(dtype, copy=False)
+    if want_roots:
+        if "growth_rate" in outputs:
+            result["growth_rate"] = growth.astype(dtype, copy=False)
+        if "frequency" in outputs:
+            result["frequency"] = freq.astype(dtype, copy=False)
+        if "eigenvalues" in outputs:
+            result["eig_real"] = rre.astype(dtype, copy=False)
+            result["eig_imag"] = rim.astype(dtype, copy=False)
+        result["ill_conditioned"] = ill
+    return result
+
+
+def point(model: str = "1d", **params) -> dict:
+    """One point's regime, eigenvalues, N/L and the derived theta, eps and delta."""
+    for n, v in params.items():
+        if np.ndim(v) != 0:
+            raise InputError(n, "point() takes one number per parameter")
+    outputs = ("regime", "normal_force_ratio") if model == "static" else OUTPUTS
+    res = evaluate_points(model, outputs=outputs, **params)
+    mu0 = float(params["mu0"])
+    if "eps" in params:
+        eps = float(params["eps"])
+        theta = theta_from_eps(eps, mu0)
+    else:
+        theta = float(params["theta"])
+        eps = eps_from_theta(theta, mu0)
+    out = {
+        "model": model,
+        "regime": R.regime_name(int(res["regime"][()])),
+        "normal_force_ratio": float(res["normal_force_ratio"][()]),
+        "theta_deg": theta,
+        "eps": eps,
+        "mu0": mu0,
+    }
+    if model != "static":
+        sigma = float(params["sigma"])
+        cc, _ = trig_from_eps(eps, mu0) if "eps" in params else trig_from_theta(theta)
+        out["delta"] = cc * cc / sigma
+        out["sigma"] = sigma
+        out["beta"] = float(params["beta"])
+        if model == "2d":
+            out["gamma"] = float(params["gamma"])
+        er = np.asarray(res["eig_real"]).ravel()
+        ei = np.asarray(res["eig_imag"]).ravel()
+        out["eigenvalues"] = [[float(a), float(b)] for a, b in zip(er, ei)]
+        out["growth_rate"] = float(res["growth_rate"][()])
+        out["frequency"] = float(res["frequency"][()])
+        out["ill_conditioned"] = bool(res["ill_conditioned"][()])
+    return out
+
+
+__all__ = ["evaluate_grid", "evaluate_points", "point", "MODELS", "OUTPUTS", "METHOD"]

@@ -1,0 +1,169 @@
+"""Exact arbitration of the regime labels the floating-point filter could not decide.
+
+The kernels decide every sign with a rigorous error bound (:mod:`.criteria`); the
+rare points where the bound straddles zero -- on or within rounding of a regime
+boundary -- come here.  From (eps, mu0) every criterion is a rational function of
+the float inputs, evaluated exactly with :class:`fractions.Fraction`; from theta the
+trigonometric values are computed to 100 digits with mpmath, and a value below
+1e-80 of its scale counts as zero (a boundary point).  The rightmost-root question
+of the 2-DOF model with beta != 0 is answered from mpmath roots at 60 digits of the
+exactly formed characteristic polynomial.
+
+These functions are the slow, obviously-correct mirror of the kernels' logic, and
+the tests also use them as references.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import mpmath
+
+from . import regimes as R
+from .geometry import GEOMETRY_EPS
+
+_MP_DPS = 100
+_ROOT_DPS = 60
+
+
+def _mpf(v):
+    """An mpf at the working precision from a Fraction or an mpf."""
+    if isinstance(v, Fraction):
+        return mpmath.mpf(v.numerator) / v.denominator
+    return mpmath.mpf(v)
+
+
+def _sign_exact(v) -> int:
+    return (v > 0) - (v < 0)
+
+
+class _Exact:
+    """Exact (Fraction) or 100-digit (mpmath) arithmetic for one geometry."""
+
+    def __init__(self, kind: int, g: float, mu0: float):
+        self.rational = kind == GEOMETRY_EPS
+        if self.rational:
+            eps = Fraction(g)
+            mu = Fraction(mu0)
+            p = mu * mu + (1 - eps) ** 2
+            self.c2 = mu * mu / p
+            self.sc = mu * (1 - eps) / p
+            self.s2 = (1 - eps) ** 2 / p
+            self.epsc2 = eps * self.c2
+            self.mu0 = mu
+        else:
+            with mpmath.workdps(_MP_DPS):
+                th = mpmath.mpf(g) * mpmath.pi / 180
+                c = mpmath.cos(th)
+                s = mpmath.sin(th)
+                self.c2 = c * c
+                self.sc = s * c
+                self.s2 = s * s
+                self.mu0 = mpmath.mpf(mu0)
+                self.epsc2 = self.c2 - self.mu0 * self.sc
+
+    def num(self, x):
+        return Fraction(x) if self.rational else mpmath.mpf(x)
+
+    def sign(self, v, scale) -> int:
+        if self.rational:
+            return _sign_exact(v)
+        with mpmath.workdps(_MP_DPS):
+            if abs(v) <= mpmath.mpf(10) ** -80 * abs(scale):
+                return 0
+            return _sign_exact(v)
+
+
+def regime_static(kind: int, g: float, mu0: float) -> int:
+    """Static model label (Eq. 1): steady sliding iff 1 - mu tan(theta) > 0."""
+    x = _Exact(kind, g, mu0)
+    with mpmath.workdps(_MP_DPS):
+        s = x.sign(x.epsc2, x.c2 + abs(x.mu0 * x.sc))
+    return R.MARGINAL if s > 0 else R.NO_STEADY_SLIDING
+
+
+def regime_1d(kind: int, g: float, mu0: float, sigma: float, beta: float) -> int:
+    """1-DOF label (Eqs. 37-46) in exact arithmetic."""
+    x = _Exact(kind, g, mu0)
+    with mpmath.workdps(_MP_DPS):
+        sg = x.num(sigma)
+        s1 = sg + x.epsc2
+        if x.sign(s1, sg + abs(x.c2) + abs(x.mu0 * x.sc)) <= 0:
+            return R.NO_STEADY_SLIDING
+        if beta == 0:
+            return R.MARGINAL
+        bt = x.num(beta)
+        t1 = bt * bt * (sg + x.c2) ** 2 * sg
+        t2 = 4 * s1**3
+        real = x.sign(t1 - t2, t1 + t2) >= 0
+    if beta < 0:
+        return R.SOURCE if real else R.SPIRAL_OUT
+    return R.SINK if real else R.SPIRAL_IN
+
+
+def characteristic_2d(kind, g, mu0, sigma, beta, gamma):
+    """(x, [a0, a1, a2, a3], S2) in exact / 100-digit arithmetic."""
+    x = _Exact(kind, g, mu0)
+    with mpmath.workdps(_MP_DPS):
+        sg, gm, bt = x.num(sigma), x.num(gamma), x.num(beta)
+        s2v = sg * gm + gm * x.epsc2 + sg * x.s2
+        b = bt * gm * (sg + x.c2) / s2v if s2v != 0 else None
+        a2 = (1 + gm + sg) / sg
+        a1 = b * (x.s2 + gm) / sg if b is not None else None
+        a0 = s2v / sg / sg
+    return x, [a0, a1, a2, b], s2v
+
+
+def regime_2d(kind: int, g: float, mu0: float, sigma: float, beta: float, gamma: float) -> int:
+    """2-DOF label (Eqs. 47-52 at beta = 0; rightmost root otherwise) in exact arithmetic."""
+    x, coef, s2v = characteristic_2d(kind, g, mu0, sigma, beta, gamma)
+    with mpmath.workdps(_MP_DPS):
+        sg, gm = x.num(sigma), x.num(gamma)
+        scale = sg * gm + gm * (abs(x.c2) + abs(x.mu0 * x.sc)) + sg * x.s2
+        if x.sign(s2v, scale) <= 0:
+            return R.NO_STEADY_SLIDING
+        if beta == 0:
+            disc = (1 + gm - sg) ** 2 + 4 * sg * x.c2 - 4 * gm * x.epsc2
+            dscale = (1 + gm + sg) ** 2 + 4 * sg * x.c2 + 4 * gm * (abs(x.c2) + abs(x.mu0 * x.sc))
+            return R.SPIRAL_OUT if x.sign(disc, dscale) < 0 else R.MARGINAL
+        if beta > 0:
+            cs = x.sign(x.sc, 1) * x.sign(x.sc + x.mu0 * gm, abs(x.sc) + x.mu0 * gm)
+            if cs < 0:
+                return R.SPIRAL_OUT
+            if cs == 0:
+                return R.MARGINAL
+    real = leading_root_is_real(coef)
+    if beta < 0:
+        return R.SOURCE if real else R.SPIRAL_OUT
+    return R.SINK if real else R.SPIRAL_IN
+
+
+def leading_root_is_real(coef) -> bool:
+    """Is the rightmost root of l^4 + a3 l^3 + a2 l^2 + a1 l + a0 real? (60 digits).
+
+    A tie in real part between a real root and a complex pair counts as complex.
+    """
+    a0, a1, a2, a3 = coef
+    with mpmath.workdps(_ROOT_DPS):
+        roots = mpmath.polyroots(
+            [_mpf(a0), _mpf(a1), _mpf(a2), _mpf(a3), 1], maxsteps=400, extraprec=400, asc=True
+        )
+        roots = [mpmath.mpc(r) for r in roots]
+        scale = max(abs(r) for r in roots)
+        tiny = mpmath.mpf(10) ** -(_ROOT_DPS - 15) * scale
+        lead = max(r.real for r in roots)
+        top = [r for r in roots if abs(r.real - lead) <= tiny]
+        return all(abs(r.imag) <= tiny for r in top)
+
+
+def roots_2d_reference(kind, g, mu0, sigma, beta, gamma, dps: int = 50):
+    """The four roots at ``dps`` digits, sorted by descending real then imaginary part."""
+    x, coef, s2v = characteristic_2d(kind, g, mu0, sigma, beta, gamma)
+    a0, a1, a2, a3 = coef
+    with mpmath.workdps(dps + 20):
+        roots = mpmath.polyroots(
+            [_mpf(a0), _mpf(a1), _mpf(a2), _mpf(a3), 1],
+            maxsteps=400, extraprec=4 * dps + 200, asc=True,
+        )
+        roots = [mpmath.mpc(r) for r in roots]
+        return sorted(roots, key=lambda r: (-r.real, -r.imag))

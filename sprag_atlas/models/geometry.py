@@ -1,0 +1,124 @@
+"""Geometry of the inclined spring: from (eps, mu0) or (theta, mu0) to cos^2, sin*cos, sin^2.
+
+The atlas coordinates are the sprag parameter (Eq. 12)
+
+    eps = 1 - mu0 * tan(theta)
+
+and the inclination angle theta (degrees here; only theta mod 180 deg matters).  Every
+model needs only the three squares and products
+
+    c2 = cos^2(theta),   sc = sin(theta) cos(theta),   s2 = sin^2(theta)
+
+and the product eps*cos^2(theta) (= cos^2 - mu0 sin cos), which stays finite where
+eps itself does not (theta -> 90 deg, eps -> -inf).  Writing the models in these
+quantities instead of tan(theta) keeps theta = 90 deg exact (c2 = sc = 0) and avoids
+the cancellation of ``1 - mu0*tan(theta)`` near the sprag angles.
+
+From eps: tan(theta) = (1 - eps)/mu0, so with h = hypot(mu0, 1 - eps)
+
+    cos = mu0/h,  sin = (1 - eps)/h        (theta taken in [0, 180) deg)
+
+From theta: the angle is reduced in degrees, exactly, to |y| <= 45 deg before the
+conversion to radians, so that cos(theta) keeps its full relative accuracy within
+1e-9 rad of 90 deg (the naive ``cos(radians(theta))`` loses it: cos(pi/2) = 6e-17).
+
+Each function also returns a bound on the absolute rounding error of what it returns;
+the exact-sign predicates of :mod:`sprag_atlas.models.criteria` start from it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from numba import njit
+
+#: unit roundoff of float64
+U = 2.0**-53
+#: pi/180 rounded to float64
+_DEG = math.pi / 180.0
+#: relative error bound (in units of U) of the c2, sc, s2 returned below; the
+#: operations are: hypot (<1 ulp), a division (0.5 ulp), a product (0.5 ulp), and the
+#: subtraction 1 - eps (0.5 ulp) -- or, from theta, sin/cos (<1 ulp) of an argument
+#: with 1.5 ulp error.  10 leaves a margin of more than 2x.
+GEOMETRY_ERROR_ULPS = 10.0
+
+GEOMETRY_EPS = 0
+GEOMETRY_THETA = 1
+
+
+@njit(nogil=True, cache=True, inline="always")
+def trig_from_eps(eps, mu0):
+    """cos(theta), sin(theta) with theta in [0, 180) deg from tan(theta) = (1 - eps)/mu0."""
+    one_minus = 1.0 - eps
+    h = math.hypot(mu0, one_minus)
+    return mu0 / h, one_minus / h
+
+
+@njit(nogil=True, cache=True, inline="always")
+def trig_from_theta(theta_deg):
+    """(cos, sin) of theta [deg], up to a common sign (theta mod 180 is what matters).
+
+    The reduction to |y| <= 45 deg is exact: fmod is exact, and x - 180, 90 - x,
+    -90 - x are exact by Sterbenz's lemma in the ranges where they are used.
+    """
+    x = np.fmod(theta_deg, 180.0)  # exact; in (-180, 180)
+    if x > 90.0:
+        x = x - 180.0
+    elif x <= -90.0:
+        x = x + 180.0
+    # now x in (-90, 90]
+    if x > 45.0:
+        y = (90.0 - x) * _DEG
+        return math.sin(y), math.cos(y)
+    if x < -45.0:
+        # cos(-90 - y) = -sin(y), sin(-90 - y) = -cos(y); flip both signs
+        y = (-90.0 - x) * _DEG
+        return math.sin(y), math.cos(y)
+    y = x * _DEG
+    return math.cos(y), math.sin(y)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def geometry(kind, g, mu0):
+    """(c2, sc, s2, epsc2, epsc2_err, scale_epsc2) for geometry value g of ``kind``.
+
+    ``kind`` is GEOMETRY_EPS (g = eps) or GEOMETRY_THETA (g = theta in degrees).
+    ``epsc2`` = eps*cos^2(theta) = cos^2 - mu0*sin*cos; ``epsc2_err`` bounds its
+    absolute error; ``scale_epsc2`` is the sum of the absolute values of the terms it
+    was formed from (its condition relative to the inputs is scale/|epsc2|).
+    The errors of c2, sc, s2 are bounded by GEOMETRY_ERROR_ULPS*U times their values.
+    """
+    if kind == GEOMETRY_EPS:
+        c, s = trig_from_eps(g, mu0)
+        c2 = c * c
+        sc = s * c
+        s2 = s * s
+        epsc2 = g * c2
+        err = (GEOMETRY_ERROR_ULPS + 1.0) * U * abs(epsc2)
+        return c2, sc, s2, epsc2, err, abs(epsc2)
+    c, s = trig_from_theta(g)
+    c2 = c * c
+    sc = s * c
+    s2 = s * s
+    m = mu0 * sc
+    epsc2 = c2 - m
+    scale = c2 + abs(m)
+    err = GEOMETRY_ERROR_ULPS * U * scale + 2.0 * U * scale
+    return c2, sc, s2, epsc2, err, scale
+
+
+def eps_from_theta(theta_deg, mu0):
+    """eps = 1 - mu0 tan(theta) (Eq. 12); -inf or +inf at theta = 90 deg exactly."""
+    c, s = trig_from_theta(float(theta_deg))
+    if c == 0.0:
+        return -math.inf if mu0 * s > 0 else math.inf
+    return 1.0 - mu0 * s / c
+
+
+def theta_from_eps(eps, mu0):
+    """theta [deg] in [0, 180) with tan(theta) = (1 - eps)/mu0."""
+    c, s = trig_from_eps(float(eps), float(mu0))
+    t = math.degrees(math.atan2(s, c))  # in (-90, 90]
+    return t + 180.0 if t < 0 else t

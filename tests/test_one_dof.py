@@ -1,0 +1,182 @@
+"""1-DOF model: closed forms against the dimensional eigen-solve, exact labels, paper values."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from dimensional import (
+    atlas_coordinates,
+    dimensionless_eigenvalues,
+    normal_force_ratio,
+    random_parameters,
+)
+
+from sprag_atlas.models import evaluate_grid, evaluate_points, exact, point
+from sprag_atlas.models import regimes as R
+from sprag_atlas.models.geometry import GEOMETRY_EPS, GEOMETRY_THETA
+
+FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
+
+
+def _match(a, b):
+    """Greatest relative distance between two root sets, matched greedily."""
+    b = list(b)
+    worst = 0.0
+    for z in a:
+        j = min(range(len(b)), key=lambda k: abs(b[k] - z))
+        worst = max(worst, abs(b[j] - z) / max(abs(z), 1e-300))
+        b.pop(j)
+    return worst
+
+
+@pytest.mark.parametrize("geometry", ["eps", "theta"])
+def test_roots_match_dimensional_eigen_solve(geometry):
+    rng = np.random.default_rng(20261213)
+    checked = 0
+    for _ in range(300):
+        p = random_parameters(rng)
+        eps, mu0, sigma, beta, _, theta = atlas_coordinates(p)
+        geo = {"eps": eps} if geometry == "eps" else {"theta": theta}
+        r = evaluate_points("1d", FULL, mu0=mu0, sigma=sigma, beta=beta, **geo)
+        one_plus_eps_delta = 1 + eps * math.cos(p["theta"]) ** 2 / sigma
+        if one_plus_eps_delta <= 1e-6:
+            assert r["regime"][()] == R.NO_STEADY_SLIDING
+            assert np.isnan(r["eig_real"]).all() and np.isnan(r["normal_force_ratio"][()])
+            continue
+        ref = dimensionless_eigenvalues("1d", p)
+        got = r["eig_real"] + 1j * r["eig_imag"]
+        if r["ill_conditioned"][()]:
+            continue
+        assert _match(got, ref) < 1e-9  # eigvals of the Jacobian is the weaker side
+        assert r["normal_force_ratio"][()] == pytest.approx(normal_force_ratio("1d", p), rel=1e-10)
+        assert r["growth_rate"][()] == pytest.approx(ref[0].real, rel=1e-8, abs=1e-12)
+        checked += 1
+    assert checked > 150
+
+
+def test_labels_follow_the_eigenvalues():
+    rng = np.random.default_rng(7)
+    n = 4000
+    eps = rng.uniform(-3, 1.5, n)
+    sigma = 10 ** rng.uniform(-2, 1, n)
+    beta = rng.uniform(-3, 3, n)
+    r = evaluate_points("1d", FULL, eps=eps, mu0=0.7, sigma=sigma, beta=beta)
+    lam = r["eig_real"] + 1j * r["eig_imag"]
+    for i in range(n):
+        code = r["regime"][i]
+        if code == R.NO_STEADY_SLIDING:
+            c2 = 0.49 / (0.49 + (1 - eps[i]) ** 2)
+            assert 1 + eps[i] * c2 / sigma[i] <= 1e-12
+            continue
+        lead = lam[i, 0]
+        if code == R.SOURCE:
+            assert lead.imag == 0 and lead.real > 0 and lam[i, 1].real > 0
+        elif code == R.SINK:
+            assert lead.imag == 0 and lead.real < 0
+        elif code == R.SPIRAL_OUT:
+            assert lead.imag > 0 and lead.real > 0
+        elif code == R.SPIRAL_IN:
+            assert lead.imag > 0 and lead.real < 0
+        else:
+            raise AssertionError(code)
+
+
+def test_beta_zero_is_exactly_marginal():
+    eps = np.linspace(-0.5, 0.99, 101)
+    r = evaluate_grid("1d", [("eps", eps)], {"mu0": 0.7, "sigma": 0.3, "beta": 0.0}, FULL)
+    ok = r["regime"] != R.NO_STEADY_SLIDING
+    assert (r["regime"][ok] == R.MARGINAL).all()
+    assert (r["eig_real"][ok] == 0.0).all() and not np.signbit(r["eig_real"][ok]).any()
+    assert (r["growth_rate"][ok] == 0.0).all()
+
+
+def test_case_boundaries_are_decided_exactly():
+    # sigma chosen so that 1 + eps*delta = 0 exactly in rationals: at eps = -1, mu0 = 1,
+    # cos^2 = 1/(1 + 4) -> delta = 1/(5 sigma); sigma = 1/5 makes 1 + eps*delta = 0.
+    # 0.2 is not exactly 1/5 in binary: the exact label follows the float inputs.
+    r = point("1d", eps=-1.0, mu0=1.0, sigma=0.2, beta=-1.0)
+    s1 = exact.regime_1d(GEOMETRY_EPS, -1.0, 1.0, 0.2, -1.0)
+    assert R.regime_code(r["regime"]) == s1
+    # eps = -1, mu0 = 1, sigma = 0.25 (exact in binary): 1 + eps delta = 1 - 0.8 = 0.2;
+    # critical damping beta^2 (1+delta)^2 = 4 (1+eps delta)^3 -> beta = 2*0.2^1.5/1.8^2
+    beta_c = 2 * 0.2**1.5 / 1.8**2
+    for beta in np.nextafter(beta_c, [-np.inf, np.inf]).tolist() + [beta_c]:
+        got = evaluate_points("1d", ["regime"], eps=-1.0, mu0=1.0, sigma=0.25, beta=-beta)
+        assert got["regime"][()] == exact.regime_1d(GEOMETRY_EPS, -1.0, 1.0, 0.25, -beta)
+
+
+def test_exact_arbitration_on_a_grid_through_the_sprag_curve():
+    # points exactly on the sprag curve: sigma = -eps cos^2 with binary-exact values
+    # eps = -3, mu0 = 4: cos^2 = 16/(16 + 16) = 1/2, sigma = 1.5 -> 1 + eps delta = 0
+    r = evaluate_grid("1d", [("sigma", np.array([1.5 - 2**-50, 1.5, 1.5 + 2**-50]))],
+                      {"eps": -3.0, "mu0": 4.0, "beta": -0.1}, ["regime"])
+    assert r["regime"].tolist()[:2] == [R.NO_STEADY_SLIDING, R.NO_STEADY_SLIDING]
+    assert r["regime"][2] in (R.SOURCE, R.SPIRAL_OUT)
+
+
+def test_theta_90_is_an_ordinary_point():
+    r = point("1d", theta=90.0, mu0=0.7, sigma=0.3, beta=-0.2)
+    assert r["eps"] == -math.inf
+    assert r["delta"] == 0.0
+    assert r["normal_force_ratio"] == 1.0
+    # delta = 0: u'' + beta u' + u = 0
+    ref = np.roots([1, -0.2, 1])
+    assert _match(np.array([complex(*z) for z in r["eigenvalues"]]), ref) < 1e-14
+    near = point("1d", theta=90.0 - 1e-7, mu0=0.7, sigma=0.3, beta=-0.2)
+    assert math.isfinite(near["normal_force_ratio"]) and near["regime"] == "spiral_out"
+
+
+def test_sprag_angles_at_mu0_07():
+    # Sec. 3.1: at mu0 = 0.7, as sigma -> 0 no steady sliding between ~55 and 90 deg
+    theta = np.array([54.0, 56.0, 70.0, 89.0, 89.99, 90.5])
+    r = evaluate_grid("1d", [("theta", theta)], {"mu0": 0.7, "sigma": 1e-6, "beta": -0.5}, ["regime"])
+    nss = r["regime"] == R.NO_STEADY_SLIDING
+    assert nss.tolist() == [False, True, True, True, True, False]
+    assert math.degrees(math.atan(1 / 0.7)) == pytest.approx(55.0, abs=0.1)
+
+
+def test_geometry_parameterisations_agree():
+    rng = np.random.default_rng(3)
+    theta = rng.uniform(1, 179, 500)
+    mu0 = rng.uniform(0.1, 1.5, 500)
+    eps = 1 - mu0 * np.tan(np.radians(theta))
+    a = evaluate_points("1d", FULL, theta=theta, mu0=mu0, sigma=0.4, beta=-0.3)
+    b = evaluate_points("1d", FULL, eps=eps, mu0=mu0, sigma=0.4, beta=-0.3)
+    assert (a["regime"] == b["regime"]).mean() > 0.99
+    ok = a["ill_conditioned"] == 0
+    np.testing.assert_allclose(a["eig_real"][ok], b["eig_real"][ok], rtol=1e-9, atol=1e-12)
+
+
+def test_labels_match_exact_reference_at_random():
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        eps = float(rng.uniform(-2, 1.2))
+        sigma = float(10 ** rng.uniform(-2, 1))
+        beta = float(rng.uniform(-2, 2))
+        got = evaluate_points("1d", ["regime"], eps=eps, mu0=0.7, sigma=sigma, beta=beta)
+        assert got["regime"][()] == exact.regime_1d(GEOMETRY_EPS, eps, 0.7, sigma, beta)
+        th = float(rng.uniform(1, 179))
+        got = evaluate_points("1d", ["regime"], theta=th, mu0=0.7, sigma=sigma, beta=beta)
+        assert got["regime"][()] == exact.regime_1d(GEOMETRY_THETA, th, 0.7, sigma, beta)
+
+
+@pytest.mark.parametrize(
+    "params, field",
+    [
+        ({"eps": 0.1, "mu0": 0.7, "sigma": -1.0, "beta": 0.0}, "sigma"),
+        ({"eps": 0.1, "mu0": 0.0, "sigma": 1.0, "beta": 0.0}, "mu0"),
+        ({"eps": float("nan"), "mu0": 0.7, "sigma": 1.0, "beta": 0.0}, "eps"),
+        ({"theta": 180.0, "mu0": 0.7, "sigma": 1.0, "beta": 0.0}, "theta"),
+        ({"eps": 0.1, "theta": 10.0, "mu0": 0.7, "sigma": 1.0, "beta": 0.0}, "theta"),
+        ({"eps": 0.1, "mu0": 0.7, "sigma": 1.0, "beta": 0.0, "gamma": 1.0}, "gamma"),
+        ({"eps": 0.1, "mu0": 0.7, "sigma": 1.0}, "beta"),
+    ],
+)
+def test_bad_input_names_the_field(params, field):
+    from sprag_atlas.errors import InputError
+
+    with pytest.raises(InputError) as err:
+        evaluate_points("1d", ["regime"], **params)
+    assert err.value.field == field
