@@ -124,6 +124,17 @@ def test_one_dof_sprag_curve_against_grid():
     _assert_curve_matches_columns(sigma, k_eff <= 0.0, b.sprag_sigma_1dof(eps, MU0))
 
 
+def test_sprag_eps_solves_the_sprag_curve_against_grid():
+    sigma = np.linspace(0.002, 0.2, 40)
+    eps = np.linspace(-30.0, 0.5, 3000)
+    k_eff, _ = _one_dof_stiffness_damping(eps[:, None], sigma[None, :], 1.0)
+    low, high = b.sprag_eps_1dof(sigma, MU0)
+    _assert_curve_matches_columns(eps, k_eff <= 0.0, np.stack([low, high], axis=1))
+    ok = np.isfinite(high)
+    np.testing.assert_allclose(b.sprag_sigma_1dof(high[ok], MU0), sigma[ok], rtol=1e-10)
+    np.testing.assert_allclose(b.sprag_sigma_1dof(low[ok], MU0), sigma[ok], rtol=1e-10)
+
+
 def test_one_dof_sprag_curve_in_theta_matches_eps_form():
     theta = np.linspace(56.0, 89.0, 30)
     np.testing.assert_allclose(
@@ -261,3 +272,18 @@ def test_mode_coupling_needs_eps_above_one_and_shrinks_with_gamma():
         low, high = b.mode_coupling_sigma_2dof(eps, MU0, gamma)
         widths.append(np.nansum(high - low) * (eps[1] - eps[0]))
     assert widths[0] < widths[1] < widths[2]
+
+
+def test_mode_coupling_onset_in_mu_of_fig13():
+    # Fig. 13 at θ = 1.8 rad, σ = γ = 1: the eigen-grid over μ flutters above μ*
+    theta = np.degrees(1.8)
+    mu_star = float(b.mode_coupling_mu_2dof(theta, 1.0, 1.0))
+    mu = np.linspace(0.01, 2.5, 500)
+    flutter = _two_dof_flutter(b.eps_from_theta(theta, mu), 1.0, 1.0, mu0=mu)
+    i = np.flatnonzero(np.diff(flutter.astype(int)))
+    assert i.size == 1 and mu[i[0]] <= mu_star <= mu[i[0] + 1]
+    assert flutter[-1]
+    # by hand from Eqs. 24-25: (K11 − K22)² + 4 K12 K21 = 0 with K11 = 1 + cos²θ,
+    # K22 = 1 + sin²θ, K12 = sc + μ, K21 = sc, sc = sin 1.8 cos 1.8 = −0.221260
+    assert mu_star == pytest.approx(0.804175 / (4 * 0.221260) + 0.221260, abs=1e-5)
+    assert np.isnan(b.mode_coupling_mu_2dof(60.0, 1.0, 1.0))  # none below 90°

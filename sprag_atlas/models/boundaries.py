@@ -42,6 +42,7 @@ __all__ = [
     "static_sprag_theta",
     "sprag_sigma_1dof",
     "sprag_sigma_1dof_theta",
+    "sprag_eps_1dof",
     "critical_sigma_1dof",
     "critical_eps_1dof",
     "sprag_angles_1dof",
@@ -51,6 +52,7 @@ __all__ = [
     "transition_eps_1dof",
     "sprag_sigma_2dof",
     "mode_coupling_sigma_2dof",
+    "mode_coupling_mu_2dof",
 ]
 
 
@@ -107,6 +109,24 @@ def sprag_sigma_1dof_theta(theta, mu0):
     t = np.radians(np.asarray(theta, dtype=float))
     sigma = np.cos(t) * (np.asarray(mu0, dtype=float) * np.sin(t) - np.cos(t))
     return np.where(sigma > 0.0, sigma, np.nan)
+
+
+def sprag_eps_1dof(sigma, mu0):
+    """The two ε (ε_low < ε_high < 0) on the 1-DOF sprag curve at given σ (Eq. 16).
+
+    σ = −ε μ0²/(μ0² + (1 − ε)²) is the quadratic σε² + (μ0² − 2σ)ε + σ(1 + μ0²) = 0.
+    No steady sliding for ε_low ≤ ε ≤ ε_high; NaN for σ > σ_c (no real root).
+    """
+    sigma = np.asarray(sigma, dtype=float)
+    mu0 = np.asarray(mu0, dtype=float)
+    b = mu0**2 - 2.0 * sigma
+    disc = b**2 - 4.0 * sigma**2 * (1.0 + mu0**2)
+    with np.errstate(invalid="ignore"):
+        root = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
+    # stable forms: the two roots have product 1 + μ0² and negative sum
+    high = -2.0 * sigma * (1.0 + mu0**2) / (b + root)
+    low = -(b + root) / (2.0 * sigma)
+    return low, high
 
 
 def critical_sigma_1dof(mu0):
@@ -273,3 +293,21 @@ def mode_coupling_sigma_2dof(eps, mu0, gamma):
     high = np.where(high > 0.0, high, np.nan)
     low = np.where(np.isfinite(high), np.maximum(low, 0.0), np.nan)
     return low, high
+
+
+def mode_coupling_mu_2dof(theta, sigma, gamma):
+    """The friction coefficient μ* at which mode coupling sets in (2-DOF, β = 0, Disc = 0).
+
+    At fixed θ [degrees], σ and γ, Disc = (1 + γ − σ)² + 4(σ − γε)cos²θ is linear in
+    ε = 1 − μ tan θ and vanishes at ε* = [σ + (1 + γ − σ)²/(4cos²θ)]/γ, so
+    μ* = (1 − ε*)/tan θ.  One can show ε* ≥ 1, so μ* > 0 only for θ > 90°, and then
+    Disc < 0 (Case III_2D) for μ > μ*.  NaN for θ ≤ 90°.  Fig. 13 (θ = 1.8 rad,
+    σ = γ = 1) has μ* ≈ 1.1299.
+    """
+    t = np.radians(np.asarray(theta, dtype=float))
+    sigma = np.asarray(sigma, dtype=float)
+    gamma = np.asarray(gamma, dtype=float)
+    cos2 = np.cos(t) ** 2
+    eps_star = (sigma + (1.0 + gamma - sigma) ** 2 / (4.0 * cos2)) / gamma
+    mu = (1.0 - eps_star) / np.tan(t)
+    return np.where(mu > 0.0, mu, np.nan)
