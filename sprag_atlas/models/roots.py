@@ -1,0 +1,670 @@
+"""Backward-stable roots of real quadratics and quartics, as numba kernels.
+
+The 2-DOF model's characteristic polynomial is the monic real quartic
+
+    p(x) = x^4 + a3 x^3 + a2 x^2 + a1 x + a0,
+
+needed at up to 1e8 parameter points per sweep.  The kernels here are scalar,
+allocation-free and inlinable, so a sweep kernel can call them point by point.
+All quantities are dimensionless.
+
+Method
+------
+``quartic_factor`` writes p as a product of two REAL monic quadratics
+``(x^2 + alpha1 x + beta1)(x^2 + alpha2 x + beta2)`` following Orellana & De
+Michele [1]_:
+
+1. Scale ``x = 2^k y`` (exact in binary floating point) so that
+   ``max_j |a_j|^(1/(4-j))`` lies in [1/2, 1): all roots then have modulus
+   below 2 and no intermediate quantity can overflow or underflow harmfully.
+   [1]_ instead rescales only when an intermediate overflows; scaling always
+   costs a few integer operations and removes every overflow branch.
+2. Write ``p = v^T M v`` with ``v = (x^2, x, 1)`` and a symmetric 3x3 matrix M
+   with one free entry ``l3 = a2/6 + phi/2`` (Eqs. 4, 12 of [1]_).  ``det M = 0``
+   is the depressed resolvent cubic ``phi^3 + g phi + h = 0`` (Eqs. 79-86);
+   its dominant (largest-modulus) root is taken, computed on the shifted
+   quartic ``p(y + s)`` (``s`` removes the y^2 or y^3 term, Eqs. 83, 87-88),
+   then polished by Newton's method.
+3. ``M = L D L^T`` with ``D = diag(1, d2, 0)`` gives
+   ``p = (x^2 + l1 x + l3)^2 + d2 (x + l2)^2``.  If ``d2 < 0`` this is a
+   difference of squares and factors over the reals (Eqs. 37-40); the smaller
+   coefficients of each kind are recomputed from the larger ones (Eq. 47).
+   Of the three algebraically equal expressions for ``(d2, l2)`` the one with
+   the smallest reconstruction error is kept (Eq. 28 ff.).
+4. If ``d2 > 0`` the two factors are complex conjugates of each other, i.e.
+   each contains one root of each conjugate pair (Eqs. 53-56).  [1]_ returns
+   the roots from these complex quadratics; here the roots ``z`` and ``w`` of
+   one complex factor are turned into the real quadratics
+   ``x^2 - 2 Re(z) x + |z|^2`` and ``x^2 - 2 Re(w) x + |w|^2``, so that the
+   factorisation is always real.
+5. Newton-Raphson on the four coefficient equations
+   ``alpha1 + alpha2 = a3``, ``beta1 + beta2 + alpha1 alpha2 = a2``,
+   ``alpha1 beta2 + alpha2 beta1 = a1``, ``beta1 beta2 = a0`` (Sec. 2.3 of
+   [1]_), stopped when the backward error stops decreasing.  The 4x4 Newton
+   system is solved in closed form (see ``_newton_step``), not through [1]_'s
+   explicit inverse Jacobian.
+
+Biquadratics (``a3 = a1 = 0``) are factored directly from the quadratic in
+``x^2``, so that purely imaginary roots come out with real parts exactly zero.
+
+References
+----------
+.. [1] A. G. Orellana and C. De Michele, "Algorithm 1010: Boosting efficiency
+   in solving quartic equations with no compromise in accuracy",
+   ACM Trans. Math. Softw. 46(2), 20 (2020).  doi:10.1145/3386241
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "quadratic_roots",
+    "quartic_factor",
+    "quartic_roots",
+    "quartic_roots_array",
+]
+
+#: Compilation options shared by every scalar kernel (fastmath stays off: the
+#: error-free recomputations below rely on IEEE semantics).
+_kernel = njit(nogil=True, cache=True, inline="always")
+
+#: Newton iteration caps.  Both iterations converge quadratically from the
+#: analytic starting values; the caps only bound the work in degenerate cases.
+_MAX_CUBIC_NEWTON = 8
+_MAX_FACTOR_NEWTON = 8
+
+#: Backward error of the starting factorisation above which the d2 = 0
+#: alternative is tried (see ``_initial_factors``); well-posed cases start
+#: near 1e-15, broken ones near 1.
+_RETRY_ERROR = 1e-6
+
+#: Exponent assigned to a zero coefficient when choosing the scale.
+_ZERO_EXPONENT = -100000
+
+#: Safe ranges for the unscaled quadratic formula (|h|^2 neither overflows nor
+#: underflows relative to q).
+_QUAD_HUGE = 2.0**500
+_QUAD_TINY = 2.0**-500
+_QUAD_Q_HUGE = 2.0**1000
+_QUAD_Q_TINY = 2.0**-1000
+
+
+# --------------------------------------------------------------------------
+# Quadratic
+# --------------------------------------------------------------------------
+
+
+@_kernel
+def _quadratic_core(h, q):
+    """Roots of ``x^2 - 2 h x + q`` for moderate h, q.
+
+    Returns ``(is_complex, u, v)``: for real roots u is the root of larger
+    modulus, ``u = h + sign(h) sqrt(h^2 - q)`` (no cancellation), and v = 0;
+    for complex roots ``u +- i v`` with ``u = h``, ``v = sqrt(q - h^2) > 0``.
+    """
+    disc = h * h - q
+    if disc >= 0.0:
+        return False, h + math.copysign(math.sqrt(disc), h), 0.0
+    return True, h, math.sqrt(-disc)
+
+
+@_kernel
+def quadratic_roots(p, q):
+    """Roots of the real monic quadratic ``x^2 + p x + q``.
+
+    With ``h = -p/2`` the discriminant is ``h^2 - q``.  Real roots are
+    ``x1 = h + sign(h) sqrt(h^2 - q)`` and ``x2 = q / x1`` (Vieta), which
+    avoids the cancellation of the textbook formula; complex roots are
+    ``h +- i sqrt(q - h^2)``, real part exactly ``-p/2``.  When ``h^2`` could
+    overflow or underflow, the formula is evaluated for ``x = 2^e y`` with
+    ``2^e ~ max(|h|, sqrt|q|)`` (exact scaling), and ``x2 = q / x1`` is
+    taken in the original scale so that a tiny root does not underflow.
+
+    Returns
+    -------
+    (re1, im1, re2, im2) : float
+        First root has the larger real part (then the larger imaginary part).
+    """
+    h = -0.5 * p
+    ah = abs(h)
+    aq = abs(q)
+    if ah <= _QUAD_HUGE and aq <= _QUAD_Q_HUGE and (ah >= _QUAD_TINY or aq >= _QUAD_Q_TINY):
+        is_complex, u, v = _quadratic_core(h, q)
+    else:
+        m = max(ah, math.sqrt(aq))
+        if m == 0.0:
+            return 0.0, 0.0, 0.0, 0.0
+        e = math.frexp(m)[1]
+        is_complex, u, v = _quadratic_core(math.ldexp(h, -e), math.ldexp(q, -2 * e))
+        u = math.ldexp(u, e)
+        v = math.ldexp(v, e)
+    if is_complex:
+        return u, v, u, -v
+    small = q / u if u != 0.0 else 0.0
+    if small > u:
+        return small, 0.0, u, 0.0
+    return u, 0.0, small, 0.0
+
+
+# --------------------------------------------------------------------------
+# Scaling
+# --------------------------------------------------------------------------
+
+
+@_kernel
+def _binary_exponent(v):
+    """``e`` with ``|v| = f 2^e``, ``1/2 <= f < 1``; very negative for v = 0."""
+    if v == 0.0:
+        return _ZERO_EXPONENT
+    return math.frexp(v)[1]
+
+
+@_kernel
+def _ceil_div(n, k):
+    """``ceil(n / k)`` for integers, k > 0."""
+    return -((-n) // k)
+
+
+@_kernel
+def _scale_exponent(a3, a2, a1, a0):
+    """k such that ``x = 2^k y`` makes every ``|a_j| / 2^(k (4 - j)) < 1``.
+
+    ``k = max_j ceil(e_j / (4 - j))`` with e_j the binary exponent of a_j, so
+    ``2^k`` is within a factor 2 of ``max_j |a_j|^(1/(4-j))``, a root-modulus
+    bound up to a factor 2 (Fujiwara).  0 for the zero polynomial.
+    """
+    k = max(
+        _binary_exponent(a3),
+        _ceil_div(_binary_exponent(a2), 2),
+        _ceil_div(_binary_exponent(a1), 3),
+        _ceil_div(_binary_exponent(a0), 4),
+    )
+    if k <= _ZERO_EXPONENT // 4:
+        return 0
+    return k
+
+
+# --------------------------------------------------------------------------
+# Resolvent cubic
+# --------------------------------------------------------------------------
+
+
+@_kernel
+def _depressed_cubic_dominant_root(g, h):
+    """Largest-modulus real root of ``t^3 + g t + h = 0`` (analytic).
+
+    With ``Q = -g/3``, ``R = -h/2`` the cubic is ``t^3 - 3 Q t - 2 R = 0``.
+    If ``R^2 < Q^3`` there are three real roots
+    ``2 sqrt(Q) cos((theta + 2 pi k)/3)``, ``theta = acos(R / Q^(3/2))``; the
+    dominant one is k = 0 for R >= 0 and k = 1 otherwise.  Else (Cardano)
+    the real root is ``A + Q/A`` with ``A^3 = R + sign(R) sqrt(R^2 - Q^3)``.
+    """
+    q_ = -g / 3.0
+    r_ = -0.5 * h
+    if r_ == 0.0:
+        return math.sqrt(3.0 * q_) if q_ > 0.0 else 0.0
+    qcube = q_ * q_ * q_
+    if r_ * r_ < qcube:
+        sqrt_q = math.sqrt(q_)
+        cos_theta = min(1.0, max(-1.0, r_ / (q_ * sqrt_q)))
+        theta = math.acos(cos_theta)
+        if r_ >= 0.0:
+            return 2.0 * sqrt_q * math.cos(theta / 3.0)
+        return 2.0 * sqrt_q * math.cos((theta + 2.0 * math.pi) / 3.0)
+    a_ = np.cbrt(r_ + math.copysign(math.sqrt(r_ * r_ - qcube), r_))
+    if a_ == 0.0:
+        return 0.0
+    return a_ + q_ / a_
+
+
+@_kernel
+def _polish_cubic_root(g, h, t):
+    """Newton iterations on ``t^3 + g t + h``, kept while |residual| drops."""
+    f = t * (t * t + g) + h
+    size = max(abs(t * t * t), abs(g * t), abs(h))
+    if abs(f) <= 2.220446049250313e-16 * size:
+        return t
+    for _ in range(_MAX_CUBIC_NEWTON):
+        df = 3.0 * t * t + g
+        if df == 0.0:
+            break
+        t_new = t - f / df
+        f_new = t_new * (t_new * t_new + g) + h
+        if not abs(f_new) < abs(f):
+            break
+        t = t_new
+        f = f_new
+        if f == 0.0:
+            break
+    return t
+
+
+@_kernel
+def _resolvent_root(a, b, c, d):
+    """Dominant root phi0 of the resolvent cubic of ``x^4 + a x^3 + b x^2 + c x + d``.
+
+    phi parametrises ``l3 = b/6 + phi/2`` and ``det M(l3) = 0`` reads
+    ``phi^3 + g phi + h = 0`` with (Eqs. 85-86 of [1]_)
+    ``g = a c - 4 d - b^2/3`` and
+    ``h = (8 d + a c - 2 b^2/9) b/3 - c^2 - a^2 d``.
+    phi is invariant under a shift ``x = y + s``, so g and h are evaluated on
+    the shifted coefficients, with s a root of ``6 s^2 + 3 a s + b = 0`` when
+    real (y^2 term vanishes), else ``s = -a/4`` (y^3 term vanishes)
+    (Eqs. 83, 87-88 of [1]_).
+    """
+    disc = 9.0 * a * a - 24.0 * b
+    if disc > 0.0:
+        s = -2.0 * b / (3.0 * a + math.copysign(math.sqrt(disc), a))
+    else:
+        s = -0.25 * a
+    aq = a + 4.0 * s  # Eq. 83
+    bq = b + 3.0 * s * (a + 2.0 * s)
+    cq = c + s * (2.0 * b + s * (3.0 * a + 4.0 * s))
+    dq = d + s * (c + s * (b + s * (a + s)))
+    bq2 = bq * bq
+    acq = aq * cq
+    g = acq - 4.0 * dq - bq2 / 3.0  # Eq. 85
+    h = (8.0 * dq + acq - 2.0 * bq2 / 9.0) * bq / 3.0 - cq * cq - dq * aq * aq  # Eq. 86
+    t = _depressed_cubic_dominant_root(g, h)
+    return _polish_cubic_root(g, h, t)
+
+
+# --------------------------------------------------------------------------
+# Backward errors
+# --------------------------------------------------------------------------
+
+
+@_kernel
+def _relative(residual, size):
+    """``|residual| / size``, 0 when every term is zero."""
+    if size == 0.0:
+        return abs(residual)
+    return abs(residual) / size
+
+
+@_kernel
+def _ldlt_error(b, c, d, l1, l2, l3, d2):
+    """Relative error of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2`` in b, c, d."""
+    rb = d2 + l1 * l1 + 2.0 * l3
+    rc = 2.0 * (d2 * l2 + l1 * l3)
+    rd = d2 * l2 * l2 + l3 * l3
+    return (
+        _relative(rb - b, abs(d2) + l1 * l1 + 2.0 * abs(l3) + abs(b))
+        + _relative(rc - c, 2.0 * (abs(d2 * l2) + abs(l1 * l3)) + abs(c))
+        + _relative(rd - d, abs(d2) * l2 * l2 + l3 * l3 + abs(d))
+    )
+
+
+@_kernel
+def _abc_error(a, b, c, al1, be1, al2, be2):
+    """Relative error of the factor product in the a3, a2, a1 coefficients."""
+    return (
+        _relative(al1 + al2 - a, abs(al1) + abs(al2) + abs(a))
+        + _relative(be1 + be2 + al1 * al2 - b, abs(be1) + abs(be2) + abs(al1 * al2) + abs(b))
+        + _relative(al1 * be2 + al2 * be1 - c, abs(al1 * be2) + abs(al2 * be1) + abs(c))
+    )
+
+
+@_kernel
+def _factor_error(a, b, c, d, al1, be1, al2, be2):
+    """Componentwise relative backward error of the factorisation.
+
+    Each coefficient equation's residual is divided by the sum of the moduli
+    of its terms, so the value is a few machine epsilons for a factorisation
+    that is exact up to rounding.
+    """
+    return _abc_error(a, b, c, al1, be1, al2, be2) + _relative(
+        be1 * be2 - d, abs(be1 * be2) + abs(d)
+    )
+
+
+# --------------------------------------------------------------------------
+# Starting factorisation
+# --------------------------------------------------------------------------
+
+
+@_kernel
+def _ldlt_terms(a, b, c, d, phi):
+    """``(l1, l2, l3, d2)`` of ``M = L D L^T`` for the resolvent root phi.
+
+    ``l1 = a/2`` (Eq. 4), ``l3 = b/6 + phi/2`` (Eq. 12),
+    ``d2 = 2b/3 - phi - l1^2`` (Eq. 20) and ``l2`` from ``2 d2 l2 = c - a l3``
+    or ``d2 l2^2 = d - l3^2``.  The three algebraically equal (d2, l2) pairs
+    are compared by reconstruction error (discussion after Eq. 28 of [1]_).
+    """
+    l1 = 0.5 * a
+    l3 = b / 6.0 + 0.5 * phi
+    two_d2_l2 = c - a * l3
+    d2_l2_sq = d - l3 * l3
+    d2_direct = 2.0 * b / 3.0 - phi - l1 * l1
+
+    best_l2 = 0.0
+    best_d2 = 0.0
+    best_err = math.inf
+    if d2_direct != 0.0:
+        l2 = two_d2_l2 / (2.0 * d2_direct)
+        err = _ldlt_error(b, c, d, l1, l2, l3, d2_direct)
+        if err < best_err:
+            best_l2, best_d2, best_err = l2, d2_direct, err
+    if two_d2_l2 != 0.0:
+        l2 = 2.0 * d2_l2_sq / two_d2_l2
+        if l2 != 0.0:
+            d2 = two_d2_l2 / (2.0 * l2)
+            err = _ldlt_error(b, c, d, l1, l2, l3, d2)
+            if err < best_err:
+                best_l2, best_d2, best_err = l2, d2, err
+        err = _ldlt_error(b, c, d, l1, l2, l3, d2_direct)
+        if err < best_err:
+            best_l2, best_d2, best_err = l2, d2_direct, err
+    return l1, best_l2, l3, best_d2
+
+
+@_kernel
+def _balance_betas(d, be1, be2):
+    """Recompute the smaller-modulus beta as ``d / beta_larger`` (Eq. 47)."""
+    if abs(be1) > abs(be2):
+        return be1, d / be1
+    if abs(be2) > abs(be1):
+        return d / be2, be2
+    return be1, be2
+
+
+@_kernel
+def _balance_alphas(a, b, c, al1, be1, al2, be2):
+    """Recompute the smaller-modulus alpha from the a3, a2 or a1 equation.
+
+    Candidates ``a - alpha_big``, ``(b - beta1 - beta2) / alpha_big`` and the
+    a1 equation solved for it; the one with the smallest error is kept
+    (Eqs. 47-50 of [1]_).
+    """
+    if abs(al1) < abs(al2):
+        best = a - al2
+        best_err = _abc_error(a, b, c, best, be1, al2, be2)
+        if al2 != 0.0:
+            cand = (b - be1 - be2) / al2
+            err = _abc_error(a, b, c, cand, be1, al2, be2)
+            if err < best_err:
+                best, best_err = cand, err
+        if be2 != 0.0:
+            cand = (c - al2 * be1) / be2
+            err = _abc_error(a, b, c, cand, be1, al2, be2)
+            if err < best_err:
+                best, best_err = cand, err
+        return best, al2
+    best = a - al1
+    best_err = _abc_error(a, b, c, al1, be1, best, be2)
+    if al1 != 0.0:
+        cand = (b - be1 - be2) / al1
+        err = _abc_error(a, b, c, al1, be1, cand, be2)
+        if err < best_err:
+            best, best_err = cand, err
+    if be1 != 0.0:
+        cand = (c - al1 * be2) / be1
+        err = _abc_error(a, b, c, al1, be1, cand, be2)
+        if err < best_err:
+            best, best_err = cand, err
+    return al1, best
+
+
+@_kernel
+def _conjugate_pair_factors(A, B):
+    """Real quadratics through the roots of the complex quadratic ``x^2 + A x + B``.
+
+    With roots z (larger modulus, no cancellation) and ``w = B / z`` the real
+    factors are ``x^2 - 2 Re(z) x + |z|^2`` and ``x^2 - 2 Re(w) x + |w|^2``:
+    the conjugate factor of ``x^2 + A x + B`` supplies conj(z) and conj(w).
+    """
+    h = -0.5 * A
+    root = cmath.sqrt(h * h - B)
+    if h.real * root.real + h.imag * root.imag >= 0.0:
+        z = h + root
+    else:
+        z = h - root
+    w = B / z if z != 0.0 else 0.0j
+    al1 = -2.0 * z.real
+    be1 = z.real * z.real + z.imag * z.imag
+    al2 = -2.0 * w.real
+    be2 = w.real * w.real + w.imag * w.imag
+    return al1, be1, al2, be2
+
+
+@_kernel
+def _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2):
+    """Real factors of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2 + d3`` (d3 = 0 if d2 != 0)."""
+    if d2 < 0.0:
+        # p = (x^2 + l1 x + l3)^2 - (gamma (x + l2))^2, Eqs. 37-40.
+        gamma = math.sqrt(-d2)
+        al1 = l1 + gamma
+        al2 = l1 - gamma
+        be1, be2 = _balance_betas(d, l3 + gamma * l2, l3 - gamma * l2)
+    elif d2 > 0.0:
+        # Complex-conjugate factors x^2 + (l1 +- i gamma) x + (l3 +- i gamma l2), Eqs. 53-56.
+        gamma = math.sqrt(d2)
+        al1, be1, al2, be2 = _conjugate_pair_factors(complex(l1, gamma), complex(l3, gamma * l2))
+        be1, be2 = _balance_betas(d, be1, be2)
+    else:
+        # d2 = 0: p = (x^2 + l1 x + l3)^2 + d3 with d3 = d - l3^2 (Case III of [1]_).
+        d3 = d - l3 * l3
+        if d3 <= 0.0:
+            root = math.sqrt(-d3)
+            al1 = l1
+            al2 = l1
+            be1, be2 = _balance_betas(d, l3 + root, l3 - root)
+        else:
+            al1, be1, al2, be2 = _conjugate_pair_factors(
+                complex(l1, 0.0), complex(l3, math.sqrt(d3))
+            )
+            be1, be2 = _balance_betas(d, be1, be2)
+    al1, al2 = _balance_alphas(a, b, c, al1, be1, al2, be2)
+    return al1, be1, al2, be2
+
+
+@_kernel
+def _initial_factors(a, b, c, d):
+    """Real starting factorisation of ``x^4 + a x^3 + b x^2 + c x + d`` (scaled).
+
+    When d2 is nonzero only through rounding (e.g. ``x^4 - 1`` plus tiny
+    terms, where the exact LDL^T has a zero pivot d2 and ``l2`` is
+    undetermined) the d2 != 0 formulas can return garbage; if their backward
+    error exceeds ``_RETRY_ERROR`` the d2 = 0 factorisation is tried as well
+    and the better one kept (Case III of [1]_ compares the two likewise).
+    """
+    phi = _resolvent_root(a, b, c, d)
+    l1, l2, l3, d2 = _ldlt_terms(a, b, c, d, phi)
+    al1, be1, al2, be2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2)
+    if d2 != 0.0:
+        err = _factor_error(a, b, c, d, al1, be1, al2, be2)
+        if not err <= _RETRY_ERROR:
+            n1, m1, n2, m2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, 0.0)
+            if _factor_error(a, b, c, d, n1, m1, n2, m2) < err or not err == err:
+                al1, be1, al2, be2 = n1, m1, n2, m2
+    return al1, be1, al2, be2
+
+
+@_kernel
+def _biquadratic_factors(b, d):
+    """Real factorisation of ``x^4 + b x^2 + d`` from the quadratic in ``y = x^2``.
+
+    Real ``y1, y2`` give ``(x^2 - y1)(x^2 - y2)`` (alphas exactly zero, so
+    imaginary roots have zero real part).  Complex ``y`` give
+    ``(x^2 - alpha x + beta)(x^2 + alpha x + beta)`` with ``beta = sqrt(d)``
+    and ``alpha = sqrt(2 beta - b)`` (compare coefficients of x^2 and x^0).
+    """
+    is_complex, u, _v = _quadratic_core(-0.5 * b, d)
+    if not is_complex:
+        small = d / u if u != 0.0 else 0.0
+        return 0.0, -u, 0.0, -small
+    beta = math.sqrt(d)
+    alpha = math.sqrt(2.0 * beta - b)
+    return -alpha, beta, alpha, beta
+
+
+# --------------------------------------------------------------------------
+# Newton refinement
+# --------------------------------------------------------------------------
+
+
+@_kernel
+def _newton_step(a, b, c, d, al1, be1, al2, be2):
+    """One Newton correction of the four coefficient equations.
+
+    The Jacobian applied to ``(da1, db1, da2, db2)`` is the coefficient
+    vector of ``q2 u1 + q1 u2`` with ``q_i = x^2 + alpha_i x + beta_i`` and
+    ``u_i = da_i x + db_i``.  Reducing ``q2 u1 + q1 u2 = s`` (s the negated
+    residual cubic) modulo q1 uses ``q2 = q1 - (e x + f)``,
+    ``e = alpha1 - alpha2``, ``f = beta1 - beta2``:
+    ``(e x + f) u1 = -s  (mod q1)``, a 2x2 system with determinant the
+    resultant ``D = f^2 - e f alpha1 + e^2 beta1``; likewise
+    ``(e x + f) u2 = s  (mod q2)``.  Returns the corrections, or four zeros
+    and ``ok = False`` when the resultant vanishes (common root).
+    """
+    s3 = a - al1 - al2
+    s2 = b - be1 - be2 - al1 * al2
+    s1 = c - al1 * be2 - al2 * be1
+    s0 = d - be1 * be2
+    e = al1 - al2
+    f = be1 - be2
+    # s mod q1 = t1 x + t0 (x^2 = -alpha1 x - beta1, x^3 = (alpha1^2 - beta1) x + alpha1 beta1).
+    t1 = s3 * (al1 * al1 - be1) - s2 * al1 + s1
+    t0 = s3 * al1 * be1 - s2 * be1 + s0
+    res1 = f * (f - e * al1) + e * e * be1
+    # s mod q2 = r1 x + r0.
+    r1 = s3 * (al2 * al2 - be2) - s2 * al2 + s1
+    r0 = s3 * al2 * be2 - s2 * be2 + s0
+    res2 = f * (f - e * al2) + e * e * be2
+    if res1 == 0.0 or res2 == 0.0:
+        return False, 0.0, 0.0, 0.0, 0.0
+    # (f - e alpha1) u1a + e u1b = -t1 ;  -e beta1 u1a + f u1b = -t0
+    da1 = (e * t0 - f * t1) / res1
+    db1 = ((e * al1 - f) * t0 - e * be1 * t1) / res1
+    # (f - e alpha2) u2a + e u2b = r1 ;  -e beta2 u2a + f u2b = r0
+    da2 = (f * r1 - e * r0) / res2
+    db2 = ((f - e * al2) * r0 + e * be2 * r1) / res2
+    return True, da1, db1, da2, db2
+
+
+@_kernel
+def _newton_refine(a, b, c, d, al1, be1, al2, be2):
+    """Newton-Raphson on the factorisation while the backward error drops (Sec. 2.3 of [1]_)."""
+    err = _factor_error(a, b, c, d, al1, be1, al2, be2)
+    for _ in range(_MAX_FACTOR_NEWTON):
+        if err == 0.0:
+            break
+        ok, da1, db1, da2, db2 = _newton_step(a, b, c, d, al1, be1, al2, be2)
+        if not ok:
+            break
+        n1 = al1 + da1
+        m1 = be1 + db1
+        n2 = al2 + da2
+        m2 = be2 + db2
+        err_new = _factor_error(a, b, c, d, n1, m1, n2, m2)
+        if not err_new < err:
+            break
+        al1, be1, al2, be2, err = n1, m1, n2, m2, err_new
+    return al1, be1, al2, be2
+
+
+# --------------------------------------------------------------------------
+# Public quartic kernels
+# --------------------------------------------------------------------------
+
+
+@_kernel
+def quartic_factor(a3, a2, a1, a0):
+    """Real factorisation ``x^4 + a3 x^3 + a2 x^2 + a1 x + a0 = q1 q2``.
+
+    ``q1 = x^2 + alpha1 x + beta1``, ``q2 = x^2 + alpha2 x + beta2``, all
+    real: real roots are paired with real roots, each complex-conjugate pair
+    sits in one factor.  Method of [1]_ with the changes listed in the module
+    docstring.  Exact structure is kept where it is cheap: ``a0 = 0`` gives a
+    beta exactly 0 (a root exactly 0), ``a0 = a1 = 0`` the factor ``x^2``,
+    ``a3 = a1 = 0`` alphas that are exactly zero or exactly opposite.
+
+    Returns
+    -------
+    (alpha1, beta1, alpha2, beta2) : float
+    """
+    if a0 == 0.0 and a1 == 0.0:
+        return 0.0, 0.0, a3, a2
+    k = _scale_exponent(a3, a2, a1, a0)
+    a = math.ldexp(a3, -k)
+    b = math.ldexp(a2, -2 * k)
+    c = math.ldexp(a1, -3 * k)
+    d = math.ldexp(a0, -4 * k)
+    if a == 0.0 and c == 0.0:
+        al1, be1, al2, be2 = _biquadratic_factors(b, d)
+    else:
+        al1, be1, al2, be2 = _initial_factors(a, b, c, d)
+    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2)
+    if d == 0.0:
+        if abs(be1) < abs(be2):
+            be1 = 0.0
+        else:
+            be2 = 0.0
+    return (
+        math.ldexp(al1, k),
+        math.ldexp(be1, 2 * k),
+        math.ldexp(al2, k),
+        math.ldexp(be2, 2 * k),
+    )
+
+
+@_kernel
+def _precedes(re1, im1, re2, im2):
+    """Order of the output: larger real part first, then larger imaginary part."""
+    return re1 > re2 or (re1 == re2 and im1 > im2)
+
+
+@_kernel
+def quartic_roots(a3, a2, a1, a0):
+    """The four roots of ``x^4 + a3 x^3 + a2 x^2 + a1 x + a0``.
+
+    ``quartic_factor`` followed by ``quadratic_roots`` on each factor; each
+    factor's pair is already ordered, so a three-comparison merge sorts all
+    four by descending real part, then descending imaginary part.
+
+    Returns
+    -------
+    (re0, im0, re1, im1, re2, im2, re3, im3) : float
+    """
+    al1, be1, al2, be2 = quartic_factor(a3, a2, a1, a0)
+    r0, i0, r1, i1 = quadratic_roots(al1, be1)
+    r2, i2, r3, i3 = quadratic_roots(al2, be2)
+    # Merge the sorted pairs (0, 1) and (2, 3).
+    if _precedes(r2, i2, r0, i0):
+        r0, i0, r2, i2 = r2, i2, r0, i0
+    if _precedes(r3, i3, r1, i1):
+        r1, i1, r3, i3 = r3, i3, r1, i1
+    if _precedes(r2, i2, r1, i1):
+        r1, i1, r2, i2 = r2, i2, r1, i1
+    return r0, i0, r1, i1, r2, i2, r3, i3
+
+
+@njit(nogil=True, cache=True)
+def quartic_roots_array(coeffs):
+    """Roots of many quartics: ``coeffs[i] = (a3, a2, a1, a0)``.
+
+    Parameters
+    ----------
+    coeffs : (n, 4) float array
+
+    Returns
+    -------
+    (n, 4) complex128 array, each row ordered as ``quartic_roots``.
+    """
+    n = coeffs.shape[0]
+    out = np.empty((n, 4), dtype=np.complex128)
+    for i in range(n):
+        r0, i0, r1, i1, r2, i2, r3, i3 = quartic_roots(
+            coeffs[i, 0], coeffs[i, 1], coeffs[i, 2], coeffs[i, 3]
+        )
+        out[i, 0] = complex(r0, i0)
+        out[i, 1] = complex(r1, i1)
+        out[i, 2] = complex(r2, i2)
+        out[i, 3] = complex(r3, i3)
+    return out
