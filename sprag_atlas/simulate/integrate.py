@@ -1,0 +1,676 @@
+"""Integrators for the nonlinear sprag models: the smooth law, and the stick-slip limit.
+
+Equations (SI units; K = k cos^2 + k2, P = k sin cos, Q = k sin^2 + kc):
+
+* 1-DOF, Eqs. 5-6:   m x'' = mu(V - x') N - K x,            N = L + P x
+* 2-DOF, Eqs. 24-25: m x'' = mu(V - x') N - K x - P y,      N = -kc y
+                     m y'' = -P x - Q y - L
+
+(Eq. 5 is Eq. 6 substituted into m x'' + K x = mu N; we keep N explicit because it is
+what loss of contact is about.)
+
+Two ways to integrate them (:data:`METHODS`):
+
+``RK45``, ``DOP853``, ``Radau``, ``BDF``, ``LSODA``
+    the paper's smooth law (Eq. 53) with :func:`scipy.integrate.solve_ivp`.  Near
+    w = V - x' = 0 the law's slope is about alpha mu_s, a large positive damping: the
+    smooth problem is stiff during quasi-sticking, increasingly so as alpha grows.
+``event-driven``
+    the non-smooth limit alpha -> infinity (:meth:`FrictionLaw.limit_coefficient`) with
+    set-valued stiction mu in [-mu_s, mu_s] at w = 0.  Slip phases are integrated with
+    DOP853 (they are not stiff: there is no regularisation left); the switch from slip
+    to stick is located as the root of w = 0 by the integrator's event finder; a stick
+    is kept only if the friction it needs, F = K x (1-DOF) or K x + P y (2-DOF), lies in
+    the friction cone |F| <= mu_s N; the stick phase is x = x_s + V (t - t_s), in closed
+    form for 1-DOF (the exit point K x = +-mu_s (L + P x) is linear in x, so the switch
+    back to slip is exact) and integrated for y with exit events for 2-DOF.
+
+Tolerances: ``atol`` is ``rtol`` times the natural scale of each state (|x0| for
+displacements, V for velocities), so a single number sets the accuracy.  The default
+method and rtol (:data:`DEFAULT_METHOD`, :data:`DEFAULT_RTOL`) are chosen from the
+work-precision benchmark ``benchmarks/bench_integrators.py`` (see docs/nonlinear.md).
+
+Every run records: the sampled time series; the crossings of the Poincare section
+x = x0 upwards; the extrema of x; the sticking intervals (exact stick for the
+event-driven method; |w| below the law's peak speed, the regularising branch, for the
+smooth law); and stops at loss of contact (N <= 0), where the model no longer holds.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.simulate.realise import Realisation, linearised_eigenvalues
+
+SMOOTH_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
+EVENT_DRIVEN = "event-driven"
+METHODS = SMOOTH_METHODS + (EVENT_DRIVEN,)
+
+#: The default integrator and tolerance: the event-driven method reaches period and
+#: amplitude errors ~1e-6 of the tight reference at rtol 1e-6 faster than any smooth
+#: method at its own (see docs/nonlinear.md, benchmark table); runs of the paper's
+#: smooth law default to LSODA, which switches to its stiff mode in quasi-sticking.
+DEFAULT_METHOD = EVENT_DRIVEN
+DEFAULT_SMOOTH_METHOD = "LSODA"
+DEFAULT_RTOL = 1e-6
+#: Default run length [units of tau = t sqrt(k2/m)] and output step.
+DEFAULT_T_END = 300.0
+DEFAULT_OUTPUT_STEP = 0.05
+#: Limit-cycle test: the last LIMIT_CYCLE_CYCLES periods and amplitudes agree to this.
+LIMIT_CYCLE_TOLERANCE = 1e-3
+LIMIT_CYCLE_CYCLES = 3
+
+STATUS_COMPLETED = "completed"
+STATUS_LOSS_OF_CONTACT = "loss_of_contact"
+STATUS_STUCK = "stuck"
+
+
+class IntegrationError(RuntimeError):
+    """The integrator failed (step size underflow, too many steps, ...)."""
+
+
+@dataclass(frozen=True)
+class LimitCycle:
+    """A detected periodic orbit: period [s], amplitude (half peak-to-peak of x) [m]."""
+
+    period: float
+    amplitude: float
+    stick_fraction: float
+    velocity_amplitude: float
+    start_time: float
+    cycles_checked: int
+
+    def to_attrs(self) -> dict:
+        return {
+            "period": self.period,
+            "amplitude": self.amplitude,
+            "stick_fraction": self.stick_fraction,
+            "velocity_amplitude": self.velocity_amplitude,
+            "limit_cycle_start_time": self.start_time,
+            "limit_cycle_cycles_checked": self.cycles_checked,
+        }
+
+
+@dataclass
+class SimulationResult:
+    """One run: time series, events and what was detected."""
+
+    realisation: Realisation
+    method: str
+    rtol: float
+    atol: tuple[float, ...]
+    perturbation: float
+    time: np.ndarray
+    displacement: np.ndarray
+    velocity: np.ndarray
+    vertical: np.ndarray | None
+    vertical_velocity: np.ndarray | None
+    relative_velocity: np.ndarray
+    friction_coefficient: np.ndarray
+    normal_force_ratio: np.ndarray
+    sticking: np.ndarray
+    status: str
+    message: str
+    stop_time: float
+    section_times: np.ndarray
+    extremum_times: np.ndarray
+    extremum_values: np.ndarray
+    stick_intervals: np.ndarray  # shape (n, 2)
+    limit_cycle: LimitCycle | None
+    rhs_evaluations: int
+    cpu_time: float
+    linear_eigenvalues: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
+
+    @property
+    def stick_fraction_total(self) -> float:
+        """Fraction of the whole run spent sticking."""
+        if self.stop_time <= 0:
+            return 0.0
+        return float(np.sum(self.stick_intervals[:, 1] - self.stick_intervals[:, 0]) / self.stop_time)
+
+
+# ----------------------------------------------------------------------------- model
+class _System:
+    """The realised equations as fast scalar closures."""
+
+    def __init__(self, real: Realisation):
+        self.real = real
+        r = real
+        self.m = r.mass
+        self.K = r.sliding_stiffness
+        self.P = r.coupling_stiffness
+        self.L = r.preload
+        self.V = r.belt_speed
+        self.two_dof = r.model == "2d"
+        self.kc = r.contact_stiffness if self.two_dof else 0.0
+        self.Q = r.inclined_stiffness * r.sin_theta**2 + self.kc
+        self.x0 = r.steady_displacement
+        self.y0 = r.steady_vertical if self.two_dof else 0.0
+        self.mu_s = r.law.mu_static
+        self.law = r.law
+
+    def normal_force(self, z) -> float:
+        if self.two_dof:
+            return -self.kc * z[2]
+        return self.L + self.P * z[0]
+
+    def required_friction(self, z) -> float:
+        """Friction force that keeps x'' = 0 while sticking."""
+        if self.two_dof:
+            return self.K * z[0] + self.P * z[2]
+        return self.K * z[0]
+
+    def stick_is_consistent(self, z, slack: float) -> bool:
+        """Whether a stick can start at z (with x' = V): the friction it needs is in the cone.
+
+        |F| <= mu_s N, or F on the cone's boundary within ``slack`` (relative) with the
+        motion along the stick carrying it inside: then the exact solution makes a slip
+        excursion of size O(slack^2) before sticking, which is below the tolerance.
+        """
+        n = self.normal_force(z)
+        f = self.required_friction(z)
+        mu_s, V = self.mu_s, self.V
+        g_hi, g_lo = f - mu_s * n, -f - mu_s * n
+        if g_hi <= 0.0 and g_lo <= 0.0:
+            return True
+        tol = slack * (abs(f) + mu_s * abs(n))
+        if self.two_dof:
+            f_dot = self.K * V + self.P * z[3]
+            n_dot = -self.kc * z[3]
+        else:
+            f_dot = self.K * V
+            n_dot = self.P * V
+        if 0.0 < g_hi <= tol:
+            return f_dot - mu_s * n_dot < 0.0
+        if 0.0 < g_lo <= tol:
+            return -f_dot - mu_s * n_dot < 0.0
+        return False
+
+    def smooth_rhs(self):
+        m, K, P, L, V, kc, Q = self.m, self.K, self.P, self.L, self.V, self.kc, self.Q
+        mu = self.law.coefficient_scalar
+        if self.two_dof:
+
+            def f(t, z):
+                x, v, y, vy = z
+                return (v, (mu(V - v) * (-kc * y) - K * x - P * y) / m, vy, (-P * x - Q * y - L) / m)
+
+        else:
+
+            def f(t, z):
+                x, v = z
+                return (v, (mu(V - v) * (L + P * x) - K * x) / m)
+
+        return f
+
+    def slip_rhs(self, sign: float):
+        """Right-hand side in a slip phase with sgn(w) = sign (alpha -> infinity limit)."""
+        m, K, P, L, V, kc, Q = self.m, self.K, self.P, self.L, self.V, self.kc, self.Q
+        mk = self.law.mu_kinetic
+        dm = self.law.mu_kinetic - self.law.mu_static
+        b = self.law.decay_rate
+        exp = math.exp
+        if self.two_dof:
+
+            def f(t, z):
+                x, v, y, vy = z
+                mu = sign * (mk - dm * exp(-b * abs(V - v)))
+                return (v, (mu * (-kc * y) - K * x - P * y) / m, vy, (-P * x - Q * y - L) / m)
+
+        else:
+
+            def f(t, z):
+                x, v = z
+                mu = sign * (mk - dm * exp(-b * abs(V - v)))
+                return (v, (mu * (L + P * x) - K * x) / m)
+
+        return f
+
+    def stick_rhs(self):
+        """2-DOF stick phase: x' = V, x'' = 0, y free."""
+        m, P, Q, L, V = self.m, self.P, self.Q, self.L, self.V
+
+        def f(t, z):
+            x, v, y, vy = z
+            return (V, 0.0, vy, (-P * x - Q * y - L) / m)
+
+        return f
+
+
+def _event(fun, terminal=False, direction=0.0):
+    fun.terminal = terminal
+    fun.direction = direction
+    return fun
+
+
+# ------------------------------------------------------------------------- driver
+def _check_options(real, method, rtol, t_end, perturbation, output_step):
+    if method not in METHODS:
+        raise InputError("method", f"must be one of {', '.join(METHODS)}; got {method!r}")
+    try:
+        rtol = float(rtol)
+    except (TypeError, ValueError):
+        raise InputError("rtol", f"must be a number, got {rtol!r}") from None
+    if not (1e-13 <= rtol <= 1e-1):
+        raise InputError("rtol", f"must be in [1e-13, 0.1], got {rtol!r}")
+    for name, val in (("t_end", t_end), ("output_step", output_step)):
+        if not (math.isfinite(val) and val > 0):
+            raise InputError(name, f"must be a finite number > 0, got {val!r}")
+    if not (math.isfinite(perturbation) and 0.0 < abs(perturbation) < 1.0):
+        raise InputError("perturbation", f"must satisfy 0 < |perturbation| < 1 (a fraction of V), got {perturbation!r}")
+    if output_step > t_end:
+        raise InputError("output_step", f"must not exceed t_end = {t_end:g}")
+    return rtol
+
+
+def simulate(
+    real: Realisation,
+    *,
+    method: str = DEFAULT_METHOD,
+    rtol: float = DEFAULT_RTOL,
+    t_end: float = DEFAULT_T_END,
+    perturbation: float = 0.01,
+    output_step: float = DEFAULT_OUTPUT_STEP,
+    cycle_tolerance: float = LIMIT_CYCLE_TOLERANCE,
+) -> SimulationResult:
+    """Integrate the realised model from a small perturbation of steady sliding.
+
+    Parameters
+    ----------
+    real : Realisation
+        From :func:`~.realise.realise`.
+    method : str
+        One of :data:`METHODS`.
+    rtol : float
+        Relative tolerance; ``atol`` is rtol times |x0| (displacements) and V (velocities).
+    t_end, output_step : float
+        Run length and sampling step, in units of tau = t sqrt(k2/m) (equal to seconds
+        with the default m = 1 kg, k2 = 1 N/m).
+    perturbation : float
+        Initial velocity x'(0) = perturbation * V, at x(0) = x0 (and y(0) = y0).
+    cycle_tolerance : float
+        Relative agreement of the last periods and amplitudes for a limit cycle.
+
+    Returns
+    -------
+    SimulationResult
+        ``status`` is ``"completed"``, ``"loss_of_contact"`` (N <= 0 reached: stopped
+        there, see ``message``) or ``"stuck"`` (a stick phase that never ends).
+
+    Raises
+    ------
+    InputError
+        On bad options.
+    IntegrationError
+        When the integrator fails.
+    """
+    rtol = _check_options(real, method, rtol, float(t_end), float(perturbation), float(output_step))
+    ts = real.time_scale
+    t_stop = float(t_end) * ts
+    dt = float(output_step) * ts
+    n_out = int(math.floor(t_stop / dt + 1e-9)) + 1
+    t_eval = np.arange(n_out) * dt
+    sysm = _System(real)
+    x_scale = abs(real.steady_displacement)
+    v_scale = real.belt_speed
+    if sysm.two_dof:
+        y_scale = abs(real.steady_vertical)
+        atol = (rtol * x_scale, rtol * v_scale, rtol * y_scale, rtol * v_scale * y_scale / x_scale)
+        z0 = np.array([real.steady_displacement, perturbation * real.belt_speed, real.steady_vertical, 0.0])
+    else:
+        atol = (rtol * x_scale, rtol * v_scale)
+        z0 = np.array([real.steady_displacement, perturbation * real.belt_speed])
+    lam = linearised_eigenvalues(real)
+    omega = max(float(np.max(np.abs(lam))), 1e-3) / ts  # fastest linear rate [1/s]
+    max_step = 0.25 * 2 * math.pi / omega  # so that no oscillation is stepped over (events)
+    start = _time.process_time()
+    if method == EVENT_DRIVEN:
+        out = _run_event_driven(sysm, z0, t_stop, t_eval, rtol, atol, max_step)
+    else:
+        out = _run_smooth(sysm, z0, t_stop, t_eval, method, rtol, atol, max_step)
+    cpu = _time.process_time() - start
+    (t, z, sticking, status, message, stop_time, sections, ext_t, ext_x, sticks, nfev) = out
+    x = z[0]
+    v = z[1]
+    w = real.belt_speed - v
+    if sysm.two_dof:
+        n = -sysm.kc * z[2]
+    else:
+        n = sysm.L + sysm.P * x
+    if method == EVENT_DRIVEN:
+        mu = real.law.limit_coefficient(w)
+        # while sticking the friction is what the stick needs (set-valued law)
+        if np.any(sticking):
+            f_req = sysm.K * x + (sysm.P * z[2] if sysm.two_dof else 0.0)
+            mu = np.where(sticking, f_req / np.where(n != 0, n, np.nan), mu)
+            w = np.where(sticking, 0.0, w)
+    else:
+        mu = real.law.coefficient(w)
+    cycle = detect_limit_cycle(
+        sections, ext_t, ext_x, sticks, x_scale=x_scale, stop_time=stop_time, tolerance=cycle_tolerance,
+        time=t, velocity=v,
+    )
+    return SimulationResult(
+        realisation=real,
+        method=method,
+        rtol=rtol,
+        atol=tuple(float(a) for a in atol),
+        perturbation=float(perturbation),
+        time=t,
+        displacement=x,
+        velocity=v,
+        vertical=z[2] if sysm.two_dof else None,
+        vertical_velocity=z[3] if sysm.two_dof else None,
+        relative_velocity=w,
+        friction_coefficient=mu,
+        normal_force_ratio=n / sysm.L,
+        sticking=sticking,
+        status=status,
+        message=message,
+        stop_time=stop_time,
+        section_times=np.asarray(sections, float),
+        extremum_times=np.asarray(ext_t, float),
+        extremum_values=np.asarray(ext_x, float),
+        stick_intervals=np.asarray(sticks, float).reshape(-1, 2),
+        limit_cycle=cycle,
+        rhs_evaluations=int(nfev),
+        cpu_time=cpu,
+        linear_eigenvalues=lam,
+    )
+
+
+def _loss_of_contact_message(t: float, real: Realisation) -> str:
+    return (
+        f"loss of contact at t = {t:.6g} s: the normal force N fell to 0; the model "
+        f"({'Eqs. 5-6' if real.model == '1d' else 'Eqs. 24-25'}) assumes N > 0 and no longer holds, so the run stops here"
+    )
+
+
+def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step):
+    real = sysm.real
+    x0 = sysm.x0
+    V = sysm.V
+    peak = real.law.peak_speed()
+    band = peak if peak is not None else 1.0 / real.law.alpha
+
+    contact = _event(lambda t, z: sysm.normal_force(z), terminal=True, direction=-1.0)
+    section = _event(lambda t, z: z[0] - x0, direction=1.0)
+    extremum = _event(lambda t, z: z[1])
+    band_hi = _event(lambda t, z: (V - z[1]) - band)
+    band_lo = _event(lambda t, z: (V - z[1]) + band)
+    sol = solve_ivp(
+        sysm.smooth_rhs(), (0.0, t_stop), z0, method=method, rtol=rtol, atol=np.asarray(atol),
+        t_eval=t_eval, events=(contact, section, extremum, band_hi, band_lo), max_step=max_step,
+    )
+    if sol.status == -1:
+        raise IntegrationError(f"{method} failed at rtol = {rtol:g}: {sol.message}")
+    status, message, stop_time = STATUS_COMPLETED, "completed", float(t_stop)
+    if sol.status == 1 and sol.t_events[0].size:
+        stop_time = float(sol.t_events[0][0])
+        status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
+    # sticking intervals: |w| < band (the regularising branch of the law)
+    crossings = np.sort(np.concatenate([sol.t_events[3], sol.t_events[4]]))
+    inside = abs(V - z0[1]) < band
+    sticks = []
+    t_open = 0.0 if inside else None
+    for tc in crossings:
+        if inside:
+            sticks.append((t_open, float(tc)))
+            inside = False
+        else:
+            t_open = float(tc)
+            inside = True
+    if inside:
+        sticks.append((t_open, stop_time))
+    w = V - sol.y[1]
+    sticking = np.abs(w) < band
+    return (sol.t, sol.y, sticking, status, message, stop_time, sol.t_events[1], sol.t_events[2],
+            sol.y_events[2][:, 0] if sol.y_events[2].size else np.zeros(0), sticks, sol.nfev)
+
+
+def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step):
+    real = sysm.real
+    V, x0, mu_s = sysm.V, sysm.x0, sysm.mu_s
+    atol = np.asarray(atol)
+    dim = len(z0)
+    #: length of the first step off the switching surface w = 0, taken without the
+    #: w = 0 event (whose root at the starting point would stop the solver at once);
+    #: a slip excursion shorter than this is treated as none (error O(h0^2)).
+    h0 = 1e-7 * real.time_scale
+    ts_out, zs_out, stick_out = [], [], []
+    sections, ext_t, ext_x, sticks = [], [], [], []
+    nfev = 0
+    t = 0.0
+    z = np.array(z0, float)
+    sign = 1.0 if V - z[1] > 0 else -1.0
+    state = "slip"
+    status, message, stop_time = STATUS_COMPLETED, "completed", t_stop
+    contact = _event(lambda t, z: sysm.normal_force(z), terminal=True, direction=-1.0)
+    section = _event(lambda t, z: z[0] - x0, direction=1.0)
+    extremum = _event(lambda t, z: z[1])
+    switches = 0
+
+    def samples(t_from, t_to):
+        sel = (t_eval >= t_from) & (t_eval <= t_to)
+        if ts_out and ts_out[-1].size:
+            sel &= t_eval > ts_out[-1][-1]
+        return t_eval[sel]
+
+    def keep(sol, sticking):
+        ts_out.append(np.asarray(sol.t, float))
+        zs_out.append(np.asarray(sol.y, float).reshape(dim, -1))
+        stick_out.append(np.full(ts_out[-1].size, sticking, bool))
+
+    def on_surface(t, z):
+        """At w = 0: ('stick', 0) or ('slip', sign) or ('lost', 0)."""
+        if sysm.normal_force(z) <= 0.0:
+            return "lost", 0.0
+        if sysm.stick_is_consistent(z, slack=10.0 * rtol):
+            return "stick", 0.0
+        return "slip", (1.0 if sysm.required_friction(z) > 0 else -1.0)
+
+    while t < t_stop:
+        switches += 1
+        if switches > 1_000_000:
+            raise IntegrationError("event-driven integration: more than 1e6 stick/slip switches (Zeno behaviour?)")
+        if state == "slip":
+            rhs = sysm.slip_rhs(sign)
+            if z[1] == V:
+                # leave the switching surface by one short step without the w = 0 event
+                t1 = min(t + h0, t_stop)
+                sol = solve_ivp(rhs, (t, t1), z, method="DOP853", rtol=rtol, atol=atol, t_eval=samples(t, t1),
+                                events=(contact,), dense_output=True)
+                nfev += sol.nfev
+                keep(sol, False)
+                if sol.t_events[0].size:
+                    stop_time = float(sol.t_events[0][0])
+                    status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
+                    break
+                t, z = t1, np.asarray(sol.sol(t1), float)
+                if (V - z[1]) * sign <= 0.0:  # the excursion was shorter than h0: back on the surface
+                    z[1] = V
+                    state, sign_new = on_surface(t, z)
+                    if state == "lost":
+                        stop_time = t
+                        status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(t, real)
+                        break
+                    if state == "slip":
+                        if sign_new == sign:
+                            raise IntegrationError(f"event-driven integration cannot leave w = 0 at t = {t:.9g} s")
+                        sign = sign_new
+                    continue
+                if t >= t_stop:
+                    break
+            # slip with sgn(w) = sign until w = V - x' reaches 0 from the side of sign
+            reach = _event(lambda t, z: V - z[1], terminal=True, direction=-sign)
+            sol = solve_ivp(rhs, (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, t_eval=samples(t, t_stop),
+                            events=(contact, section, extremum, reach), max_step=max_step)
+            nfev += sol.nfev
+            if sol.status == -1:
+                raise IntegrationError(f"event-driven slip phase failed at rtol = {rtol:g}: {sol.message}")
+            keep(sol, False)
+            sections.extend(sol.t_events[1])
+            ext_t.extend(sol.t_events[2])
+            if sol.y_events[2].size:
+                ext_x.extend(sol.y_events[2][:, 0])
+            if sol.t_events[0].size:
+                stop_time = float(sol.t_events[0][0])
+                status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
+                break
+            if not sol.t_events[3].size:
+                break  # reached t_stop
+            t = float(sol.t_events[3][0])
+            z = np.array(sol.y_events[3][0], float)
+            z[1] = V  # exactly on the switching surface
+            state, sign_new = on_surface(t, z)
+            if state == "lost":
+                stop_time = t
+                status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(t, real)
+                break
+            if state == "slip":
+                sign = sign_new
+            continue
+        # ---- stick phase: x = x_s + V (t - t_s)
+        t_in = t
+        if dim == 2:
+            # 1-DOF: exits where K x = +-mu_s (L + P x), linear in x, so in closed form.
+            K, P, L = sysm.K, sysm.P, sysm.L
+            xs = z[0]
+            candidates = []
+            if (K - mu_s * P) > 0.0:  # upper: F - mu_s N rises with x
+                candidates.append((max((mu_s * L / (K - mu_s * P) - xs) / V, 0.0), 1.0))
+            if (K + mu_s * P) < 0.0:  # lower: -F - mu_s N rises with x
+                candidates.append((max((-mu_s * L / (K + mu_s * P) - xs) / V, 0.0), -1.0))
+            d_exit, s_exit = min(candidates) if candidates else (math.inf, 0.0)
+            t_end_stick = min(t + d_exit, t_stop)
+            if xs < x0 <= xs + V * (t_end_stick - t):  # Poincare section crossed while sticking
+                sections.append(t + (x0 - xs) / V)
+            te = samples(t, t_end_stick)
+            ts_out.append(te)
+            zs_out.append(np.vstack([xs + V * (te - t), np.full(te.size, V)]))
+            stick_out.append(np.ones(te.size, bool))
+            sticks.append((t_in, t_end_stick))
+            if not math.isfinite(d_exit):
+                status = STATUS_STUCK
+                message = (
+                    f"stuck from t = {t_in:.6g} s on: the static friction mu_s N grows faster than the spring force "
+                    "(k cos^2 (1 - mu_s tan theta) + k2 <= 0), so the stick phase never ends; the run stops at t_end"
+                )
+                break
+            if t + d_exit >= t_stop:
+                break
+            t = t + d_exit
+            z = np.array([xs + V * d_exit, V])
+            sign = s_exit
+            state = "slip"
+            continue
+        # 2-DOF: integrate y with x moving with the belt; exit where |F| = mu_s N
+        exit_hi = _event(lambda t, z: sysm.required_friction(z) - mu_s * sysm.normal_force(z), terminal=True,
+                         direction=1.0)
+        exit_lo = _event(lambda t, z: -sysm.required_friction(z) - mu_s * sysm.normal_force(z), terminal=True,
+                         direction=1.0)
+        sol = solve_ivp(sysm.stick_rhs(), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol,
+                        t_eval=samples(t, t_stop), events=(contact, section, exit_hi, exit_lo), max_step=max_step)
+        nfev += sol.nfev
+        if sol.status == -1:
+            raise IntegrationError(f"event-driven stick phase failed at rtol = {rtol:g}: {sol.message}")
+        keep(sol, True)
+        sections.extend(sol.t_events[1])
+        if sol.t_events[0].size:
+            stop_time = float(sol.t_events[0][0])
+            sticks.append((t_in, stop_time))
+            status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
+            break
+        hits = [(float(h[0]), s, i) for h, s, i in ((sol.t_events[2], 1.0, 2), (sol.t_events[3], -1.0, 3)) if h.size]
+        if not hits:
+            sticks.append((t_in, t_stop))
+            break
+        t, sign, i = min(hits)
+        z = np.array(sol.y_events[i][0], float)
+        z[1] = V
+        sticks.append((t_in, t))
+        state = "slip"
+    t_all = np.concatenate(ts_out) if ts_out else np.zeros(0)
+    z_all = np.concatenate(zs_out, axis=1) if zs_out else np.zeros((dim, 0))
+    stick_all = np.concatenate(stick_out) if stick_out else np.zeros(0, bool)
+    return (t_all, z_all, stick_all, status, message, stop_time, np.asarray(sections), np.asarray(ext_t),
+            np.asarray(ext_x), sticks, nfev)
+
+
+# ----------------------------------------------------------------------- analysis
+def detect_limit_cycle(section_times, extremum_times, extremum_values, stick_intervals, *, x_scale, stop_time,
+                       tolerance=LIMIT_CYCLE_TOLERANCE, cycles=LIMIT_CYCLE_CYCLES, time=None, velocity=None):
+    """A limit cycle from the Poincare section x = x0 (upward crossings), or None.
+
+    Cycle i runs between successive crossings; its amplitude is half the range of the
+    extrema of x inside it, its stick fraction the time spent sticking over its
+    length.  A limit cycle is reported when the last ``cycles`` cycles agree with the
+    last one to ``tolerance`` (relative) in period and amplitude, and the amplitude is
+    not negligible (> 1e-6 |x0|: a decayed run is not a cycle).
+    """
+    sec = np.asarray(section_times, float)
+    if sec.size < cycles + 1:
+        return None
+    et = np.asarray(extremum_times, float)
+    ex = np.asarray(extremum_values, float)
+    sticks = np.asarray(stick_intervals, float).reshape(-1, 2)
+    periods, amps, fracs = [], [], []
+    for a, b in zip(sec[-cycles - 1:-1], sec[-cycles:]):
+        inside = (et >= a) & (et < b)
+        if inside.sum() < 2:
+            return None
+        amps.append(0.5 * (ex[inside].max() - ex[inside].min()))
+        periods.append(b - a)
+        overlap = np.clip(np.minimum(sticks[:, 1], b) - np.maximum(sticks[:, 0], a), 0.0, None).sum()
+        fracs.append(overlap / (b - a))
+    periods, amps = np.array(periods), np.array(amps)
+    if amps[-1] <= 1e-6 * x_scale:
+        return None
+    if np.max(np.abs(periods / periods[-1] - 1.0)) > tolerance:
+        return None
+    if np.max(np.abs(amps / amps[-1] - 1.0)) > tolerance:
+        return None
+    v_amp = float("nan")
+    if time is not None and velocity is not None:
+        last = (time >= sec[-2]) & (time <= sec[-1])
+        if last.sum() > 2:
+            v_amp = 0.5 * float(np.ptp(velocity[last]))
+    return LimitCycle(
+        period=float(periods[-1]),
+        amplitude=float(amps[-1]),
+        stick_fraction=float(fracs[-1]),
+        velocity_amplitude=v_amp,
+        start_time=float(sec[-cycles - 1]),
+        cycles_checked=cycles,
+    )
+
+
+def early_growth_rate(result: SimulationResult, t_start: float, t_stop: float) -> float:
+    """Measured growth rate [1/tau] of the perturbation between t_start and t_stop [tau].
+
+    Oscillating runs: least-squares slope of ln(x - x0) at the maxima of x (same-sign
+    extrema, so that for the linearised Eq. 13 the ratio of successive maxima is exactly
+    exp(Re(lambda) T)).  Non-oscillating runs (real roots): least-squares slope of
+    ln|x - x0| over the second half of the window, where the leading root dominates.
+    """
+    ts = result.realisation.time_scale
+    a, b = t_start * ts, t_stop * ts
+    x0 = result.realisation.steady_displacement
+    et, ex = result.extremum_times, result.extremum_values
+    sel = (et >= a) & (et <= b) & (ex > x0)
+    if sel.sum() >= 3:
+        slope = np.polyfit(et[sel], np.log(ex[sel] - x0), 1)[0]
+        return float(slope * ts)
+    t = result.time
+    mid = 0.5 * (a + b)
+    sel = (t >= mid) & (t <= b)
+    u = np.abs(result.displacement[sel] - x0)
+    if sel.sum() < 3 or np.any(u == 0):
+        raise ValueError("too few samples in the window to measure a growth rate")
+    return float(np.polyfit(t[sel], np.log(u), 1)[0] * ts)
