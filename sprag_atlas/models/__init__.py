@@ -149,7 +149,7 @@ def evaluate_grid(
         values[n], dims[n] = arr, FIXED
     out_shape = tuple(shape[: len(axes)])
     flat = _run(model, kind, [values[n] for n in wanted], [dims[n] for n in wanted], shape,
-                outputs, dtype)
+                max(len(axes) - 1, 0), outputs, dtype)
     return {k: v.reshape(out_shape + v.shape[1:]) for k, v in flat.items()}
 
 
@@ -166,7 +166,7 @@ def evaluate_points(model: str, outputs: Collection[str] = ("regime",), dtype=np
     for n, v in zip(wanted, flat):
         _check_values(n, v)
     # a 1-D "grid" of n points along which every parameter varies
-    out = _run(model, kind, flat, [0] * len(wanted), [flat[0].size, 1, 1, 1, 1],
+    out = _run(model, kind, flat, [0] * len(wanted), [flat[0].size, 1, 1, 1, 1], 0,
                set(outputs), np.dtype(dtype))
     return {k: v.reshape(shape + v.shape[1:]) for k, v in out.items()}
 
@@ -174,7 +174,7 @@ def evaluate_points(model: str, outputs: Collection[str] = ("regime",), dtype=np
 _EXACT = {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regime_2d}
 
 
-def _run(model, kind, vals, dims, shape, outputs, dtype) -> dict[str, np.ndarray]:
+def _run(model, kind, vals, dims, shape, inner, outputs, dtype) -> dict[str, np.ndarray]:
     """Call the kernel of ``model`` and arbitrate the undecided labels exactly (flat arrays)."""
     dim_arr = np.array(list(dims) + [FIXED] * (5 - len(dims)), np.int64)
     shape_arr = np.array(shape, np.int64)
@@ -191,13 +191,13 @@ def _run(model, kind, vals, dims, shape, outputs, dtype) -> dict[str, np.ndarray
     freq = np.empty(m)
     ill = np.empty(m, np.int8)
     if model == "static":
-        grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, regime, nl, want_nl)
+        grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, inner, regime, nl, want_nl)
     elif model == "1d":
-        grid_1d(kind, *vals, dim_arr, shape_arr, regime, rre, rim, growth, freq, nl, ill,
-                want_roots, want_nl)
+        grid_1d(kind, *vals, dim_arr, shape_arr, inner, regime, rre, rim, growth, freq, nl,
+                ill, want_roots, want_nl)
     else:
-        grid_2d(kind, *vals, dim_arr, shape_arr, regime, rre, rim, growth, freq, nl, ill,
-                want_roots, want_nl)
+        grid_2d(kind, *vals, dim_arr, shape_arr, inner, regime, rre, rim, growth, freq, nl,
+                ill, want_roots, want_nl)
 
     todo = undecided_indices(regime)
     if todo.size:

@@ -52,6 +52,7 @@ __all__ = [
     "transition_eps_1dof",
     "sprag_sigma_2dof",
     "mode_coupling_sigma_2dof",
+    "mode_coupling_eps_2dof",
     "mode_coupling_mu_2dof",
 ]
 
@@ -293,6 +294,33 @@ def mode_coupling_sigma_2dof(eps, mu0, gamma):
     high = np.where(high > 0.0, high, np.nan)
     low = np.where(np.isfinite(high), np.maximum(low, 0.0), np.nan)
     return low, high
+
+
+def mode_coupling_eps_2dof(sigma, mu0, gamma):
+    """The mode-coupling boundary Disc = 0 (2-DOF, β = 0) as ε(σ): (ε_low, ε_high).
+
+    With w = 1 − ε, cos²θ = μ0²/(μ0² + w²) and A = (1 + γ − σ)², Disc·(μ0² + w²) = 0 is
+    the quadratic A w² + 4γμ0² w + μ0²(A + 4(σ − γ)) = 0.  Only roots with w < 0
+    (ε > 1, see :func:`mode_coupling_sigma_2dof`) are kept; NaN otherwise.  The same
+    curve as :func:`mode_coupling_sigma_2dof`, solved along σ (which draws the steep
+    parts of the boundary on a log σ axis without gaps).
+    """
+    sigma = np.asarray(sigma, dtype=float)
+    mu0 = np.asarray(mu0, dtype=float)
+    gamma = np.asarray(gamma, dtype=float)
+    a = (1.0 + gamma - sigma) ** 2
+    bq = 4.0 * gamma * mu0**2
+    cq = mu0**2 * (a + 4.0 * (sigma - gamma))
+    disc = bq**2 - 4.0 * a * cq
+    with np.errstate(invalid="ignore", divide="ignore"):
+        root = np.sqrt(np.where(disc >= 0.0, disc, np.nan))
+        q = -0.5 * (bq + root)  # bq > 0: no cancellation
+        w1 = q / a
+        w2 = cq / q
+    w_low, w_high = np.minimum(w1, w2), np.maximum(w1, w2)  # ε = 1 − w: w_high gives ε_low
+    eps_low = np.where(w_high < 0.0, 1.0 - w_high, np.nan)
+    eps_high = np.where(w_low < 0.0, 1.0 - w_low, np.nan)
+    return eps_low, eps_high
 
 
 def mode_coupling_mu_2dof(theta, sigma, gamma):

@@ -1,12 +1,20 @@
-"""Compiled grid kernels: one block of an outer-product grid, point by point.
+"""Compiled grid kernels: one block of an outer-product grid.
 
 A block is the outer product of up to five 1-D axes.  Each parameter (geometry,
 mu0, sigma, beta, gamma) is read from its own 1-D array at the index of the grid
 dimension it varies along (``dims[p]``), or from index 0 of a length-1 array when
-it is fixed (``dims[p] == FIXED``).  The kernels allocate nothing per point, hold no
-Python objects and release the GIL, so a Dask thread pool runs them in parallel.
-Every point is computed by the same scalar code path whatever the block's shape,
-so a sub-block gives bit-identical values to the same slice of a larger block.
+it is fixed (``dims[p] == FIXED``).
+
+The geometry (cos^2, sin cos, ... of :mod:`.geometry`) depends only on the
+geometry value and mu0, so it is tabulated once per block over those two axes:
+no trigonometry or hypot in the per-point loop.  The block is then walked row by
+row along its last dimension; each row's parameters are laid out in contiguous
+buffers and the model's row function runs over them -- for the 1-DOF model a
+branch-free loop that LLVM vectorises.  Every point goes through the same
+arithmetic whatever the block's shape, so a sub-block gives bit-identical values
+to the same slice of a larger block.  Nothing is allocated per point, no Python
+object is touched, and the GIL is released: a Dask thread pool runs blocks in
+parallel.
 """
 
 from __future__ import annotations
@@ -15,87 +23,198 @@ import numpy as np
 from numba import njit
 
 from . import regimes as R
-from .one_dof import point_1d
+from .geometry import geometry
+from .one_dof import (
+    OUT_CODE,
+    OUT_IM0,
+    OUT_KAPPA,
+    OUT_NL,
+    OUT_RE0,
+    OUT_RE1,
+    ill_conditioned,
+    row_1d_full,
+    row_1d_regime,
+)
 from .static import point_static
-from .two_dof import point_2d
+from .two_dof import point_2d_geometry
 
 NDIM = 5
 FIXED = NDIM  # the index slot that stays 0
+_OPTS = dict(nogil=True, cache=True, error_model="numpy")
 
 
-@njit(nogil=True, cache=True, inline="always")
-def _advance(idx, shape):
-    k = NDIM - 1
+@njit(**_OPTS)
+def geometry_table(kind, gv, mv, paired):
+    """(6, len(gv), len(mv)): c2, sc, s2, epsc2, epsc2_err, scale over the two axes.
+
+    ``paired``: geometry and mu0 vary together along one dimension (a list of
+    points); the table is then (6, n, 1), entry i from (gv[i], mv[i]).
+    """
+    if paired:
+        t = np.empty((6, gv.shape[0], 1))
+        for i in range(gv.shape[0]):
+            c2, sc, s2, epsc2, err, scale = geometry(kind, gv[i], mv[i])
+            t[0, i, 0] = c2
+            t[1, i, 0] = sc
+            t[2, i, 0] = s2
+            t[3, i, 0] = epsc2
+            t[4, i, 0] = err
+            t[5, i, 0] = scale
+        return t
+    t = np.empty((6, gv.shape[0], mv.shape[0]))
+    for i in range(gv.shape[0]):
+        for k in range(mv.shape[0]):
+            c2, sc, s2, epsc2, err, scale = geometry(kind, gv[i], mv[k])
+            t[0, i, k] = c2
+            t[1, i, k] = sc
+            t[2, i, k] = s2
+            t[3, i, k] = epsc2
+            t[4, i, k] = err
+            t[5, i, k] = scale
+    return t
+
+
+@njit(**_OPTS)
+def _fill_rows(table, vals, dims, idx, inner, length, rows):
+    """Lay out one row's inputs: rows[0:6] geometry, rows[6] mu0, rows[7:] sigma, beta, gamma."""
+    dg = dims[0]
+    dm = dims[1]
+    paired = table.shape[2] == 1 and dg == dm and dg != FIXED
+    ig = idx[dg]
+    im = idx[dm]
+    for j in range(length):
+        if dg == inner:
+            ig = j
+        if dm == inner:
+            im = j
+        rows[6, j] = vals[1][im]
+        if paired:
+            im = 0
+        for q in range(6):
+            rows[q, j] = table[q, ig, im]
+    for p in range(2, len(vals)):
+        v = vals[p]
+        if dims[p] == inner:
+            for j in range(length):
+                rows[5 + p, j] = v[j]
+        else:
+            c = v[idx[dims[p]]]
+            for j in range(length):
+                rows[5 + p, j] = c
+
+
+@njit(**_OPTS)
+def _next_row(idx, shape, inner):
+    """Advance the odometer over the dimensions before ``inner``; False when done."""
+    k = inner - 1
     while k >= 0:
         idx[k] += 1
         if idx[k] < shape[k]:
-            return
+            return True
         idx[k] = 0
         k -= 1
+    return False
 
 
-@njit(nogil=True, cache=True)
-def grid_static(kind, gv, mv, dims, shape, regime, nl, want_nl):
+@njit(**_OPTS)
+def grid_static(kind, gv, mv, dims, shape, inner, regime, nl, want_nl):
     n = regime.shape[0]
     idx = np.zeros(NDIM + 1, np.int64)
-    for i in range(n):
-        code, ratio = point_static(kind, gv[idx[dims[0]]], mv[idx[dims[1]]])
-        regime[i] = code
-        if want_nl:
-            nl[i] = ratio
-        _advance(idx, shape)
+    length = shape[inner]
+    base = 0
+    while base < n:
+        ig = idx[dims[0]]
+        im = idx[dims[1]]
+        for j in range(length):
+            if dims[0] == inner:
+                ig = j
+            if dims[1] == inner:
+                im = j
+            code, ratio = point_static(kind, gv[ig], mv[im])
+            regime[base + j] = code
+            if want_nl:
+                nl[base + j] = ratio
+        base += length
+        if not _next_row(idx, shape, inner):
+            break
 
 
-@njit(nogil=True, cache=True)
-def grid_1d(kind, gv, mv, sv, bv, dims, shape, regime, roots_re, roots_im, growth, freq,
-            nl, ill, want_roots, want_nl):
-    """Fill regime[n] (and roots[n,2], growth, frequency, ill[n], N/L[n] when asked)."""
+@njit(**_OPTS)
+def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im, growth,
+            freq, nl, ill, want_roots, want_nl):
+    """Fill regime[n] (and roots[n, 2], growth, frequency, ill[n], N/L[n] when asked)."""
     n = regime.shape[0]
+    table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
+    vals = (gv, mv, sv, bv)
+    length = shape[inner]
+    rows = np.empty((10, length))
+    out = np.empty((6, length))
     idx = np.zeros(NDIM + 1, np.int64)
-    for i in range(n):
-        code, r0, i0, r1, i1, ratio, bad = point_1d(
-            kind, gv[idx[dims[0]]], mv[idx[dims[1]]], sv[idx[dims[2]]], bv[idx[dims[3]]],
-            want_roots,
-        )
-        regime[i] = code
-        if want_nl:
-            nl[i] = ratio
+    base = 0
+    while base < n:
+        _fill_rows(table, vals, dims, idx, inner, length, rows)
         if want_roots:
-            roots_re[i, 0] = r0
-            roots_im[i, 0] = i0
-            roots_re[i, 1] = r1
-            roots_im[i, 1] = i1
-            growth[i] = r0
-            freq[i] = abs(i0)
-            ill[i] = bad
-        _advance(idx, shape)
+            row_1d_full(rows, out, length)
+        else:
+            row_1d_regime(rows, out, length)
+        # scatter the row buffer into the outputs: simple copy loops
+        for j in range(length):
+            regime[base + j] = np.int8(out[OUT_CODE, j])
+        if want_nl:
+            for j in range(length):
+                nl[base + j] = out[OUT_NL, j]
+        if want_roots:
+            for j in range(length):
+                i = base + j
+                re0 = out[OUT_RE0, j]
+                im0 = out[OUT_IM0, j]
+                roots_re[i, 0] = re0
+                roots_re[i, 1] = out[OUT_RE1, j]
+                roots_im[i, 0] = im0
+                roots_im[i, 1] = 0.0 - im0
+                growth[i] = re0
+                freq[i] = abs(im0)
+                ill[i] = ill_conditioned(regime[i], out[OUT_KAPPA, j])
+        base += length
+        if not _next_row(idx, shape, inner):
+            break
 
 
-@njit(nogil=True, cache=True)
-def grid_2d(kind, gv, mv, sv, bv, cv, dims, shape, regime, roots_re, roots_im, growth, freq,
-            nl, ill, want_roots, want_nl):
-    """Fill regime[n] (and roots[n,4], growth, frequency, ill[n], N/L[n] when asked)."""
+@njit(**_OPTS)
+def grid_2d(kind, gv, mv, sv, bv, cv, dims, shape, inner, regime, roots_re, roots_im, growth,
+            freq, nl, ill, want_roots, want_nl):
+    """Fill regime[n] (and roots[n, 4], growth, frequency, ill[n], N/L[n] when asked)."""
     n = regime.shape[0]
+    table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
+    vals = (gv, mv, sv, bv, cv)
+    length = shape[inner]
+    rows = np.empty((10, length))
     idx = np.zeros(NDIM + 1, np.int64)
     rr = np.empty(4)
     ri = np.empty(4)
     work = np.empty(12)
-    for i in range(n):
-        code, ratio, bad = point_2d(
-            kind, gv[idx[dims[0]]], mv[idx[dims[1]]], sv[idx[dims[2]]], bv[idx[dims[3]]],
-            cv[idx[dims[4]]], want_roots, rr, ri, work,
-        )
-        regime[i] = code
-        if want_nl:
-            nl[i] = ratio
-        if want_roots:
-            for k in range(4):
-                roots_re[i, k] = rr[k]
-                roots_im[i, k] = ri[k]
-            growth[i] = rr[0]
-            freq[i] = abs(ri[0])
-            ill[i] = bad
-        _advance(idx, shape)
+    base = 0
+    while base < n:
+        _fill_rows(table, vals, dims, idx, inner, length, rows)
+        for j in range(length):
+            code, ratio, bad = point_2d_geometry(
+                rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j], rows[5, j],
+                rows[6, j], rows[7, j], rows[8, j], rows[9, j], want_roots, rr, ri, work,
+            )
+            i = base + j
+            regime[i] = code
+            if want_nl:
+                nl[i] = ratio
+            if want_roots:
+                for k in range(4):
+                    roots_re[i, k] = rr[k]
+                    roots_im[i, k] = ri[k]
+                growth[i] = rr[0]
+                freq[i] = abs(ri[0])
+                ill[i] = bad
+        base += length
+        if not _next_row(idx, shape, inner):
+            break
 
 
 def undecided_indices(regime: np.ndarray) -> np.ndarray:

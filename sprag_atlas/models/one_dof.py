@@ -39,8 +39,8 @@ import numpy as np
 from numba import njit
 
 from . import regimes as R
-from .criteria import U, add, certain_sign, mul, scale
-from .geometry import GEOMETRY_ERROR_ULPS, geometry
+from .criteria import U
+from .geometry import GEOMETRY_ERROR_ULPS
 
 NAN = np.nan
 #: a root whose relative condition number exceeds this is flagged ``ill_conditioned``:
@@ -48,127 +48,124 @@ NAN = np.nan
 ILL_CONDITIONED_KAPPA = 1.0e3
 
 
-@njit(nogil=True, cache=True, inline="always")
-def sprag_quantity(sigma, epsc2, epsc2_err):
-    """S1 = sigma*(1 + eps*delta) and its error bound (Eq. 16 times sigma)."""
-    return add(sigma, 0.0, epsc2, epsc2_err)
+_SAFE = 1.0 + 1e-12
+_TINY = 1e-290
+_GERR = GEOMETRY_ERROR_ULPS * U
 
 
-@njit(nogil=True, cache=True, inline="always")
-def discriminant_sign(sigma, beta, c2, s1, s1_err):
-    """Certain sign of beta^2 (sigma + c2)^2 sigma - 4 S1^3 (Eqs. 40/42), 0 if undecided."""
-    a, ea = add(sigma, 0.0, c2, GEOMETRY_ERROR_ULPS * U * c2)
-    bb, eb = mul(beta, 0.0, a, ea)
-    bb2, eb2 = mul(bb, eb, bb, eb)
-    t1, e1 = mul(bb2, eb2, sigma, 0.0)
-    s2, es2 = mul(s1, s1_err, s1, s1_err)
-    s3, es3 = mul(s2, es2, s1, s1_err)
-    t2, e2 = scale(4.0, s3, es3)
-    d, ed = add(t1, e1, -t2, e2)
-    if not (math.isfinite(d) and math.isfinite(ed)):
-        return 0
-    return certain_sign(d, ed)
+@njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def criteria_1d(c2, epsc2, epsc2_err, sigma, beta):
+    """(code, S1, sigma + c2): the label from the filtered exact-sign criteria.
 
-
-@njit(nogil=True, cache=True, inline="always")
-def regime_1d(kind, g, mu0, sigma, beta):
-    """Regime code of the 1-DOF model at one point (UNDECIDED if the filter cannot tell)."""
-    c2, sc, s2, epsc2, epsc2_err, _ = geometry(kind, g, mu0)
-    s1, s1_err = sprag_quantity(sigma, epsc2, epsc2_err)
-    sg = certain_sign(s1, s1_err)
-    if sg == 0:
-        return R.UNDECIDED
-    if sg != 1:
-        return R.NO_STEADY_SLIDING
-    if beta == 0.0:
-        return R.MARGINAL
-    sd = discriminant_sign(sigma, beta, c2, s1, s1_err)
-    if sd == 0:
-        return R.UNDECIDED
-    real = sd != -1
-    if beta < 0.0:
-        return R.SOURCE if real else R.SPIRAL_OUT
-    return R.SINK if real else R.SPIRAL_IN
-
-
-@njit(nogil=True, cache=True, inline="always")
-def roots_1d(real, sigma, beta, c2, epsc2, scale_epsc2):
-    """Both roots of Eq. 38 (sorted by descending Re, then Im), their max condition number.
-
-    ``real`` is the exactly decided sign of the discriminant (True: D >= 0); the
-    root formula follows it, so the roots never contradict the label.  Returns
-    (re0, im0, re1, im1, kappa) where kappa is the largest relative condition number
-    of a root with respect to relative perturbations of the inputs.
+    S1 = sigma (1 + eps delta) decides Case I (Eq. 37); the sign of
+    D E^2 sigma^3 = beta^2 (sigma + c2)^2 sigma - 4 S1^3 separates real from complex
+    roots (Eqs. 40, 42).  Each carries a rigorous rounding-error bound, written out
+    inline (as in :mod:`.criteria`) so the caller's loop stays branch-free; where a
+    bound straddles zero the code is UNDECIDED, for exact arbitration.
     """
     s1 = sigma + epsc2
-    e = s1 / sigma  # 1 + eps*delta
-    b = beta * ((sigma + c2) / s1)  # beta (1 + delta)/(1 + eps*delta)
-    if real:
-        # sqrt(D) = |b| sqrt(1 - 4E/b^2), formed without b^2 (no overflow, no cancellation in b)
-        t = (4.0 * e / abs(b)) / abs(b)
-        sq = abs(b) * math.sqrt(max(1.0 - t, 0.0))
+    e1 = epsc2_err + U * abs(s1)
+    # bitwise & and | rather than and/or: no short-circuit branches, so loops vectorise
+    pos = (s1 > e1 * _SAFE) & (s1 > _TINY)
+    neg = ((s1 < -e1 * _SAFE) & (s1 < -_TINY)) | ((s1 == 0.0) & (e1 == 0.0))
+    a = sigma + c2
+    ea = _GERR * c2 + U * a
+    bb = beta * a
+    eb = abs(beta) * ea + U * abs(bb)
+    bb2 = bb * bb
+    eb2 = 2.0 * abs(bb) * eb + eb * eb + U * bb2
+    t1 = bb2 * sigma
+    et1 = sigma * eb2 + U * t1
+    sq1 = s1 * s1
+    es = 2.0 * abs(s1) * e1 + e1 * e1 + U * sq1
+    cu = sq1 * s1
+    ec = sq1 * e1 + abs(s1) * es + es * e1 + U * abs(cu)
+    d = t1 - 4.0 * cu
+    ed = et1 + 4.0 * ec + U * abs(d)
+    dreal = ((d > ed * _SAFE) & (d > _TINY)) | ((d == 0.0) & (ed == 0.0))
+    dcplx = (d < -ed * _SAFE) & (d < -_TINY)
+    if beta < 0.0:
+        lab = R.SOURCE if dreal else (R.SPIRAL_OUT if dcplx else R.UNDECIDED)
+    else:
+        lab = R.SINK if dreal else (R.SPIRAL_IN if dcplx else R.UNDECIDED)
+    if beta == 0.0:
+        lab = R.MARGINAL
+    code = R.NO_STEADY_SLIDING if neg else (lab if pos else R.UNDECIDED)
+    return code, s1, a
+
+
+# rows of the input buffer (see kernels._fill_rows) and of the output buffer
+ROW_C2, ROW_SC, ROW_S2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_MU0, ROW_SIGMA, ROW_BETA, ROW_GAMMA = range(10)
+OUT_CODE, OUT_NL, OUT_RE0, OUT_RE1, OUT_IM0, OUT_KAPPA = range(6)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def ill_conditioned(code, kappa):
+    """1 where a root's relative condition number exceeds ILL_CONDITIONED_KAPPA (or is
+    NaN) or the label needed exact arbitration; 0 where there is no steady sliding."""
+    if code == R.NO_STEADY_SLIDING:
+        return 0
+    if code == R.UNDECIDED or not kappa <= ILL_CONDITIONED_KAPPA:
+        return 1
+    return 0
+
+
+@njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def row_1d_regime(rows, out, n):
+    """Labels and N/L for one row: out[OUT_CODE], out[OUT_NL] (branch-free, vectorised)."""
+    for j in range(n):
+        code, s1, a = criteria_1d(rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j],
+                                  rows[ROW_SIGMA, j], rows[ROW_BETA, j])
+        out[OUT_CODE, j] = code
+        exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
+        out[OUT_NL, j] = a / s1 if exists else NAN
+
+
+@njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def row_1d_full(rows, out, n):
+    """Labels, N/L, both roots of Eq. 38 and their condition number for one row.
+
+    Both root formulas are evaluated and the one the exact label asks for is kept, so
+    the roots never contradict the label; the loop is branch-free and vectorised.
+    """
+    for j in range(n):
+        sigma = rows[ROW_SIGMA, j]
+        beta = rows[ROW_BETA, j]
+        code, s1, a = criteria_1d(rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j],
+                                  sigma, beta)
+        exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
+        e = s1 / sigma  # 1 + eps delta
+        b = beta * (a / s1)  # beta (1 + delta)/(1 + eps delta)
+        rt = math.sqrt(e)
+        # real pair: sqrt(D) = |b| sqrt(1 - 4E/b^2) without forming b^2; q, then E/q
+        ab = abs(b)
+        t = (4.0 * e / ab) / ab
+        sq = ab * math.sqrt(max(1.0 - t, 0.0))
         q = -0.5 * (b + math.copysign(sq, b))
         r = e / q
-        if q >= r:
-            re0, re1 = q, r
-        else:
-            re0, re1 = r, q
-        im0 = 0.0
-        im1 = 0.0
-        gap = sq  # |2 lambda + b| for both roots
-        m0 = abs(re0)
-        m1 = abs(re1)
-    else:
+        # complex pair: -b/2 +- i sqrt(E) sqrt(1 - (b/(2 sqrt E))^2)
         half = 0.5 * b
-        w = half / math.sqrt(e)  # b/(2 sqrt(E)), |w| < 1
-        im0 = math.sqrt(e) * math.sqrt(max(1.0 - w * w, 0.0))
-        re0 = 0.0 - half  # 0 - x turns -0.0 into +0.0 at beta = 0
-        re1 = re0
-        im1 = -im0
-        gap = 2.0 * im0
-        m0 = math.hypot(re0, im0)
-        m1 = m0
-    # condition: d(lambda) = -(lambda db + dE)/(2 lambda + b), with the relative
-    # condition numbers of E = S1/sigma and of b with respect to the inputs
-    kappa_e = (sigma + scale_epsc2) / s1 + 1.0
-    kappa_b = kappa_e + 2.0
-    kappa = 0.0
-    if gap > 0.0:
-        for m in (m0, m1):
-            if m > 0.0:
-                k = (m * abs(b) * kappa_b + e * kappa_e) / (m * gap)
-                kappa = max(kappa, k)
-    else:
-        kappa = math.inf
-    return re0, im0, re1, im1, kappa
-
-
-@njit(nogil=True, cache=True, inline="always")
-def point_1d(kind, g, mu0, sigma, beta, want_roots):
-    """(regime, re0, im0, re1, im1, normal_force_ratio, ill) at one point.
-
-    Eigen outputs are NaN where there is no steady sliding; N/L too (it is negative or
-    infinite there, Eq. 17, and means nothing).
-    """
-    code = regime_1d(kind, g, mu0, sigma, beta)
-    c2, sc, s2, epsc2, epsc2_err, scale_epsc2 = geometry(kind, g, mu0)
-    if code == R.NO_STEADY_SLIDING:
-        return code, NAN, NAN, NAN, NAN, NAN, 0
-    s1 = sigma + epsc2
-    if code == R.UNDECIDED and not s1 > 0.0:
-        return code, NAN, NAN, NAN, NAN, NAN, 1
-    nl = (sigma + c2) / s1
-    if not want_roots:
-        return code, NAN, NAN, NAN, NAN, nl, 0
-    if code == R.UNDECIDED:
-        # near the sprag curve or critical damping: follow the floating-point
-        # discriminant; the label is arbitrated exactly afterwards, and the point is
-        # ill-conditioned by construction
-        b = beta * ((sigma + c2) / s1)
-        e = s1 / sigma
-        real = (abs(b) / 2.0) / math.sqrt(e) >= 1.0
-    else:
-        real = code == R.SOURCE or code == R.SINK
-    re0, im0, re1, im1, kappa = roots_1d(real, sigma, beta, c2, epsc2, scale_epsc2)
-    ill = 1 if (kappa > ILL_CONDITIONED_KAPPA or code == R.UNDECIDED) else 0
-    return code, re0, im0, re1, im1, nl, ill
+        w = half / rt
+        im = rt * math.sqrt(max(1.0 - w * w, 0.0))
+        re = 0.0 - half  # +0.0 at beta = 0
+        use_real = (code == R.SOURCE) | (code == R.SINK) | ((code == R.UNDECIDED) & (ab * 0.5 >= rt))
+        re0 = max(q, r) if use_real else re
+        re1 = min(q, r) if use_real else re
+        im0 = 0.0 if use_real else im
+        gap = sq if use_real else 2.0 * im
+        m0 = abs(re0) if use_real else math.sqrt(re * re + im * im)
+        m1 = abs(re1) if use_real else m0
+        # relative condition numbers: d lambda = -(lambda db + dE)/(2 lambda + b), with
+        # the conditioning of E = S1/sigma and of b with respect to the inputs
+        ke = (sigma + rows[ROW_SCALE, j]) / s1 + 1.0
+        kb = ke + 2.0
+        k0 = (m0 * ab * kb + e * ke) / (m0 * gap)
+        k1 = (m1 * ab * kb + e * ke) / (m1 * gap)
+        out[OUT_CODE, j] = code
+        out[OUT_NL, j] = a / s1 if exists else NAN
+        out[OUT_RE0, j] = re0 if exists else NAN
+        out[OUT_RE1, j] = re1 if exists else NAN
+        out[OUT_IM0, j] = im0 if exists else NAN
+        # the flag itself is set in the scatter loop: a boolean formed here stops LLVM
+        # from vectorising this loop
+        out[OUT_KAPPA, j] = max(k0, k1)

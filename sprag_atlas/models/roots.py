@@ -83,6 +83,9 @@ _MAX_FACTOR_NEWTON = 8
 #: near 1e-15, broken ones near 1.
 _RETRY_ERROR = 1e-6
 
+#: Root-modulus scale within which no rescaling is needed (see ``_needs_scaling``).
+_SAFE_RADIUS = 2.0**64
+
 #: Exponent assigned to a zero coefficient when choosing the scale.
 _ZERO_EXPONENT = -100000
 
@@ -187,6 +190,29 @@ def _scale_exponent(a3, a2, a1, a0):
     if k <= _ZERO_EXPONENT // 4:
         return 0
     return k
+
+
+@_kernel
+def _needs_scaling(a3, a2, a1, a0):
+    """False when the root-modulus scale ``max_j |a_j|^(1/(4-j))`` is in [2^-64, 2^64].
+
+    The kernels are exactly equivariant under ``x = 2^k y`` except through
+    overflow and underflow; intermediate quantities are at most of order
+    (root modulus)^12 (the squared resolvent constant term), so within
+    [2^-64, 2^64] scaling would not change the result and is skipped.
+    """
+    t3 = abs(a3)
+    t2 = abs(a2)
+    t1 = abs(a1)
+    t0 = abs(a0)
+    too_big = t3 > _SAFE_RADIUS or t2 > _SAFE_RADIUS**2 or t1 > _SAFE_RADIUS**3 or t0 > _SAFE_RADIUS**4
+    big_enough = (
+        t3 >= 1.0 / _SAFE_RADIUS
+        or t2 >= 1.0 / _SAFE_RADIUS**2
+        or t1 >= 1.0 / _SAFE_RADIUS**3
+        or t0 >= 1.0 / _SAFE_RADIUS**4
+    )
+    return too_big or not big_enough
 
 
 # --------------------------------------------------------------------------
@@ -539,19 +565,53 @@ def _newton_step(a, b, c, d, al1, be1, al2, be2):
     res2 = f * (f - e * al2) + e * e * be2
     if res1 == 0.0 or res2 == 0.0:
         return False, 0.0, 0.0, 0.0, 0.0
+    inv1 = 1.0 / res1
+    inv2 = 1.0 / res2
     # (f - e alpha1) u1a + e u1b = -t1 ;  -e beta1 u1a + f u1b = -t0
-    da1 = (e * t0 - f * t1) / res1
-    db1 = ((e * al1 - f) * t0 - e * be1 * t1) / res1
+    da1 = (e * t0 - f * t1) * inv1
+    db1 = ((e * al1 - f) * t0 - e * be1 * t1) * inv1
     # (f - e alpha2) u2a + e u2b = r1 ;  -e beta2 u2a + f u2b = r0
-    da2 = (f * r1 - e * r0) / res2
-    db2 = ((f - e * al2) * r0 + e * be2 * r1) / res2
+    da2 = (f * r1 - e * r0) * inv2
+    db2 = ((f - e * al2) * r0 + e * be2 * r1) * inv2
     return True, da1, db1, da2, db2
 
 
 @_kernel
+def _residual_weights(a, b, c, d, al1, be1, al2, be2):
+    """Inverse term sizes of the four coefficient equations (1 where all terms vanish)."""
+    sa = abs(al1) + abs(al2) + abs(a)
+    sb = abs(be1) + abs(be2) + abs(al1 * al2) + abs(b)
+    sc = abs(al1 * be2) + abs(al2 * be1) + abs(c)
+    sd = abs(be1 * be2) + abs(d)
+    return (
+        1.0 / sa if sa > 0.0 else 1.0,
+        1.0 / sb if sb > 0.0 else 1.0,
+        1.0 / sc if sc > 0.0 else 1.0,
+        1.0 / sd if sd > 0.0 else 1.0,
+    )
+
+
+@_kernel
+def _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd):
+    """Backward error with fixed weights (the weights barely move during Newton)."""
+    return (
+        abs(al1 + al2 - a) * wa
+        + abs(be1 + be2 + al1 * al2 - b) * wb
+        + abs(al1 * be2 + al2 * be1 - c) * wc
+        + abs(be1 * be2 - d) * wd
+    )
+
+
+@_kernel
 def _newton_refine(a, b, c, d, al1, be1, al2, be2):
-    """Newton-Raphson on the factorisation while the backward error drops (Sec. 2.3 of [1]_)."""
-    err = _factor_error(a, b, c, d, al1, be1, al2, be2)
+    """Newton-Raphson on the factorisation while the backward error drops (Sec. 2.3 of [1]_).
+
+    The error is the componentwise relative one of ``_factor_error`` with the
+    term sizes frozen at the starting point, which saves four divisions per
+    step and does not change which iterate is better.
+    """
+    wa, wb, wc, wd = _residual_weights(a, b, c, d, al1, be1, al2, be2)
+    err = _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd)
     for _ in range(_MAX_FACTOR_NEWTON):
         if err == 0.0:
             break
@@ -562,7 +622,7 @@ def _newton_refine(a, b, c, d, al1, be1, al2, be2):
         m1 = be1 + db1
         n2 = al2 + da2
         m2 = be2 + db2
-        err_new = _factor_error(a, b, c, d, n1, m1, n2, m2)
+        err_new = _weighted_residual(a, b, c, d, n1, m1, n2, m2, wa, wb, wc, wd)
         if not err_new < err:
             break
         al1, be1, al2, be2, err = n1, m1, n2, m2, err_new
@@ -591,11 +651,15 @@ def quartic_factor(a3, a2, a1, a0):
     """
     if a0 == 0.0 and a1 == 0.0:
         return 0.0, 0.0, a3, a2
-    k = _scale_exponent(a3, a2, a1, a0)
-    a = math.ldexp(a3, -k)
-    b = math.ldexp(a2, -2 * k)
-    c = math.ldexp(a1, -3 * k)
-    d = math.ldexp(a0, -4 * k)
+    if _needs_scaling(a3, a2, a1, a0):
+        k = _scale_exponent(a3, a2, a1, a0)
+        a = math.ldexp(a3, -k)
+        b = math.ldexp(a2, -2 * k)
+        c = math.ldexp(a1, -3 * k)
+        d = math.ldexp(a0, -4 * k)
+    else:
+        k = 0
+        a, b, c, d = a3, a2, a1, a0
     if a == 0.0 and c == 0.0:
         al1, be1, al2, be2 = _biquadratic_factors(b, d)
     else:
@@ -606,6 +670,8 @@ def quartic_factor(a3, a2, a1, a0):
             be1 = 0.0
         else:
             be2 = 0.0
+    if k == 0:
+        return al1, be1, al2, be2
     return (
         math.ldexp(al1, k),
         math.ldexp(be1, 2 * k),

@@ -162,11 +162,22 @@ def _leading_is_real(rr, ri, err):
 def point_2d(kind, g, mu0, sigma, beta, gamma, want_roots, rr, ri, work):
     """(regime, normal_force_ratio, ill) at one point; the sorted roots go into rr, ri.
 
+    See :func:`point_2d_geometry`, which takes the geometry already computed.
+    """
+    c2, sc, s2, epsc2, epsc2_err, scale_epsc2 = geometry(kind, g, mu0)
+    return point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, beta,
+                             gamma, want_roots, rr, ri, work)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, beta, gamma,
+                      want_roots, rr, ri, work):
+    """(regime, normal_force_ratio, ill) at one point; the sorted roots go into rr, ri.
+
     ``rr``/``ri`` are length-4 scratch arrays, filled with NaN where there is no
     steady sliding or the roots were not asked for; ``work`` is a length-12 scratch
     array (the kernels allocate nothing per point).
     """
-    c2, sc, s2, epsc2, epsc2_err, scale_epsc2 = geometry(kind, g, mu0)
     s2v, s2e = sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, epsc2_err)
     for i in range(4):
         rr[i] = NAN
