@@ -459,3 +459,127 @@ def linear_eigenvalues_1d(mu0: float, beta: float, eps: float, sigma: float) -> 
     lam = np.array([(-damping + root) / 2.0, (-damping - root) / 2.0])
     order = np.lexsort((-lam.imag, -lam.real))
     return lam[order]
+
+
+# ------------------------------------------------------------------ run setups (scenes)
+#: Keys of a simulation scene (TOML); see :func:`load_simulation_scene`.
+SCENE_TOP_KEYS = ("name", "title", "description", "model", "fixed", "axes", "law", "simulate")
+SCENE_POINT_KEYS = ("mu0", "beta", "sigma", "eps", "theta", "gamma")
+SCENE_LAW_KEYS = ("mu_static", "mu_kinetic", "alpha", "decay_rate", "kinetic_ratio", "belt_speed", "mass",
+                  "lateral_stiffness", "preload")
+SCENE_RUN_KEYS = ("method", "rtol", "t_end", "perturbation", "output_step")
+#: Values for what a run setup leaves out (the atlas's defaults; the geometry has none).
+SCENE_DEFAULTS = {"mu0": 0.7, "sigma": 0.3, "beta": 0.0}
+
+
+@dataclass
+class SimulationScene:
+    """A run setup: the atlas point, the law options, the integrator options.
+
+    ``axes`` may sweep one parameter for a set of runs (Fig. 17 sweeps eps); values as
+    in the atlas's scenes: a number, a list, ``start:stop:num``.
+    """
+
+    name: str = "simulation"
+    title: str = ""
+    description: str = ""
+    model: str = "1d"
+    point: dict = field(default_factory=dict)
+    axes: dict = field(default_factory=dict)
+    law: dict = field(default_factory=dict)
+    run: dict = field(default_factory=dict)
+    text: str = ""
+
+    def realise(self, **override) -> "Realisation":
+        params = dict(SCENE_DEFAULTS)
+        params.update(self.point)
+        params.update(override)
+        if "theta" in params and "eps" in params:
+            raise InputError("eps", "give exactly one of eps and theta")
+        if params.get("gamma") is None:
+            params.pop("gamma", None)
+        return realise(model=self.model, **params, **self.law)
+
+    def to_toml(self) -> str:
+        lines = [f'name = "{self.name}"']
+        if self.title:
+            lines.append(f'title = "{self.title}"')
+        lines.append(f'model = "{self.model}"')
+        for table, values in (("fixed", self.point), ("axes", self.axes), ("law", self.law), ("simulate", self.run)):
+            if values:
+                lines.append(f"\n[{table}]")
+                for k, v in values.items():
+                    lines.append(f'{k} = "{v}"' if isinstance(v, str) else f"{k} = {v!r}")
+        return "\n".join(lines) + "\n"
+
+
+def parse_axis(name: str, value) -> np.ndarray:
+    """A number, a list (or "a,b,c") or an inclusive range "start:stop:num"."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return np.array([float(value)])
+    if isinstance(value, (list, tuple)):
+        return np.array([_finite(name, v) for v in value])
+    if isinstance(value, str):
+        text = value.strip()
+        if text.count(":") == 2:
+            a, b, n = text.split(":")
+            try:
+                n = int(n)
+            except ValueError:
+                raise InputError(name, f"range {text!r}: num must be an integer") from None
+            if n < 1:
+                raise InputError(name, f"range {text!r} is empty")
+            return np.linspace(_finite(name, a), _finite(name, b), n)
+        if text:
+            return np.array([_finite(name, v) for v in text.split(",")])
+    raise InputError(name, f"expected a number, a list a,b,c or a range start:stop:num; got {value!r}")
+
+
+def load_simulation_scene(path) -> SimulationScene:
+    """Read a simulation scene (TOML) -- ``sweeps/fig15.toml`` is an example.
+
+    Tables: ``[fixed]`` (mu0, beta, sigma, eps or theta, gamma), optional ``[axes]``
+    (one swept parameter), ``[law]`` (the friction law and the realisation's free
+    choices, see :func:`realise`), ``[simulate]`` (method, rtol, t_end, perturbation,
+    output_step).
+    """
+    import tomllib
+    from pathlib import Path
+
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise InputError("scene", f"cannot read {str(p)!r}: {exc.strerror or exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("scene", f"{str(p)!r} is not valid TOML: {exc}") from None
+    for key in data:
+        if key not in SCENE_TOP_KEYS:
+            raise InputError("scene", f"unknown key {key!r}; allowed: {', '.join(SCENE_TOP_KEYS)}")
+    scene = SimulationScene(text=text)
+    scene.name = str(data.get("name", p.stem))
+    scene.title = str(data.get("title", ""))
+    scene.description = str(data.get("description", ""))
+    scene.model = str(data.get("model", "1d"))
+    if scene.model not in ("1d", "2d"):
+        raise InputError("model", f"simulations take model '1d' or '2d', got {scene.model!r}")
+    for table, allowed, target in (("fixed", SCENE_POINT_KEYS, scene.point), ("axes", SCENE_POINT_KEYS, scene.axes),
+                                   ("law", SCENE_LAW_KEYS, scene.law), ("simulate", SCENE_RUN_KEYS, scene.run)):
+        values = data.get(table, {})
+        if not isinstance(values, dict):
+            raise InputError(table, "must be a table")
+        for k, v in values.items():
+            if k not in allowed:
+                raise InputError(k, f"unknown key in [{table}]; allowed: {', '.join(allowed)}")
+            if table == "axes":
+                parse_axis(k, v)
+                target[k] = v
+            elif table == "simulate" and k == "method":
+                target[k] = str(v)
+            else:
+                target[k] = _finite(k, v)
+    if len(scene.axes) > 1:
+        raise InputError("axes", "a simulation scene sweeps at most one parameter")
+    return scene

@@ -1,0 +1,167 @@
+"""The ``simulate`` command: parse, call, report. No physics here.
+
+``register(app)`` adds it to a Typer app (the package's ``sprag-atlas``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.simulate import integrate
+from sprag_atlas.simulate.realise import SimulationScene, load_simulation_scene
+from sprag_atlas.simulate.store import check_target, history_line, write_simulation
+
+EXIT_INTEGRATION_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+_HELP = """Integrate the nonlinear 1-DOF (Eq. 5) or 2-DOF (Eqs. 24-25) model from a small
+perturbation of steady sliding, and write the time series to NetCDF.
+
+The atlas point (mu0, beta, eps or theta, sigma[, gamma]) is realised as a dimensional
+system with the friction law of Eq. 53 (mu(V) = mu0, slope giving beta); the
+realisation, the method and the tolerance are stored as attributes, with the limit
+cycle's period, amplitude and stick_fraction once one is found. Loss of contact
+(N <= 0) stops the run there, with a message.
+
+\b
+Examples:
+  sprag-atlas simulate sweeps/fig15.toml -o fig15.nc
+  sprag-atlas simulate --mu0 0.7 --beta -0.1 --sigma 0.3 --eps 0.9 -o case5.nc
+  sprag-atlas simulate --eps 0.4 --beta -2 --method LSODA --rtol 1e-8 --alpha 300 -o case2.nc
+  sprag-atlas simulate --model 2d --gamma 1 --eps 0.9 --beta -0.1 -o two_dof.nc
+"""
+
+
+def _float_or_none(name: str, value: Optional[float]) -> Optional[float]:
+    if value is None:
+        return None
+    if not math.isfinite(value):
+        raise InputError(name, f"must be finite, got {value!r}")
+    return float(value)
+
+
+def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict):
+    """Realise and integrate one point: the scene's values with ``point``/``law``/``run`` on top."""
+    if "eps" in point:
+        scene.point.pop("theta", None)
+    if "theta" in point:
+        scene.point.pop("eps", None)
+    scene.point.update(point)
+    scene.law.update(law)
+    scene.run.update(run)
+    if scene.axes:
+        raise InputError("axes", "simulate runs one point; the scene sweeps "
+                         f"{', '.join(scene.axes)} (fix it with its flag)")
+    if "eps" not in scene.point and "theta" not in scene.point:
+        raise InputError("eps", "give the geometry: --eps or --theta")
+    real = scene.realise()
+    opts = dict(scene.run)
+    result = integrate.simulate(real, **opts)
+    return real, result
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``simulate`` command to ``app``."""
+
+    @app.command(help=_HELP)
+    def simulate(
+        scene_path: Optional[Path] = typer.Argument(None, metavar="[SCENE]", help="A simulation scene (TOML)."),
+        output: Path = typer.Option(..., "-o", "--output", help="The NetCDF file to write."),
+        model: Optional[str] = typer.Option(None, "--model", help="1d (Eq. 5) or 2d (Eqs. 24-25)."),
+        eps: Optional[float] = typer.Option(None, "--eps", help="Sprag parameter eps = 1 - mu0 tan(theta)."),
+        theta: Optional[float] = typer.Option(None, "--theta", help="Inclination angle [deg], 0 < theta < 180."),
+        mu0: Optional[float] = typer.Option(None, "--mu0", help="Friction coefficient at steady sliding."),
+        sigma: Optional[float] = typer.Option(None, "--sigma", help="Stiffness ratio k2/k > 0."),
+        beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
+        gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
+        t_end: Optional[float] = typer.Option(None, "--t-end", help="Run length in tau = t sqrt(k2/m) [default 300]."),
+        method: Optional[str] = typer.Option(
+            None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default {integrate.DEFAULT_METHOD}]."
+        ),
+        rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default {integrate.DEFAULT_RTOL:g}]."),
+        perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
+        output_step: Optional[float] = typer.Option(None, "--output-step", help="Sampling step in tau [default 0.05]."),
+        alpha: Optional[float] = typer.Option(None, "--alpha", help="Eq. 53's regularisation rate [s/m] [default 100]."),
+        decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
+        mu_static: Optional[float] = typer.Option(None, "--mu-static", help="mu_s of Eq. 53 (default: scaled to mu0)."),
+        mu_kinetic: Optional[float] = typer.Option(None, "--mu-kinetic", help="mu_k of Eq. 53 (default: scaled to mu0)."),
+        belt_speed: Optional[float] = typer.Option(None, "--belt-speed", help="V [m/s] (default 1/decay_rate)."),
+        overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
+        as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
+    ) -> None:
+        try:
+            _simulate(**locals())
+        except InputError as exc:  # one line, exit 2, nothing written (also outside the package's app)
+            typer.echo(f"error: {exc.field}: {' '.join(exc.message.split())}", err=True)
+            raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _simulate(*, scene_path, output, model, eps, theta, mu0, sigma, beta, gamma, t_end, method, rtol, perturbation,
+              output_step, alpha, decay_rate, mu_static, mu_kinetic, belt_speed, overwrite, as_json) -> None:
+    if True:
+        target = check_target(output, overwrite)
+        scene = load_simulation_scene(scene_path) if scene_path is not None else SimulationScene()
+        if model is not None:
+            if model not in ("1d", "2d"):
+                raise InputError("model", f"must be 1d or 2d, got {model!r}")
+            scene.model = model
+        if eps is not None and theta is not None:
+            raise InputError("eps", "give exactly one of --eps and --theta")
+        point = {k: _float_or_none(k, v) for k, v in
+                 (("eps", eps), ("theta", theta), ("mu0", mu0), ("sigma", sigma), ("beta", beta), ("gamma", gamma))
+                 if v is not None}
+        law = {k: _float_or_none(k, v) for k, v in
+               (("alpha", alpha), ("decay_rate", decay_rate), ("mu_static", mu_static), ("mu_kinetic", mu_kinetic),
+                ("belt_speed", belt_speed)) if v is not None}
+        run = {k: v for k, v in (("t_end", t_end), ("method", method), ("rtol", rtol),
+                                 ("perturbation", perturbation), ("output_step", output_step)) if v is not None}
+        for k in ("t_end", "rtol", "perturbation", "output_step"):
+            if k in run:
+                run[k] = _float_or_none(k, run[k])
+        try:
+            real, result = run_simulation(scene, point, law, run)
+        except integrate.IntegrationError as exc:
+            typer.echo(f"error: integration: {' '.join(str(exc).split())}", err=True)
+            raise typer.Exit(EXIT_INTEGRATION_FAILED)
+        write_simulation(result, target, overwrite=overwrite, scene_text=scene.text or scene.to_toml(),
+                         history=history_line())
+        cycle = result.limit_cycle
+        report = {
+            "output": str(target),
+            "status": result.status,
+            "message": result.message,
+            "method": result.method,
+            "rtol": result.rtol,
+            "stop_time": result.stop_time,
+            "linear_growth_rate": float(result.linear_eigenvalues[0].real),
+            "linear_frequency": float(abs(result.linear_eigenvalues[0].imag)),
+            "realisation": {k.removeprefix("realisation_"): v for k, v in real.to_attrs().items()},
+            "limit_cycle": None if cycle is None else cycle.to_attrs(),
+            "stick_fraction_total": result.stick_fraction_total,
+            "cpu_time": result.cpu_time,
+        }
+        if as_json:
+            typer.echo(json.dumps(report, indent=2, default=float))
+            return
+        typer.echo(f"wrote {target}: {result.time.size} samples to t = {result.stop_time:.6g} s, "
+                   f"method {result.method}, rtol {result.rtol:g}")
+        typer.echo(f"  realisation: m = {real.mass:g} kg, k = {real.inclined_stiffness:.6g} N/m, k2 = "
+                   f"{real.lateral_stiffness:g} N/m, L = {real.preload:.6g} N, V = {real.belt_speed:.6g} m/s, "
+                   f"mu_s = {real.law.mu_static:.6g}, mu_k = {real.law.mu_kinetic:.6g}, alpha = {real.law.alpha:g} s/m, "
+                   f"decay_rate = {real.law.decay_rate:g} s/m ({real.branch} branch); "
+                   f"mu(V) - mu0 = {real.friction_error:.2g}, beta error = {real.beta_error:.2g}")
+        typer.echo(f"  linear growth rate {report['linear_growth_rate']:.6g} /tau, frequency "
+                   f"{report['linear_frequency']:.6g} rad/tau")
+        if cycle is not None:
+            typer.echo(f"  limit cycle: period {cycle.period:.6g} s, amplitude {cycle.amplitude:.6g} m, "
+                       f"stick fraction {cycle.stick_fraction:.4g}")
+        else:
+            typer.echo("  no limit cycle detected")
+        if result.status != integrate.STATUS_COMPLETED:
+            typer.echo(f"warning: {result.message}", err=True)
