@@ -90,7 +90,11 @@ def evaluate_block(
     """One task: the model on one block's sub-axes (runs on a worker)."""
     from .models import evaluate_grid
 
-    return evaluate_grid(model, axes, fixed, outputs, dtype=np.dtype(dtype).type)
+    # Fresh writable copies: arrays that arrive through dask.distributed may be
+    # read-only views of the message buffers, and a mix of read-only and writable
+    # axes would give the compiled kernels differently typed arguments.
+    axes = [(name, np.array(values, dtype=np.float64)) for name, values in axes]
+    return evaluate_grid(model, axes, dict(fixed), tuple(outputs), dtype=np.dtype(dtype).type)
 
 
 def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
@@ -147,7 +151,7 @@ def _run_distributed(
             return fut
 
         first = [submit(ix) for ix in itertools.islice(blocks, window)]
-        ac = as_completed(first)
+        ac = as_completed(first, loop=client.loop)
         del first
         for fut in ac:
             res = fut.result()

@@ -426,8 +426,15 @@ def build_scene(
 
     mdl = check_model(model if model is not None else parts["model"] or "1d")
 
-    # Axis order: the file's axes in file order, then new axes in PARAMETERS order.
-    order = [nm for nm in parts["axes"] if nm in file_entries]
+    # Axis order: the file's axes in file order (a geometry flag takes the place of
+    # the file's geometry axis), then new axes in PARAMETERS order.
+    flag_geometry = "theta" if "theta" in flags else ("eps" if "eps" in flags else None)
+    order = []
+    for nm in parts["axes"]:
+        if nm in ("eps", "theta") and flag_geometry is not None:
+            order.append(flag_geometry)
+        elif nm in file_entries:
+            order.append(nm)
     order += [nm for nm in PARAMETERS if nm not in order]
 
     axes: dict[str, np.ndarray] = {}

@@ -294,3 +294,9 @@ def test_check_point_rejects(model, params, field):
 
 def test_parameters_order_is_documented():
     assert PARAMETERS == ("eps", "theta", "mu0", "sigma", "beta", "gamma")
+
+
+def test_geometry_flag_takes_the_place_of_the_files_geometry_axis(tmp_path):
+    p = write(tmp_path, "model='1d'\n[axes]\neps='0:1:3'\nsigma='0.1,1'\nbeta='-1,0'\n")
+    assert build_scene(p, eps="0:2:5", beta=-1.0).dims == ("eps", "sigma")
+    assert build_scene(p, theta="10,20").dims == ("theta", "sigma", "beta")

@@ -1,0 +1,267 @@
+"""The engine: blocks, chunk / worker / scheduler invariance bit for bit, bounded streaming."""
+
+from __future__ import annotations
+
+import io
+import threading
+import tracemalloc
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from conftest import listing
+from sprag_atlas import engine
+from sprag_atlas.errors import InputError
+from sprag_atlas.scenes import build_scene
+from sprag_atlas.store import MemoryStore
+
+FULL = "regime,growth_rate,frequency,eigenvalues,normal_force_ratio"
+
+
+def scene_1d():
+    # eps crosses the sprag curve and Im(lambda) = 0 boundaries; beta = 0 gives marginal
+    return build_scene(
+        model="1d", eps="-3:1.5:23", sigma="log:0.01:10:17", beta="-2,-0.5,0,0.5", outputs=FULL
+    )
+
+
+def scene_2d():
+    return build_scene(
+        model="2d", eps="-2:6:13", sigma="0.05:2:11", beta="0,-0.3", gamma="0.4,1", outputs=FULL
+    )
+
+
+def scene_small_static():
+    return build_scene(model="static", eps="-1:3:20", mu0="0.1:1.5:10")
+
+
+def assert_bitwise_equal(a: xr.Dataset, b: xr.Dataset) -> None:
+    assert set(a.data_vars) == set(b.data_vars)
+    for name in a.data_vars:
+        x, y = a[name].values, b[name].values
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        assert x.tobytes() == y.tobytes(), name  # bit for bit, NaNs included
+
+
+# --------------------------------------------------------------------------- blocks
+@pytest.mark.parametrize(
+    "shape,points", [((7, 5, 3), 1), ((7, 5, 3), 4), ((7, 5, 3), 16), ((7, 5, 3), 10**6), ((1000,), 64)]
+)
+def test_blocks_tile_the_grid_once(shape, points):
+    block = engine.block_shape(shape, points)
+    assert int(np.prod(block)) <= max(points, 1)
+    hits = np.zeros(shape, dtype=int)
+    n = 0
+    for ix in engine.iter_blocks(shape, block):
+        hits[ix] += 1
+        n += 1
+    assert (hits == 1).all()
+    assert n == engine.n_blocks(shape, block)
+
+
+def test_block_shape_fills_trailing_dimensions_first():
+    assert engine.block_shape((100, 50, 4), 1000) == (5, 50, 4)
+    assert engine.block_shape((100, 50, 4), 10**9) == (100, 50, 4)
+    assert engine.block_shape((3, 10**6), 2**18) == (1, 2**18)
+
+
+# ----------------------------------------------------------------------- invariance
+@pytest.mark.parametrize("make_scene", [scene_1d, scene_2d], ids=["1d", "2d"])
+def test_chunk_and_worker_invariance(make_scene):
+    scene = make_scene()
+    reference = engine.sweep(scene, workers=1, chunk_points=10**7)  # one block
+    assert reference.regime.size == scene.n_points
+    for workers, chunk_points in [(2, 5), (2, 37), (1, 100), (3, 256)]:
+        other = engine.sweep(scene, workers=workers, chunk_points=chunk_points)
+        assert_bitwise_equal(reference, other)
+    # the grid is not trivial: several regimes appear
+    assert len(np.unique(reference.regime.values)) >= 3
+
+
+def test_file_equals_memory(tmp_path):
+    scene = scene_1d()
+    memory = engine.sweep(scene, chunk_points=50)
+    path = engine.sweep_to_file(scene, tmp_path / "a.nc", chunk_points=64, workers=2, progress=False)
+    with xr.open_dataset(path) as ds:
+        assert_bitwise_equal(memory, ds.load())
+        assert ds.regime.dtype == np.int8
+
+
+def test_float32_is_the_float64_result_rounded():
+    scene = build_scene(model="1d", eps="-3:1:9", sigma="0.1,1", beta="-1,0.5", outputs=FULL)
+    a = engine.sweep(scene, dtype="float64")
+    b = engine.sweep(scene, dtype="float32")
+    assert b.growth_rate.dtype == np.float32
+    np.testing.assert_array_equal(a.regime.values, b.regime.values)
+    np.testing.assert_allclose(b.growth_rate.values, a.growth_rate.values, rtol=1e-6, atol=1e-6)
+
+
+def test_regime_only_sweep_writes_only_the_regime(tmp_path):
+    scene = build_scene(model="2d", eps="-2:6:9", sigma="0.1,1", outputs="regime")
+    path = engine.sweep_to_file(scene, tmp_path / "r.nc", progress=False)
+    with xr.open_dataset(path) as ds:
+        assert list(ds.data_vars) == ["regime"]
+
+
+def test_distributed_local_cluster_on_loopback():
+    distributed = pytest.importorskip("distributed")
+    scene = scene_2d()
+    reference = engine.sweep(scene, workers=2, chunk_points=10**7)
+    with distributed.LocalCluster(
+        n_workers=1,
+        threads_per_worker=2,
+        processes=False,
+        protocol="tcp",
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        remote = engine.sweep(scene, scheduler=cluster.scheduler_address, chunk_points=60)
+    assert_bitwise_equal(reference, remote)
+
+
+# ------------------------------------------------------------------- bounded memory
+class CountingStore:
+    """Counts blocks evaluated but not yet written: the engine's backlog."""
+
+    def __init__(self, scene):
+        self.inner = MemoryStore(scene)
+        self.lock = threading.Lock()
+        self.evaluated = 0
+        self.written = 0
+        self.max_backlog = 0
+
+    def evaluated_one(self):
+        with self.lock:
+            self.evaluated += 1
+            self.max_backlog = max(self.max_backlog, self.evaluated - self.written)
+
+    def write(self, ix, res):
+        self.inner.write(ix, res)
+        with self.lock:
+            self.written += 1
+
+
+def test_blocks_in_flight_are_bounded(monkeypatch):
+    scene = build_scene(model="1d", eps="-3:1:400", sigma="0.1:1:50", beta=-1.0, outputs="regime")
+    store = CountingStore(scene)
+    original = engine.evaluate_block
+
+    def counted(*args):
+        res = original(*args)
+        store.evaluated_one()
+        return res
+
+    monkeypatch.setattr(engine, "evaluate_block", counted)
+    workers = 2
+    block = engine.block_shape(scene.shape, 100)  # 200 blocks
+    engine.run(scene, store, block=block, workers=workers, progress=False)
+    assert store.written == engine.n_blocks(scene.shape, block) == 200
+    # one window being written + one computing ahead: at most 2 * (2 * workers)
+    assert store.max_backlog <= 4 * workers
+    assert (store.inner.arrays["regime"] == original(*engine._block_args(
+        scene, tuple(slice(0, n) for n in scene.shape), "float64"))["regime"]).all()
+
+
+def test_streaming_memory_does_not_grow_with_the_grid(tmp_path):
+    # 2e6 points: 16 MB of float64 N/L and 2 MB of regime if held at once
+    scene = build_scene(model="static", eps="-1:3:2000", mu0="0.1:1.5:1000")
+    # compile (and cache) the kernels first: compilation allocates, evaluation should not
+    engine.sweep_to_file(scene_small_static(), tmp_path / "warm.nc", progress=False)
+    tracemalloc.start()
+    try:
+        engine.sweep_to_file(scene, tmp_path / "big.nc", chunk_points=2**14, workers=2, progress=False)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 6 * 2**20, f"peak traced memory {peak / 2**20:.1f} MB"
+    with xr.open_dataset(tmp_path / "big.nc") as ds:
+        assert ds.normal_force_ratio.shape == (2000, 1000)
+        # Eq. 1: N/L = 1/eps for the static model, where eps > 0
+        nl = ds.normal_force_ratio.isel(eps=-1, mu0=0).item()
+        assert nl == pytest.approx(1 / 3.0, rel=1e-12)
+
+
+# ------------------------------------------------------------------------ failures
+def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
+    calls = {"n": 0}
+    original = engine.evaluate_block
+
+    def failing(*args):
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise RuntimeError("kernel failure")
+        return original(*args)
+
+    monkeypatch.setattr(engine, "evaluate_block", failing)
+    scene = scene_1d()
+    with pytest.raises(RuntimeError, match="kernel failure"):
+        engine.sweep_to_file(scene, tmp_path / "a.nc", chunk_points=40, progress=False)
+    assert listing(tmp_path) == []
+
+
+@pytest.mark.parametrize(
+    "kwargs,field",
+    [
+        (dict(workers=0), "workers"),
+        (dict(chunk_points=0), "chunk_points"),
+        (dict(scheduler="localhost"), "scheduler"),
+        (dict(compression="gzip"), "compression"),
+        (dict(dtype="int8"), "dtype"),
+    ],
+)
+def test_bad_options_write_nothing(tmp_path, kwargs, field):
+    with pytest.raises(InputError) as info:
+        engine.sweep_to_file(scene_1d(), tmp_path / "a.nc", progress=False, **kwargs)
+    assert info.value.field == field
+    assert listing(tmp_path) == []
+
+
+def test_existing_output_is_refused_before_computing(tmp_path, monkeypatch):
+    target = tmp_path / "a.nc"
+    target.write_bytes(b"keep")
+
+    def never(*args):
+        raise AssertionError("computed although the output exists")
+
+    monkeypatch.setattr(engine, "evaluate_block", never)
+    with pytest.raises(InputError) as info:
+        engine.sweep_to_file(scene_1d(), target, progress=False)
+    assert info.value.field == "output"
+    assert target.read_bytes() == b"keep" and listing(tmp_path) == ["a.nc"]
+
+
+# ------------------------------------------------------------------------ progress
+class FakeTTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_bar_only_on_a_terminal():
+    tty = FakeTTY()
+    bar = engine._Progress(total=4, points=400, enabled=True, stream=tty)
+    for _ in range(4):
+        bar.update()
+    bar.close()
+    assert "4/4 blocks" in tty.getvalue() and "100.0%" in tty.getvalue()
+
+    pipe = io.StringIO()  # not a terminal
+    bar = engine._Progress(total=4, points=400, enabled=True, stream=pipe)
+    bar.update()
+    bar.close()
+    assert pipe.getvalue() == ""
+
+    quiet = FakeTTY()  # a terminal, but --no-progress
+    bar = engine._Progress(total=4, points=400, enabled=False, stream=quiet)
+    bar.update()
+    bar.close()
+    assert quiet.getvalue() == ""
+
+
+def test_api_sweep_with_overrides(sweeps_dir):
+    import sprag_atlas
+
+    ds = sprag_atlas.sweep(sweeps_dir / "example_1d.toml", eps="-3:1:5", sigma="0.1,1", beta=-1.0)
+    assert ds.regime.dims == ("eps", "sigma") and ds.regime.shape == (5, 2)
+    assert float(ds.beta) == -1.0 and ds.attrs["model"] == "1d"
