@@ -148,8 +148,11 @@ def evaluate_grid(
         _check_values(n, arr)
         values[n], dims[n] = arr, FIXED
     out_shape = tuple(shape[: len(axes)])
+    # rows run along the last dimension longer than 1 (trailing length-1 dimensions do
+    # not change the memory layout)
+    inner = max([d for d in range(len(axes)) if shape[d] > 1], default=0)
     flat = _run(model, kind, [values[n] for n in wanted], [dims[n] for n in wanted], shape,
-                max(len(axes) - 1, 0), outputs, dtype)
+                inner, outputs, dtype)
     return {k: v.reshape(out_shape + v.shape[1:]) for k, v in flat.items()}
 
 

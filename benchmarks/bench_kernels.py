@@ -1,0 +1,180 @@
+"""Points per second of the model kernels, as ratios against baselines run in the same process.
+
+    python benchmarks/bench_kernels.py [--points 1e7] [--repeat 5] [--json OUT.json]
+
+For each case (1-DOF and 2-DOF; beta = 0 and beta != 0; regime-only and full) the
+grid of about ``--points`` points is evaluated through the engine (Dask threads,
+blocks of 2^20 points, results discarded by a null store) with 2 workers and with 1,
+and compared with:
+
+* ``np.linalg.eigvals`` on the stacked state matrices of the same grid (2x2 for 1-DOF,
+  4x4 for 2-DOF), timed on every k-th point of the grid (k chosen so the baseline takes
+  a few seconds) and quoted per point;
+* for the 1-DOF full case, a numpy ``fill`` of output arrays with as many bytes as
+  the kernel writes (regime, both roots, growth rate, frequency, ill-conditioning);
+* for the 2-DOF regime-only case, the full 2-DOF case (labels must be identical).
+
+Times are medians over ``--repeat`` runs; machines here are noisy.  The targets of
+the "fast and exact" issue are printed beside each figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from sprag_atlas import engine
+from sprag_atlas.models import evaluate_grid
+from sprag_atlas.scenes import build_scene
+
+FULL = ("regime", "growth_rate", "frequency", "eigenvalues")
+
+
+class NullStore:
+    """Discards results (compute-only timing); keeps one block for identity checks."""
+
+    def __init__(self, keep=False):
+        self.keep = keep
+        self.blocks = {}
+
+    def write(self, index, results):
+        if self.keep:
+            self.blocks[tuple((s.start, s.stop) for s in index)] = results["regime"].copy()
+
+
+def median_time(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def grid(model, beta0, n):
+    """Axes of a grid of about n points over the atlas's usual ranges."""
+    side = round((n / (1 if beta0 else 50)) ** 0.5)
+    eps = np.linspace(-3.0, 2.0, side)
+    sigma = np.geomspace(0.01, 10.0, side)
+    beta = np.array([0.0]) if beta0 else np.linspace(-2.0, 2.0, 50)
+    axes = [("eps", eps), ("sigma", sigma), ("beta", beta)]
+    fixed = {"mu0": 0.7}
+    if model == "2d":
+        fixed["gamma"] = 1.0
+    return axes, fixed
+
+
+def state_matrices(model, axes, fixed, stride):
+    """Stacked linearised state matrices (Eqs. 13 and 31-32) of every stride-th grid point."""
+    mesh = np.meshgrid(*[v for _, v in axes], indexing="ij")
+    p = {n: m.ravel()[::stride] for (n, _), m in zip(axes, mesh)}
+    p.update({k: np.full(p["eps"].shape, v) for k, v in fixed.items()})
+    c2 = p["mu0"] ** 2 / (p["mu0"] ** 2 + (1 - p["eps"]) ** 2)
+    sc = p["mu0"] * (1 - p["eps"]) / (p["mu0"] ** 2 + (1 - p["eps"]) ** 2)
+    s2 = 1 - c2
+    delta = c2 / p["sigma"]
+    m = p["eps"].size
+    if model == "1d":
+        e = 1 + p["eps"] * delta
+        a = np.zeros((m, 2, 2))
+        a[:, 0, 1] = 1
+        a[:, 1, 0] = -e
+        a[:, 1, 1] = -p["beta"] * (1 + delta) / e
+        return a
+    g, s = p["gamma"], p["sigma"]
+    e2 = 1 + p["eps"] * delta + s2 / g
+    a = np.zeros((m, 4, 4))
+    a[:, 0, 2] = a[:, 1, 3] = 1
+    a[:, 2, 0] = -(1 + delta)
+    a[:, 2, 1] = -(sc + p["mu0"] * g) / s
+    a[:, 2, 2] = -p["beta"] * (1 + delta) / e2
+    a[:, 3, 0] = -sc / s
+    a[:, 3, 1] = -(s2 + g) / s
+    return a
+
+
+def run_engine(model, axes, fixed, outputs, workers, store=None):
+    scene = build_scene(model=model, outputs=list(outputs),
+                        **{n: v for n, v in axes}, **fixed)
+    block = engine.block_shape(scene.shape, 1 << 20)
+    engine.run(scene, store or NullStore(), block=block, workers=workers, progress=False)
+    return scene
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=float, default=1e7)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args(argv)
+    n_target = int(args.points)
+    rows = []
+    # warm up the compiled kernels
+    for model in ("1d", "2d"):
+        axes, fixed = grid(model, False, 1000)
+        evaluate_grid(model, axes, fixed, FULL)
+        evaluate_grid(model, axes, fixed, ("regime",))
+    print(f"{'case':38s} {'points':>10s} {'Mpts/s 2w':>10s} {'2w/1w':>6s} "
+          f"{'x eigvals':>10s}  extra")
+    results = {}
+    for model in ("1d", "2d"):
+        for beta0 in (True, False):
+            for outputs in (("regime",), FULL):
+                axes, fixed = grid(model, beta0, n_target)
+                n = math.prod(len(v) for _, v in axes)
+                t2 = median_time(lambda: run_engine(model, axes, fixed, outputs, 2), args.repeat)
+                t1 = median_time(lambda: run_engine(model, axes, fixed, outputs, 1),
+                                 max(1, args.repeat // 2))
+                stride = max(1, n // (200_000 if model == "2d" else 2_000_000))
+                mats = state_matrices(model, axes, fixed, stride)
+                te = median_time(lambda: np.linalg.eigvals(mats), 3) / mats.shape[0] * n
+                name = f"{model} beta{'=0' if beta0 else '!=0'} {'regime' if len(outputs) == 1 else 'full'}"
+                rec = dict(case=name, points=n, seconds_2w=t2, seconds_1w=t1,
+                           mpts_per_s=n / t2 / 1e6, speedup_2w_over_1w=t1 / t2,
+                           ratio_vs_eigvals=te / t2)
+                extra = ""
+                if model == "1d" and len(outputs) > 1:
+                    nbytes_per_point = 1 + 2 * 16 + 8 + 8 + 1  # regime, roots, growth, freq, ill
+                    buf = np.empty(n * nbytes_per_point, np.uint8)
+                    buf.fill(1)  # touch the pages first
+                    tf = median_time(lambda: buf.fill(0), args.repeat)
+                    rec["fill_seconds"] = tf
+                    rec["compute_over_fill"] = t2 / tf
+                    extra = f"compute/fill {t2 / tf:.2f} (target <= 2)"
+                    del buf
+                results[name] = rec
+                if model == "2d" and not beta0 and len(outputs) > 1:
+                    reg = results.get("2d beta!=0 regime")
+                    if reg:
+                        rec["full_over_regime"] = t2 / reg["seconds_2w"]
+                        extra = f"regime-only is {t2 / reg['seconds_2w']:.1f}x faster (target >= 5)"
+                if model == "2d" and not beta0 and len(outputs) > 1:
+                    extra += f"; eigvals ratio target >= 20"
+                print(f"{name:38s} {n:10d} {n / t2 / 1e6:10.1f} {t1 / t2:6.2f} {te / t2:10.1f}  {extra}")
+                rows.append(rec)
+    # linear cost in the number of points: 1d regime-only at n/10 and n
+    axes_s, fixed = grid("1d", False, n_target // 10)
+    axes_l, _ = grid("1d", False, n_target)
+    ns = math.prod(len(v) for _, v in axes_s)
+    nl = math.prod(len(v) for _, v in axes_l)
+    ts = median_time(lambda: run_engine("1d", axes_s, fixed, FULL, 2), args.repeat)
+    tl = median_time(lambda: run_engine("1d", axes_l, fixed, FULL, 2), args.repeat)
+    lin = (tl / nl) / (ts / ns)
+    print(f"linearity: time per point at {nl} vs {ns} points: {lin:.2f} (1 = linear)")
+    results["linearity_per_point_ratio"] = lin
+    print("targets: 1d full compute <= 2x fill; 2d beta!=0 full >= 20x eigvals; "
+          "2d regime-only >= 5x full; 2 workers >= 1.7x one")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,52 @@
+"""Grid kernels: sub-blocks bit-identical to slices, any axis order, grids vs points."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sprag_atlas.models import evaluate_grid, evaluate_points
+
+FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
+AXES = {
+    "eps": np.linspace(-2.5, 1.5, 23),
+    "sigma": np.geomspace(0.01, 5, 17),
+    "beta": np.linspace(-2, 2, 9),
+    "gamma": np.array([0.4, 1.0, 3.0]),
+}
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_sub_blocks_are_bit_identical_slices(model):
+    names = ["eps", "sigma", "beta"] + (["gamma"] if model == "2d" else [])
+    axes = [(n, AXES[n]) for n in names]
+    whole = evaluate_grid(model, axes, {"mu0": 0.7}, FULL)
+    sl = (slice(3, 11), slice(0, 17, 1), slice(4, 5)) + ((slice(1, 3),) if model == "2d" else ())
+    sub = evaluate_grid(model, [(n, v[s]) for (n, v), s in zip(axes, sl)], {"mu0": 0.7}, FULL)
+    for k, v in sub.items():
+        assert np.array_equal(v, whole[k][sl], equal_nan=True), k
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_axis_order_and_points_agree_with_the_grid(model):
+    names = ["eps", "sigma", "beta"] + (["gamma"] if model == "2d" else [])
+    axes = [(n, AXES[n]) for n in names]
+    whole = evaluate_grid(model, axes, {"mu0": 0.7}, FULL)
+    rev = evaluate_grid(model, axes[::-1], {"mu0": 0.7}, FULL)
+    perm = tuple(range(len(names)))[::-1]
+    for k in ("regime", "growth_rate", "normal_force_ratio", "ill_conditioned"):
+        assert np.array_equal(np.transpose(rev[k], perm), whole[k], equal_nan=True), k
+    mesh = np.meshgrid(*[v for _, v in axes], indexing="ij")
+    pts = evaluate_points(model, FULL, mu0=0.7, **{n: m for n, m in zip(names, mesh)})
+    for k, v in pts.items():
+        assert np.array_equal(v, whole[k], equal_nan=True), k
+
+
+def test_fixed_mu0_as_an_axis_and_theta_geometry():
+    theta = np.linspace(5, 175, 31)
+    mu0 = np.array([0.3, 0.7, 1.2])
+    a = evaluate_grid("1d", [("mu0", mu0), ("theta", theta)], {"sigma": 0.3, "beta": -0.5}, FULL)
+    for i, m in enumerate(mu0):
+        b = evaluate_grid("1d", [("theta", theta)], {"mu0": m, "sigma": 0.3, "beta": -0.5}, FULL)
+        for k, v in b.items():
+            assert np.array_equal(v, a[k][i], equal_nan=True), k
