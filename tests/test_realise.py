@@ -1,0 +1,149 @@
+"""Tests for sprag_atlas.simulate.realise: atlas coordinates -> a dimensional system."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.simulate.realise import (
+    REALISATION_TOLERANCE,
+    linear_eigenvalues_1d,
+    linearised_eigenvalues,
+    load_simulation_scene,
+    realise,
+)
+
+
+def _random_points(n, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        mu0 = rng.uniform(0.1, 1.5)
+        eps = rng.uniform(-4, 4)
+        sigma = 10 ** rng.uniform(-1.5, 1)
+        beta = rng.choice([-1, 1]) * 10 ** rng.uniform(-2, 0.7)
+        h2 = mu0**2 + (1 - eps) ** 2
+        if sigma + eps * mu0**2 / h2 > 1e-3:  # steady sliding exists
+            out.append((mu0, beta, eps, sigma))
+    return out
+
+
+@pytest.mark.parametrize("mu0,beta,eps,sigma", _random_points(40, 4))
+def test_mu0_and_beta_reproduced(mu0, beta, eps, sigma):
+    r = realise(mu0=mu0, beta=beta, eps=eps, sigma=sigma)
+    # recomputed here from the realised dimensional parameters
+    assert abs(float(r.law.coefficient(r.belt_speed)) - mu0) <= REALISATION_TOLERANCE
+    beta_back = float(r.law.slope(r.belt_speed)) * r.preload / math.sqrt(r.mass * r.lateral_stiffness)
+    assert abs(beta_back - beta) <= REALISATION_TOLERANCE
+    assert r.branch == ("falling" if beta < 0 else "rising")
+    # sigma and delta (Eqs. 15, 33)
+    assert math.isclose(r.lateral_stiffness / r.inclined_stiffness, sigma, rel_tol=1e-15)
+    assert math.isclose(r.inclined_stiffness * r.cos_theta**2 / r.lateral_stiffness, r.delta, rel_tol=1e-14)
+    # eps back from theta (Eq. 12)
+    if abs(r.cos_theta) > 1e-3:
+        assert math.isclose(1 - mu0 * math.tan(math.radians(r.theta_deg)), eps, rel_tol=1e-9, abs_tol=1e-9)
+    # N/L (Eq. 17) and the eigenvalues of the dimensional Jacobian against Eq. 38
+    delta = r.delta
+    assert math.isclose(r.normal_force_ratio, (1 + delta) / (1 + eps * delta), rel_tol=1e-11)
+    np.testing.assert_allclose(linearised_eigenvalues(r), linear_eigenvalues_1d(mu0, beta, eps, sigma),
+                               rtol=1e-7, atol=1e-9)
+
+
+def test_against_the_atlas_point():
+    # the lead's linear model (sprag_atlas.models.point) at the same atlas point
+    from sprag_atlas.models import point
+
+    for kw in [dict(eps=0.9, beta=-0.1), dict(eps=0.4, beta=-2.0), dict(eps=0.5, beta=0.3), dict(eps=-2.0, beta=-1.0)]:
+        r = realise(mu0=0.7, sigma=0.3, **kw)
+        p = point("1d", mu0=0.7, sigma=0.3, **kw)
+        lam = linearised_eigenvalues(r)
+        assert math.isclose(lam[0].real, p["growth_rate"], rel_tol=1e-9, abs_tol=1e-12)
+        assert math.isclose(abs(lam[0].imag), p["frequency"], rel_tol=1e-9, abs_tol=1e-9)
+        assert math.isclose(r.normal_force_ratio, p["normal_force_ratio"], rel_tol=1e-12)
+
+
+def test_two_dof_steady_state_and_eigenvalues():
+    from sprag_atlas.models import point
+
+    mu0, eps, sigma, gamma, beta = 0.7, 2.0, 0.3, 1.0, -0.3
+    r = realise(mu0=mu0, beta=beta, eps=eps, sigma=sigma, gamma=gamma, model="2d")
+    k, k2, kc, L = r.inclined_stiffness, r.lateral_stiffness, r.contact_stiffness, r.preload
+    c, s = r.cos_theta, r.sin_theta
+    t = s / c
+    # Eqs. 26-27 (cos^2 theta multiplied through)
+    den = k * kc * (1 - mu0 * t) + k2 * (kc / c**2 + k * t**2)
+    assert math.isclose(r.steady_displacement, L * (mu0 * kc / c**2 + k * t) / den, rel_tol=1e-12)
+    assert math.isclose(r.steady_vertical, -L * (k2 / c**2 + k) / den, rel_tol=1e-12)
+    # Eq. 36
+    assert math.isclose(r.normal_force_ratio, (1 + r.delta) / (1 + eps * r.delta + s * s / gamma), rel_tol=1e-12)
+    p = point("2d", mu0=mu0, sigma=sigma, beta=beta, gamma=gamma, eps=eps)
+    lam = linearised_eigenvalues(r)
+    ref = np.array([complex(a, b) for a, b in p["eigenvalues"]])
+    np.testing.assert_allclose(lam, ref, rtol=1e-9, atol=1e-12)
+
+
+def test_theta_and_eps_give_the_same_system():
+    a = realise(mu0=0.7, beta=-0.5, sigma=0.3, eps=0.5)
+    b = realise(mu0=0.7, beta=-0.5, sigma=0.3, theta=a.theta_deg)
+    assert math.isclose(a.normal_force_ratio, b.normal_force_ratio, rel_tol=1e-12)
+    assert math.isclose(a.preload, b.preload, rel_tol=1e-12)
+    c = realise(mu0=0.7, beta=-0.5, sigma=0.3, theta=90.0)  # eps = -inf: an ordinary point here
+    assert c.cos_theta == 0.0 and c.normal_force_ratio == 1.0
+
+
+def test_beta_zero_sits_at_the_peak():
+    r = realise(mu0=0.7, beta=0.0, sigma=0.3, eps=0.5)
+    assert r.branch == "peak"
+    assert r.belt_speed == pytest.approx(r.law.peak_speed())
+    assert abs(r.beta_error) <= REALISATION_TOLERANCE
+    assert abs(r.friction_error) <= REALISATION_TOLERANCE
+
+
+def test_given_law_solves_the_belt_speed():
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9, mu_static=1.0, mu_kinetic=0.5)
+    assert (r.law.mu_static, r.law.mu_kinetic) == (1.0, 0.5)
+    # falling part: mu ~ 0.5 + 0.5 exp(-V) = 0.7 -> V = ln(2.5) (exp(-alpha V) ~ 1e-40)
+    assert r.belt_speed == pytest.approx(math.log(2.5), rel=1e-12)
+
+
+@pytest.mark.parametrize("field,kwargs", [
+    # beta < 0 needs a falling branch: mu_s <= mu_k has none
+    ("beta", dict(beta=-0.1, eps=0.5, mu_static=0.5, mu_kinetic=1.0)),
+    # mu0 above the law's peak
+    ("mu0", dict(beta=-0.1, eps=0.5, mu_static=0.6, mu_kinetic=0.3)),
+    # Case I: 1 + eps delta <= 0 (sigma = 0.01, eps = -3)
+    ("eps", dict(beta=-0.1, eps=-3.0, sigma=0.01)),
+    ("eps", dict(beta=-0.1)),  # no geometry
+    ("eps", dict(beta=-0.1, eps=0.5, theta=30.0)),
+    ("theta", dict(beta=-0.1, theta=180.0)),
+    ("gamma", dict(beta=-0.1, eps=0.5, gamma=1.0)),
+    ("sigma", dict(beta=-0.1, eps=0.5, sigma=-1.0)),
+    ("beta", dict(beta=math.nan, eps=0.5)),
+    ("belt_speed", dict(beta=-0.1, eps=0.5, belt_speed=0.001)),  # on the rising part
+])
+def test_impossible_realisations_say_why(field, kwargs):
+    args = dict(mu0=0.7, sigma=0.3)
+    args.update(kwargs)
+    with pytest.raises(InputError) as err:
+        realise(**args)
+    assert err.value.field == field
+    assert err.value.message
+
+
+def test_scene_files(tmp_path):
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parents[1] / "sweeps"
+    for name in ("fig14", "fig15", "fig16", "fig17"):
+        scene = load_simulation_scene(root / f"{name}.toml")
+        assert scene.name == name
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\n[fixed]\nbogus = 1\n')
+    with pytest.raises(InputError) as err:
+        load_simulation_scene(bad)
+    assert err.value.field == "bogus"
+    bad.write_text("not toml [")
+    with pytest.raises(InputError) as err:
+        load_simulation_scene(bad)
+    assert err.value.field == "scene"
