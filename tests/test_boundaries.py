@@ -257,6 +257,15 @@ def test_mode_coupling_boundary_against_eigen_grid(gamma):
     _assert_curve_matches_columns(sigma, flags, np.stack([low, high], axis=1))
 
 
+@pytest.mark.parametrize("gamma", [0.4, 1.0, 3.0])
+def test_mode_coupling_eps_of_sigma_against_eigen_grid(gamma):
+    sigma = np.geomspace(0.01, 5.0, 50)
+    eps = np.linspace(-2.0, 10.0, 600)
+    flags = _two_dof_flutter(eps[:, None], sigma[None, :], gamma)
+    low, high = b.mode_coupling_eps_2dof(sigma, MU0, gamma)
+    _assert_curve_matches_columns(eps, flags, np.stack([low, high], axis=1))
+
+
 def test_mode_coupling_needs_eps_above_one_and_shrinks_with_gamma():
     # Below Eq. 52 the paper needs ε > 0; the sharp condition is ε > 1 (module notes)
     eps = np.linspace(-3.0, 1.0, 80)

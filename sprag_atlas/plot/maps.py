@@ -1,0 +1,411 @@
+"""Regime and continuous maps of atlas Datasets.
+
+Plot functions take a matplotlib Axes and an :class:`xarray.DataArray` (already
+selected down to the axes they draw), draw, and return their artists; they compute
+no physics. :func:`plot_dataset` lays out a whole figure (facets, legend, colour bars)
+from an atlas Dataset and is what ``sprag-atlas plot`` calls.
+
+Colours: regimes use the Okabe-Ito palette (Okabe & Ito 2008, "Color Universal
+Design"), which stays distinguishable for the common colour-vision deficiencies.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Mapping, Sequence
+
+import matplotlib as mpl
+import matplotlib.colors as mcolors
+import matplotlib.patches as mpatches
+import matplotlib.ticker as mticker
+import numpy as np
+import xarray as xr
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from ..errors import InputError
+from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
+
+#: Okabe-Ito colours by regime code.
+REGIME_COLORS: dict[int, str] = {
+    0: "#999999",  # no_steady_sliding: grey
+    1: "#D55E00",  # source: vermillion
+    2: "#0072B2",  # sink: blue
+    3: "#56B4E9",  # spiral_in: sky blue
+    4: "#E69F00",  # spiral_out: orange
+    5: "#009E73",  # marginal: bluish green
+}
+#: Colours for overlaid closed-form curves (Okabe-Ito black, reddish purple, yellow).
+CURVE_COLORS = ("#000000", "#CC79A7", "#F0E442", "#0072B2", "#D55E00", "#009E73")
+
+#: Axis labels in the paper's symbols.
+AXIS_LABELS: dict[str, str] = {
+    "eps": r"$\varepsilon = 1 - \mu_0 \tan\theta_o$",
+    "theta": r"$\theta_o$ [deg]",
+    "mu0": r"$\mu_0$",
+    "mu": r"$\mu$",
+    "sigma": r"$\sigma = k_2/k$",
+    "beta": r"$\beta$",
+    "gamma": r"$\gamma = k_c/k$",
+}
+SYMBOLS: dict[str, str] = {
+    "eps": r"\varepsilon",
+    "theta": r"\theta_o",
+    "mu0": r"\mu_0",
+    "sigma": r"\sigma",
+    "beta": r"\beta",
+    "gamma": r"\gamma",
+}
+VARIABLE_LABELS: dict[str, str] = {
+    "regime": "regime",
+    "growth_rate": r"growth rate  max Re$\,\lambda$",
+    "frequency": r"frequency  |Im$\,\lambda$| of the leading root",
+    "normal_force_ratio": r"$N/L$",
+    "eig_real": r"Re$\,\lambda$",
+    "eig_imag": r"Im$\,\lambda$",
+}
+PLOTTABLE = ("regime", "growth_rate", "frequency", "normal_force_ratio")
+
+
+def model_of(obj: xr.Dataset | xr.DataArray) -> str:
+    """The model name ("static", "1d", "2d") from the file's attributes or its axes."""
+    model = str(obj.attrs.get("model", ""))
+    if model in ("static", "1d", "2d"):
+        return model
+    return "2d" if "gamma" in obj.coords else "1d"
+
+
+def regime_label(code: int, model: str) -> str:
+    """Legend text: the paper's case label and the regime name, e.g. "II: source"."""
+    name = REGIME_NAMES[int(code)].replace("_", " ")
+    if model == "static":
+        return {0: "no steady sliding", 5: "steady sliding"}.get(int(code), name)
+    labels = CASE_LABELS_2D if model == "2d" else CASE_LABELS_1D
+    case = labels.get(int(code), name)
+    if case.replace("-", " ").startswith(name):
+        return case.replace("beta", r"$\beta$")
+    case = case.replace("_2D", r"$_\mathrm{2D}$")
+    return f"{case}: {name}"
+
+
+def _regime_cmap():
+    colors = [REGIME_COLORS[c] for c in range(len(REGIME_NAMES))]
+    cmap = mcolors.ListedColormap(colors)
+    norm = mcolors.BoundaryNorm(np.arange(len(REGIME_NAMES) + 1) - 0.5, cmap.N)
+    return cmap, norm
+
+
+def is_log_spaced(values) -> bool:
+    """True for a positive, geometrically spaced axis of 3+ points (drawn on a log scale)."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 3 or np.any(v <= 0) or not np.all(np.isfinite(v)):
+        return False
+    r = np.diff(np.log(v))
+    d = np.diff(v)
+    return bool(np.allclose(r, r[0], rtol=1e-6) and not np.allclose(d, d[0], rtol=1e-6))
+
+
+def label_axes(ax: Axes, x: str, y: str | None = None) -> None:
+    """Axis labels in the paper's symbols; log scale on geometrically spaced axes."""
+    ax.set_xlabel(AXIS_LABELS.get(x, x))
+    if y is not None:
+        ax.set_ylabel(AXIS_LABELS.get(y, y))
+
+
+def _mesh(ax: Axes, da: xr.DataArray, x: str, y: str, **kwargs):
+    data = da.transpose(y, x).values
+    xs, ys = da[x].values, da[y].values
+    mesh = ax.pcolormesh(xs, ys, data, shading="nearest", rasterized=True, **kwargs)
+    if is_log_spaced(xs):
+        _log_axis(ax.xaxis, ax.set_xscale)
+    if is_log_spaced(ys):
+        _log_axis(ax.yaxis, ax.set_yscale)
+    ax.set_xlim(xs.min() - _half_cell(xs, 0), xs.max() + _half_cell(xs, -1))
+    ax.set_ylim(ys.min() - _half_cell(ys, 0), ys.max() + _half_cell(ys, -1))
+    label_axes(ax, x, y)
+    return mesh
+
+
+def _log_axis(axis, set_scale):
+    """A log scale with plain tick labels (0.01, 0.1, 1), no minor labels."""
+    set_scale("log")
+    axis.set_major_formatter(mticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(mticker.NullFormatter())
+
+
+def _half_cell(v, end):
+    if v.size < 2:
+        return 0.5
+    if is_log_spaced(v):
+        return 0.0  # keep positive limits on log axes
+    d = np.diff(np.sort(v))
+    return 0.5 * float(d[0] if end == 0 else d[-1])
+
+
+def regime_map(ax: Axes, da: xr.DataArray, x: str, y: str) -> mpl.collections.QuadMesh:
+    """A categorical map of regime codes (2-D ``da`` over ``x`` and ``y``)."""
+    cmap, norm = _regime_cmap()
+    return _mesh(ax, da, x, y, cmap=cmap, norm=norm)
+
+
+def regime_handles(codes: Iterable[int], model: str) -> list[mpatches.Patch]:
+    """Legend patches for the given regime codes, labelled with the paper's cases."""
+    return [
+        mpatches.Patch(facecolor=REGIME_COLORS[int(c)], edgecolor="none", label=regime_label(c, model))
+        for c in sorted(set(int(c) for c in codes))
+    ]
+
+
+def regime_legend(ax: Axes, codes: Iterable[int], model: str, **kwargs):
+    """A legend of the given regime codes with the paper's case labels; returns it."""
+    kwargs.setdefault("fontsize", "small")
+    kwargs.setdefault("framealpha", 0.9)
+    return ax.legend(handles=regime_handles(codes, model), **kwargs)
+
+
+def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str, str]:
+    """Colour normalisation, colormap name and colour-bar extension for a variable.
+
+    N/L diverges at the sprag curve (Eqs. 17, 36), so its scale is logarithmic and
+    clipped to the 2nd-98th percentiles of the positive finite values; growth rate is
+    centred on zero (stable blue, unstable red); frequency starts at zero.
+    """
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if var == "normal_force_ratio":
+        pos = v[v > 0]
+        if pos.size == 0:
+            return mcolors.Normalize(0.0, 1.0), "viridis", "neither"
+        lo, hi = np.percentile(pos, [2.0, 98.0])
+        if hi <= lo:
+            lo, hi = lo / 2.0, hi * 2.0
+        return mcolors.LogNorm(lo, hi), "viridis", "both"
+    if var in ("growth_rate", "eig_real"):
+        m = float(np.percentile(np.abs(v), 98.0)) if v.size else 1.0
+        m = m if m > 0 else 1.0
+        return mcolors.Normalize(-m, m), "RdBu_r", "both"
+    hi = float(np.percentile(v, 99.0)) if v.size else 1.0
+    return mcolors.Normalize(0.0, hi if hi > 0 else 1.0), "viridis", "max"
+
+
+def continuous_map(ax: Axes, da: xr.DataArray, x: str, y: str, var: str | None = None, norm=None):
+    """A continuous map (growth rate, frequency, N/L); no-steady-sliding cells grey."""
+    var = var or str(da.name)
+    auto_norm, cmap_name, _ = continuous_limits(var, da.values)
+    cmap = mpl.colormaps[cmap_name].copy()
+    cmap.set_bad(REGIME_COLORS[0])
+    data = da.where(da > 0) if var == "normal_force_ratio" else da
+    return _mesh(ax, data, x, y, cmap=cmap, norm=norm or auto_norm)
+
+
+def regime_strip(ax: Axes, da: xr.DataArray, x: str):
+    """A 1-D regime sweep as coloured bands along ``x``; returns the spans."""
+    xs = da[x].values
+    codes = da.values.astype(int)
+    edges = np.concatenate([[xs[0]], 0.5 * (xs[1:] + xs[:-1]), [xs[-1]]])
+    spans = []
+    start = 0
+    for i in range(1, len(xs) + 1):
+        if i == len(xs) or codes[i] != codes[start]:
+            spans.append(ax.axvspan(edges[start], edges[i], color=REGIME_COLORS[codes[start]], lw=0))
+            start = i
+    if is_log_spaced(xs):
+        ax.set_xscale("log")
+    ax.set_xlim(xs[0], xs[-1])
+    ax.set_yticks([])
+    label_axes(ax, x)
+    return spans
+
+
+def line_plot(ax: Axes, da: xr.DataArray, x: str, **kwargs):
+    """A 1-D sweep of a continuous variable as a line; returns the Line2D list."""
+    lines = ax.plot(da[x].values, da.values, **kwargs)
+    if is_log_spaced(da[x].values):
+        ax.set_xscale("log")
+    label_axes(ax, x)
+    ax.set_ylabel(VARIABLE_LABELS.get(str(da.name), str(da.name)))
+    return lines
+
+
+def overlay_curve(ax: Axes, x, y, label: str | None = None, **kwargs):
+    """An exact (closed-form) boundary drawn over a map without changing its limits."""
+    kwargs.setdefault("color", CURVE_COLORS[0])
+    kwargs.setdefault("lw", 1.4)
+    xlim, ylim = ax.get_xlim(), ax.get_ylim()
+    (line,) = ax.plot(x, y, label=label, **kwargs)
+    ax.set_xlim(xlim)
+    ax.set_ylim(ylim)
+    return line
+
+
+# ---------------------------------------------------------------- deterministic output
+#: Fixed rendering settings: the same pixels on every machine with this matplotlib.
+#: DejaVu Sans ships with matplotlib; the SVG hash salt and empty metadata keep files
+#: free of random ids and dates.
+STYLE: dict[str, object] = {
+    "font.family": "DejaVu Sans",
+    "font.size": 9.0,
+    "mathtext.fontset": "dejavusans",
+    "axes.titlesize": "medium",
+    "figure.dpi": 100,
+    "savefig.dpi": 100,
+    "svg.hashsalt": "sprag-atlas",
+    "svg.fonttype": "path",
+    "pdf.fonttype": 42,
+    "path.simplify": True,
+    "image.interpolation": "nearest",
+    "axes.prop_cycle": mpl.cycler(color=list(CURVE_COLORS)),
+    "text.hinting": "auto",
+    "text.hinting_factor": 8,
+    "text.antialiased": True,
+}
+#: Metadata that would vary between runs, blanked per format.
+_METADATA = {
+    ".png": {"Software": None},
+    ".svg": {"Date": None, "Creator": None},
+    ".pdf": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None},
+}
+SUFFIXES = tuple(_METADATA)
+
+
+def new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
+    """A figure with the fixed style and constrained layout (not tied to pyplot)."""
+    with mpl.rc_context(STYLE):
+        return Figure(figsize=(width, height), layout="constrained", dpi=STYLE["figure.dpi"])
+
+
+def save_figure(fig: Figure, path, dpi: float | None = None) -> None:
+    """Write ``fig`` to ``path`` (.png, .svg or .pdf) deterministically."""
+    from pathlib import Path
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in _METADATA:
+        raise InputError("--output", f"unsupported image type {path.suffix!r}; use .png, .svg or .pdf")
+    with mpl.rc_context(STYLE):
+        fig.savefig(path, dpi=dpi or STYLE["savefig.dpi"], metadata=_METADATA[suffix])
+
+
+# ---------------------------------------------------------------- whole figures
+def parse_selections(items: Sequence[str]) -> dict[str, float]:
+    """``["beta=-1", "sigma=0.3"]`` -> ``{"beta": -1.0, "sigma": 0.3}``."""
+    out: dict[str, float] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError("--sel", f"expected AXIS=VALUE, got {item!r}")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            raise InputError("--sel", f"{name}: expected a number, got {value!r}") from None
+    return out
+
+
+def _fixed_text(obj) -> str:
+    parts = []
+    for name, coord in obj.coords.items():
+        if coord.ndim == 0 and name in SYMBOLS:
+            parts.append(f"${SYMBOLS[name]}$ = {float(coord.values):.4g}")
+    return ", ".join(parts)
+
+
+def select(ds: xr.Dataset, var: str, sel: Mapping[str, float]) -> xr.DataArray:
+    """The variable with ``sel`` applied (nearest grid value); clear errors for bad input."""
+    if var not in ds.data_vars:
+        allowed = ", ".join(v for v in PLOTTABLE if v in ds.data_vars) or "none"
+        raise InputError("--var", f"{var!r} is not in the file; available: {allowed}")
+    da = ds[var]
+    for name, value in sel.items():
+        if name not in da.dims:
+            raise InputError("--sel", f"{name!r} is not a swept axis; axes: {', '.join(map(str, da.dims))}")
+        if not np.isfinite(value):
+            raise InputError("--sel", f"{name}: value must be finite")
+    if sel:
+        da = da.sel({k: v for k, v in sel.items()}, method="nearest")
+    if "root" in da.dims:
+        raise InputError("--var", f"{var!r} has a root dimension; plot regime, growth_rate, frequency or normal_force_ratio")
+    return da
+
+
+def choose_axes(da: xr.DataArray, x: str | None, y: str | None, facet: str | None):
+    """Pick x, y and facet among the DataArray's dims (in file order), validating choices."""
+    dims = [str(d) for d in da.dims if da.sizes[d] > 1]
+    for flag, name in (("--x", x), ("--y", y), ("--facet", facet)):
+        if name is not None and name not in dims:
+            raise InputError(flag, f"{name!r} is not a swept axis with more than one value; axes: {', '.join(dims) or 'none'}")
+    chosen = [n for n in (x, y, facet) if n is not None]
+    if len(set(chosen)) != len(chosen):
+        raise InputError("--x", "x, y and facet must be different axes")
+    free = [d for d in dims if d not in chosen]
+    if x is None and free:
+        x = free.pop(0)
+    if y is None and free and len(dims) >= 2:
+        y = free.pop(0)
+    if facet is None and free:
+        facet = free.pop(0)
+    if free:
+        raise InputError("--sel", f"too many swept axes; fix {', '.join(free)} with --sel AXIS=VALUE")
+    if x is None:
+        raise InputError("--x", "the selection has no swept axis left to plot")
+    return x, y, facet
+
+
+def plot_dataset(
+    ds: xr.Dataset,
+    var: str = "regime",
+    sel: Mapping[str, float] | None = None,
+    x: str | None = None,
+    y: str | None = None,
+    facet: str | None = None,
+    fig: Figure | None = None,
+    max_facets: int = 12,
+) -> Figure:
+    """Draw one variable of an atlas Dataset: a map, a line, or facets of either."""
+    with mpl.rc_context(STYLE):
+        return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets)
+
+
+def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
+    da = select(ds, var, sel or {})
+    # drop length-1 dims so they show as fixed values
+    da = da.squeeze(drop=False)
+    x, y, facet = choose_axes(da, x, y, facet)
+    model = model_of(ds)
+    panels = [None] if facet is None else list(range(da.sizes[facet]))
+    if len(panels) > max_facets:
+        raise InputError("--facet", f"{facet} has {len(panels)} values; at most {max_facets} panels (use --sel)")
+    ncols = min(len(panels), 4)
+    nrows = int(np.ceil(len(panels) / ncols))
+    if fig is None:
+        fig = new_figure(width=3.2 * ncols + (1.6 if y else 0.6), height=2.9 * nrows + 0.5)
+    axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
+    for ax in axes.flat[len(panels):]:
+        ax.set_visible(False)
+    mappable = None
+    for ax, p in zip(axes.flat, panels):
+        sub = da if p is None else da.isel({facet: p})
+        if y is None:
+            if var == "regime":
+                regime_strip(ax, sub, x)
+            else:
+                line_plot(ax, sub, x, color=CURVE_COLORS[0])
+        elif var == "regime":
+            regime_map(ax, sub, x, y)
+        else:
+            mappable = continuous_map(ax, sub, x, y, var, norm=continuous_limits(var, da.values)[0])
+        if p is not None:
+            ax.set_title(f"${SYMBOLS.get(facet, facet)}$ = {float(sub[facet]):.4g}", fontsize="medium")
+        if not ax.get_subplotspec().is_last_row():
+            ax.set_xlabel("")
+        if not ax.get_subplotspec().is_first_col():
+            ax.set_ylabel("")
+    title = str(ds.attrs.get("title", "")) or var
+    fixed = _fixed_text(da)
+    fig.suptitle(title + (f"\n{fixed}" if fixed else ""), fontsize="medium")
+    if var == "regime":
+        codes = np.unique(da.values[np.isfinite(da.values)]).astype(int) if da.size else []
+        fig.legend(handles=regime_handles(codes, model), loc="outside right center", fontsize="small")
+    elif mappable is not None:
+        _, _, extend = continuous_limits(var, da.values)
+        fig.colorbar(mappable, ax=axes, label=VARIABLE_LABELS.get(var, var), extend=extend)
+    return fig
