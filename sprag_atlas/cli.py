@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -30,6 +31,9 @@ from .errors import InputError
 
 EXIT_BAD_INPUT = 2
 
+#: the arguments of the running command, for the ``history`` attribute
+_INVOCATION: list[str] = []
+
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
@@ -43,6 +47,8 @@ class _OneLineErrors(TyperGroup):
     """Every bad-input error as one line on stderr, exit code 2, no traceback."""
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        global _INVOCATION
+        _INVOCATION = list(sys.argv[1:] if args is None else args)
         try:
             rv = super().main(
                 args=args,
@@ -150,6 +156,7 @@ def sweep(
     """
     from .engine import sweep_to_file
     from .scenes import build_scene
+    from .store import history_line
 
     sc = build_scene(
         scene,
@@ -174,6 +181,7 @@ def sweep(
         progress=progress,
         compression=compression,
         dtype=dtype,
+        history=history_line(shlex.join(["sprag-atlas", *map(str, _INVOCATION)])),
     )
     dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
     typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")

@@ -310,6 +310,9 @@ def sweep(
         scene = scene_or_path
     else:
         scene = build_scene(scene_or_path, **overrides)
+    from .store import history_line
+
+    history = history_line(f"sprag_atlas.sweep() (Python API), scene {scene.name!r}")
     if output is not None:
         from .store import open_atlas
 
@@ -323,11 +326,12 @@ def sweep(
             progress=progress,
             compression=compression,
             dtype=dtype,
+            history=history,
         )
         return open_atlas(output)
     _check_run_options(workers, chunk_points, scheduler)
     dt = np.dtype(check_dtype(dtype)).name
-    store = MemoryStore(scene, dtype=dt)
+    store = MemoryStore(scene, dtype=dt, history=history)
     block = block_shape(scene.shape, int(chunk_points))
     run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
     return store.dataset()

@@ -1,0 +1,317 @@
+"""The command line end to end: sweep / point / info into a temporary folder, reopened
+with xarray, and every bad-input case of issue 2 §7 (exit 2, one line, nothing written)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+from conftest import listing
+from sprag_atlas import __version__
+from sprag_atlas.cli import app
+from sprag_atlas.scenes import build_scene, scene_from_toml
+
+runner = CliRunner()
+
+
+def invoke(*args: str):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+SMALL = ["--eps=-3:1:9", "--sigma", "log:0.01:10:5", "--beta=-1,0.5"]
+
+
+# ---------------------------------------------------------------------------- sweep
+def test_sweep_scene_file_with_overrides(tmp_path, sweeps_dir):
+    out = tmp_path / "a.nc"
+    r = invoke("sweep", sweeps_dir / "example_1d.toml", *SMALL, "--no-progress", "-o", out)
+    assert r.exit_code == 0, r.stderr
+    assert f"wrote {out}" in r.stdout
+    with xr.open_dataset(out) as ds:
+        assert ds.regime.dims == ("eps", "sigma", "beta") and ds.regime.shape == (9, 5, 2)
+        assert ds.regime.dtype == np.int8
+        assert float(ds.mu0) == 0.7
+        assert set(ds.data_vars) >= {"regime", "growth_rate", "frequency", "normal_force_ratio"}
+        assert ds.attrs["model"] == "1d"
+        assert "example_1d.toml" in ds.attrs["history"] and "sweep" in ds.attrs["history"]
+        # the stored scene is the effective one (file + flags) and re-reads to the same grid
+        again = scene_from_toml(ds.attrs["scene"])
+        assert again.shape == (9, 5, 2)
+        # the same values as the Python API
+        import sprag_atlas
+
+        api = sprag_atlas.sweep(again)
+        for name in api.data_vars:
+            assert api[name].values.tobytes() == ds[name].values.tobytes(), name
+    assert listing(tmp_path) == ["a.nc"]
+
+
+def test_sweep_from_flags_alone_2d_eigenvalues_float32_zstd(tmp_path):
+    out = tmp_path / "b.nc"
+    r = invoke(
+        "sweep", "--model", "2d", "--theta", "5:175:9", "--gamma", "0.4,1", "--sigma", "0.5",
+        "--vars", "regime,eigenvalues", "--dtype", "float32", "--compression", "zstd",
+        "--workers", "1", "--chunk-points", "5", "-o", out,
+    )
+    assert r.exit_code == 0, r.stderr
+    with xr.open_dataset(out) as ds:
+        assert ds.regime.dims == ("theta", "gamma")  # documented fixed order
+        assert ds.eig_real.shape == (9, 2, 4) and ds.eig_real.dtype == np.float32
+        assert ds.theta.attrs["units"] == "degree"
+        assert float(ds.sigma) == 0.5 and float(ds.beta) == 0.0
+        assert ds.regime.encoding["zstd"]
+
+
+def test_sweep_static(tmp_path, sweeps_dir):
+    out = tmp_path / "s.nc"
+    r = invoke("sweep", sweeps_dir / "example_static.toml", "--theta", "10:170:17", "--mu0", "0.7,1", "-o", out)
+    assert r.exit_code == 0, r.stderr
+    with xr.open_dataset(out) as ds:
+        # Eq. 2: no steady sliding where mu0 tan(theta) >= 1: for mu0 = 0.7 from 55.0 deg
+        # to 90 deg (tan(theta) < 0 beyond 90 deg gives steady sliding again)
+        reg = ds.regime.sel(mu0=0.7)
+        theta = ds.theta.values
+        expected = (theta > 55.0) & (theta <= 90.0)
+        assert ((reg.values == 0) == expected).all()
+
+
+def test_overwrite(tmp_path):
+    out = tmp_path / "a.nc"
+    assert invoke("sweep", *SMALL, "-o", out).exit_code == 0
+    r = invoke("sweep", "--eps=0:1:3", "--sigma", "1,2", "--overwrite", "-o", out)
+    assert r.exit_code == 0, r.stderr
+    with xr.open_dataset(out) as ds:
+        assert ds.regime.shape == (3, 2)
+    assert listing(tmp_path) == ["a.nc"]
+
+
+def test_sweep_on_a_local_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    out_local, out_remote = tmp_path / "l.nc", tmp_path / "r.nc"
+    assert invoke("sweep", *SMALL, "--chunk-points", "7", "-o", out_local).exit_code == 0
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
+        host="127.0.0.1", dashboard_address=None,
+    ) as cluster:
+        r = invoke("sweep", *SMALL, "--scheduler", cluster.scheduler_address, "-o", out_remote)
+    assert r.exit_code == 0, r.stderr
+    with xr.open_dataset(out_local) as a, xr.open_dataset(out_remote) as b:
+        for name in a.data_vars:
+            assert a[name].values.tobytes() == b[name].values.tobytes()
+
+
+# ---------------------------------------------------------------------------- point
+def test_point_json():
+    r = invoke("point", "--model", "1d", "--eps", "0.5", "--sigma", "0.3", "--beta=-0.1", "--json")
+    assert r.exit_code == 0, r.stderr
+    d = json.loads(r.stdout)
+    for key in ("regime", "eigenvalues", "normal_force_ratio", "theta_deg", "eps", "delta"):
+        assert key in d
+    assert d["regime"] == "spiral_out"  # Case V: -2(1+eps delta)^(3/2)/(1+delta)^2 < beta < 0
+    assert len(d["eigenvalues"]) == 2 and all(len(e) == 2 for e in d["eigenvalues"])
+    # Eq. 12: eps = 1 - mu0 tan(theta); Eq. 15 with sigma: delta = cos^2(theta)/sigma
+    theta = np.radians(d["theta_deg"])
+    assert 1 - 0.7 * np.tan(theta) == pytest.approx(0.5, rel=1e-12)
+    assert d["delta"] == pytest.approx(np.cos(theta) ** 2 / 0.3, rel=1e-12)
+    # Eq. 17: N/L = (1 + delta)/(1 + eps delta)
+    assert d["normal_force_ratio"] == pytest.approx((1 + d["delta"]) / (1 + 0.5 * d["delta"]), rel=1e-12)
+
+
+def test_point_text_and_geometry_by_theta():
+    r = invoke("point", "--model", "2d", "--theta", "30", "--sigma", "1", "--gamma", "1")
+    assert r.exit_code == 0, r.stderr
+    assert "regime" in r.stdout and "eigenvalues" in r.stdout
+    assert r.stdout.count("i\n") == 4  # four eigenvalues for the 2-DOF model
+
+
+def test_point_static_no_steady_sliding_is_valid_json():
+    r = invoke("point", "--model", "static", "--theta", "60", "--json")
+    assert r.exit_code == 0, r.stderr
+    d = json.loads(r.stdout)  # strict JSON: no NaN
+    assert d["regime"] == "no_steady_sliding"  # 0.7 tan(60 deg) = 1.21 > 1 (Eq. 1)
+
+
+# ----------------------------------------------------------------------------- info
+def test_info(tmp_path):
+    out = tmp_path / "a.nc"
+    assert invoke("sweep", *SMALL, "-o", out).exit_code == 0
+    r = invoke("info", out)
+    assert r.exit_code == 0, r.stderr
+    for word in ("eps", "sigma", "beta", "mu0", "no_steady_sliding", "spiral_out", "%"):
+        assert word in r.stdout
+    d = json.loads(invoke("info", out, "--json").stdout)
+    assert d["axes"]["eps"] == {"size": 9, "min": -3.0, "max": 1.0, "units": "1"}
+    assert d["fixed"] == {"mu0": 0.7}
+    assert d["points"] == 9 * 5 * 2
+    assert sum(v["fraction"] for v in d["regimes"].values()) == pytest.approx(1.0)
+    with xr.open_dataset(out) as ds:
+        n0 = int((ds.regime == 0).sum())
+    assert d["regimes"]["no_steady_sliding"]["count"] == n0
+
+
+# ----------------------------------------------------------------------- help etc.
+@pytest.mark.parametrize("command", [[], ["sweep"], ["point"], ["info"]])
+def test_help_has_examples(command):
+    r = invoke(*command, "--help")
+    assert r.exit_code == 0
+    assert "Examples:" in r.stdout and "sprag-atlas" in r.stdout
+
+
+def test_version():
+    r = invoke("--version")
+    assert r.exit_code == 0 and r.stdout.strip() == f"sprag-atlas {__version__}"
+
+
+def test_console_script(tmp_path):
+    exe = os.path.join(os.path.dirname(sys.executable), "sprag-atlas")
+    if not os.path.exists(exe):
+        pytest.skip("console script not installed")
+    ok = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=60)
+    assert ok.returncode == 0 and __version__ in ok.stdout
+    bad = subprocess.run(
+        [exe, "sweep", "--eps=0:1:3", "--sigma=-1", "-o", str(tmp_path / "x.nc")],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert bad.returncode == 2
+    assert bad.stderr == "error: sigma: must be > 0, got -1\n"
+    assert listing(tmp_path) == []
+
+
+# ------------------------------------------------------------------- bad input §7
+BAD_SWEEPS = [
+    (["--eps=0:1:3", "--sigma", "0"], "sigma"),
+    (["--eps=0:1:3", "--sigma=-1"], "sigma"),
+    (["--model", "2d", "--eps=0:1:3", "--gamma", "0"], "gamma"),
+    (["--model", "2d", "--eps=0:1:3", "--gamma=-1,1"], "gamma"),
+    (["--eps=0:1:3", "--mu0", "0"], "mu0"),
+    (["--eps=0:1:3", "--mu0=-0.5"], "mu0"),
+    (["--eps", "nan,1"], "eps"),
+    (["--eps=0:1:3", "--beta", "inf"], "beta"),
+    (["--theta", "0:90:3"], "theta"),
+    (["--theta", "90,180"], "theta"),
+    (["--theta", "200"], "theta"),
+    (["--eps=0:1:3", "--theta", "10,20"], "eps"),
+    (["--eps", ""], "eps"),
+    (["--eps", "0:1:0"], "eps"),
+    (["--eps", "0:1"], "eps"),
+    (["--eps", "1:2:x"], "eps"),
+    (["--eps", "1,,2"], "eps"),
+    (["--eps", "log:-1:1:3"], "eps"),
+    (["--eps=0:1:3", "--vars", "regime,foo"], "vars"),
+    (["--eps=0:1:3", "--vars", ""], "vars"),
+    (["--model", "static", "--eps=0:1:3", "--vars", "growth_rate"], "vars"),
+    (["--model", "1d", "--eps=0:1:3", "--gamma", "1"], "gamma"),
+    (["--model", "3d", "--eps=0:1:3"], "model"),
+    (["--sigma", "0.1,1"], "eps"),
+    (["--eps", "0.5"], "axes"),
+    (["--eps=0:1:3", "--workers", "0"], "workers"),
+    (["--eps=0:1:3", "--workers", "two"], "workers"),
+    (["--eps=0:1:3", "--chunk-points", "0"], "chunk_points"),
+    (["--eps=0:1:3", "--scheduler", "nowhere"], "scheduler"),
+    (["--eps=0:1:3", "--compression", "gzip"], "compression"),
+    (["--eps=0:1:3", "--dtype", "float16"], "dtype"),
+    (["--eps=0:1:3", "--frobnicate"], "usage"),
+]
+
+
+def assert_one_line_error(r, field):
+    assert r.exit_code == 2, (r.stdout, r.stderr)
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith(f"error: {field}: "), lines[0]
+    assert "Traceback" not in r.stderr and r.stdout == ""
+
+
+@pytest.mark.parametrize("args,field", BAD_SWEEPS, ids=[" ".join(a) for a, _ in BAD_SWEEPS])
+def test_bad_sweep_input(tmp_path, args, field):
+    r = invoke("sweep", *args, "-o", tmp_path / "out.nc")
+    assert_one_line_error(r, field)
+    assert listing(tmp_path) == []  # nothing written
+
+
+def test_missing_output_option(tmp_path):
+    r = invoke("sweep", "--eps=0:1:3")
+    assert_one_line_error(r, "output")
+
+
+def test_existing_output_is_not_clobbered(tmp_path):
+    out = tmp_path / "a.nc"
+    out.write_bytes(b"precious")
+    r = invoke("sweep", *SMALL, "-o", out)
+    assert_one_line_error(r, "output")
+    assert "--overwrite" in r.stderr
+    assert out.read_bytes() == b"precious" and listing(tmp_path) == ["a.nc"]
+
+
+def test_output_directory_missing(tmp_path):
+    r = invoke("sweep", *SMALL, "-o", tmp_path / "no" / "a.nc")
+    assert_one_line_error(r, "output")
+
+
+SCENE_FILES = [
+    ("model = \n", "scene"),  # invalid TOML
+    ("model='1d'\n[axes]\nfoo='1,2'\n", "axes"),  # unknown axis
+    ("model='1d'\n[axes]\neps='0:1:3'\ngamma=1\n", "gamma"),  # gamma for the 1d model
+    ("model='1d'\n[axes]\neps='0:1:3'\n[fixed]\nsigma=-1\n", "sigma"),
+    ("model='1d'\noutputs=['bogus']\n[axes]\neps='0:1:3'\n", "outputs"),
+]
+
+
+@pytest.mark.parametrize("text,field", SCENE_FILES)
+def test_bad_scene_files(tmp_path, text, field):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(text)
+    r = invoke("sweep", scene, "-o", tmp_path / "out.nc")
+    assert_one_line_error(r, field)
+    assert listing(tmp_path) == ["scene.toml"]
+
+
+def test_unreadable_scene_files(tmp_path):
+    assert_one_line_error(invoke("sweep", tmp_path / "none.toml", "-o", tmp_path / "o.nc"), "scene")
+    assert_one_line_error(invoke("sweep", tmp_path, "-o", tmp_path / "o.nc"), "scene")
+    assert listing(tmp_path) == []
+
+
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        (["--eps", "0.5", "--sigma", "0"], "sigma"),
+        (["--eps", "0.5", "--theta", "20"], "eps"),
+        (["--theta", "180"], "theta"),
+        (["--eps", "0:1:3"], "eps"),
+        (["--model", "1d", "--eps", "0.5", "--gamma", "1"], "gamma"),
+        (["--model", "2d", "--eps", "0.5", "--gamma", "-1"], "gamma"),
+        (["--eps", "nan"], "eps"),
+        (["--model", "5d", "--eps", "0.5"], "model"),
+        ([], "eps"),
+    ],
+)
+def test_bad_point_input(args, field):
+    assert_one_line_error(invoke("point", *args), field)
+
+
+def test_bad_info_input(tmp_path):
+    assert_one_line_error(invoke("info", tmp_path / "none.nc"), "file")
+    junk = tmp_path / "junk.nc"
+    junk.write_text("not netcdf")
+    assert_one_line_error(invoke("info", junk), "file")
+    # NetCDF, but not an atlas
+    import netCDF4
+
+    other = tmp_path / "other.nc"
+    with netCDF4.Dataset(other, "w") as nc:
+        nc.createDimension("x", 2)
+    assert_one_line_error(invoke("info", other), "file")
+
+
+def test_scene_defaults_documented_in_help():
+    r = invoke("sweep", "--help")
+    assert "default 0.7" in r.stdout  # mu0 default, matching scenes.DEFAULTS
+    assert build_scene(eps="0:1:3").fixed["mu0"] == 0.7
