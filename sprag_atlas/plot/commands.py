@@ -1,0 +1,116 @@
+"""The ``plot``, ``figure`` and ``atlas`` commands: parse, call, report; no physics.
+
+``register(app)`` adds them to a Typer app (the package CLI, or a test's own app).
+Bad input raises :class:`~sprag_atlas.errors.InputError`, which the package CLI turns
+into one line and exit code 2.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from ..errors import InputError
+
+
+def _check_suffix(path: Path) -> None:
+    from .maps import SUFFIXES
+
+    if path.suffix.lower() not in SUFFIXES:
+        raise InputError("--output", f"unsupported image type {path.suffix!r}; use .png, .svg or .pdf")
+
+
+def _check_quality(quality: str) -> None:
+    from .figures import QUALITIES
+
+    if quality not in QUALITIES:
+        raise InputError("--quality", f"{quality!r}; allowed: {', '.join(QUALITIES)}")
+
+
+def plot(
+    file: Path = typer.Argument(..., help="An atlas NetCDF file (from `sprag-atlas sweep`)."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="Image to write (.png, .svg, .pdf) [default: FILE with .png]."),
+    var: str = typer.Option("regime", "--var", help="regime, growth_rate, frequency or normal_force_ratio."),
+    sel: List[str] = typer.Option([], "--sel", help="Fix an axis: AXIS=VALUE (nearest grid value); repeatable."),
+    x: Optional[str] = typer.Option(None, "--x", help="Axis along x [default: the first swept axis]."),
+    y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),
+    facet: Optional[str] = typer.Option(None, "--facet", help="Axis drawn as one panel per value."),
+) -> None:
+    """Draw an atlas file: a regime or continuous map, a line for one axis, facets for a third.
+
+    \b
+    Examples:
+      sprag-atlas plot atlas_1d.nc -o regimes.png --facet beta
+      sprag-atlas plot atlas_1d.nc --var normal_force_ratio --sel beta=-1 -o nl.svg
+      sprag-atlas plot atlas_1d.nc --var frequency --sel beta=-1 --sel sigma=0.3 -o f.pdf
+    """
+    from ..store import open_atlas
+    from .maps import parse_selections, plot_dataset, save_figure
+
+    out = output if output is not None else file.with_suffix(".png")
+    _check_suffix(out)
+    selections = parse_selections(sel)
+    ds = open_atlas(file)
+    try:
+        fig = plot_dataset(ds, var=var, sel=selections, x=x, y=y, facet=facet)
+        save_figure(fig, out)
+    finally:
+        ds.close()
+    typer.echo(str(out))
+
+
+def figure(
+    name: str = typer.Argument(..., help="Figure name: fig04 ... fig17."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="Image to write [default: NAME.png]."),
+    quality: str = typer.Option("draft", "--quality", help="draft (fast), fine (the scene file's grid) or test."),
+) -> None:
+    """Sweep a paper figure's scene (sweeps/NAME.toml) and draw it.
+
+    \b
+    Examples:
+      sprag-atlas figure fig07 -o fig07.png
+      sprag-atlas figure fig10 --quality fine -o fig10.pdf
+    """
+    from .gallery import get_figure
+
+    _check_quality(quality)
+    spec = get_figure(name)
+    out = output if output is not None else Path(f"{name}.png")
+    _check_suffix(out)
+    start = time.perf_counter()
+    spec.render(out, quality)
+    typer.echo(f"{out} ({time.perf_counter() - start:.1f} s)")
+
+
+def atlas(
+    output: Path = typer.Option(..., "-o", "--output", help="Folder for the images and index.html."),
+    quality: str = typer.Option("draft", "--quality", help="draft (about a minute for all figures), fine or test."),
+    only: List[str] = typer.Option([], "--only", help="Render only this figure; repeatable."),
+    image_format: str = typer.Option("png", "--format", help="png, svg or pdf."),
+) -> None:
+    """Render every paper figure (Figs. 4-17) into a folder with an HTML index page.
+
+    \b
+    Examples:
+      sprag-atlas atlas -o atlas
+      sprag-atlas atlas -o atlas-fine --quality fine
+      sprag-atlas atlas -o some --only fig07 --only fig10
+    """
+    from .gallery import render_atlas
+
+    _check_quality(quality)
+    suffix = "." + image_format.lower().lstrip(".")
+    _check_suffix(Path("x" + suffix))
+    start = time.perf_counter()
+    entries = render_atlas(output, quality, only or None, suffix, report=typer.echo)
+    typer.echo(f"{len(entries)} figures, index {output / 'index.html'} ({time.perf_counter() - start:.1f} s)")
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``plot``, ``figure`` and ``atlas`` to ``app``."""
+    app.command("plot")(plot)
+    app.command("figure")(figure)
+    app.command("atlas")(atlas)

@@ -1,0 +1,129 @@
+"""The atlas: every paper figure rendered into one folder with an HTML index page.
+
+Figures come from :mod:`sprag_atlas.plot.figures` (Figs. 4-13) and, when that module
+exists, :mod:`sprag_atlas.simulate.figures` (Figs. 14-17); both expose
+``FIGURES: dict[str, FigureSpec]``.
+"""
+
+from __future__ import annotations
+
+import html
+import importlib
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+from .. import __version__
+from ..errors import InputError
+from .spec import FigureSpec
+
+FIGURE_MODULES = ("sprag_atlas.plot.figures", "sprag_atlas.simulate.figures")
+
+
+def all_figures() -> dict[str, FigureSpec]:
+    """Every figure the package knows, sorted by name (fig04 ... fig17)."""
+    found: dict[str, FigureSpec] = {}
+    for module_name in FIGURE_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name != module_name:  # the module exists but something it needs does not
+                raise
+            continue
+        found.update(getattr(module, "FIGURES", {}))
+    return dict(sorted(found.items()))
+
+
+def get_figure(name: str) -> FigureSpec:
+    figures = all_figures()
+    if name not in figures:
+        raise InputError("NAME", f"unknown figure {name!r}; available: {', '.join(figures) or 'none'}")
+    return figures[name]
+
+
+@dataclass
+class Entry:
+    """One rendered figure of the atlas."""
+
+    spec: FigureSpec
+    image: str  # file name inside the atlas folder
+    parameters: dict
+    seconds: float
+
+
+def render_atlas(
+    out_dir: Path,
+    quality: str = "draft",
+    names: Iterable[str] | None = None,
+    suffix: str = ".png",
+    report: Callable[[str], None] | None = None,
+) -> list[Entry]:
+    """Render figures into ``out_dir`` and write ``index.html``; returns the entries."""
+    out_dir = Path(out_dir)
+    figures = all_figures()
+    chosen = list(names) if names else list(figures)
+    for n in chosen:
+        if n not in figures:
+            raise InputError("--only", f"unknown figure {n!r}; available: {', '.join(figures)}")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("--output", f"{str(out_dir)!r} exists and is not a folder")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    entries = []
+    for n in chosen:
+        spec = figures[n]
+        image = f"{n}{suffix}"
+        start = time.perf_counter()
+        params = spec.render(out_dir / image, quality) or {}
+        seconds = time.perf_counter() - start
+        entries.append(Entry(spec, image, params, seconds))
+        if report:
+            report(f"{n}: {out_dir / image} ({seconds:.1f} s)")
+    (out_dir / "index.html").write_text(index_html(entries, quality), encoding="utf-8")
+    return entries
+
+
+def _format_value(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, (list, tuple)):
+        return ", ".join(_format_value(x) for x in v)
+    if isinstance(v, dict):
+        return json.dumps(v, sort_keys=True)
+    return str(v)
+
+
+def index_html(entries: list[Entry], quality: str) -> str:
+    """The gallery page: each figure with its caption, scene and parameters."""
+    esc = html.escape
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        "<title>sprag-atlas: the paper's figures</title>",
+        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
+        "figure{margin:2em 0;border-top:1px solid #ccc;padding-top:1em}"
+        "img{max-width:100%}table{border-collapse:collapse;font-size:90%}"
+        "td,th{border:1px solid #ddd;padding:2px 8px;text-align:left}</style>",
+        "</head><body>",
+        "<h1>sprag-atlas: figures of “The onset of friction-induced vibration and spragging”</h1>",
+        f"<p>sprag-atlas {esc(__version__)}, quality <code>{esc(quality)}</code>. "
+        "Regime colours are the Okabe–Ito colour-blind-safe palette; black and dashed lines "
+        "are closed-form boundaries, not traced from the grid.</p>",
+        "<ul>" + "".join(f'<li><a href="#{esc(e.spec.name)}">{esc(e.spec.name)}</a></li>' for e in entries) + "</ul>",
+    ]
+    for e in entries:
+        rows = "".join(
+            f"<tr><th>{esc(str(k))}</th><td>{esc(_format_value(v))}</td></tr>" for k, v in e.parameters.items()
+        )
+        scene = f"<p>Scene: <code>{esc(e.spec.scene)}</code></p>" if e.spec.scene else ""
+        parts.append(
+            f'<figure id="{esc(e.spec.name)}"><h2>{esc(e.spec.name)}</h2>'
+            f'<img src="{esc(e.image)}" alt="{esc(e.spec.name)}">'
+            f"<figcaption>{esc(e.spec.caption)}</figcaption>{scene}"
+            f"<p>Command: <code>sprag-atlas figure {esc(e.spec.name)} --quality {esc(quality)}</code> "
+            f"({e.seconds:.1f} s)</p>"
+            f"<table>{rows}</table></figure>"
+        )
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
