@@ -65,7 +65,7 @@ def reference_roots(coeffs, extraprec=100):
         polished = []
         for x in roots:
             for _ in range(100):
-                value, slope = mp.polyval(asc[::-1], x, derivative=True)
+                value, slope = mp.polyval(asc, x, derivative=True, asc=True)
                 if slope == 0:
                     break
                 step = value / slope

@@ -69,9 +69,15 @@ __all__ = [
     "quartic_roots_array",
 ]
 
-#: Compilation options shared by every scalar kernel (fastmath stays off: the
-#: error-free recomputations below rely on IEEE semantics).
-_kernel = njit(nogil=True, cache=True, inline="always")
+#: Compilation options.  fastmath stays off (the no-cancellation formulas rely
+#: on IEEE arithmetic); error_model="numpy" gives IEEE division (every division
+#: below is guarded, so this only removes the ZeroDivisionError checks).
+#: The public scalar kernels are inlined into their callers at numba-IR level
+#: (inline="always"); the private helpers are not, because nested IR inlining
+#: made a cold compile take minutes (~150 s measured) for no run-time gain:
+#: LLVM inlines them anyway when the caller is compiled.
+_kernel = njit(nogil=True, cache=True, inline="always", error_model="numpy")
+_helper = njit(nogil=True, cache=True, error_model="numpy")
 
 #: Newton iteration caps.  Both iterations converge quadratically from the
 #: analytic starting values; the caps only bound the work in degenerate cases.
@@ -82,6 +88,13 @@ _MAX_FACTOR_NEWTON = 8
 #: alternative is tried (see ``_initial_factors``); well-posed cases start
 #: near 1e-15, broken ones near 1.
 _RETRY_ERROR = 1e-6
+
+#: Weighted backward error (sum of four componentwise relative residuals) at
+#: which Newton stops: rounding level, where another step cannot improve it.
+_NEWTON_DONE = 2.220446049250313e-16
+
+#: Relative residual of the resolvent root below which it is not polished.
+_CUBIC_DONE = 4 * 2.220446049250313e-16
 
 #: Root-modulus scale within which no rescaling is needed (see ``_needs_scaling``).
 _SAFE_RADIUS = 2.0**64
@@ -102,7 +115,7 @@ _QUAD_Q_TINY = 2.0**-1000
 # --------------------------------------------------------------------------
 
 
-@_kernel
+@_helper
 def _quadratic_core(h, q):
     """Roots of ``x^2 - 2 h x + q`` for moderate h, q.
 
@@ -159,7 +172,7 @@ def quadratic_roots(p, q):
 # --------------------------------------------------------------------------
 
 
-@_kernel
+@_helper
 def _binary_exponent(v):
     """``e`` with ``|v| = f 2^e``, ``1/2 <= f < 1``; very negative for v = 0."""
     if v == 0.0:
@@ -167,13 +180,13 @@ def _binary_exponent(v):
     return math.frexp(v)[1]
 
 
-@_kernel
+@_helper
 def _ceil_div(n, k):
     """``ceil(n / k)`` for integers, k > 0."""
     return -((-n) // k)
 
 
-@_kernel
+@_helper
 def _scale_exponent(a3, a2, a1, a0):
     """k such that ``x = 2^k y`` makes every ``|a_j| / 2^(k (4 - j)) < 1``.
 
@@ -192,7 +205,7 @@ def _scale_exponent(a3, a2, a1, a0):
     return k
 
 
-@_kernel
+@_helper
 def _needs_scaling(a3, a2, a1, a0):
     """False when the root-modulus scale ``max_j |a_j|^(1/(4-j))`` is in [2^-64, 2^64].
 
@@ -220,7 +233,7 @@ def _needs_scaling(a3, a2, a1, a0):
 # --------------------------------------------------------------------------
 
 
-@_kernel
+@_helper
 def _depressed_cubic_dominant_root(g, h):
     """Largest-modulus real root of ``t^3 + g t + h = 0`` (analytic).
 
@@ -248,12 +261,12 @@ def _depressed_cubic_dominant_root(g, h):
     return a_ + q_ / a_
 
 
-@_kernel
+@_helper
 def _polish_cubic_root(g, h, t):
     """Newton iterations on ``t^3 + g t + h``, kept while |residual| drops."""
     f = t * (t * t + g) + h
     size = max(abs(t * t * t), abs(g * t), abs(h))
-    if abs(f) <= 2.220446049250313e-16 * size:
+    if abs(f) <= _CUBIC_DONE * size:
         return t
     for _ in range(_MAX_CUBIC_NEWTON):
         df = 3.0 * t * t + g
@@ -270,7 +283,7 @@ def _polish_cubic_root(g, h, t):
     return t
 
 
-@_kernel
+@_helper
 def _resolvent_root(a, b, c, d):
     """Dominant root phi0 of the resolvent cubic of ``x^4 + a x^3 + b x^2 + c x + d``.
 
@@ -303,49 +316,55 @@ def _resolvent_root(a, b, c, d):
 # --------------------------------------------------------------------------
 # Backward errors
 # --------------------------------------------------------------------------
+#
+# Residuals are measured componentwise: each coefficient equation's residual
+# is divided by the sum of the moduli of its terms, so a factorisation that
+# is exact up to rounding scores a few machine epsilons whatever the scale of
+# each coefficient.  To save divisions the term sizes are computed once per
+# stage and frozen ("weights"); they change negligibly between the candidates
+# or iterates being compared.
 
 
-@_kernel
-def _relative(residual, size):
-    """``|residual| / size``, 0 when every term is zero."""
-    if size == 0.0:
-        return abs(residual)
-    return abs(residual) / size
+@_helper
+def _inverse(size):
+    """``1 / size``, or 1 when every term (hence the residual) vanishes."""
+    return 1.0 / size if size > 0.0 else 1.0
 
 
-@_kernel
-def _ldlt_error(b, c, d, l1, l2, l3, d2):
-    """Relative error of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2`` in b, c, d."""
-    rb = d2 + l1 * l1 + 2.0 * l3
-    rc = 2.0 * (d2 * l2 + l1 * l3)
-    rd = d2 * l2 * l2 + l3 * l3
+@_helper
+def _residual_weights(a, b, c, d, al1, be1, al2, be2):
+    """Inverse term sizes of the four coefficient equations."""
     return (
-        _relative(rb - b, abs(d2) + l1 * l1 + 2.0 * abs(l3) + abs(b))
-        + _relative(rc - c, 2.0 * (abs(d2 * l2) + abs(l1 * l3)) + abs(c))
-        + _relative(rd - d, abs(d2) * l2 * l2 + l3 * l3 + abs(d))
+        _inverse(abs(al1) + abs(al2) + abs(a)),
+        _inverse(abs(be1) + abs(be2) + abs(al1 * al2) + abs(b)),
+        _inverse(abs(al1 * be2) + abs(al2 * be1) + abs(c)),
+        _inverse(abs(be1 * be2) + abs(d)),
     )
 
 
-@_kernel
-def _abc_error(a, b, c, al1, be1, al2, be2):
-    """Relative error of the factor product in the a3, a2, a1 coefficients."""
+@_helper
+def _abc_residual(a, b, c, al1, be1, al2, be2, wa, wb, wc):
+    """Weighted residual of the a3, a2, a1 equations."""
     return (
-        _relative(al1 + al2 - a, abs(al1) + abs(al2) + abs(a))
-        + _relative(be1 + be2 + al1 * al2 - b, abs(be1) + abs(be2) + abs(al1 * al2) + abs(b))
-        + _relative(al1 * be2 + al2 * be1 - c, abs(al1 * be2) + abs(al2 * be1) + abs(c))
+        abs(al1 + al2 - a) * wa
+        + abs(be1 + be2 + al1 * al2 - b) * wb
+        + abs(al1 * be2 + al2 * be1 - c) * wc
     )
 
 
-@_kernel
-def _factor_error(a, b, c, d, al1, be1, al2, be2):
-    """Componentwise relative backward error of the factorisation.
+@_helper
+def _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd):
+    """Weighted residual of all four coefficient equations (the backward error)."""
+    return _abc_residual(a, b, c, al1, be1, al2, be2, wa, wb, wc) + abs(be1 * be2 - d) * wd
 
-    Each coefficient equation's residual is divided by the sum of the moduli
-    of its terms, so the value is a few machine epsilons for a factorisation
-    that is exact up to rounding.
-    """
-    return _abc_error(a, b, c, al1, be1, al2, be2) + _relative(
-        be1 * be2 - d, abs(be1 * be2) + abs(d)
+
+@_helper
+def _ldlt_residual(b, c, d, l1, l2, l3, d2, wb, wc, wd):
+    """Weighted error of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2`` in b, c, d."""
+    return (
+        abs(d2 + l1 * l1 + 2.0 * l3 - b) * wb
+        + abs(2.0 * (d2 * l2 + l1 * l3) - c) * wc
+        + abs(d2 * l2 * l2 + l3 * l3 - d) * wd
     )
 
 
@@ -354,7 +373,7 @@ def _factor_error(a, b, c, d, al1, be1, al2, be2):
 # --------------------------------------------------------------------------
 
 
-@_kernel
+@_helper
 def _ldlt_terms(a, b, c, d, phi):
     """``(l1, l2, l3, d2)`` of ``M = L D L^T`` for the resolvent root phi.
 
@@ -369,28 +388,33 @@ def _ldlt_terms(a, b, c, d, phi):
     d2_l2_sq = d - l3 * l3
     d2_direct = 2.0 * b / 3.0 - phi - l1 * l1
 
+    # Term sizes shared by the three candidates (exact for d2 l2 and d2 l2^2).
+    wb = _inverse(abs(d2_direct) + l1 * l1 + 2.0 * abs(l3) + abs(b))
+    wc = _inverse(abs(two_d2_l2) + 2.0 * abs(l1 * l3) + abs(c))
+    wd = _inverse(abs(d2_l2_sq) + l3 * l3 + abs(d))
+
     best_l2 = 0.0
     best_d2 = 0.0
     best_err = math.inf
     if d2_direct != 0.0:
         l2 = two_d2_l2 / (2.0 * d2_direct)
-        err = _ldlt_error(b, c, d, l1, l2, l3, d2_direct)
+        err = _ldlt_residual(b, c, d, l1, l2, l3, d2_direct, wb, wc, wd)
         if err < best_err:
             best_l2, best_d2, best_err = l2, d2_direct, err
     if two_d2_l2 != 0.0:
         l2 = 2.0 * d2_l2_sq / two_d2_l2
         if l2 != 0.0:
             d2 = two_d2_l2 / (2.0 * l2)
-            err = _ldlt_error(b, c, d, l1, l2, l3, d2)
+            err = _ldlt_residual(b, c, d, l1, l2, l3, d2, wb, wc, wd)
             if err < best_err:
                 best_l2, best_d2, best_err = l2, d2, err
-        err = _ldlt_error(b, c, d, l1, l2, l3, d2_direct)
+        err = _ldlt_residual(b, c, d, l1, l2, l3, d2_direct, wb, wc, wd)
         if err < best_err:
             best_l2, best_d2, best_err = l2, d2_direct, err
     return l1, best_l2, l3, best_d2
 
 
-@_kernel
+@_helper
 def _balance_betas(d, be1, be2):
     """Recompute the smaller-modulus beta as ``d / beta_larger`` (Eq. 47)."""
     if abs(be1) > abs(be2):
@@ -400,44 +424,44 @@ def _balance_betas(d, be1, be2):
     return be1, be2
 
 
-@_kernel
-def _balance_alphas(a, b, c, al1, be1, al2, be2):
+@_helper
+def _balance_alphas(a, b, c, al1, be1, al2, be2, wa, wb, wc):
     """Recompute the smaller-modulus alpha from the a3, a2 or a1 equation.
 
     Candidates ``a - alpha_big``, ``(b - beta1 - beta2) / alpha_big`` and the
-    a1 equation solved for it; the one with the smallest error is kept
-    (Eqs. 47-50 of [1]_).
+    a1 equation solved for it; the one with the smallest weighted residual is
+    kept (Eqs. 47-50 of [1]_).
     """
     if abs(al1) < abs(al2):
         best = a - al2
-        best_err = _abc_error(a, b, c, best, be1, al2, be2)
+        best_err = _abc_residual(a, b, c, best, be1, al2, be2, wa, wb, wc)
         if al2 != 0.0:
             cand = (b - be1 - be2) / al2
-            err = _abc_error(a, b, c, cand, be1, al2, be2)
+            err = _abc_residual(a, b, c, cand, be1, al2, be2, wa, wb, wc)
             if err < best_err:
                 best, best_err = cand, err
         if be2 != 0.0:
             cand = (c - al2 * be1) / be2
-            err = _abc_error(a, b, c, cand, be1, al2, be2)
+            err = _abc_residual(a, b, c, cand, be1, al2, be2, wa, wb, wc)
             if err < best_err:
                 best, best_err = cand, err
         return best, al2
     best = a - al1
-    best_err = _abc_error(a, b, c, al1, be1, best, be2)
+    best_err = _abc_residual(a, b, c, al1, be1, best, be2, wa, wb, wc)
     if al1 != 0.0:
         cand = (b - be1 - be2) / al1
-        err = _abc_error(a, b, c, al1, be1, cand, be2)
+        err = _abc_residual(a, b, c, al1, be1, cand, be2, wa, wb, wc)
         if err < best_err:
             best, best_err = cand, err
     if be1 != 0.0:
         cand = (c - al1 * be2) / be1
-        err = _abc_error(a, b, c, al1, be1, cand, be2)
+        err = _abc_residual(a, b, c, al1, be1, cand, be2, wa, wb, wc)
         if err < best_err:
             best, best_err = cand, err
     return al1, best
 
 
-@_kernel
+@_helper
 def _conjugate_pair_factors(A, B):
     """Real quadratics through the roots of the complex quadratic ``x^2 + A x + B``.
 
@@ -459,7 +483,7 @@ def _conjugate_pair_factors(A, B):
     return al1, be1, al2, be2
 
 
-@_kernel
+@_helper
 def _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2):
     """Real factors of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2 + d3`` (d3 = 0 if d2 != 0)."""
     if d2 < 0.0:
@@ -486,13 +510,15 @@ def _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2):
                 complex(l1, 0.0), complex(l3, math.sqrt(d3))
             )
             be1, be2 = _balance_betas(d, be1, be2)
-    al1, al2 = _balance_alphas(a, b, c, al1, be1, al2, be2)
-    return al1, be1, al2, be2
+    wa, wb, wc, wd = _residual_weights(a, b, c, d, al1, be1, al2, be2)
+    al1, al2 = _balance_alphas(a, b, c, al1, be1, al2, be2, wa, wb, wc)
+    return al1, be1, al2, be2, wa, wb, wc, wd
 
 
-@_kernel
+@_helper
 def _initial_factors(a, b, c, d):
-    """Real starting factorisation of ``x^4 + a x^3 + b x^2 + c x + d`` (scaled).
+    """Real starting factorisation of ``x^4 + a x^3 + b x^2 + c x + d`` (scaled),
+    with its residual weights.
 
     When d2 is nonzero only through rounding (e.g. ``x^4 - 1`` plus tiny
     terms, where the exact LDL^T has a zero pivot d2 and ``l2`` is
@@ -502,17 +528,18 @@ def _initial_factors(a, b, c, d):
     """
     phi = _resolvent_root(a, b, c, d)
     l1, l2, l3, d2 = _ldlt_terms(a, b, c, d, phi)
-    al1, be1, al2, be2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2)
+    al1, be1, al2, be2, wa, wb, wc, wd = _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2)
     if d2 != 0.0:
-        err = _factor_error(a, b, c, d, al1, be1, al2, be2)
+        err = _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd)
         if not err <= _RETRY_ERROR:
-            n1, m1, n2, m2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, 0.0)
-            if _factor_error(a, b, c, d, n1, m1, n2, m2) < err or not err == err:
-                al1, be1, al2, be2 = n1, m1, n2, m2
-    return al1, be1, al2, be2
+            n1, m1, n2, m2, va, vb, vc, vd = _factors_from_ldlt(a, b, c, d, l1, l2, l3, 0.0)
+            alt_err = _weighted_residual(a, b, c, d, n1, m1, n2, m2, va, vb, vc, vd)
+            if alt_err < err or not err == err:
+                return n1, m1, n2, m2, va, vb, vc, vd
+    return al1, be1, al2, be2, wa, wb, wc, wd
 
 
-@_kernel
+@_helper
 def _biquadratic_factors(b, d):
     """Real factorisation of ``x^4 + b x^2 + d`` from the quadratic in ``y = x^2``.
 
@@ -520,14 +547,18 @@ def _biquadratic_factors(b, d):
     imaginary roots have zero real part).  Complex ``y`` give
     ``(x^2 - alpha x + beta)(x^2 + alpha x + beta)`` with ``beta = sqrt(d)``
     and ``alpha = sqrt(2 beta - b)`` (compare coefficients of x^2 and x^0).
+    Returned with the residual weights.
     """
     is_complex, u, _v = _quadratic_core(-0.5 * b, d)
     if not is_complex:
         small = d / u if u != 0.0 else 0.0
-        return 0.0, -u, 0.0, -small
-    beta = math.sqrt(d)
-    alpha = math.sqrt(2.0 * beta - b)
-    return -alpha, beta, alpha, beta
+        al1, be1, al2, be2 = 0.0, -u, 0.0, -small
+    else:
+        beta = math.sqrt(d)
+        alpha = math.sqrt(2.0 * beta - b)
+        al1, be1, al2, be2 = -alpha, beta, alpha, beta
+    wa, wb, wc, wd = _residual_weights(0.0, b, 0.0, d, al1, be1, al2, be2)
+    return al1, be1, al2, be2, wa, wb, wc, wd
 
 
 # --------------------------------------------------------------------------
@@ -535,7 +566,7 @@ def _biquadratic_factors(b, d):
 # --------------------------------------------------------------------------
 
 
-@_kernel
+@_helper
 def _newton_step(a, b, c, d, al1, be1, al2, be2):
     """One Newton correction of the four coefficient equations.
 
@@ -576,44 +607,16 @@ def _newton_step(a, b, c, d, al1, be1, al2, be2):
     return True, da1, db1, da2, db2
 
 
-@_kernel
-def _residual_weights(a, b, c, d, al1, be1, al2, be2):
-    """Inverse term sizes of the four coefficient equations (1 where all terms vanish)."""
-    sa = abs(al1) + abs(al2) + abs(a)
-    sb = abs(be1) + abs(be2) + abs(al1 * al2) + abs(b)
-    sc = abs(al1 * be2) + abs(al2 * be1) + abs(c)
-    sd = abs(be1 * be2) + abs(d)
-    return (
-        1.0 / sa if sa > 0.0 else 1.0,
-        1.0 / sb if sb > 0.0 else 1.0,
-        1.0 / sc if sc > 0.0 else 1.0,
-        1.0 / sd if sd > 0.0 else 1.0,
-    )
-
-
-@_kernel
-def _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd):
-    """Backward error with fixed weights (the weights barely move during Newton)."""
-    return (
-        abs(al1 + al2 - a) * wa
-        + abs(be1 + be2 + al1 * al2 - b) * wb
-        + abs(al1 * be2 + al2 * be1 - c) * wc
-        + abs(be1 * be2 - d) * wd
-    )
-
-
-@_kernel
-def _newton_refine(a, b, c, d, al1, be1, al2, be2):
+@_helper
+def _newton_refine(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd):
     """Newton-Raphson on the factorisation while the backward error drops (Sec. 2.3 of [1]_).
 
-    The error is the componentwise relative one of ``_factor_error`` with the
-    term sizes frozen at the starting point, which saves four divisions per
-    step and does not change which iterate is better.
+    Stops when the weighted backward error no longer decreases, or once it is
+    at rounding level (``_NEWTON_DONE``), where a further step cannot help.
     """
-    wa, wb, wc, wd = _residual_weights(a, b, c, d, al1, be1, al2, be2)
     err = _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd)
     for _ in range(_MAX_FACTOR_NEWTON):
-        if err == 0.0:
+        if err <= _NEWTON_DONE:
             break
         ok, da1, db1, da2, db2 = _newton_step(a, b, c, d, al1, be1, al2, be2)
         if not ok:
@@ -661,10 +664,10 @@ def quartic_factor(a3, a2, a1, a0):
         k = 0
         a, b, c, d = a3, a2, a1, a0
     if a == 0.0 and c == 0.0:
-        al1, be1, al2, be2 = _biquadratic_factors(b, d)
+        al1, be1, al2, be2, wa, wb, wc, wd = _biquadratic_factors(b, d)
     else:
-        al1, be1, al2, be2 = _initial_factors(a, b, c, d)
-    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2)
+        al1, be1, al2, be2, wa, wb, wc, wd = _initial_factors(a, b, c, d)
+    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd)
     if d == 0.0:
         if abs(be1) < abs(be2):
             be1 = 0.0
@@ -680,7 +683,7 @@ def quartic_factor(a3, a2, a1, a0):
     )
 
 
-@_kernel
+@_helper
 def _precedes(re1, im1, re2, im2):
     """Order of the output: larger real part first, then larger imaginary part."""
     return re1 > re2 or (re1 == re2 and im1 > im2)
@@ -711,7 +714,7 @@ def quartic_roots(a3, a2, a1, a0):
     return r0, i0, r1, i1, r2, i2, r3, i3
 
 
-@njit(nogil=True, cache=True)
+@njit(nogil=True, cache=True, error_model="numpy")
 def quartic_roots_array(coeffs):
     """Roots of many quartics: ``coeffs[i] = (a3, a2, a1, a0)``.
 
