@@ -1,0 +1,166 @@
+"""Tests for sprag_atlas.simulate.integrate: the nonlinear runs against the linear atlas.
+
+Consistency tolerance (issue #4, Sec. 5): the early growth rate of a small perturbation
+(1e-6 .. 1e-9 of V) matches the atlas's growth_rate to 0.5 % (measured: 2e-5 .. 1.3e-3).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.models import point
+from sprag_atlas.simulate import integrate
+from sprag_atlas.simulate.integrate import (
+    EVENT_DRIVEN,
+    IntegrationError,
+    STATUS_COMPLETED,
+    STATUS_LOSS_OF_CONTACT,
+    early_growth_rate,
+    simulate,
+)
+from sprag_atlas.simulate.realise import linear_eigenvalues_1d, realise
+
+GROWTH_TOLERANCE = 5e-3
+
+UNSTABLE = [
+    # (atlas point, fit window [tau], run length, perturbation): Case V, Case II, 2-DOF flutter
+    (dict(model="1d", mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9), (5, 55), 60, 1e-6),
+    (dict(model="1d", mu0=0.7, beta=-2.0, sigma=0.3, eps=0.4), (2, 5), 5.5, 1e-9),
+    (dict(model="2d", mu0=0.7, beta=-0.3, sigma=0.3, eps=2.0, gamma=1.0), (5, 80), 80, 1e-6),
+]
+
+
+@pytest.mark.parametrize("method", [EVENT_DRIVEN, "LSODA"])
+@pytest.mark.parametrize("params,window,t_end,perturbation", UNSTABLE)
+def test_early_growth_matches_the_atlas(params, window, t_end, perturbation, method):
+    r = realise(**params)
+    res = simulate(r, method=method, rtol=1e-10, t_end=t_end, perturbation=perturbation, output_step=0.01)
+    atlas = point(**params)["growth_rate"]
+    measured = early_growth_rate(res, *window)
+    assert abs(measured / atlas - 1) < GROWTH_TOLERANCE
+    if params["model"] == "1d":  # and the closed form of Eq. 38, derived independently
+        closed = linear_eigenvalues_1d(params["mu0"], params["beta"], params["eps"], params["sigma"])[0].real
+        assert abs(measured / closed - 1) < GROWTH_TOLERANCE
+
+
+STABLE = [
+    dict(model="1d", mu0=0.7, beta=0.3, sigma=0.3, eps=0.5),  # Case IV, spiral-in
+    dict(model="1d", mu0=0.7, beta=5.0, sigma=0.3, eps=0.5),  # Case III, sink
+    dict(model="2d", mu0=0.7, beta=0.5, sigma=0.3, eps=0.5, gamma=1.0),
+]
+
+
+@pytest.mark.parametrize("method", [EVENT_DRIVEN, "LSODA", "Radau"])
+@pytest.mark.parametrize("params", STABLE)
+def test_stable_runs_decay_to_steady_sliding(params, method):
+    assert point(**params)["growth_rate"] < 0
+    r = realise(**params)
+    res = simulate(r, method=method, rtol=1e-8, t_end=80, perturbation=0.05)
+    assert res.status == STATUS_COMPLETED and res.limit_cycle is None
+    u = np.abs(res.displacement - r.steady_displacement)
+    v = np.abs(res.velocity)
+    first = u[res.time < 5].max()
+    last = u[res.time > 70].max()
+    assert last < 1e-2 * first
+    assert v[res.time > 70].max() < 1e-2 * v[res.time < 5].max()
+    assert not res.sticking[res.time > 10].any()
+
+
+def test_case_v_reaches_a_stick_slip_limit_cycle():
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9)
+    res = simulate(r, method=EVENT_DRIVEN, rtol=1e-8, t_end=150, perturbation=0.5)
+    cyc = res.limit_cycle
+    assert res.status == STATUS_COMPLETED and cyc is not None
+    assert 0 < cyc.stick_fraction < 0.5
+    # the velocity reaches V on every cycle and sticks there
+    late = res.time > cyc.start_time
+    assert res.velocity[late].max() >= r.belt_speed
+    assert res.sticking[late].any() and np.all(res.velocity[late & res.sticking] == r.belt_speed)
+    # period between the linear one (2 pi / 1.98 = 3.17) and twice it: stick-slip slows it
+    assert 2 * math.pi / 1.9842 < cyc.period < 2 * 2 * math.pi / 1.9842
+    # same cycle with the smooth law at alpha = 100: within 1 % in period, 3 % in amplitude
+    smooth = simulate(r, method="LSODA", rtol=1e-8, t_end=150, perturbation=0.5).limit_cycle
+    assert smooth is not None
+    assert smooth.period == pytest.approx(cyc.period, rel=1e-2)
+    assert smooth.amplitude == pytest.approx(cyc.amplitude, rel=3e-2)
+
+
+def test_event_driven_switching_is_exact():
+    r = realise(mu0=0.7, beta=-2.0, sigma=0.3, eps=0.9)
+    res = simulate(r, method=EVENT_DRIVEN, rtol=1e-10, t_end=60, output_step=0.01)
+    assert res.stick_intervals.shape[0] > 3
+    stick = res.sticking
+    # while sticking: moving with the belt exactly, and the friction inside the cone
+    assert np.all(res.velocity[stick] == r.belt_speed)
+    assert np.all(np.abs(res.friction_coefficient[stick]) <= r.law.mu_static * (1 + 1e-12))
+    # stick ends on the cone: K x = mu_s (L + P x) (closed form, 1-DOF)
+    K, P, L = r.sliding_stiffness, r.coupling_stiffness, r.preload
+    x_exit = r.law.mu_static * L / (K - r.law.mu_static * P)
+    ends = res.stick_intervals[:-1, 1]
+    starts = res.stick_intervals[:-1, 0]
+    x_at = np.interp(starts, res.time, res.displacement)  # start of each stick (sampled: loose)
+    x_end = x_at + r.belt_speed * (ends - starts)
+    np.testing.assert_allclose(x_end, x_exit, rtol=2e-2)
+    # the Poincare section crossings are ordered and the cycle is found
+    assert np.all(np.diff(res.section_times) > 0)
+    assert res.limit_cycle is not None and res.limit_cycle.stick_fraction > 0
+
+
+@pytest.mark.parametrize("method", [EVENT_DRIVEN, "DOP853"])
+def test_loss_of_contact_stops_the_run(method):
+    # Case V at eps = 0.5: the oscillation grows until N = L + k x sin cos reaches 0
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.5)
+    res = simulate(r, method=method, rtol=1e-8, t_end=300)
+    assert res.status == STATUS_LOSS_OF_CONTACT
+    assert "loss of contact" in res.message and "no longer holds" in res.message
+    assert 30 < res.stop_time < 300 and res.time[-1] <= res.stop_time
+    assert np.all(res.normal_force_ratio > 0)
+    x_stop = -r.preload / r.coupling_stiffness  # where N = 0
+    assert res.displacement[-1] == pytest.approx(x_stop, rel=0.1)
+    assert res.limit_cycle is None
+
+
+def test_two_dof_event_driven_and_smooth_agree():
+    # 2-DOF at gamma = 20: the sliding mode grows into stick-slip while the weakly unstable
+    # vertical mode (Re = 3e-4) modulates it: quasi-periodic, so no limit cycle at 1e-3,
+    # but the mean period over the last cycles must agree between the two methods.
+    params = dict(model="2d", mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9, gamma=20.0)
+    r = realise(**params)
+    ev = simulate(r, method=EVENT_DRIVEN, rtol=1e-8, t_end=120, perturbation=0.5)
+    sm = simulate(r, method="LSODA", rtol=1e-8, t_end=120, perturbation=0.5)
+    for res in (ev, sm):
+        assert res.status == STATUS_COMPLETED
+        assert res.vertical is not None and res.vertical.shape == res.time.shape
+        assert np.all(res.normal_force_ratio > 0)
+    assert ev.stick_intervals.shape[0] > 5
+    assert np.all(ev.velocity[ev.sticking] == r.belt_speed)
+    p_ev = np.diff(ev.section_times)[-8:].mean()
+    p_sm = np.diff(sm.section_times)[-8:].mean()
+    assert p_sm == pytest.approx(p_ev, rel=1e-2)
+
+
+def test_bad_options_and_failure():
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9)
+    for kwargs, field in [(dict(method="Euler"), "method"), (dict(rtol=0.0), "rtol"), (dict(t_end=-1), "t_end"),
+                          (dict(perturbation=2.0), "perturbation"), (dict(output_step=1e3), "output_step")]:
+        with pytest.raises(InputError) as err:
+            simulate(r, **kwargs)
+        assert err.value.field == field
+
+
+def test_a_failed_integration_raises(monkeypatch):
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9)
+    real_solve = integrate.solve_ivp
+
+    def failing(*args, **kwargs):
+        sol = real_solve(*args, **kwargs)
+        sol.status = -1
+        sol.message = "Required step size is less than spacing between numbers."
+        return sol
+
+    monkeypatch.setattr(integrate, "solve_ivp", failing)
+    for method in ("RK45", EVENT_DRIVEN):
+        with pytest.raises(IntegrationError, match="step size"):
+            simulate(r, method=method, t_end=5)
