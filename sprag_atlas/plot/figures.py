@@ -361,8 +361,7 @@ def _draw_fig12(fig: Figure, ds: xr.Dataset) -> None:
     first = np.where(none.any(axis=-1), np.argmax(none, axis=-1), -1).astype(float)
     first[first < 0] = np.nan
     band = xr.DataArray(first, dims=("eps", "sigma"), coords={"eps": ds.eps, "sigma": ds.sigma})
-    cmap = mcolors.ListedColormap([mcolors.to_rgba(c, 0.45) for c in colors])
-    cmap.set_bad((1, 1, 1, 0))
+    cmap = mcolors.ListedColormap([mcolors.to_rgba(c, 0.45) for c in colors]).with_extremes(bad=(1, 1, 1, 0))
     norm = mcolors.BoundaryNorm(np.arange(len(gammas) + 1) - 0.5, cmap.N)
     maps._mesh(ax, band, "eps", "sigma", cmap=cmap, norm=norm)
     eps = _dense(ds, "eps", 4001)

@@ -191,8 +191,7 @@ def continuous_map(ax: Axes, da: xr.DataArray, x: str, y: str, var: str | None =
     """A continuous map (growth rate, frequency, N/L); no-steady-sliding cells grey."""
     var = var or str(da.name)
     auto_norm, cmap_name, _ = continuous_limits(var, da.values)
-    cmap = mpl.colormaps[cmap_name].copy()
-    cmap.set_bad(REGIME_COLORS[0])
+    cmap = mpl.colormaps[cmap_name].with_extremes(bad=REGIME_COLORS[0])
     data = da.where(da > 0) if var == "normal_force_ratio" else da
     return _mesh(ax, data, x, y, cmap=cmap, norm=norm or auto_norm)
 
@@ -255,7 +254,6 @@ STYLE: dict[str, object] = {
     "image.interpolation": "nearest",
     "axes.prop_cycle": mpl.cycler(color=list(CURVE_COLORS)),
     "text.hinting": "auto",
-    "text.hinting_factor": 8,
     "text.antialiased": True,
 }
 #: Metadata that would vary between runs, blanked per format.
