@@ -46,6 +46,9 @@ from .store import (
 #: and long enough per task (milliseconds) that scheduling overhead stays small.
 DEFAULT_CHUNK_POINTS = 2**18
 DEFAULT_WORKERS = 2
+#: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB: 2**26 points keep the
+#: largest (2-DOF eigenvalues, 4 float64 roots a point) at 2 GiB.
+MAX_CHUNK_POINTS = 2**26
 
 Block = tuple[slice, ...]
 
@@ -232,8 +235,10 @@ def run(
 def _check_run_options(workers: int, chunk_points: int, scheduler: str | None) -> None:
     if not isinstance(workers, (int, np.integer)) or isinstance(workers, bool) or workers < 1:
         raise InputError("workers", f"must be an integer >= 1, got {workers!r}")
-    if not isinstance(chunk_points, (int, np.integer)) or chunk_points < 1:
-        raise InputError("chunk_points", f"must be an integer >= 1, got {chunk_points!r}")
+    if not isinstance(chunk_points, (int, np.integer)) or not 1 <= chunk_points <= MAX_CHUNK_POINTS:
+        raise InputError(
+            "chunk_points", f"must be an integer in 1..{MAX_CHUNK_POINTS}, got {chunk_points!r}"
+        )
     if scheduler is not None:
         if not isinstance(scheduler, str) or "://" not in scheduler:
             raise InputError(

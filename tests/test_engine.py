@@ -206,6 +206,7 @@ def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
     [
         (dict(workers=0), "workers"),
         (dict(chunk_points=0), "chunk_points"),
+        (dict(chunk_points=2**27), "chunk_points"),
         (dict(scheduler="localhost"), "scheduler"),
         (dict(compression="gzip"), "compression"),
         (dict(dtype="int8"), "dtype"),
@@ -265,3 +266,18 @@ def test_api_sweep_with_overrides(sweeps_dir):
     ds = sprag_atlas.sweep(sweeps_dir / "example_1d.toml", eps="-3:1:5", sigma="0.1,1", beta=-1.0)
     assert ds.regime.dims == ("eps", "sigma") and ds.regime.shape == (5, 2)
     assert float(ds.beta) == -1.0 and ds.attrs["model"] == "1d"
+
+
+def test_api_sweep_to_a_file(tmp_path):
+    import sprag_atlas
+
+    out = tmp_path / "api.nc"
+    ds = sprag_atlas.sweep(model="static", theta="10:80:8", output=out)
+    try:
+        assert out.exists() and ds.regime.shape == (8,)
+        assert "Python API" in ds.attrs["history"]
+    finally:
+        ds.close()
+    with pytest.raises(InputError) as info:
+        sprag_atlas.sweep(model="static", theta="10:80:8", output=out)
+    assert info.value.field == "output"
