@@ -1,0 +1,303 @@
+"""The paper's Figs. 14-17 (Sec. 3.3, nonlinear behaviour): scenes in ``sweeps/``, one recipe each.
+
+``FIGURES`` maps ``"fig14"`` ... ``"fig17"`` to :class:`~sprag_atlas.plot.spec.FigureSpec`.
+Each ``render(out, quality)`` realises its scene's atlas point, integrates it and draws:
+
+* fig14 -- the friction law of Eq. 53 against sliding speed, for three alpha and the
+  non-smooth limit, with the operating point of Fig. 15;
+* fig15 / fig16 -- (a) phase plane (x - x0, dx/dt), (b) velocity history, Case V / II:
+  the event-driven run (alpha -> infinity) and, except at quality "test", the smooth law
+  at the scene's alpha;
+* fig17 -- a spectrogram against eps: one run per eps to its limit cycle, the velocity's
+  power spectrum over the last part of each run as one column, with the linear frequency
+  |Im(lambda)|/(2 pi) and the limit cycle's 1/period laid over it.
+
+Qualities: ``"test"`` (short runs, few points: deterministic, well under a second each),
+``"draft"`` (the scenes as written, a few seconds each), ``"fine"`` (tighter tolerance,
+longer runs, more eps values).  Plot functions take a matplotlib Axes and return artists.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # noqa: E402 - deterministic, display-free rendering
+
+import matplotlib as mpl
+import numpy as np
+
+from sprag_atlas.plot import maps
+from sprag_atlas.plot.spec import FigureSpec
+from sprag_atlas.simulate.friction import FrictionLaw
+from sprag_atlas.simulate.integrate import EVENT_DRIVEN, simulate
+from sprag_atlas.simulate.realise import linear_eigenvalues_1d, load_simulation_scene, parse_axis
+
+QUALITIES = ("test", "draft", "fine")
+
+
+def sweeps_dir() -> Path:
+    from sprag_atlas.plot.figures import sweeps_dir as _sweeps_dir
+
+    return _sweeps_dir()
+
+
+def _check_quality(quality: str) -> None:
+    if quality not in QUALITIES:
+        from sprag_atlas.errors import InputError
+
+        raise InputError("quality", f"must be one of {', '.join(QUALITIES)}; got {quality!r}")
+
+
+# ------------------------------------------------------------------ plot functions
+def plot_friction_law(ax, law: FrictionLaw, max_speed: float, *, operating_speed: float | None = None,
+                      alphas=(), num: int = 2001):
+    """mu against relative velocity on ``ax`` (Fig. 14): Eq. 53 for each alpha, and its limit."""
+    w = np.linspace(-max_speed, max_speed, num)
+    artists = []
+    for i, alpha in enumerate(alphas or (law.alpha,)):
+        lw = FrictionLaw(law.mu_static, law.mu_kinetic, alpha, law.decay_rate)
+        artists += ax.plot(w, lw.coefficient(w), color=f"C{i}", lw=1.3, label=f"Eq. 53, alpha = {alpha:g} s/m")
+    pos = w[w > 0]
+    neg = w[w < 0]
+    artists += ax.plot(pos, law.limit_coefficient(pos), color="k", lw=0.9, ls="--",
+                       label="alpha -> inf: stick-slip limit")
+    artists += ax.plot(neg, law.limit_coefficient(neg), color="k", lw=0.9, ls="--")
+    artists += ax.plot([0.0, 0.0], [-law.mu_static, law.mu_static], color="k", lw=2.0, solid_capstyle="butt",
+                       label="stiction: mu in [-mu_s, mu_s]")
+    if operating_speed is not None:
+        mu_op = float(law.coefficient(operating_speed))
+        artists += ax.plot([operating_speed], [mu_op], "o", color="C3", ms=5,
+                           label=f"steady sliding (Fig. 15): V = {operating_speed:g} m/s, mu0 = {mu_op:.3g}")
+    ax.axhline(0.0, color="0.7", lw=0.6)
+    ax.axvline(0.0, color="0.7", lw=0.6)
+    ax.set_xlabel("sliding velocity V - dx/dt [m/s]")
+    ax.set_ylabel("friction coefficient mu")
+    ax.legend(loc="upper left", fontsize="small")
+    return artists
+
+
+def plot_phase_plane(ax, result, *, label=None, color="C0", lw=0.8):
+    """dx/dt against x - x0 (the steady-sliding deformation removed)."""
+    real = result.realisation
+    artists = ax.plot(result.displacement - real.steady_displacement, result.velocity, color=color, lw=lw,
+                      label=label)
+    artists += ax.plot([0.0], [0.0], "k+", ms=8)
+    artists.append(ax.axhline(real.belt_speed, color="0.5", lw=0.7, ls=":"))
+    ax.set_xlabel("x - x0 [m]")
+    ax.set_ylabel("dx/dt [m/s]")
+    return artists
+
+
+def plot_velocity_history(ax, result, *, label=None, color="C0", lw=0.8):
+    """dx/dt against time, the belt speed V dotted."""
+    real = result.realisation
+    artists = ax.plot(result.time, result.velocity, color=color, lw=lw, label=label)
+    artists.append(ax.axhline(real.belt_speed, color="0.5", lw=0.7, ls=":"))
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("dx/dt [m/s]")
+    return artists
+
+
+def velocity_spectrum(result, t_from: float):
+    """(frequency [Hz], power [dB, 0 at the peak]) of dx/dt over t >= t_from (Hann window)."""
+    sel = result.time >= t_from
+    v = result.velocity[sel] - result.velocity[sel].mean()
+    dt = float(result.time[1] - result.time[0])
+    window = np.hanning(v.size)
+    spec = np.abs(np.fft.rfft(v * window)) ** 2
+    freq = np.fft.rfftfreq(v.size, dt)
+    spec = spec / max(spec.max(), 1e-300)
+    return freq, 10.0 * np.log10(np.maximum(spec, 1e-12))
+
+
+def plot_spectrogram(ax, eps_values, freq, power_db, *, vmin=-60.0):
+    """Power (dB) over (eps, frequency): one column per run."""
+    e = np.asarray(eps_values, float)
+    edges = np.concatenate([[e[0] - 0.5 * (e[1] - e[0])], 0.5 * (e[1:] + e[:-1]), [e[-1] + 0.5 * (e[-1] - e[-2])]]) \
+        if e.size > 1 else np.array([e[0] - 0.5, e[0] + 0.5])
+    f = np.asarray(freq, float)
+    df = f[1] - f[0]
+    f_edges = np.append(f - 0.5 * df, f[-1] + 0.5 * df)
+    mesh = ax.pcolormesh(edges, f_edges, power_db.T, shading="flat", cmap="magma", vmin=vmin, vmax=0.0,
+                         rasterized=True)
+    ax.set_xlabel("sprag parameter eps")
+    ax.set_ylabel("frequency [Hz]")
+    return [mesh]
+
+
+def plot_work_precision(ax, rows, quantity: str = "period_error"):
+    """Error against CPU time, one line per method (rows: dicts of the benchmark table)."""
+    artists = []
+    methods = []
+    for r in rows:
+        if r["method"] not in methods:
+            methods.append(r["method"])
+    for i, m in enumerate(methods):
+        sel = [r for r in rows if r["method"] == m and np.isfinite(r[quantity])]
+        if not sel:
+            continue
+        t = [r["cpu_time"] for r in sel]
+        e = [max(r[quantity], 1e-16) for r in sel]
+        artists += ax.loglog(t, e, "o-", color=f"C{i}", ms=3, lw=1.0, label=m)
+    ax.set_xlabel("CPU time per run [s]")
+    ax.set_ylabel(quantity.replace("_", " ") + " (relative)")
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.legend(fontsize="small")
+    return artists
+
+
+# ------------------------------------------------------------------------ recipes
+def _scene(name):
+    return load_simulation_scene(sweeps_dir() / f"{name}.toml")
+
+
+def _run_options(scene, quality):
+    opts = dict(scene.run)
+    if quality == "test":
+        opts["t_end"] = min(float(opts.get("t_end", 300.0)), 60.0)
+        opts["rtol"] = 1e-6
+        opts["perturbation"] = 0.5
+        opts["output_step"] = 0.05
+    elif quality == "fine":
+        opts["rtol"] = min(float(opts.get("rtol", 1e-6)), 1e-10)
+        opts["output_step"] = 0.01
+    return opts
+
+
+def _render_fig14(out: Path, quality: str) -> dict:
+    _check_quality(quality)
+    scene = _scene("fig14")
+    real = scene.realise()
+    num = {"test": 401, "draft": 2001, "fine": 8001}[quality]
+    with mpl.rc_context(maps.STYLE):
+        fig = maps.new_figure(6.0, 4.0)
+        ax = fig.add_subplot()
+        plot_friction_law(ax, real.law, 3.0 * real.belt_speed, operating_speed=real.belt_speed,
+                          alphas=(10.0, real.law.alpha, 1000.0), num=num)
+        ax.set_title("Eq. 53: mu_s = %.4g, mu_k = %.4g, decay_rate = %g s/m"
+                     % (real.law.mu_static, real.law.mu_kinetic, real.law.decay_rate))
+    maps.save_figure(fig, out)
+    return {"mu_static": real.law.mu_static, "mu_kinetic": real.law.mu_kinetic, "alpha": [10.0, real.law.alpha, 1000.0],
+            "decay_rate": real.law.decay_rate, "belt_speed": real.belt_speed, "mu0": real.mu0, "quality": quality}
+
+
+def _render_time_history(name: str, case: str):
+    def render(out: Path, quality: str) -> dict:
+        _check_quality(quality)
+        scene = _scene(name)
+        real = scene.realise()
+        opts = _run_options(scene, quality)
+        opts["method"] = EVENT_DRIVEN
+        ev = simulate(real, **opts)
+        sm = None
+        if quality != "test":
+            sm = simulate(real, **{**opts, "method": "LSODA"})
+        with mpl.rc_context(maps.STYLE):
+            fig = maps.new_figure(9.0, 3.8)
+            a, b = fig.subplots(1, 2, width_ratios=(1.0, 1.6))
+            plot_phase_plane(a, ev, label="event-driven (alpha -> inf)")
+            plot_velocity_history(b, ev, label="event-driven (alpha -> inf)")
+            if sm is not None:
+                plot_phase_plane(a, sm, label=f"Eq. 53, alpha = {real.law.alpha:g} (LSODA)", color="C1", lw=0.6)
+                plot_velocity_history(b, sm, label=f"Eq. 53, alpha = {real.law.alpha:g} (LSODA)", color="C1", lw=0.6)
+            a.set_title("(a) phase plane")
+            cyc = ev.limit_cycle
+            text = (f"limit cycle: T = {cyc.period:.4g} s, stick {cyc.stick_fraction:.0%}" if cyc is not None
+                    else ev.message if ev.status != "completed" else "no limit cycle yet")
+            b.set_title(f"(b) velocity; {text}")
+            b.legend(loc="lower right", fontsize="small")
+            fig.suptitle(f"Case {case}: (mu0, beta, sigma) = ({real.mu0:g}, {real.beta:g}, {real.sigma:g}), "
+                         f"eps = {real.eps:g} (theta = {real.theta_deg:.1f} deg)", fontsize="medium")
+        maps.save_figure(fig, out)
+        out_params = {"mu0": real.mu0, "beta": real.beta, "sigma": real.sigma, "eps": real.eps,
+                      "method": EVENT_DRIVEN, "rtol": opts.get("rtol"), "t_end": opts.get("t_end"),
+                      "status": ev.status, "quality": quality}
+        if cyc is not None:
+            out_params.update(period=cyc.period, amplitude=cyc.amplitude, stick_fraction=cyc.stick_fraction)
+        return out_params
+
+    return render
+
+
+def _render_fig17(out: Path, quality: str) -> dict:
+    _check_quality(quality)
+    scene = _scene("fig17")
+    (axis, spec), = scene.axes.items()
+    eps_values = parse_axis(axis, spec)
+    if quality == "test":
+        eps_values = np.linspace(eps_values[0], eps_values[-1], 5)
+    elif quality == "fine":
+        eps_values = np.linspace(eps_values[0], eps_values[-1], 61)
+    opts = _run_options(scene, quality)
+    if quality == "test":
+        opts["t_end"] = 100.0
+    if quality == "fine":
+        opts["t_end"] = 400.0
+    t_end = float(opts.get("t_end", 200.0))
+    columns, fundamentals, linear = [], [], []
+    freq = None
+    for e in eps_values:
+        real = scene.realise(eps=float(e))
+        res = simulate(real, **opts)
+        lam = linear_eigenvalues_1d(real.mu0, real.beta, real.eps, real.sigma)
+        linear.append(abs(lam[0].imag) / (2 * math.pi) / real.time_scale)
+        if res.status != "completed":
+            columns.append(None)
+            fundamentals.append(np.nan)
+            continue
+        f, p = velocity_spectrum(res, 0.5 * t_end * real.time_scale)
+        freq = f if freq is None else freq
+        columns.append(np.interp(freq, f, p))
+        fundamentals.append(1.0 / res.limit_cycle.period if res.limit_cycle is not None else np.nan)
+    if freq is None:
+        raise RuntimeError("fig17: no run of the eps set reached a limit cycle")
+    power = np.vstack([c if c is not None else np.full(freq.size, np.nan) for c in columns])
+    fmax = 1.2
+    keep = freq <= fmax
+    with mpl.rc_context(maps.STYLE):
+        fig = maps.new_figure(7.0, 4.2)
+        ax = fig.add_subplot()
+        (mesh,) = plot_spectrogram(ax, eps_values, freq[keep], power[:, keep])
+        fig.colorbar(mesh, ax=ax, label="velocity power [dB, per run]")
+        ax.plot(eps_values, linear, "w--", lw=1.0, label="linear |Im(lambda)|/(2 pi)")
+        ax.plot(eps_values, fundamentals, "o", color="C2", ms=3, label="limit cycle 1/T")
+        real0 = scene.realise(eps=float(eps_values[0]))
+        ax.set_ylim(0.0, fmax)
+        ax.set_title(f"(mu0, beta, sigma) = ({real0.mu0:g}, {real0.beta:g}, {real0.sigma:g}); "
+                     f"Case II left of eps = 0.529, Case V right", fontsize="medium")
+        ax.legend(loc="upper left", fontsize="small")
+    maps.save_figure(fig, out)
+    return {"mu0": real0.mu0, "beta": real0.beta, "sigma": real0.sigma,
+            "eps": f"{eps_values[0]:.4g} to {eps_values[-1]:.4g}, {eps_values.size} runs", "method": opts.get("method"),
+            "t_end": t_end, "quality": quality}
+
+
+FIGURES: dict[str, FigureSpec] = {
+    "fig14": FigureSpec(
+        name="fig14",
+        caption="Friction curve of Eq. 53 against sliding speed (alpha = 10, 100, 1000 s/m and the stick-slip "
+                "limit), with the operating point of Fig. 15.",
+        render=_render_fig14, scene="fig14.toml", tags=("nonlinear", "friction law"),
+    ),
+    "fig15": FigureSpec(
+        name="fig15",
+        caption="Case V at (mu0, beta, sigma) = (0.7, -0.1, 0.3), eps = 0.9: (a) phase plane, (b) velocity; the "
+                "spiral-out grows into a stick-slip limit cycle.",
+        render=_render_time_history("fig15", "V"), scene="fig15.toml", tags=("nonlinear", "stick-slip"),
+    ),
+    "fig16": FigureSpec(
+        name="fig16",
+        caption="Case II at (mu0, beta, sigma) = (0.7, -2.0, 0.3), eps = 0.4: (a) phase plane, (b) velocity; the "
+                "source diverges into a stick-slip limit cycle.",
+        render=_render_time_history("fig16", "II"), scene="fig16.toml", tags=("nonlinear", "stick-slip"),
+    ),
+    "fig17": FigureSpec(
+        name="fig17",
+        caption="Spectrogram of the velocity against eps at (mu0, beta, sigma) = (0.7, -2.0, 0.3): the stick-slip "
+                "frequency changes with the sprag parameter across the Case II / V boundary.",
+        render=_render_fig17, scene="fig17.toml", tags=("nonlinear", "spectrogram"),
+    ),
+}
