@@ -296,3 +296,51 @@ def test_mode_coupling_onset_in_mu_of_fig13():
     # K22 = 1 + sin²θ, K12 = sc + μ, K21 = sc, sc = sin 1.8 cos 1.8 = −0.221260
     assert mu_star == pytest.approx(0.804175 / (4 * 0.221260) + 0.221260, abs=1e-5)
     assert np.isnan(b.mode_coupling_mu_2dof(60.0, 1.0, 1.0))  # none below 90°
+
+
+# ---------------------------------------------------------------- the package's own grids
+# The regime codes from sprag_atlas.models.evaluate_grid (exact criteria) change exactly
+# where the closed-form overlays of the atlas figures run.
+def _grid(model, axes, fixed):
+    from sprag_atlas.models import evaluate_grid
+
+    return evaluate_grid(model, axes, fixed, outputs=("regime",))["regime"]
+
+
+REAL_OR_NONE = (0, 1, 2)  # no steady sliding, source, sink: both roots real
+
+
+def test_static_grid_changes_on_the_sprag_curve():
+    mu = np.linspace(0.05, 2.0, 40)
+    theta = np.linspace(0.5, 179.5, 500)
+    regime = _grid("static", [("theta", theta), ("mu0", mu)], {})
+    curves = np.stack([b.static_sprag_theta(mu), np.full(mu.size, 90.0)], axis=1)
+    _assert_curve_matches_columns(theta, regime == 0, curves)
+
+
+@pytest.mark.parametrize("beta", [-0.5, -1.0, -2.0])
+def test_one_dof_grid_changes_on_the_overlays_of_fig7(beta):
+    eps = np.linspace(-4.0, 2.0, 61)
+    sigma = np.geomspace(0.005, 3.0, 300)
+    regime = _grid("1d", [("sigma", sigma), ("eps", eps)], {"mu0": MU0, "beta": beta})
+    _assert_curve_matches_columns(sigma, regime == 0, b.sprag_sigma_1dof(eps, MU0))
+    _assert_curve_matches_columns(sigma, np.isin(regime, REAL_OR_NONE), b.real_complex_sigma_1dof(eps, beta, MU0))
+
+
+def test_one_dof_grid_changes_on_the_overlays_of_fig5():
+    sigma = 0.3
+    eps = np.linspace(-4.0, 2.0, 41)
+    beta = np.linspace(-3.0, 3.0, 301)
+    regime = _grid("1d", [("beta", beta), ("eps", eps)], {"mu0": MU0, "sigma": sigma})
+    beta_c = b.real_complex_beta_1dof(eps, sigma, MU0)
+    _assert_curve_matches_columns(beta, np.isin(regime, REAL_OR_NONE), np.stack([-beta_c, beta_c], axis=1))
+
+
+@pytest.mark.parametrize("gamma", [0.4, 1.0])
+def test_two_dof_grid_changes_on_the_overlays_of_fig10(gamma):
+    eps = np.linspace(-4.0, 8.0, 49)
+    sigma = np.geomspace(0.005, 5.0, 300)
+    regime = _grid("2d", [("sigma", sigma), ("eps", eps)], {"mu0": MU0, "beta": 0.0, "gamma": gamma})
+    _assert_curve_matches_columns(sigma, regime == 0, b.sprag_sigma_2dof(eps, MU0, gamma))
+    low, high = b.mode_coupling_sigma_2dof(eps, MU0, gamma)
+    _assert_curve_matches_columns(sigma, regime == 4, np.stack([low, high], axis=1))
