@@ -28,6 +28,7 @@ matplotlib.use("Agg")  # noqa: E402 - deterministic, display-free rendering
 
 import matplotlib as mpl
 import matplotlib.colors as mcolors
+import matplotlib.patheffects as patheffects
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
@@ -162,7 +163,8 @@ def _dense(ds: xr.Dataset, axis: str, num: int = 2001):
 
 SPRAG_STYLE = dict(color="#000000", lw=1.5)
 REAL_COMPLEX_STYLE = dict(color="#CC79A7", lw=1.5, ls="--")
-COUPLING_STYLE = dict(color="#000000", lw=1.3, ls="--")
+# solid: the boundary is drawn twice (as σ(ε) and ε(σ)), and dashes would not line up
+COUPLING_STYLE = dict(color="#FFFFFF", lw=1.2, path_effects=[patheffects.withStroke(linewidth=2.8, foreground="#000000")])
 
 
 # ---------------------------------------------------------------- Fig. 4
@@ -343,10 +345,10 @@ def _draw_fig11(fig: Figure, ds: xr.Dataset) -> None:
     mesh = maps.continuous_map(ax, higher, "eps", "sigma", "frequency")
     fig.colorbar(mesh, ax=ax, label=r"higher Im$\,\lambda$ of the mode pair", extend="max")
     eps = _dense(ds, "eps", 4001)
-    lines = _coupling_overlay(ax, ds, mu0, gamma, dict(color="#FFFFFF", lw=1.3, ls="--"))
+    lines = _coupling_overlay(ax, ds, mu0, gamma, COUPLING_STYLE)
     lines[0].set_label("mode coupling Disc = 0")
     ax.set_title(rf"2-DOF, $\gamma$ = {gamma:g}, $\beta$ = {float(ds.beta):g}, $\mu_0$ = {mu0:g}")
-    ax.legend(loc="upper left", fontsize="small", facecolor="#777777", labelcolor="#FFFFFF")
+    ax.legend(loc="upper left", fontsize="small")
 
 
 # ---------------------------------------------------------------- Fig. 12
