@@ -124,3 +124,22 @@ def test_bad_scene(app, tmp_path):
     res = run(app, scene, "-o", out)
     assert res.exit_code == 2 and res.output.startswith("error: scene: ")
     assert not out.exists()
+
+
+def test_figures_render_at_test_quality(tmp_path):
+    # the nonlinear figures (Figs. 14-17) at quality "test": written, and deterministic
+    from sprag_atlas.simulate.figures import FIGURES
+
+    assert sorted(FIGURES) == ["fig14", "fig15", "fig16", "fig17"]
+    params = {}
+    for name, spec in FIGURES.items():
+        assert spec.name == name and spec.scene == f"{name}.toml" and (SWEEPS / spec.scene).exists()
+        out = tmp_path / f"{name}.png"
+        params[name] = spec.render(out, "test")
+        assert out.stat().st_size > 10_000 and params[name]["quality"] == "test"
+    again = tmp_path / "fig14_again.png"
+    FIGURES["fig14"].render(again, "test")
+    assert again.read_bytes() == (tmp_path / "fig14.png").read_bytes()
+    # Fig. 15 shows the Case V stick-slip limit cycle, Fig. 16 the Case II one
+    assert params["fig15"]["stick_fraction"] > 0 and params["fig15"]["beta"] == -0.1
+    assert params["fig16"]["stick_fraction"] > 0 and params["fig16"]["beta"] == -2.0

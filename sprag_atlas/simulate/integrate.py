@@ -404,10 +404,16 @@ def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step)
     extremum = _event(lambda t, z: z[1])
     band_hi = _event(lambda t, z: (V - z[1]) - band)
     band_lo = _event(lambda t, z: (V - z[1]) + band)
-    sol = solve_ivp(
-        sysm.smooth_rhs(), (0.0, t_stop), z0, method=method, rtol=rtol, atol=np.asarray(atol),
-        t_eval=t_eval, events=(contact, section, extremum, band_hi, band_lo), max_step=max_step,
-    )
+    try:
+        sol = solve_ivp(
+            sysm.smooth_rhs(), (0.0, t_stop), z0, method=method, rtol=rtol, atol=np.asarray(atol),
+            t_eval=t_eval, events=(contact, section, extremum, band_hi, band_lo), max_step=max_step,
+        )
+    except ValueError as exc:  # scipy's event root bracketing on a dense output that jumps at a step
+        raise IntegrationError(
+            f"{method} at rtol = {rtol:g}: locating an event failed ({exc}); scipy's dense output of {method} "
+            "is not continuous across steps here -- use another method or rtol"
+        ) from None
     if sol.status == -1:
         raise IntegrationError(f"{method} failed at rtol = {rtol:g}: {sol.message}")
     status, message, stop_time = STATUS_COMPLETED, "completed", float(t_stop)
