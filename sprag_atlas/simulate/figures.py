@@ -237,13 +237,11 @@ def _render_fig17(out: Path, quality: str) -> dict:
     if quality == "fine":
         opts["t_end"] = 400.0
     t_end = float(opts.get("t_end", 200.0))
-    columns, fundamentals, linear = [], [], []
+    columns, fundamentals = [], []
     freq = None
     for e in eps_values:
         real = scene.realise(eps=float(e))
         res = simulate(real, **opts)
-        lam = linear_eigenvalues_1d(real.mu0, real.beta, real.eps, real.sigma)
-        linear.append(abs(lam[0].imag) / (2 * math.pi) / real.time_scale)
         if res.status != "completed":
             columns.append(None)
             fundamentals.append(np.nan)
@@ -262,12 +260,19 @@ def _render_fig17(out: Path, quality: str) -> dict:
         ax = fig.add_subplot()
         (mesh,) = plot_spectrogram(ax, eps_values, freq[keep], power[:, keep])
         fig.colorbar(mesh, ax=ax, label="velocity power [dB, per run]")
-        ax.plot(eps_values, linear, "w--", lw=1.0, label="linear |Im(lambda)|/(2 pi)")
         ax.plot(eps_values, fundamentals, "o", color="C2", ms=3, label="limit cycle 1/T")
         real0 = scene.realise(eps=float(eps_values[0]))
         ax.set_ylim(0.0, fmax)
+        # the Case II / V boundary: where Im(lambda) leaves 0 (sign change of the discriminant of Eq. 38)
+        grid = np.linspace(eps_values[0], eps_values[-1], 4001)
+        imag = np.array([abs(linear_eigenvalues_1d(real0.mu0, real0.beta, g, real0.sigma)[0].imag) for g in grid])
+        change = np.nonzero((imag[:-1] == 0) != (imag[1:] == 0))[0]
+        where = "; ".join(f"Im(lambda) = 0 / > 0 at eps = {grid[i]:.3f}" for i in change)
+        for i in change:
+            ax.axvline(grid[i], color="w", lw=0.6, ls=":")
+        ax.plot(grid, imag / (2 * math.pi) / real0.time_scale, "w--", lw=1.0, label="linear |Im(lambda)|/(2 pi)")
         ax.set_title(f"(mu0, beta, sigma) = ({real0.mu0:g}, {real0.beta:g}, {real0.sigma:g}); "
-                     f"Case II left of eps = 0.529, Case V right", fontsize="medium")
+                     f"Case II | V boundary: {where or 'none in range'}", fontsize="medium")
         ax.legend(loc="upper left", fontsize="small")
     maps.save_figure(fig, out)
     return {"mu0": real0.mu0, "beta": real0.beta, "sigma": real0.sigma,
