@@ -84,17 +84,30 @@ _helper = njit(nogil=True, cache=True, error_model="numpy")
 _MAX_CUBIC_NEWTON = 8
 _MAX_FACTOR_NEWTON = 8
 
-#: Backward error of the starting factorisation above which the d2 = 0
+#: Relative residual of the starting factorisation above which the d2 = 0
 #: alternative is tried (see ``_initial_factors``); well-posed cases start
 #: near 1e-15, broken ones near 1.
 _RETRY_ERROR = 1e-6
 
-#: Weighted backward error (sum of four componentwise relative residuals) at
-#: which Newton stops: rounding level, where another step cannot improve it.
+#: Relative residual (per coefficient equation) at which Newton stops:
+#: rounding level, where another step cannot improve the factors.
 _NEWTON_DONE = 2.220446049250313e-16
+
+#: Relative residual at which a starting candidate is accepted without
+#: comparing it with the alternatives (Newton removes the rest in one step).
+_GOOD_START = 64 * 2.220446049250313e-16
 
 #: Relative residual of the resolvent root below which it is not polished.
 _CUBIC_DONE = 4 * 2.220446049250313e-16
+
+#: Floor for term sizes before inverting them (see ``_inverse``).
+_TINY_SIZE = 2.0**-1000
+
+#: Rounded reciprocals (multiplying is cheaper than dividing; the resolvent
+#: root and LDL^T terms are refined afterwards, so their last bit is immaterial).
+_THIRD = 1.0 / 3.0
+_SIXTH = 1.0 / 6.0
+_NINTH = 1.0 / 9.0
 
 #: Root-modulus scale within which no rescaling is needed (see ``_needs_scaling``).
 _SAFE_RADIUS = 2.0**64
@@ -243,7 +256,7 @@ def _depressed_cubic_dominant_root(g, h):
     dominant one is k = 0 for R >= 0 and k = 1 otherwise.  Else (Cardano)
     the real root is ``A + Q/A`` with ``A^3 = R + sign(R) sqrt(R^2 - Q^3)``.
     """
-    q_ = -g / 3.0
+    q_ = -g * _THIRD
     r_ = -0.5 * h
     if r_ == 0.0:
         return math.sqrt(3.0 * q_) if q_ > 0.0 else 0.0
@@ -253,8 +266,8 @@ def _depressed_cubic_dominant_root(g, h):
         cos_theta = min(1.0, max(-1.0, r_ / (q_ * sqrt_q)))
         theta = math.acos(cos_theta)
         if r_ >= 0.0:
-            return 2.0 * sqrt_q * math.cos(theta / 3.0)
-        return 2.0 * sqrt_q * math.cos((theta + 2.0 * math.pi) / 3.0)
+            return 2.0 * sqrt_q * math.cos(theta * _THIRD)
+        return 2.0 * sqrt_q * math.cos((theta + 2.0 * math.pi) * _THIRD)
     a_ = np.cbrt(r_ + math.copysign(math.sqrt(r_ * r_ - qcube), r_))
     if a_ == 0.0:
         return 0.0
@@ -263,7 +276,8 @@ def _depressed_cubic_dominant_root(g, h):
 
 @_helper
 def _polish_cubic_root(g, h, t):
-    """Newton iterations on ``t^3 + g t + h``, kept while |residual| drops."""
+    """Newton iterations on ``t^3 + g t + h`` while |residual| drops, until it
+    is at rounding level."""
     f = t * (t * t + g) + h
     size = max(abs(t * t * t), abs(g * t), abs(h))
     if abs(f) <= _CUBIC_DONE * size:
@@ -278,7 +292,7 @@ def _polish_cubic_root(g, h, t):
             break
         t = t_new
         f = f_new
-        if f == 0.0:
+        if abs(f) <= _CUBIC_DONE * max(abs(t * t * t), abs(g * t), abs(h)):
             break
     return t
 
@@ -307,8 +321,8 @@ def _resolvent_root(a, b, c, d):
     dq = d + s * (c + s * (b + s * (a + s)))
     bq2 = bq * bq
     acq = aq * cq
-    g = acq - 4.0 * dq - bq2 / 3.0  # Eq. 85
-    h = (8.0 * dq + acq - 2.0 * bq2 / 9.0) * bq / 3.0 - cq * cq - dq * aq * aq  # Eq. 86
+    g = acq - 4.0 * dq - bq2 * _THIRD  # Eq. 85
+    h = (8.0 * dq + acq - 2.0 * bq2 * _NINTH) * bq * _THIRD - cq * cq - dq * aq * aq  # Eq. 86
     t = _depressed_cubic_dominant_root(g, h)
     return _polish_cubic_root(g, h, t)
 
@@ -318,33 +332,78 @@ def _resolvent_root(a, b, c, d):
 # --------------------------------------------------------------------------
 #
 # Residuals are measured componentwise: each coefficient equation's residual
-# is divided by the sum of the moduli of its terms, so a factorisation that
-# is exact up to rounding scores a few machine epsilons whatever the scale of
-# each coefficient.  To save divisions the term sizes are computed once per
-# stage and frozen ("weights"); they change negligibly between the candidates
-# or iterates being compared.
+# is compared with the sum of the moduli of its terms (its "size"), so a
+# factorisation exact up to rounding scores a few machine epsilons whatever
+# the scale of each coefficient.  The common case is decided by the
+# division-free test ``|r_k| <= tol * size_k``; only when that fails are the
+# relative errors ``sum_k |r_k| / size_k`` formed to rank candidates.
 
 
 @_helper
 def _inverse(size):
-    """``1 / size``, or 1 when every term (hence the residual) vanishes."""
-    return 1.0 / size if size > 0.0 else 1.0
+    """``1 / size``, clamped so that it stays finite for zero or subnormal sizes.
+
+    A residual never exceeds its size (the size includes the target
+    coefficient), so ``|r| * _inverse(size) <= 1`` and no inf or nan arises.
+    """
+    return 1.0 / max(size, _TINY_SIZE)
 
 
 @_helper
-def _residual_weights(a, b, c, d, al1, be1, al2, be2):
-    """Inverse term sizes of the four coefficient equations."""
+def _factor_residuals(a, b, c, d, al1, be1, al2, be2):
+    """Residuals and term sizes of the coefficient equations of
+    ``(x^2 + alpha1 x + beta1)(x^2 + alpha2 x + beta2) = x^4 + a x^3 + b x^2 + c x + d``:
+    ``alpha1 + alpha2 = a``, ``beta1 + beta2 + alpha1 alpha2 = b``,
+    ``alpha1 beta2 + alpha2 beta1 = c``, ``beta1 beta2 = d``."""
+    p = al1 * al2
+    q = al1 * be2
+    r = al2 * be1
+    t = be1 * be2
     return (
-        _inverse(abs(al1) + abs(al2) + abs(a)),
-        _inverse(abs(be1) + abs(be2) + abs(al1 * al2) + abs(b)),
-        _inverse(abs(al1 * be2) + abs(al2 * be1) + abs(c)),
-        _inverse(abs(be1 * be2) + abs(d)),
+        al1 + al2 - a,
+        be1 + be2 + p - b,
+        q + r - c,
+        t - d,
+        abs(al1) + abs(al2) + abs(a),
+        abs(be1) + abs(be2) + abs(p) + abs(b),
+        abs(q) + abs(r) + abs(c),
+        abs(t) + abs(d),
     )
 
 
 @_helper
+def _within(ra, rb, rc, rd, sa, sb, sc, sd, tol):
+    """All four residuals at most ``tol`` times their (finite) sizes (no division)."""
+    return (
+        sa + sb + sc + sd < math.inf
+        and abs(ra) <= tol * sa
+        and abs(rb) <= tol * sb
+        and abs(rc) <= tol * sc
+        and abs(rd) <= tol * sd
+    )
+
+
+@_helper
+def _relative_error(ra, rb, rc, rd, sa, sb, sc, sd):
+    """Componentwise relative backward error ``sum_k |r_k| / size_k``."""
+    return (
+        abs(ra) * _inverse(sa)
+        + abs(rb) * _inverse(sb)
+        + abs(rc) * _inverse(sc)
+        + abs(rd) * _inverse(sd)
+    )
+
+
+@_helper
+def _factor_error(a, b, c, d, al1, be1, al2, be2):
+    """Componentwise relative backward error of a factorisation."""
+    ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, al1, be1, al2, be2)
+    return _relative_error(ra, rb, rc, rd, sa, sb, sc, sd)
+
+
+@_helper
 def _abc_residual(a, b, c, al1, be1, al2, be2, wa, wb, wc):
-    """Weighted residual of the a3, a2, a1 equations."""
+    """Residual of the a3, a2, a1 equations weighted by fixed inverse sizes."""
     return (
         abs(al1 + al2 - a) * wa
         + abs(be1 + be2 + al1 * al2 - b) * wb
@@ -353,18 +412,12 @@ def _abc_residual(a, b, c, al1, be1, al2, be2, wa, wb, wc):
 
 
 @_helper
-def _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd):
-    """Weighted residual of all four coefficient equations (the backward error)."""
-    return _abc_residual(a, b, c, al1, be1, al2, be2, wa, wb, wc) + abs(be1 * be2 - d) * wd
-
-
-@_helper
-def _ldlt_residual(b, c, d, l1, l2, l3, d2, wb, wc, wd):
-    """Weighted error of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2`` in b, c, d."""
+def _ldlt_residuals(b, c, d, l1, l2, l3, d2):
+    """Residuals of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2`` in b, c, d."""
     return (
-        abs(d2 + l1 * l1 + 2.0 * l3 - b) * wb
-        + abs(2.0 * (d2 * l2 + l1 * l3) - c) * wc
-        + abs(d2 * l2 * l2 + l3 * l3 - d) * wd
+        d2 + l1 * l1 + 2.0 * l3 - b,
+        2.0 * (d2 * l2 + l1 * l3) - c,
+        d2 * l2 * l2 + l3 * l3 - d,
     )
 
 
@@ -380,35 +433,43 @@ def _ldlt_terms(a, b, c, d, phi):
     ``l1 = a/2`` (Eq. 4), ``l3 = b/6 + phi/2`` (Eq. 12),
     ``d2 = 2b/3 - phi - l1^2`` (Eq. 20) and ``l2`` from ``2 d2 l2 = c - a l3``
     or ``d2 l2^2 = d - l3^2``.  The three algebraically equal (d2, l2) pairs
-    are compared by reconstruction error (discussion after Eq. 28 of [1]_).
+    are compared by reconstruction error (discussion after Eq. 28 of [1]_);
+    the first is accepted at once when its error is already negligible.
     """
     l1 = 0.5 * a
-    l3 = b / 6.0 + 0.5 * phi
+    l3 = b * _SIXTH + 0.5 * phi
     two_d2_l2 = c - a * l3
     d2_l2_sq = d - l3 * l3
-    d2_direct = 2.0 * b / 3.0 - phi - l1 * l1
+    d2_direct = 2.0 * b * _THIRD - phi - l1 * l1
 
     # Term sizes shared by the three candidates (exact for d2 l2 and d2 l2^2).
-    wb = _inverse(abs(d2_direct) + l1 * l1 + 2.0 * abs(l3) + abs(b))
-    wc = _inverse(abs(two_d2_l2) + 2.0 * abs(l1 * l3) + abs(c))
-    wd = _inverse(abs(d2_l2_sq) + l3 * l3 + abs(d))
+    sb = abs(d2_direct) + l1 * l1 + 2.0 * abs(l3) + abs(b)
+    sc = abs(two_d2_l2) + 2.0 * abs(l1 * l3) + abs(c)
+    sd = abs(d2_l2_sq) + l3 * l3 + abs(d)
 
     best_l2 = 0.0
     best_d2 = 0.0
     best_err = math.inf
     if d2_direct != 0.0:
-        l2 = two_d2_l2 / (2.0 * d2_direct)
-        err = _ldlt_residual(b, c, d, l1, l2, l3, d2_direct, wb, wc, wd)
-        if err < best_err:
-            best_l2, best_d2, best_err = l2, d2_direct, err
+        best_l2 = two_d2_l2 / (2.0 * d2_direct)
+        best_d2 = d2_direct
+        rb, rc, rd = _ldlt_residuals(b, c, d, l1, best_l2, l3, d2_direct)
+        if abs(rb) <= _GOOD_START * sb and abs(rc) <= _GOOD_START * sc and abs(rd) <= _GOOD_START * sd:
+            return l1, best_l2, l3, d2_direct
+        best_err = abs(rb) * _inverse(sb) + abs(rc) * _inverse(sc) + abs(rd) * _inverse(sd)
     if two_d2_l2 != 0.0:
+        wb = _inverse(sb)
+        wc = _inverse(sc)
+        wd = _inverse(sd)
         l2 = 2.0 * d2_l2_sq / two_d2_l2
         if l2 != 0.0:
             d2 = two_d2_l2 / (2.0 * l2)
-            err = _ldlt_residual(b, c, d, l1, l2, l3, d2, wb, wc, wd)
+            rb, rc, rd = _ldlt_residuals(b, c, d, l1, l2, l3, d2)
+            err = abs(rb) * wb + abs(rc) * wc + abs(rd) * wd
             if err < best_err:
                 best_l2, best_d2, best_err = l2, d2, err
-        err = _ldlt_residual(b, c, d, l1, l2, l3, d2_direct, wb, wc, wd)
+        rb, rc, rd = _ldlt_residuals(b, c, d, l1, l2, l3, d2_direct)
+        err = abs(rb) * wb + abs(rc) * wc + abs(rd) * wd
         if err < best_err:
             best_l2, best_d2, best_err = l2, d2_direct, err
     return l1, best_l2, l3, best_d2
@@ -425,15 +486,22 @@ def _balance_betas(d, be1, be2):
 
 
 @_helper
-def _balance_alphas(a, b, c, al1, be1, al2, be2, wa, wb, wc):
+def _balance_alphas(a, b, c, d, al1, be1, al2, be2):
     """Recompute the smaller-modulus alpha from the a3, a2 or a1 equation.
 
     Candidates ``a - alpha_big``, ``(b - beta1 - beta2) / alpha_big`` and the
-    a1 equation solved for it; the one with the smallest weighted residual is
-    kept (Eqs. 47-50 of [1]_).
+    a1 equation solved for it; the one with the smallest error is kept
+    (Eqs. 47-50 of [1]_), the first at once if its error is negligible.
     """
-    if abs(al1) < abs(al2):
-        best = a - al2
+    swap = abs(al1) > abs(al2)
+    if swap:  # work with alpha1 the smaller one
+        al1, be1, al2, be2 = al2, be2, al1, be1
+    best = a - al2
+    ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, best, be1, al2, be2)
+    if not _within(ra, rb, rc, rd, sa, sb, sc, sd, _GOOD_START):
+        wa = _inverse(sa)
+        wb = _inverse(sb)
+        wc = _inverse(sc)
         best_err = _abc_residual(a, b, c, best, be1, al2, be2, wa, wb, wc)
         if al2 != 0.0:
             cand = (b - be1 - be2) / al2
@@ -445,20 +513,9 @@ def _balance_alphas(a, b, c, al1, be1, al2, be2, wa, wb, wc):
             err = _abc_residual(a, b, c, cand, be1, al2, be2, wa, wb, wc)
             if err < best_err:
                 best, best_err = cand, err
-        return best, al2
-    best = a - al1
-    best_err = _abc_residual(a, b, c, al1, be1, best, be2, wa, wb, wc)
-    if al1 != 0.0:
-        cand = (b - be1 - be2) / al1
-        err = _abc_residual(a, b, c, al1, be1, cand, be2, wa, wb, wc)
-        if err < best_err:
-            best, best_err = cand, err
-    if be1 != 0.0:
-        cand = (c - al1 * be2) / be1
-        err = _abc_residual(a, b, c, al1, be1, cand, be2, wa, wb, wc)
-        if err < best_err:
-            best, best_err = cand, err
-    return al1, best
+    if swap:
+        return al2, be2, best, be1
+    return best, be1, al2, be2
 
 
 @_helper
@@ -510,33 +567,30 @@ def _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2):
                 complex(l1, 0.0), complex(l3, math.sqrt(d3))
             )
             be1, be2 = _balance_betas(d, be1, be2)
-    wa, wb, wc, wd = _residual_weights(a, b, c, d, al1, be1, al2, be2)
-    al1, al2 = _balance_alphas(a, b, c, al1, be1, al2, be2, wa, wb, wc)
-    return al1, be1, al2, be2, wa, wb, wc, wd
+    return _balance_alphas(a, b, c, d, al1, be1, al2, be2)
 
 
 @_helper
 def _initial_factors(a, b, c, d):
-    """Real starting factorisation of ``x^4 + a x^3 + b x^2 + c x + d`` (scaled),
-    with its residual weights.
+    """Real starting factorisation of ``x^4 + a x^3 + b x^2 + c x + d`` (scaled).
 
     When d2 is nonzero only through rounding (e.g. ``x^4 - 1`` plus tiny
     terms, where the exact LDL^T has a zero pivot d2 and ``l2`` is
-    undetermined) the d2 != 0 formulas can return garbage; if their backward
-    error exceeds ``_RETRY_ERROR`` the d2 = 0 factorisation is tried as well
-    and the better one kept (Case III of [1]_ compares the two likewise).
+    undetermined) the d2 != 0 formulas can return garbage; if a residual
+    exceeds ``_RETRY_ERROR`` times its size the d2 = 0 factorisation is tried
+    as well and the better one kept (Case III of [1]_ compares the two likewise).
     """
     phi = _resolvent_root(a, b, c, d)
     l1, l2, l3, d2 = _ldlt_terms(a, b, c, d, phi)
-    al1, be1, al2, be2, wa, wb, wc, wd = _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2)
+    al1, be1, al2, be2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2)
     if d2 != 0.0:
-        err = _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd)
-        if not err <= _RETRY_ERROR:
-            n1, m1, n2, m2, va, vb, vc, vd = _factors_from_ldlt(a, b, c, d, l1, l2, l3, 0.0)
-            alt_err = _weighted_residual(a, b, c, d, n1, m1, n2, m2, va, vb, vc, vd)
-            if alt_err < err or not err == err:
-                return n1, m1, n2, m2, va, vb, vc, vd
-    return al1, be1, al2, be2, wa, wb, wc, wd
+        ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, al1, be1, al2, be2)
+        if not _within(ra, rb, rc, rd, sa, sb, sc, sd, _RETRY_ERROR):
+            n1, m1, n2, m2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, 0.0)
+            err = _relative_error(ra, rb, rc, rd, sa, sb, sc, sd)
+            if _factor_error(a, b, c, d, n1, m1, n2, m2) < err or not err == err:
+                return n1, m1, n2, m2
+    return al1, be1, al2, be2
 
 
 @_helper
@@ -547,18 +601,14 @@ def _biquadratic_factors(b, d):
     imaginary roots have zero real part).  Complex ``y`` give
     ``(x^2 - alpha x + beta)(x^2 + alpha x + beta)`` with ``beta = sqrt(d)``
     and ``alpha = sqrt(2 beta - b)`` (compare coefficients of x^2 and x^0).
-    Returned with the residual weights.
     """
     is_complex, u, _v = _quadratic_core(-0.5 * b, d)
     if not is_complex:
         small = d / u if u != 0.0 else 0.0
-        al1, be1, al2, be2 = 0.0, -u, 0.0, -small
-    else:
-        beta = math.sqrt(d)
-        alpha = math.sqrt(2.0 * beta - b)
-        al1, be1, al2, be2 = -alpha, beta, alpha, beta
-    wa, wb, wc, wd = _residual_weights(0.0, b, 0.0, d, al1, be1, al2, be2)
-    return al1, be1, al2, be2, wa, wb, wc, wd
+        return 0.0, -u, 0.0, -small
+    beta = math.sqrt(d)
+    alpha = math.sqrt(2.0 * beta - b)
+    return -alpha, beta, alpha, beta
 
 
 # --------------------------------------------------------------------------
@@ -608,16 +658,18 @@ def _newton_step(a, b, c, d, al1, be1, al2, be2):
 
 
 @_helper
-def _newton_refine(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd):
-    """Newton-Raphson on the factorisation while the backward error drops (Sec. 2.3 of [1]_).
+def _newton_refine(a, b, c, d, al1, be1, al2, be2):
+    """Newton-Raphson on the factorisation (Sec. 2.3 of [1]_).
 
-    Stops when the weighted backward error no longer decreases, or once it is
-    at rounding level (``_NEWTON_DONE``), where a further step cannot help.
+    Stops as soon as every residual is at rounding level
+    (``|r_k| <= _NEWTON_DONE size_k``); otherwise an iterate is kept only if
+    it lowers the componentwise relative backward error.
     """
-    err = _weighted_residual(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd)
+    ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, al1, be1, al2, be2)
+    if _within(ra, rb, rc, rd, sa, sb, sc, sd, _NEWTON_DONE):
+        return al1, be1, al2, be2
+    err = -1.0  # formed only when needed
     for _ in range(_MAX_FACTOR_NEWTON):
-        if err <= _NEWTON_DONE:
-            break
         ok, da1, db1, da2, db2 = _newton_step(a, b, c, d, al1, be1, al2, be2)
         if not ok:
             break
@@ -625,7 +677,12 @@ def _newton_refine(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd):
         m1 = be1 + db1
         n2 = al2 + da2
         m2 = be2 + db2
-        err_new = _weighted_residual(a, b, c, d, n1, m1, n2, m2, wa, wb, wc, wd)
+        qa, qb, qc, qd, ta, tb, tc, td = _factor_residuals(a, b, c, d, n1, m1, n2, m2)
+        if _within(qa, qb, qc, qd, ta, tb, tc, td, _NEWTON_DONE):
+            return n1, m1, n2, m2
+        if err < 0.0:
+            err = _relative_error(ra, rb, rc, rd, sa, sb, sc, sd)
+        err_new = _relative_error(qa, qb, qc, qd, ta, tb, tc, td)
         if not err_new < err:
             break
         al1, be1, al2, be2, err = n1, m1, n2, m2, err_new
@@ -664,10 +721,10 @@ def quartic_factor(a3, a2, a1, a0):
         k = 0
         a, b, c, d = a3, a2, a1, a0
     if a == 0.0 and c == 0.0:
-        al1, be1, al2, be2, wa, wb, wc, wd = _biquadratic_factors(b, d)
+        al1, be1, al2, be2 = _biquadratic_factors(b, d)
     else:
-        al1, be1, al2, be2, wa, wb, wc, wd = _initial_factors(a, b, c, d)
-    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2, wa, wb, wc, wd)
+        al1, be1, al2, be2 = _initial_factors(a, b, c, d)
+    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2)
     if d == 0.0:
         if abs(be1) < abs(be2):
             be1 = 0.0
@@ -727,13 +784,17 @@ def quartic_roots_array(coeffs):
     (n, 4) complex128 array, each row ordered as ``quartic_roots``.
     """
     n = coeffs.shape[0]
-    out = np.empty((n, 4), dtype=np.complex128)
+    out = np.empty((n, 8), dtype=np.float64)  # (re, im) interleaved = complex128 layout
     for i in range(n):
         r0, i0, r1, i1, r2, i2, r3, i3 = quartic_roots(
             coeffs[i, 0], coeffs[i, 1], coeffs[i, 2], coeffs[i, 3]
         )
-        out[i, 0] = complex(r0, i0)
-        out[i, 1] = complex(r1, i1)
-        out[i, 2] = complex(r2, i2)
-        out[i, 3] = complex(r3, i3)
-    return out
+        out[i, 0] = r0
+        out[i, 1] = i0
+        out[i, 2] = r1
+        out[i, 3] = i1
+        out[i, 4] = r2
+        out[i, 5] = i2
+        out[i, 6] = r3
+        out[i, 7] = i3
+    return out.view(np.complex128)
