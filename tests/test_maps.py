@@ -147,6 +147,17 @@ def test_plot_dataset_one_axis_is_a_line():
     assert len(ax.get_lines()) == 1
 
 
+def test_a_short_second_axis_becomes_lines_or_panels():
+    ds = _one_dof_cube().sel(beta=[-1.0, 1.0])
+    fig = maps.plot_dataset(ds.sel(sigma=0.1), "growth_rate")  # eps x beta(2): two lines
+    (ax,) = fig.axes
+    assert [l.get_label() for l in ax.get_lines()] == [r"$\beta$ = -1", r"$\beta$ = 1"]
+    fig = maps.plot_dataset(ds.sel(sigma=0.1), "regime")  # two strips
+    assert len([a for a in fig.axes if a.get_visible()]) == 2
+    fig = maps.plot_dataset(ds.sel(sigma=0.1), "growth_rate", y="beta")  # asked for: a map
+    assert len(fig.axes) == 2 and len(fig.axes[0].collections) == 1
+
+
 @pytest.mark.parametrize(
     "kwargs, field",
     [

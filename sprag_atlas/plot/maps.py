@@ -64,6 +64,9 @@ VARIABLE_LABELS: dict[str, str] = {
     "eig_imag": r"Im$\,\lambda$",
 }
 PLOTTABLE = ("regime", "growth_rate", "frequency", "normal_force_ratio")
+#: A second axis with at most this many values is drawn as panels (regimes) or as one
+#: line per value (continuous variables) unless --y names it.
+SHORT_AXIS = 4
 
 
 def model_of(obj: xr.Dataset | xr.DataArray) -> str:
@@ -367,7 +370,15 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
     da = select(ds, var, sel or {})
     # drop length-1 dims so they show as fixed values
     da = da.squeeze(drop=False)
+    y_given = y is not None
     x, y, facet = choose_axes(da, x, y, facet)
+    hue = None
+    if y is not None and not y_given and da.sizes[y] <= SHORT_AXIS:
+        # a short second axis reads better as panels (regimes) or as one line per value
+        if var == "regime" and facet is None:
+            facet, y = y, None
+        elif var != "regime":
+            hue, y = y, None
     model = model_of(ds)
     panels = [None] if facet is None else list(range(da.sizes[facet]))
     if len(panels) > max_facets:
@@ -375,7 +386,11 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
     ncols = min(len(panels), 4)
     nrows = int(np.ceil(len(panels) / ncols))
     if fig is None:
-        fig = new_figure(width=3.2 * ncols + (1.6 if y else 0.6), height=2.9 * nrows + 0.5)
+        strip = y is None and var == "regime"
+        fig = new_figure(
+            width=3.2 * ncols + (1.6 if (y or var == "regime" or hue) else 0.6),
+            height=(1.3 if strip else 2.9) * nrows + (0.9 if strip else 0.5),
+        )
     axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
     for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
@@ -385,8 +400,13 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
         if y is None:
             if var == "regime":
                 regime_strip(ax, sub, x)
-            else:
+            elif hue is None:
                 line_plot(ax, sub, x, color=CURVE_COLORS[0])
+            else:
+                for i in range(sub.sizes[hue]):
+                    line = sub.isel({hue: i})
+                    label = f"${SYMBOLS.get(hue, hue)}$ = {float(line[hue]):.4g}"
+                    line_plot(ax, line, x, color=CURVE_COLORS[i % len(CURVE_COLORS)], label=label)
         elif var == "regime":
             regime_map(ax, sub, x, y)
         else:
@@ -397,6 +417,8 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
             ax.set_xlabel("")
         if not ax.get_subplotspec().is_first_col():
             ax.set_ylabel("")
+    if hue is not None:
+        fig.legend(handles=axes.flat[0].get_lines(), loc="outside right center", fontsize="small")
     title = str(ds.attrs.get("title", "")) or var
     fixed = _fixed_text(da)
     fig.suptitle(title + (f"\n{fixed}" if fixed else ""), fontsize="medium")
