@@ -214,7 +214,7 @@ def _draw_fig06(fig: Figure, ds: xr.Dataset) -> None:
     mu0 = float(ds.mu0)
     nl = ds.normal_force_ratio
     mesh = maps.continuous_map(ax, nl, "eps", "sigma", "normal_force_ratio")
-    fig.colorbar(mesh, ax=ax, label=maps.VARIABLE_LABELS["normal_force_ratio"] + " (Eq. 17)", extend="both")
+    maps.colorbar(fig, mesh, ax, maps.VARIABLE_LABELS["normal_force_ratio"] + " (Eq. 17)", "both")
     eps = _dense(ds, "eps", 4001)
     maps.overlay_curve(ax, eps, bd.sprag_sigma_1dof(eps, mu0), **SPRAG_STYLE)
     eps_c, sigma_c = float(bd.critical_eps_1dof(mu0)), float(bd.critical_sigma_1dof(mu0))
@@ -343,7 +343,7 @@ def _draw_fig11(fig: Figure, ds: xr.Dataset) -> None:
     mu0, gamma = float(ds.mu0), float(ds.gamma)
     higher = ds.eig_imag.max("root").rename("frequency")
     mesh = maps.continuous_map(ax, higher, "eps", "sigma", "frequency")
-    fig.colorbar(mesh, ax=ax, label=r"higher Im$\,\lambda$ of the mode pair", extend="max")
+    maps.colorbar(fig, mesh, ax, r"higher Im$\,\lambda$ of the mode pair", "max")
     eps = _dense(ds, "eps", 4001)
     lines = _coupling_overlay(ax, ds, mu0, gamma, COUPLING_STYLE)
     lines[0].set_label("mode coupling Disc = 0")

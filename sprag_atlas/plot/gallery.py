@@ -108,7 +108,7 @@ def index_html(entries: list[Entry], quality: str) -> str:
         "</head><body>",
         "<h1>sprag-atlas: figures of “The onset of friction-induced vibration and spragging”</h1>",
         f"<p>sprag-atlas {esc(__version__)}, quality <code>{esc(quality)}</code>. "
-        "Regime colours are the Okabe–Ito colour-blind-safe palette; black and dashed lines "
+        "Regime colours are the Okabe–Ito colour-blind-safe palette; the overlaid lines "
         "are closed-form boundaries, not traced from the grid.</p>",
         "<ul>" + "".join(f'<li><a href="#{esc(e.spec.name)}">{esc(e.spec.name)}</a></li>' for e in entries) + "</ul>",
     ]

@@ -199,6 +199,15 @@ def continuous_map(ax: Axes, da: xr.DataArray, x: str, y: str, var: str | None =
     return _mesh(ax, data, x, y, cmap=cmap, norm=norm or auto_norm)
 
 
+def colorbar(fig: Figure, mappable, ax, label: str, extend: str = "neither"):
+    """A colour bar; on a log scale with plain tick labels (1, 10, 100)."""
+    cbar = fig.colorbar(mappable, ax=ax, label=label, extend=extend)
+    if isinstance(mappable.norm, mcolors.LogNorm):
+        cbar.ax.yaxis.set_major_formatter(mticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        cbar.ax.yaxis.set_minor_formatter(mticker.NullFormatter())
+    return cbar
+
+
 def regime_strip(ax: Axes, da: xr.DataArray, x: str):
     """A 1-D regime sweep as coloured bands along ``x``; returns the spans."""
     xs = da[x].values
@@ -427,5 +436,5 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
         fig.legend(handles=regime_handles(codes, model), loc="outside right center", fontsize="small")
     elif mappable is not None:
         _, _, extend = continuous_limits(var, da.values)
-        fig.colorbar(mappable, ax=axes, label=VARIABLE_LABELS.get(var, var), extend=extend)
+        colorbar(fig, mappable, axes, VARIABLE_LABELS.get(var, var), extend)
     return fig
