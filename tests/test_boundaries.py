@@ -344,3 +344,16 @@ def test_two_dof_grid_changes_on_the_overlays_of_fig10(gamma):
     _assert_curve_matches_columns(sigma, regime == 0, b.sprag_sigma_2dof(eps, MU0, gamma))
     low, high = b.mode_coupling_sigma_2dof(eps, MU0, gamma)
     _assert_curve_matches_columns(sigma, regime == 4, np.stack([low, high], axis=1))
+
+
+def test_a_thin_flutter_band_survives_at_large_eps_for_soft_contact():
+    # the module notes: even at γ = 0.1 < 1/(2μ0) mode coupling exists for large ε
+    from sprag_atlas.models import evaluate_grid
+
+    low, high = b.mode_coupling_sigma_2dof(np.array([20.0, 100.0]), MU0, 0.1)
+    assert np.all(high - low > 0.0) and np.all(high - low < 0.2)
+    mid = 0.5 * (low + high)
+    assert np.all(_two_dof_flutter(np.array([20.0, 100.0]), mid, 0.1))
+    regime = evaluate_grid("2d", [("eps", np.array([20.0]))], {"sigma": float(mid[0]), "gamma": 0.1,
+                                                               "mu0": MU0, "beta": 0.0})["regime"]
+    assert regime[0] == 4  # spiral_out (III_2D)

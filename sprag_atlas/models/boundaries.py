@@ -282,6 +282,12 @@ def mode_coupling_sigma_2dof(eps, mu0, gamma):
     mode-coupling flutter) for σ_low < σ < σ_high.  Real distinct roots need γ(ε − 1) > sin²θ,
     hence ε > 1 (θ > 90°): the paper's "ε > 0" (below Eq. 52) is necessary, not
     sufficient.  NaN where the roots are not real or σ_high ≤ 0; σ_low is clipped at 0.
+
+    Sec. 3.2 says that for small kc "there are no values of ε for which squeal can
+    occur".  With w = ε − 1, γw > sin²θ = w²/(μ0² + w²) fails on a middle interval of w
+    when γ < 1/(2μ0), but for large ε a band of width ≈ 4μ0√(γ/w) around σ ≈ 1 + γ
+    always survives (at γ = 0.1, μ0 = 0.7: 1.03 < σ < 1.17 at ε = 20).  The statement
+    holds within a bounded ε range, which is how the figures read it.
     """
     cos2, sin2 = _cos2_sin2(eps, mu0)
     gamma = np.asarray(gamma, dtype=float)
