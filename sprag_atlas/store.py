@@ -52,6 +52,9 @@ DTYPES = {"float64": np.float64, "float32": np.float32}
 
 CONVENTIONS = "CF-1.10"
 
+#: HDF5 chunk cache per variable while writing: smaller than a block, see AtlasWriter.open
+WRITE_CHUNK_CACHE_BYTES = 2**20
+
 #: units and long_name of each parameter coordinate (paper symbol in brackets).
 COORDINATE_ATTRS: dict[str, dict[str, str]] = {
     "eps": {"units": "1", "long_name": "sprag parameter eps = 1 - mu0 tan(theta) (Eq. 12)"},
@@ -258,12 +261,21 @@ class AtlasWriter:
         )
         os.close(fd)
         self._tmp = tmp
+        # Blocks are whole chunks, each written once: a chunk cache would only hold
+        # written data until the file is closed (netCDF's default is 64 MB per
+        # variable, measured: RSS grew by one chunk per block). A cache smaller than
+        # a chunk makes HDF5 write chunks straight through. The setting applies to
+        # variables defined while it is in effect; restored right after.
+        previous = netCDF4.get_chunk_cache()
+        netCDF4.set_chunk_cache(WRITE_CHUNK_CACHE_BYTES, 11, 1.0)
         try:
             self._ds = netCDF4.Dataset(tmp, "w", format="NETCDF4", clobber=True)
             self._define()
         except BaseException:
             self.abort()
             raise
+        finally:
+            netCDF4.set_chunk_cache(*previous)
 
     def _define(self) -> None:
         ds, scene = self._ds, self.scene

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import os
 import threading
 import tracemalloc
 
@@ -181,6 +182,32 @@ def test_streaming_memory_does_not_grow_with_the_grid(tmp_path):
         # Eq. 1: N/L = 1/eps for the static model, where eps > 0
         nl = ds.normal_force_ratio.isel(eps=-1, mu0=0).item()
         assert nl == pytest.approx(1 / 3.0, rel=1e-12)
+
+
+def _rss_bytes() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="needs Linux /proc")
+def test_writer_does_not_keep_written_chunks(tmp_path):
+    # 8e6 points: 64 MB of N/L. HDF5's default chunk cache (64 MB a variable) would
+    # keep written chunks until the file closes; the writer's cache must not.
+    from sprag_atlas.store import AtlasWriter
+
+    engine.sweep_to_file(scene_small_static(), tmp_path / "warm.nc", progress=False)
+    scene = build_scene(model="static", eps="-1:3:8000", mu0="0.1:1.5:1000")
+    block = engine.block_shape(scene.shape, 2**17)
+    start = _rss_bytes()
+    peak = [start]
+
+    def sample(ix):
+        peak[0] = max(peak[0], _rss_bytes())
+
+    with AtlasWriter(tmp_path / "big.nc", scene, chunk_shape=block, compression="none") as w:
+        engine.run(scene, w, block=block, workers=2, progress=False, on_block=sample)
+    growth = peak[0] - start
+    assert growth < 24 * 2**20, f"RSS grew by {growth / 2**20:.0f} MB while writing"
 
 
 # ------------------------------------------------------------------------ failures
