@@ -32,7 +32,7 @@ import numpy as np
 from sprag_atlas.plot import maps
 from sprag_atlas.plot.spec import FigureSpec
 from sprag_atlas.simulate.friction import FrictionLaw
-from sprag_atlas.simulate.integrate import EVENT_DRIVEN, simulate
+from sprag_atlas.simulate.integrate import DEFAULT_SMOOTH_METHOD, EVENT_DRIVEN, simulate
 from sprag_atlas.simulate.realise import linear_eigenvalues_1d, load_simulation_scene, parse_axis
 
 QUALITIES = ("test", "draft", "fine")
@@ -194,15 +194,16 @@ def _render_time_history(name: str, case: str):
         ev = simulate(real, **opts)
         sm = None
         if quality != "test":
-            sm = simulate(real, **{**opts, "method": "LSODA"})
+            sm = simulate(real, **{**opts, "method": DEFAULT_SMOOTH_METHOD})
         with mpl.rc_context(maps.STYLE):
             fig = maps.new_figure(9.0, 3.8)
             a, b = fig.subplots(1, 2, width_ratios=(1.0, 1.6))
             plot_phase_plane(a, ev, label="event-driven (alpha -> inf)")
             plot_velocity_history(b, ev, label="event-driven (alpha -> inf)")
             if sm is not None:
-                plot_phase_plane(a, sm, label=f"Eq. 53, alpha = {real.law.alpha:g} (LSODA)", color="C1", lw=0.6)
-                plot_velocity_history(b, sm, label=f"Eq. 53, alpha = {real.law.alpha:g} (LSODA)", color="C1", lw=0.6)
+                label = f"Eq. 53, alpha = {real.law.alpha:g} ({DEFAULT_SMOOTH_METHOD})"
+                plot_phase_plane(a, sm, label=label, color="C1", lw=0.6)
+                plot_velocity_history(b, sm, label=label, color="C1", lw=0.6)
             a.set_title("(a) phase plane")
             cyc = ev.limit_cycle
             text = (f"limit cycle: T = {cyc.period:.4g} s, stick {cyc.stick_fraction:.0%}" if cyc is not None
