@@ -315,3 +315,38 @@ def test_scene_defaults_documented_in_help():
     r = invoke("sweep", "--help")
     assert "default 0.7" in r.stdout  # mu0 default, matching scenes.DEFAULTS
     assert build_scene(eps="0:1:3").fixed["mu0"] == 0.7
+
+
+# ------------------------------------------------- paper statements, end to end
+def test_sprag_angles_near_55_and_90_degrees(tmp_path):
+    # Sec. 3.1: "In this example of mu0 = 0.7, as sigma goes to zero, the sprag angles
+    # are approximately 55 and 90 deg, where the steady-sliding equilibrium does not
+    # exist between 55 and 90 deg." atan(1/0.7) = 55.0 deg.
+    out = tmp_path / "angles.nc"
+    r = invoke("sweep", "--model", "1d", "--theta", "0.5:179.5:180", "--sigma", "1e-6,1e-4",
+               "--beta", "0", "--vars", "regime", "-o", out)
+    assert r.exit_code == 0, r.stderr
+    with xr.open_dataset(out) as ds:
+        theta = ds.theta.values
+        for sigma in (1e-6, 1e-4):
+            none = ds.regime.sel(sigma=sigma).values == 0
+            np.testing.assert_array_equal(none, (theta > 55.0) & (theta < 90.0))
+            # beta = 0: a centre wherever steady sliding exists, exactly (no tolerance)
+            assert (ds.regime.sel(sigma=sigma).values[~none] == 5).all()
+
+
+def test_2d_sprag_region_tends_to_the_1d_one_as_gamma_grows(tmp_path):
+    # Eq. 35 -> Eq. 16 as gamma -> infinity (Sec. 2.2, Fig. 12)
+    args = ["--eps=-3:1:81", "--sigma", "log:0.01:1:41", "--vars", "regime"]
+    assert invoke("sweep", "--model", "1d", *args, "-o", tmp_path / "a.nc").exit_code == 0
+    assert invoke("sweep", "--model", "2d", "--gamma", "1e9", *args, "-o", tmp_path / "b.nc").exit_code == 0
+    assert invoke("sweep", "--model", "2d", "--gamma", "0.4", *args, "-o", tmp_path / "c.nc").exit_code == 0
+    with xr.open_dataset(tmp_path / "a.nc") as a, xr.open_dataset(tmp_path / "b.nc") as b, \
+            xr.open_dataset(tmp_path / "c.nc") as c:
+        one_d = a.regime.values == 0
+        stiff = b.regime.values == 0
+        soft = c.regime.values == 0
+        assert one_d.sum() > 0
+        np.testing.assert_array_equal(stiff, one_d)
+        # a softer contact needs a smaller sigma to sprag: its region lies inside (Sec. 3.2)
+        assert soft.sum() < one_d.sum() and not (soft & ~one_d).any()
