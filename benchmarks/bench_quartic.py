@@ -1,10 +1,24 @@
 """Claim: quartic_roots_array is >= 20x faster per polynomial than np.linalg.eigvals.
 
-Both solve n = 10^6 random monic real quartics: ``quartic_roots_array`` on the
-(n, 4) coefficient array, ``np.linalg.eigvals`` on the stacked (n, 4, 4)
-companion matrices (built outside the timed region).  Single thread each
-(numpy's batched eigvals loops LAPACK dgeev matrix by matrix).  Prints the
-median wall time per polynomial over a few repeats and the ratio.
+Both solve the same n = 10^6 monic real quartics: ``quartic_roots_array`` on
+the (n, 4) coefficient array, ``np.linalg.eigvals`` on the stacked (n, 4, 4)
+companion matrices (built outside the timed region).  Both run on one thread
+(numpy's batched eigvals loops LAPACK dgeev matrix by matrix).
+
+Two data sets:
+
+* ``random``: coefficients ``N(0, 1) * 10^U(-3, 3)``, independent per
+  polynomial.  Every polynomial differs in kind (real / complex roots, which
+  branch of the resolvent), so branch prediction fails often: a worst case.
+* ``sweep``: a smooth 1000 x 1000 grid family
+  ``a3 = 2 s, a2 = 1 + g + s^2, a1 = 2 s g - 0.3, a0 = g`` with s, g
+  log-spaced in [1e-3, 1e3]; neighbouring points are alike, as in an atlas
+  sweep, and the family crosses real and complex root regimes.
+
+Timings are interleaved (kernel, eigvals, kernel, ...) so that both see the
+same machine load, and reported as medians of wall time and of process CPU
+time per polynomial; on a shared machine the CPU-time ratio is the steadier
+figure.
 
 Run:  python benchmarks/bench_quartic.py [n] [repeats]
 """
@@ -20,9 +34,17 @@ from sprag_atlas.models.roots import quartic_roots_array
 
 
 def random_coefficients(n, rng):
-    """Coefficients of quartics with roots of mixed type and moduli 1e-3..1e3."""
-    coeffs = rng.normal(size=(n, 4)) * 10.0 ** rng.uniform(-3, 3, size=(n, 4))
-    return coeffs
+    """Independent coefficients ``N(0, 1) * 10^U(-3, 3)``."""
+    return rng.normal(size=(n, 4)) * 10.0 ** rng.uniform(-3, 3, size=(n, 4))
+
+
+def sweep_coefficients(n):
+    """A smooth two-parameter family on a sqrt(n) x sqrt(n) log grid."""
+    side = int(round(np.sqrt(n)))
+    s, g = np.meshgrid(np.logspace(-3, 3, side), np.logspace(-3, 3, side), indexing="ij")
+    s = s.ravel()
+    g = g.ravel()
+    return np.stack([2 * s, 1 + g + s * s, 2 * s * g - 0.3, g], axis=1)
 
 
 def companion_matrices(coeffs):
@@ -36,28 +58,33 @@ def companion_matrices(coeffs):
     return mats
 
 
-def median_time(func, arg, repeats):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func(arg)
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
+def timed(func, arg):
+    """(wall, cpu) seconds of one call."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    func(arg)
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
-def main(n=10**6, repeats=5):
-    rng = np.random.default_rng(0)
-    coeffs = random_coefficients(n, rng)
+def compare(name, coeffs, repeats):
+    n = coeffs.shape[0]
     mats = companion_matrices(coeffs)
-    quartic_roots_array(coeffs[:10])  # compile (or load the cache) outside the timing
-    t_kernel = median_time(quartic_roots_array, coeffs, repeats)
-    t_eig = median_time(np.linalg.eigvals, mats, max(1, repeats // 2))
-    print(f"n = {n}")
-    print(f"quartic_roots_array : {1e9 * t_kernel / n:8.1f} ns per polynomial")
-    print(f"np.linalg.eigvals   : {1e9 * t_eig / n:8.1f} ns per polynomial")
-    print(f"speed-up            : {t_eig / t_kernel:8.1f} x")
+    kernel, eig = [], []
+    for _ in range(repeats):
+        kernel.append(timed(quartic_roots_array, coeffs))
+        eig.append(timed(np.linalg.eigvals, mats))
+    k_wall, k_cpu = np.median(kernel, axis=0) * 1e9 / n
+    e_wall, e_cpu = np.median(eig, axis=0) * 1e9 / n
+    print(f"{name} (n = {n}, median of {repeats})")
+    print(f"  quartic_roots_array : {k_wall:8.1f} ns wall {k_cpu:8.1f} ns cpu per polynomial")
+    print(f"  np.linalg.eigvals   : {e_wall:8.1f} ns wall {e_cpu:8.1f} ns cpu per polynomial")
+    print(f"  speed-up            : {e_wall / k_wall:8.1f} x wall {e_cpu / k_cpu:8.1f} x cpu")
+
+
+def main(n=10**6, repeats=3):
+    quartic_roots_array(np.ones((2, 4)))  # compile (or load the cache) outside the timing
+    compare("random", random_coefficients(n, np.random.default_rng(0)), repeats)
+    compare("sweep", sweep_coefficients(n), repeats)
 
 
 if __name__ == "__main__":
-    args = [int(a) for a in sys.argv[1:]]
-    main(*args)
+    main(*(int(a) for a in sys.argv[1:]))

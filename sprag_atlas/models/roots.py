@@ -175,9 +175,7 @@ def quadratic_roots(p, q):
     if is_complex:
         return u, v, u, -v
     small = q / u if u != 0.0 else 0.0
-    if small > u:
-        return small, 0.0, u, 0.0
-    return u, 0.0, small, 0.0
+    return max(u, small), 0.0, min(u, small), 0.0
 
 
 # --------------------------------------------------------------------------
@@ -477,12 +475,16 @@ def _ldlt_terms(a, b, c, d, phi):
 
 @_helper
 def _balance_betas(d, be1, be2):
-    """Recompute the smaller-modulus beta as ``d / beta_larger`` (Eq. 47)."""
-    if abs(be1) > abs(be2):
-        return be1, d / be1
-    if abs(be2) > abs(be1):
-        return d / be2, be2
-    return be1, be2
+    """Recompute the smaller-modulus beta as ``d / beta_larger`` (Eq. 47).
+
+    Written with selects rather than branches: which beta is larger is a coin
+    toss from one polynomial to the next, and mispredicted branches cost more
+    than the arithmetic here.
+    """
+    first_big = abs(be1) >= abs(be2)
+    big = be1 if first_big else be2
+    small = d / big if big != 0.0 else 0.0
+    return (be1, small) if first_big else (small, be2)
 
 
 @_helper
@@ -492,13 +494,15 @@ def _balance_alphas(a, b, c, d, al1, be1, al2, be2):
     Candidates ``a - alpha_big``, ``(b - beta1 - beta2) / alpha_big`` and the
     a1 equation solved for it; the one with the smallest error is kept
     (Eqs. 47-50 of [1]_), the first at once if its error is negligible.
+    Also returns whether the result passed that negligible-error test.
     """
     swap = abs(al1) > abs(al2)
     if swap:  # work with alpha1 the smaller one
         al1, be1, al2, be2 = al2, be2, al1, be1
     best = a - al2
     ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, best, be1, al2, be2)
-    if not _within(ra, rb, rc, rd, sa, sb, sc, sd, _GOOD_START):
+    good = _within(ra, rb, rc, rd, sa, sb, sc, sd, _GOOD_START)
+    if not good:
         wa = _inverse(sa)
         wb = _inverse(sb)
         wc = _inverse(sc)
@@ -514,8 +518,8 @@ def _balance_alphas(a, b, c, d, al1, be1, al2, be2):
             if err < best_err:
                 best, best_err = cand, err
     if swap:
-        return al2, be2, best, be1
-    return best, be1, al2, be2
+        return al2, be2, best, be1, good
+    return best, be1, al2, be2, good
 
 
 @_helper
@@ -542,7 +546,8 @@ def _conjugate_pair_factors(A, B):
 
 @_helper
 def _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2):
-    """Real factors of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2 + d3`` (d3 = 0 if d2 != 0)."""
+    """Real factors of ``(x^2 + l1 x + l3)^2 + d2 (x + l2)^2 + d3`` (d3 = 0 if d2 != 0),
+    and whether their backward error is already below ``_GOOD_START``."""
     if d2 < 0.0:
         # p = (x^2 + l1 x + l3)^2 - (gamma (x + l2))^2, Eqs. 37-40.
         gamma = math.sqrt(-d2)
@@ -582,11 +587,11 @@ def _initial_factors(a, b, c, d):
     """
     phi = _resolvent_root(a, b, c, d)
     l1, l2, l3, d2 = _ldlt_terms(a, b, c, d, phi)
-    al1, be1, al2, be2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2)
-    if d2 != 0.0:
+    al1, be1, al2, be2, good = _factors_from_ldlt(a, b, c, d, l1, l2, l3, d2)
+    if d2 != 0.0 and not good:
         ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, al1, be1, al2, be2)
         if not _within(ra, rb, rc, rd, sa, sb, sc, sd, _RETRY_ERROR):
-            n1, m1, n2, m2 = _factors_from_ldlt(a, b, c, d, l1, l2, l3, 0.0)
+            n1, m1, n2, m2, _good = _factors_from_ldlt(a, b, c, d, l1, l2, l3, 0.0)
             err = _relative_error(ra, rb, rc, rd, sa, sb, sc, sd)
             if _factor_error(a, b, c, d, n1, m1, n2, m2) < err or not err == err:
                 return n1, m1, n2, m2
