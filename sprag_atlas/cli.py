@@ -60,6 +60,9 @@ class _OneLineErrors(TyperGroup):
         except InputError as exc:
             _error(exc.field, exc.message)
             rv = EXIT_BAD_INPUT
+        except OSError as exc:  # the environment (disk full, permissions), not a bug
+            _error("io", str(exc))
+            rv = 1
         except typer.Abort:
             typer.echo("error: aborted", err=True)
             rv = 1

@@ -26,6 +26,7 @@ import itertools
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping
 
@@ -133,29 +134,51 @@ def _run_local(
             del results, done
 
 
+#: how long to wait for a dask.distributed scheduler to answer
+CONNECT_TIMEOUT = "10s"
+
+
+@contextmanager
+def connect(scheduler: Any) -> Iterator[Any]:
+    """A dask.distributed Client for ``scheduler`` (an address, or a Client, or None).
+
+    An address is connected here (InputError("scheduler", ...) if nobody answers) and
+    closed on exit; a Client is passed through; None gives None (local scheduler).
+    """
+    if scheduler is None or not isinstance(scheduler, str):
+        yield scheduler
+        return
+    from distributed import Client
+
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
+    except Exception as exc:
+        raise InputError("scheduler", f"cannot connect to {scheduler!r}: {exc}") from None
+    try:
+        yield client
+    finally:
+        client.close()
+
+
 def _run_distributed(
-    scene: Scene, blocks: Iterator[Block], dtype: str, address: str
+    scene: Scene, blocks: Iterator[Block], dtype: str, client: Any
 ) -> Iterator[tuple[Block, dict]]:
     """Futures on a dask.distributed cluster, a bounded number in flight."""
-    from distributed import Client, as_completed
+    from distributed import as_completed
 
+    nthreads = sum(client.nthreads().values()) or 1
+    window = max(2, 2 * nthreads)
+    index_of: dict[str, Block] = {}
+
+    def submit(ix: Block):
+        fut = client.submit(evaluate_block, *_block_args(scene, ix, dtype), pure=False)
+        index_of[fut.key] = ix
+        return fut
+
+    pending = [submit(ix) for ix in itertools.islice(blocks, window)]
+    ac = as_completed(pending, loop=client.loop)
+    del pending
     try:
-        client = Client(address, timeout="10s", set_as_default=False)
-    except Exception as exc:
-        raise InputError("scheduler", f"cannot connect to {address!r}: {exc}") from None
-    try:
-        nthreads = sum(client.nthreads().values()) or 1
-        window = max(2, 2 * nthreads)
-        index_of: dict[str, Block] = {}
-
-        def submit(ix: Block):
-            fut = client.submit(evaluate_block, *_block_args(scene, ix, dtype), pure=False)
-            index_of[fut.key] = ix
-            return fut
-
-        first = [submit(ix) for ix in itertools.islice(blocks, window)]
-        ac = as_completed(first, loop=client.loop)
-        del first
         for fut in ac:
             res = fut.result()
             ix = index_of.pop(fut.key)
@@ -166,7 +189,8 @@ def _run_distributed(
             yield ix, res
             del res
     finally:
-        client.close()
+        for fut in list(ac.futures):
+            fut.cancel()
 
 
 class _Progress:
@@ -209,27 +233,31 @@ def run(
     block: tuple[int, ...],
     dtype: str = "float64",
     workers: int = DEFAULT_WORKERS,
-    scheduler: str | None = None,
+    scheduler: Any = None,
     progress: bool = True,
     on_block: Callable[[Block], None] | None = None,
 ) -> None:
-    """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``)."""
+    """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``).
+
+    ``scheduler``: None (local threads), an address, or a dask.distributed Client.
+    """
     blocks = iter_blocks(scene.shape, block)
     bar = _Progress(n_blocks(scene.shape, block), scene.n_points, progress)
-    if scheduler:
-        stream = _run_distributed(scene, blocks, dtype, scheduler)
-    else:
-        stream = _run_local(scene, blocks, dtype, workers)
-    try:
-        for ix, res in stream:
-            store.write(ix, res)
-            del res
-            if on_block is not None:
-                on_block(ix)
-            bar.update()
-    finally:
-        stream.close()
-        bar.close()
+    with connect(scheduler) as client:
+        if client is not None:
+            stream = _run_distributed(scene, blocks, dtype, client)
+        else:
+            stream = _run_local(scene, blocks, dtype, workers)
+        try:
+            for ix, res in stream:
+                store.write(ix, res)
+                del res
+                if on_block is not None:
+                    on_block(ix)
+                bar.update()
+        finally:
+            stream.close()
+            bar.close()
 
 
 def _check_run_options(workers: int, chunk_points: int, scheduler: str | None) -> None:
@@ -270,17 +298,18 @@ def sweep_to_file(
     dt = np.dtype(check_dtype(dtype)).name
     path = check_target(output, overwrite)
     block = block_shape(scene.shape, int(chunk_points))
-    with AtlasWriter(
-        path,
-        scene,
-        chunk_shape=block,
-        overwrite=overwrite,
-        compression=compression,
-        complevel=complevel,
-        dtype=dt,
-        history=history,
-    ) as writer:
-        run(scene, writer, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
+    with connect(scheduler) as client:  # an unreachable scheduler fails before any file
+        with AtlasWriter(
+            path,
+            scene,
+            chunk_shape=block,
+            overwrite=overwrite,
+            compression=compression,
+            complevel=complevel,
+            dtype=dt,
+            history=history,
+        ) as writer:
+            run(scene, writer, block=block, dtype=dt, workers=int(workers), scheduler=client, progress=progress)
     return path
 
 

@@ -308,3 +308,19 @@ def test_api_sweep_to_a_file(tmp_path):
     with pytest.raises(InputError) as info:
         sprag_atlas.sweep(model="static", theta="10:80:8", output=out)
     assert info.value.field == "output"
+
+
+def test_unreachable_scheduler_fails_before_writing(tmp_path, monkeypatch):
+    import socket
+
+    pytest.importorskip("distributed")
+    with socket.socket() as sock:  # a port nobody listens on
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", "1s")
+    with pytest.raises(InputError) as info:
+        engine.sweep_to_file(
+            scene_1d(), tmp_path / "a.nc", scheduler=f"tcp://127.0.0.1:{port}", progress=False
+        )
+    assert info.value.field == "scheduler"
+    assert listing(tmp_path) == []
