@@ -25,6 +25,12 @@ so that theta = 90 deg (eps -> -inf) is an ordinary point (c2 = epsc2 = 0, E = 1
 The roots of Eq. 38 are formed without cancellation (the larger-magnitude root
 first, the other as E/q), and b^2 - 4E is never formed when it could overflow.
 
+Departure from the printed text: Eqs. 40, 42, 44 and 46 give the real/complex
+threshold as |beta| = 2(1 + eps delta)^{3/2}/(1 + delta)^2; the discriminant of Eq. 38,
+b^2 - 4E with b = beta(1 + delta)/E, vanishes at |beta| = 2(1 + eps delta)^{3/2}/(1 + delta)
+(one power of 1 + delta, not two), which is what we use -- and what the dimensional
+eigen-solve in the tests confirms.
+
 Cases (Eqs. 39-46), with the sign of D decided exactly:
 I  no steady sliding: S1 <= 0;  II source: beta < 0, D >= 0;  III sink: beta > 0, D >= 0;
 IV spiral-in: beta > 0, D < 0;  V spiral-out: beta < 0, D < 0;  beta = 0: a centre (marginal).

@@ -208,14 +208,13 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
         return code, nl, 0
     scale2 = sigma * gamma + gamma * scale_epsc2 + sigma * s2
     kappa_a0 = scale2 / abs(s2v) + 2.0
+    b, a2, a1, a0 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
     if beta == 0.0:
         _roots_beta0(sigma, gamma, c2, epsc2, s2v, code, rr, ri)
     else:
-        a3, a2, a1, a0 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
-        r0, i0, r1, i1, r2, i2, r3, i3 = quartic_roots(a3, a2, a1, a0)
+        r0, i0, r1, i1, r2, i2, r3, i3 = quartic_roots(b, a2, a1, a0)
         rr[0], ri[0], rr[1], ri[1] = r0, i0, r1, i1
         rr[2], ri[2], rr[3], ri[3] = r2, i2, r3, i3
-    b, a2, a1, a0 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
     coef = work[0:4]
     coef[0] = a0
     coef[1] = a1

@@ -1,0 +1,147 @@
+"""Accuracy at the extremes, against 50-digit references (tests/reference/make_extremes.py).
+
+10^4 points per model, drawn log-uniformly where textbook formulas fail: 1 + eps*delta
+from 1e-14 to 1e14, sigma, gamma and |beta| from 1e-8 to 1e8, theta within 1e-9 rad
+of 0, 90 and 180 deg, near critical damping and near-merging mode pairs.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sprag_atlas.models import evaluate_points
+from sprag_atlas.models import regimes as R
+
+REF = Path(__file__).parent / "reference"
+FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
+
+
+def _load(model):
+    d = np.load(REF / f"extremes_{model}.npz")
+    return {k: d[k] for k in d.files}
+
+
+def _evaluate(model, ref):
+    p = ref["params"]
+    out = {}
+    names = ["mu0", "sigma", "beta"] + (["gamma"] if model == "2d" else [])
+    for kind, geo in ((0, "eps"), (1, "theta")):
+        sel = ref["kind"] == kind
+        kw = {geo: p[sel, 0], **{n: p[sel, 1 + k] for k, n in enumerate(names)}}
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # no RuntimeWarning anywhere
+            res = evaluate_points(model, FULL, **kw)
+        for k, v in res.items():
+            out.setdefault(k, np.empty((p.shape[0],) + v.shape[1:], v.dtype))[sel] = v
+    return out
+
+
+def _root_errors(got_re, got_im, ref):
+    """Relative error of each reference root against its nearest computed root."""
+    got = got_re + 1j * got_im
+    want = ref[..., 0] + 1j * ref[..., 1]
+    err = np.zeros(want.shape)
+    for i in range(want.shape[0]):
+        g = list(got[i])
+        for k, z in enumerate(want[i]):
+            j = int(np.argmin([abs(x - z) for x in g]))
+            err[i, k] = abs(g[j] - z) / abs(z) if z != 0 else abs(g[j])
+            g.pop(j)
+    return err.max(axis=1)
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_zero_mislabels_at_the_extremes(model):
+    ref = _load(model)
+    assert ref["labels"].size >= 10_000
+    res = _evaluate(model, ref)
+    wrong = np.flatnonzero(res["regime"] != ref["labels"])
+    assert wrong.size == 0, [(ref["params"][i].tolist(), res["regime"][i], ref["labels"][i]) for i in wrong[:5]]
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_roots_to_1e12_where_well_conditioned(model):
+    ref = _load(model)
+    res = _evaluate(model, ref)
+    exists = ref["labels"] != R.NO_STEADY_SLIDING
+    good = exists & (res["ill_conditioned"] == 0)
+    err = _root_errors(res["eig_real"][good], res["eig_imag"][good], ref["roots"][good])
+    worst = np.argsort(err)[-3:]
+    assert err.max() <= 1e-12, [(ref["params"][good][i].tolist(), err[i]) for i in worst]
+    # the flag is not a blanket: most points at these extremes are well-conditioned
+    assert good.sum() >= 0.6 * exists.sum()
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_finite_outside_no_steady_sliding(model):
+    ref = _load(model)
+    res = _evaluate(model, ref)
+    exists = res["regime"] != R.NO_STEADY_SLIDING
+    for k in ("eig_real", "eig_imag", "growth_rate", "frequency", "normal_force_ratio"):
+        v = res[k][exists]
+        assert np.isfinite(v).all(), k
+        assert np.isnan(res[k][~exists]).all(), k
+
+
+def test_reference_labels_agree_with_reference_roots():
+    # the reference labels (exact arbitration code) and the 50-digit roots are computed
+    # separately; where the roots are clearly apart from every boundary they must agree
+    for model in ("1d", "2d"):
+        ref = _load(model)
+        roots = ref["roots"][..., 0] + 1j * ref["roots"][..., 1]
+        checked = 0
+        for i in np.flatnonzero(ref["labels"] != R.NO_STEADY_SLIDING):
+            z = roots[i]
+            scale = np.max(np.abs(z))
+            k = int(np.argmax(z.real))
+            lead = z[k]
+            real = abs(lead.imag) <= 1e-30 * scale
+            rest = np.delete(z, k)
+            if not real:
+                rest = np.delete(rest, int(np.argmin(np.abs(rest - lead.conjugate()))))
+            near_tie = rest.size and np.min(lead.real - rest.real) < 1e-8 * scale
+            if abs(lead.real) < 1e-8 * scale or (not real and abs(lead.imag) < 1e-8 * scale) or near_tie:
+                continue  # too close to a boundary for a double-precision copy to tell
+            want = {(True, True): R.SOURCE, (True, False): R.SINK,
+                    (False, True): R.SPIRAL_OUT, (False, False): R.SPIRAL_IN}[(real, lead.real > 0)]
+            assert ref["labels"][i] == want, (model, ref["params"][i].tolist(), z)
+            checked += 1
+        assert checked > 1000
+
+
+def test_textbook_formulas_fail_where_the_kernels_do_not():
+    """The naive quadratic formula and np.linalg.eigvals lose the small root and the sign
+    of Re(lambda) at these extremes (the issue's 'known' cases)."""
+    # strongly overdamped source: beta = -1e8, sigma = 1 -> b ~ -2e8, E ~ 1: roots ~2e8 and 5e-9
+    eps, mu0, sigma, beta = 0.5, 0.7, 1.0, -1e8
+    c2 = mu0**2 / (mu0**2 + (1 - eps) ** 2)
+    e = 1 + eps * c2 / sigma
+    b = beta * (1 + c2 / sigma) / e
+    naive_small = (-b - np.sqrt(b * b - 4 * e)) / 2
+    res = evaluate_points("1d", FULL, eps=eps, mu0=mu0, sigma=sigma, beta=beta)
+    small = res["eig_real"][()][1]
+    exact_small = e / ((-b + np.sqrt(b * b - 4 * e)) / 2)
+    assert small == pytest.approx(exact_small, rel=1e-14)
+    assert abs(naive_small - exact_small) > 0.1 * abs(exact_small)  # naive loses it
+    mat = np.array([[0.0, 1.0], [-e, -b]])
+    ev = np.sort(np.linalg.eigvals(mat).real)
+    assert abs(ev[0] - exact_small) > 1e-9 * abs(exact_small)  # eigvals: worse than 1e-9
+    # a barely unstable spiral: Re lambda = -b/2 ~ +5e-17 next to |Im| ~ 1; eigvals of the
+    # 2-DOF state matrix is blind to it while the exact label is spiral_out
+    r = evaluate_points("2d", FULL, eps=0.3, mu0=0.7, sigma=0.5, beta=-1e-16, gamma=2.0)
+    assert r["regime"][()] == R.SPIRAL_OUT and r["growth_rate"][()] > 0
+    c2 = 0.49 / (0.49 + 0.49)
+    sc, s2, g, s = 0.49 / 0.98, 0.49 / 0.98, 2.0, 0.5
+    delta = c2 / s
+    e2 = 1 + 0.3 * delta + s2 / g
+    a = np.zeros((4, 4))
+    a[0, 2] = a[1, 3] = 1
+    a[2, 0], a[2, 1], a[2, 2] = -(1 + delta), -(sc + 0.7 * g) / s, 1e-16 * (1 + delta) / e2
+    a[3, 0], a[3, 1] = -sc / s, -(s2 + g) / s
+    lam = np.linalg.eigvals(a)
+    # eigvals' real parts are rounding noise of size ~1e-16 |lambda|, not the 1e-17 growth
+    assert abs(lam.real.max() - r["growth_rate"][()]) > r["growth_rate"][()]
