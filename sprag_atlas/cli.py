@@ -301,6 +301,9 @@ def summarize(path: Path) -> dict[str, Any]:
 def info(
     file: Path = typer.Argument(..., help="A NetCDF atlas written by 'sprag-atlas sweep'."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of text."),
+    scene: bool = typer.Option(
+        False, "--scene", help="Print only the scene (TOML) that made the file: a re-runnable input."
+    ),
 ) -> None:
     """What an atlas holds: model, axes and their ranges, fixed values, regime fractions.
 
@@ -308,7 +311,17 @@ def info(
     Examples:
       sprag-atlas info atlas_1d.nc
       sprag-atlas info atlas_1d.nc --json
+      sprag-atlas info atlas_1d.nc --scene > again.toml && sprag-atlas sweep again.toml -o again.nc
     """
+    if scene:
+        from .store import open_atlas
+
+        with open_atlas(file) as ds:
+            text = ds.attrs.get("scene")
+        if not text:
+            raise InputError("file", f"{str(file)!r} has no 'scene' attribute")
+        typer.echo(text, nl=False)
+        return
     s = summarize(file)
     if as_json:
         typer.echo(json.dumps(_json_safe(s), allow_nan=False))

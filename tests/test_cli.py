@@ -156,6 +156,22 @@ def test_info(tmp_path):
     assert d["regimes"]["no_steady_sliding"]["count"] == n0
 
 
+def test_info_scene_reproduces_the_file(tmp_path, sweeps_dir):
+    first = tmp_path / "first.nc"
+    r = invoke("sweep", sweeps_dir / "example_2d.toml", "--eps=-2:6:7", "--sigma", "0.1,1", "-o", first)
+    assert r.exit_code == 0, r.stderr
+    r = invoke("info", first, "--scene")
+    assert r.exit_code == 0 and 'model = "2d"' in r.stdout
+    scene = tmp_path / "again.toml"
+    scene.write_text(r.stdout)
+    second = tmp_path / "second.nc"
+    assert invoke("sweep", scene, "-o", second).exit_code == 0
+    with xr.open_dataset(first) as a, xr.open_dataset(second) as b:
+        assert list(a.data_vars) == list(b.data_vars)
+        for name in a.variables:
+            assert a[name].values.tobytes() == b[name].values.tobytes(), name
+
+
 # ----------------------------------------------------------------------- help etc.
 @pytest.mark.parametrize("command", [[], ["sweep"], ["point"], ["info"]])
 def test_help_has_examples(command):
