@@ -63,6 +63,16 @@ def test_scene_file_with_flag_override_and_json(app, tmp_path):
         assert ds["time"].values[-1] == pytest.approx(60.0)
 
 
+def test_swept_scene_needs_its_axis_fixed(app, tmp_path):
+    out = tmp_path / "fig17.nc"
+    res = run(app, SWEEPS / "fig17.toml", "-o", out)
+    assert res.exit_code == 2 and res.output.startswith("error: axes: ") and not out.exists()
+    res = run(app, SWEEPS / "fig17.toml", "--theta", 30.0, "--t-end", 40, "-o", out)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["theta_deg"] == pytest.approx(30.0) and ds.attrs["beta"] == -2.0
+
+
 def test_two_dof(app, tmp_path):
     out = tmp_path / "two.nc"
     res = run(app, "--model", "2d", "--gamma", 1.0, "--eps", 2.0, "--beta", -0.3, "--t-end", 30, "-o", out)

@@ -48,10 +48,12 @@ def _float_or_none(name: str, value: Optional[float]) -> Optional[float]:
 
 def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict):
     """Realise and integrate one point: the scene's values with ``point``/``law``/``run`` on top."""
-    if "eps" in point:
-        scene.point.pop("theta", None)
-    if "theta" in point:
-        scene.point.pop("eps", None)
+    geometry = {"eps": "theta", "theta": "eps"}
+    for key in point:  # a flag replaces the scene's value, or its axis, or the other geometry
+        scene.axes.pop(key, None)
+        if key in geometry:
+            scene.point.pop(geometry[key], None)
+            scene.axes.pop(geometry[key], None)
     scene.point.update(point)
     scene.law.update(law)
     scene.run.update(run)
