@@ -344,8 +344,13 @@ def info(
             typer.echo(f"  {name:<18}{r['fraction']:8.2%}  {r['count']}")
 
 
-# Commands of other modules: one line each, e.g.
-#   from .plot.commands import register as _register_plot; _register_plot(app)
+# Commands of other modules: one line each.
+from .plot.commands import register as _register_plot  # noqa: E402
+
+_register_plot(app)
+from .simulate.commands import register as _register_simulate  # noqa: E402
+
+_register_simulate(app)
 
 
 def main() -> None:
