@@ -156,10 +156,16 @@ def exact_residuals(coeffs, factors):
     ]
 
 
-def assert_backward_stable(coeffs, factors, ulps=4):
-    """Each coefficient of the factor product matches to a few ulps of its terms."""
-    for residual, size in exact_residuals(coeffs, factors):
-        assert abs(residual) <= ulps * Fraction(EPS) * size, (coeffs, factors)
+def assert_backward_stable(coeffs, factors, ulps=4, radius=0.0):
+    """Each coefficient of the factor product matches to a few ulps of its terms.
+
+    ``radius`` > 0 allows for the kernel's rescaling ``x = radius y``: a coefficient
+    a_j that is subnormal after it (|a_j| < 2^-1022 radius^(4-j)) can only be honoured
+    to ~2^-1074 radius^(4-j), which is immaterial for the roots.
+    """
+    for j, (residual, size) in zip((3, 2, 1, 0), exact_residuals(coeffs, factors)):
+        floor = Fraction(4 * 2.0**-1074) * Fraction(radius) ** (4 - j)
+        assert abs(residual) <= ulps * Fraction(EPS) * size + floor, (coeffs, factors, j)
 
 
 # --------------------------------------------------------------------------
@@ -347,6 +353,36 @@ def test_roots_on_a_wide_scale(roots):
 # --------------------------------------------------------------------------
 # robustness, backward error, ordering
 # --------------------------------------------------------------------------
+
+
+def test_zero_ldlt_pivot_is_recovered():
+    # x^4 - 1 plus terms far below rounding: the exact LDL^T has pivot d2 = 0 and the
+    # d2 != 0 formulas divide rounding noise by rounding noise.  Found by the
+    # random-coefficient sweep below (it produced beta = inf before the d2 = 0 retry).
+    c = np.array([-2.7887603711980655e-253, -1.2691618284603448e-36, 3.30884797336462e-239, -1.2315809508103595e277])
+    factors = quartic_factor(*c)
+    assert np.all(np.isfinite(factors))
+    radius = abs(c[3]) ** 0.25
+    # a3 / radius ~ 1e-322 is subnormal after rescaling: honoured only to that level.
+    assert_backward_stable(c, factors, radius=2 * radius)
+    r = as_complex(quartic_roots(*c))
+    assert np.allclose(np.sort(np.abs(r)), radius, rtol=4 * EPS)
+
+
+@pytest.mark.parametrize("k", [-250, -120, -40, 40, 120, 250])
+def test_power_of_two_scaling_equivariance(k):
+    # x -> 2^k x maps a_j -> 2^(k (4-j)) a_j exactly; the roots must scale by 2^k.
+    # |k| >= 120 takes the rescaling path, smaller |k| the unscaled one.
+    rng = np.random.default_rng(15)
+    coeffs = rng.normal(size=(200, 4))
+    powers = np.ldexp(1.0, k * np.arange(1, 5))
+    base = quartic_roots_array(coeffs)
+    scaled = quartic_roots_array(coeffs * powers)
+    assert np.all(np.isfinite(scaled.view(float)))
+    # Equal up to rounding (transcendental functions are not exactly equivariant).
+    assert np.allclose(scaled / 2.0**k, base, rtol=64 * EPS, atol=0.0) or np.max(
+        np.abs(scaled / 2.0**k - base) / np.abs(base).max(axis=1, keepdims=True)
+    ) <= 1e-13
 
 
 def test_finite_output_for_finite_input():

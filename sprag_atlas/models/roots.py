@@ -14,23 +14,29 @@ Method
 ``(x^2 + alpha1 x + beta1)(x^2 + alpha2 x + beta2)`` following Orellana & De
 Michele [1]_:
 
-1. Scale ``x = 2^k y`` (exact in binary floating point) so that
-   ``max_j |a_j|^(1/(4-j))`` lies in [1/2, 1): all roots then have modulus
-   below 2 and no intermediate quantity can overflow or underflow harmfully.
-   [1]_ instead rescales only when an intermediate overflows; scaling always
-   costs a few integer operations and removes every overflow branch.
+1. If the root-modulus scale ``rho = max_j |a_j|^(1/(4-j))`` is outside
+   [2^-64, 2^64], scale ``x = 2^k y`` (exact in binary floating point) so
+   that it lies in [1/2, 1): all roots then have modulus below 2 and no
+   intermediate quantity can overflow or underflow harmfully.  [1]_ instead
+   rescales after an intermediate has overflowed.
 2. Write ``p = v^T M v`` with ``v = (x^2, x, 1)`` and a symmetric 3x3 matrix M
-   with one free entry ``l3 = a2/6 + phi/2`` (Eqs. 4, 12 of [1]_).  ``det M = 0``
+   with one free entry ``l3 = a2/6 + phi/2`` (Eqs. 16, 18 of [1]_).  ``det M = 0``
    is the depressed resolvent cubic ``phi^3 + g phi + h = 0`` (Eqs. 79-86);
    its dominant (largest-modulus) root is taken, computed on the shifted
-   quartic ``p(y + s)`` (``s`` removes the y^2 or y^3 term, Eqs. 83, 87-88),
+   quartic ``p(y + s)`` (``s`` removes the y^2 or y^3 term, Eqs. 83, 87),
    then polished by Newton's method.
 3. ``M = L D L^T`` with ``D = diag(1, d2, 0)`` gives
    ``p = (x^2 + l1 x + l3)^2 + d2 (x + l2)^2``.  If ``d2 < 0`` this is a
    difference of squares and factors over the reals (Eqs. 37-40); the smaller
    coefficients of each kind are recomputed from the larger ones (Eq. 47).
    Of the three algebraically equal expressions for ``(d2, l2)`` the one with
-   the smallest reconstruction error is kept (Eq. 28 ff.).
+   the smallest reconstruction error is kept (Eq. 28 ff.).  Departure from
+   [1]_: the first candidate (here and in the alpha recomputation) is
+   accepted without forming the others when its componentwise residuals are
+   already below 64 eps, which is the usual case and saves divisions.  When
+   d2 is nonzero only through rounding (a zero pivot, e.g. ``x^4 - 1`` plus
+   negligible terms) and the result is poor, the d2 = 0 factorisation (Case
+   III of [1]_) is tried as well and the better one kept.
 4. If ``d2 > 0`` the two factors are complex conjugates of each other, i.e.
    each contains one root of each conjugate pair (Eqs. 53-56).  [1]_ returns
    the roots from these complex quadratics; here the roots ``z`` and ``w`` of
@@ -40,9 +46,15 @@ Michele [1]_:
 5. Newton-Raphson on the four coefficient equations
    ``alpha1 + alpha2 = a3``, ``beta1 + beta2 + alpha1 alpha2 = a2``,
    ``alpha1 beta2 + alpha2 beta1 = a1``, ``beta1 beta2 = a0`` (Sec. 2.3 of
-   [1]_), stopped when the backward error stops decreasing.  The 4x4 Newton
-   system is solved in closed form (see ``_newton_step``), not through [1]_'s
-   explicit inverse Jacobian.
+   [1]_), stopped when every componentwise residual is at rounding level or
+   the backward error stops decreasing.  The 4x4 Newton system is solved in
+   closed form through the resultant of the two factors (see
+   ``_newton_step``), not through [1]_'s explicit inverse Jacobian.
+
+Accuracy (tests/test_roots.py, against 50-digit mpmath): relative root errors
+at most ~2 eps cond(x) over ~10^4 random roots with moduli 1e-6..1e6, where
+``cond(x) = sum_k |a_k| |x|^k / (|x| |p'(x)|)``; factor products reproduce
+each coefficient to a few ulps of its terms.
 
 Biquadratics (``a3 = a1 = 0``) are factored directly from the quadratic in
 ``x^2``, so that purely imaginary roots come out with real parts exactly zero.
@@ -51,7 +63,9 @@ References
 ----------
 .. [1] A. G. Orellana and C. De Michele, "Algorithm 1010: Boosting efficiency
    in solving quartic equations with no compromise in accuracy",
-   ACM Trans. Math. Softw. 46(2), 20 (2020).  doi:10.1145/3386241
+   ACM Trans. Math. Softw. 46(2) (2020).  Equation numbers quoted here
+   follow the comments of the authors' public reference implementation; they
+   were not checked against the printed paper.
 """
 
 from __future__ import annotations
@@ -306,7 +320,7 @@ def _resolvent_root(a, b, c, d):
     phi is invariant under a shift ``x = y + s``, so g and h are evaluated on
     the shifted coefficients, with s a root of ``6 s^2 + 3 a s + b = 0`` when
     real (y^2 term vanishes), else ``s = -a/4`` (y^3 term vanishes)
-    (Eqs. 83, 87-88 of [1]_).
+    (Eqs. 83, 87 of [1]_).
     """
     disc = 9.0 * a * a - 24.0 * b
     if disc > 0.0:
@@ -428,10 +442,10 @@ def _ldlt_residuals(b, c, d, l1, l2, l3, d2):
 def _ldlt_terms(a, b, c, d, phi):
     """``(l1, l2, l3, d2)`` of ``M = L D L^T`` for the resolvent root phi.
 
-    ``l1 = a/2`` (Eq. 4), ``l3 = b/6 + phi/2`` (Eq. 12),
+    ``l1 = a/2`` (Eq. 16), ``l3 = b/6 + phi/2`` (Eq. 18),
     ``d2 = 2b/3 - phi - l1^2`` (Eq. 20) and ``l2`` from ``2 d2 l2 = c - a l3``
     or ``d2 l2^2 = d - l3^2``.  The three algebraically equal (d2, l2) pairs
-    are compared by reconstruction error (discussion after Eq. 28 of [1]_);
+    are compared by reconstruction error (Eq. 28 and the discussion after it, errors as Eqs. 29-30 of [1]_);
     the first is accepted at once when its error is already negligible.
     """
     l1 = 0.5 * a
@@ -493,7 +507,7 @@ def _balance_alphas(a, b, c, d, al1, be1, al2, be2):
 
     Candidates ``a - alpha_big``, ``(b - beta1 - beta2) / alpha_big`` and the
     a1 equation solved for it; the one with the smallest error is kept
-    (Eqs. 47-50 of [1]_), the first at once if its error is negligible.
+    (Eq. 47 of [1]_, errors as Eqs. 48-51), the first at once if its error is negligible.
     Also returns whether the result passed that negligible-error test.
     """
     swap = abs(al1) > abs(al2)
@@ -709,6 +723,12 @@ def quartic_factor(a3, a2, a1, a0):
     docstring.  Exact structure is kept where it is cheap: ``a0 = 0`` gives a
     beta exactly 0 (a root exactly 0), ``a0 = a1 = 0`` the factor ``x^2``,
     ``a3 = a1 = 0`` alphas that are exactly zero or exactly opposite.
+
+    Backward error: each coefficient equation holds to a few ulps of the
+    moduli of its terms.  Exception: after a rescaling (root-modulus scale
+    rho outside [2^-64, 2^64]) a coefficient with
+    ``|a_j| < 2^-1022 rho^(4-j)`` is subnormal and honoured only to about
+    ``2^-1074 rho^(4-j)``, far below its influence on any root.
 
     Returns
     -------
