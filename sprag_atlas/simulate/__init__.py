@@ -1,1 +1,26 @@
-"""Nonlinear response: the friction law of Eq. 53, realisations and integrators."""
+"""Nonlinear response: the friction law of Eq. 53, realisations and integrators.
+
+``realise(...)`` turns an atlas point into a dimensional system, ``simulate(real, ...)``
+integrates it (smooth law or event-driven stick-slip), ``write_simulation`` stores the
+time series.  Figures 14-17 are in :mod:`sprag_atlas.simulate.figures` (imports
+matplotlib), the ``simulate`` command in :mod:`sprag_atlas.simulate.commands`.
+"""
+
+from sprag_atlas.simulate.friction import FrictionLaw
+from sprag_atlas.simulate.integrate import METHODS, IntegrationError, SimulationResult, simulate
+from sprag_atlas.simulate.realise import Realisation, load_simulation_scene, realise
+from sprag_atlas.simulate.store import open_simulation, to_dataset, write_simulation
+
+__all__ = [
+    "FrictionLaw",
+    "METHODS",
+    "IntegrationError",
+    "Realisation",
+    "SimulationResult",
+    "load_simulation_scene",
+    "open_simulation",
+    "realise",
+    "simulate",
+    "to_dataset",
+    "write_simulation",
+]
