@@ -34,7 +34,7 @@ Examples:
   sprag-atlas simulate sweeps/fig15.toml -o fig15.nc
   sprag-atlas simulate --mu0 0.7 --beta -0.1 --sigma 0.3 --eps 0.9 -o case5.nc
   sprag-atlas simulate --eps 0.4 --beta -2 --method LSODA --rtol 1e-8 --alpha 300 -o case2.nc
-  sprag-atlas simulate --model 2d --gamma 1 --eps 0.9 --beta -0.1 -o two_dof.nc
+  sprag-atlas simulate --model 2d --gamma 20 --eps 0.9 --beta -0.1 -o two_dof.nc
 """
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from sprag_atlas.plot import maps
 from sprag_atlas.plot.spec import FigureSpec
 from sprag_atlas.simulate.friction import FrictionLaw
-from sprag_atlas.simulate.integrate import DEFAULT_SMOOTH_METHOD, EVENT_DRIVEN, simulate
+from sprag_atlas.simulate.integrate import DEFAULT_SMOOTH_METHOD, EVENT_DRIVEN, IntegrationError, simulate
 from sprag_atlas.simulate.realise import linear_eigenvalues_1d, load_simulation_scene, parse_axis
 
 QUALITIES = ("test", "draft", "fine")
@@ -194,14 +194,17 @@ def _render_time_history(name: str, case: str):
         ev = simulate(real, **opts)
         sm = None
         if quality != "test":
-            sm = simulate(real, **{**opts, "method": DEFAULT_SMOOTH_METHOD})
+            try:
+                sm = simulate(real, **{**opts, "method": DEFAULT_SMOOTH_METHOD})
+            except IntegrationError:  # scipy's LSODA event location can fail; Radau is the robust fallback
+                sm = simulate(real, **{**opts, "method": "Radau"})
         with mpl.rc_context(maps.STYLE):
             fig = maps.new_figure(9.0, 3.8)
             a, b = fig.subplots(1, 2, width_ratios=(1.0, 1.6))
             plot_phase_plane(a, ev, label="event-driven (alpha -> inf)")
             plot_velocity_history(b, ev, label="event-driven (alpha -> inf)")
             if sm is not None:
-                label = f"Eq. 53, alpha = {real.law.alpha:g} ({DEFAULT_SMOOTH_METHOD})"
+                label = f"Eq. 53, alpha = {real.law.alpha:g} ({sm.method})"
                 plot_phase_plane(a, sm, label=label, color="C1", lw=0.6)
                 plot_velocity_history(b, sm, label=label, color="C1", lw=0.6)
             a.set_title("(a) phase plane")
