@@ -179,6 +179,9 @@ _EXACT = {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regi
 
 def _run(model, kind, vals, dims, shape, inner, outputs, dtype) -> dict[str, np.ndarray]:
     """Call the kernel of ``model`` and arbitrate the undecided labels exactly (flat arrays)."""
+    # one array type for the compiled kernels: C-contiguous, writable float64 (arrays
+    # arriving through dask.distributed can be read-only views of message buffers)
+    vals = [np.require(v, np.float64, ["C", "W"]) for v in vals]
     dim_arr = np.array(list(dims) + [FIXED] * (5 - len(dims)), np.int64)
     shape_arr = np.array(shape, np.int64)
     npts = math.prod(shape)

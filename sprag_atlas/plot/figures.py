@@ -43,11 +43,12 @@ MU0 = 0.7  # the paper's example friction coefficient, Figs. 5-12
 
 
 def sweeps_dir() -> Path:
-    """Where the figure scenes live: ``$SPRAG_ATLAS_SWEEPS`` or the source tree's ``sweeps/``."""
+    """Where the figure scenes live: ``$SPRAG_ATLAS_SWEEPS``, else the installed package's
+    ``sweeps/`` (in the source tree a link to the top-level ``sweeps/``; wheels carry a copy)."""
     env = os.environ.get("SPRAG_ATLAS_SWEEPS")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[2] / "sweeps"
+    return Path(__file__).resolve().parent.parent / "sweeps"
 
 
 @dataclass(frozen=True)
