@@ -27,6 +27,7 @@ except ImportError:  # pragma: no cover - older typer on top of click
     from click import exceptions as _click_exc
 
 from . import __version__
+from .engine import DEFAULT_CHUNK_POINTS
 from .errors import InputError
 
 EXIT_BAD_INPUT = 2
@@ -136,7 +137,7 @@ def sweep(
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
     workers: int = typer.Option(2, help="Worker threads (local scheduler)."),
-    chunk_points: int = typer.Option(2**18, help="Points per block (and per HDF5 chunk)."),
+    chunk_points: int = typer.Option(DEFAULT_CHUNK_POINTS, help="Points per block (and per HDF5 chunk)."),
     scheduler: Optional[str] = typer.Option(
         None, help="Address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786."
     ),

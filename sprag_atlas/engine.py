@@ -43,9 +43,11 @@ from .store import (
     check_target,
 )
 
-#: Default block size: 2**18 points is 2 MB per float64 variable, a good HDF5 chunk
-#: and long enough per task (milliseconds) that scheduling overhead stays small.
-DEFAULT_CHUNK_POINTS = 2**18
+#: Default block size: 2**20 points is 8 MB per float64 variable, a reasonable HDF5
+#: chunk, and long enough per task (~10 ms for the fastest kernel) that the per-block
+#: overhead stays small: measured on a 1e8-point 1-DOF regime sweep, 2**18-point
+#: blocks ran at 22 Mpts/s and 2**20 at 36 Mpts/s (2 workers).
+DEFAULT_CHUNK_POINTS = 2**20
 DEFAULT_WORKERS = 2
 #: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB: 2**26 points keep the
 #: largest (2-DOF eigenvalues, 4 float64 roots a point) at 2 GiB.
