@@ -164,3 +164,18 @@ def test_a_failed_integration_raises(monkeypatch):
     for method in ("RK45", EVENT_DRIVEN):
         with pytest.raises(IntegrationError, match="step size"):
             simulate(r, method=method, t_end=5)
+
+
+def test_stiction_sprag_sticks_for_good():
+    # sigma = 0.05, eps = 0: steady sliding exists (k cos^2 (1 - mu0 tan) + k2 = 1 > 0) but with
+    # mu_s = 1.02 > mu0 the same stiffness is negative: once stuck, static friction grows
+    # faster than the spring force and the stick never ends (sprag under stiction).
+    r = realise(mu0=0.7, beta=-0.5, sigma=0.05, eps=0.0)
+    k_static = r.sliding_stiffness - r.law.mu_static * r.coupling_stiffness
+    assert k_static < 0 < r.sliding_stiffness - r.mu0 * r.coupling_stiffness
+    res = simulate(r, method=EVENT_DRIVEN, t_end=50)
+    assert res.status == integrate.STATUS_STUCK and "never ends" in res.message
+    t_stuck = res.stick_intervals[-1, 0]
+    assert res.stick_intervals[-1, 1] == pytest.approx(50.0)
+    late = res.time > t_stuck
+    assert np.all(res.velocity[late] == r.belt_speed) and np.all(res.sticking[late])
