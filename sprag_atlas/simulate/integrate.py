@@ -254,6 +254,34 @@ def _event(fun, terminal=False, direction=0.0):
     return fun
 
 
+class _StepConsistentEvent:
+    """An event function that gives the root finder the same end values the sign test saw.
+
+    solve_ivp detects a crossing from the event at the step's end points (t, y), then
+    brackets the root with the dense output sol(t).  For LSODA the dense output at the
+    step's start need not equal the state there, so the bracket can lose its sign change
+    ("f(a) and f(b) must have different signs").  The first evaluation at each time is the
+    end-point one (solve_ivp evaluates every new step end before any root search);
+    later evaluations at exactly that time return it, so the bracket is always valid.
+    """
+
+    def __init__(self, fun, terminal=False, direction=0.0):
+        self.fun = fun
+        self.terminal = terminal
+        self.direction = direction
+        self._cache: dict[float, float] = {}
+
+    def __call__(self, t, z):
+        hit = self._cache.get(t)
+        if hit is not None:
+            return hit
+        value = self.fun(t, z)
+        if len(self._cache) >= 2:
+            self._cache.pop(next(iter(self._cache)))
+        self._cache[t] = value
+        return value
+
+
 # ------------------------------------------------------------------------- driver
 def _check_options(real, method, rtol, t_end, perturbation, output_step):
     if method not in METHODS:
@@ -404,11 +432,12 @@ def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step)
     peak = real.law.peak_speed()
     band = peak if peak is not None else 1.0 / real.law.alpha
 
-    contact = _event(lambda t, z: sysm.normal_force(z), terminal=True, direction=-1.0)
-    section = _event(lambda t, z: z[0] - x0, direction=1.0)
-    extremum = _event(lambda t, z: z[1])
-    band_hi = _event(lambda t, z: (V - z[1]) - band)
-    band_lo = _event(lambda t, z: (V - z[1]) + band)
+    ev = _StepConsistentEvent
+    contact = ev(lambda t, z: sysm.normal_force(z), terminal=True, direction=-1.0)
+    section = ev(lambda t, z: z[0] - x0, direction=1.0)
+    extremum = ev(lambda t, z: z[1])
+    band_hi = ev(lambda t, z: (V - z[1]) - band)
+    band_lo = ev(lambda t, z: (V - z[1]) + band)
     try:
         sol = solve_ivp(
             sysm.smooth_rhs(), (0.0, t_stop), z0, method=method, rtol=rtol, atol=np.asarray(atol),
