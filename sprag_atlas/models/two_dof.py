@@ -116,27 +116,22 @@ def coefficients_2d(sigma, beta, gamma, c2, s2, s2val):
 
 @njit(nogil=True, cache=True, inline="always")
 def _root_error_bounds(coef, eta, rr, ri, err):
-    """First-order bounds err_i = sum_k eta_k |a_k||l|^k / |p'(l_i)| (inf at a multiple root)."""
+    """First-order bounds err_i = sum_k eta_k |a_k||l_i|^k / |p'(l_i)| (inf at a multiple root).
+
+    |p'(l_i)| = prod_{j != i} |l_i - l_j| for the monic p; formed from squared moduli
+    (one square root per root, no complex arithmetic).
+    """
     for i in range(4):
-        # p'(l_i) = prod_{j != i} (l_i - l_j)
-        dr = 1.0
-        di = 0.0
+        d2 = 1.0
         for j in range(4):
             if j != i:
                 xr = rr[i] - rr[j]
                 xi = ri[i] - ri[j]
-                dr, di = dr * xr - di * xi, dr * xi + di * xr
-        dp = math.hypot(dr, di)
-        m = math.hypot(rr[i], ri[i])
-        num = 0.0
-        mk = 1.0
-        for k in range(4):
-            num += eta[k] * abs(coef[k]) * mk
-            mk *= m
-        if dp > 0.0:
-            err[i] = num / dp
-        else:
-            err[i] = math.inf
+                d2 *= xr * xr + xi * xi
+        m = math.sqrt(rr[i] * rr[i] + ri[i] * ri[i])
+        num = eta[0] * abs(coef[0]) + m * (eta[1] * abs(coef[1]) + m * (
+            eta[2] * abs(coef[2]) + m * eta[3] * abs(coef[3])))
+        err[i] = num / math.sqrt(d2) if d2 > 0.0 else math.inf
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -145,7 +140,9 @@ def _leading_is_real(rr, ri, err):
     lead_real = ri[0] == 0.0
     if lead_real:
         for j in range(1, 4):
-            if math.hypot(rr[0] - rr[j], ri[0] - ri[j]) <= err[0] + err[j]:
+            dr = rr[0] - rr[j]
+            di = ri[0] - ri[j]
+            if math.sqrt(dr * dr + di * di) <= err[0] + err[j]:
                 return 0
             if ri[j] != 0.0 and rr[j] + err[j] >= rr[0] - err[0]:
                 return 0
@@ -231,7 +228,7 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
     _root_error_bounds(coef, eta, rr, ri, err)
     kappa = 0.0
     for i in range(4):
-        m = math.hypot(rr[i], ri[i])
+        m = math.sqrt(rr[i] * rr[i] + ri[i] * ri[i])
         if m > 0.0:
             kappa = max(kappa, err[i] / (4.0 * U * m))
         else:
