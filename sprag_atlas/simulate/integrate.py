@@ -54,12 +54,12 @@ METHODS = SMOOTH_METHODS + (EVENT_DRIVEN,)
 
 #: The default integrator and tolerance, from benchmarks/bench_integrators.py (table in
 #: docs/nonlinear.md): at rtol 1e-6 the event-driven method gives the limit cycle's period
-#: and amplitude to <= 1.2e-7 and 6e-7 of its rtol-1e-12 reference in 0.09-0.12 s for both
+#: and amplitude to <= 1.2e-7 and 6e-7 of its rtol-1e-12 reference in 0.1-0.3 s for both
 #: paper examples -- the cheapest of all methods at every accuracy, and it computes the
 #: alpha -> infinity limit that the smooth law only approaches (2.5 % in period at alpha = 100).
 #: For the paper's smooth law, DEFAULT_SMOOTH_METHOD (LSODA switches to its stiff mode in
 #: quasi-sticking; explicit RK45/DOP853 are 10x slower in Case II, where the
-#: regularisation is stiff) at rtol 1e-8 gives ~1e-7 in 0.2 s.
+#: regularisation is stiff) at rtol 1e-8 gives <= 1e-7 in 0.3-0.4 s.
 DEFAULT_METHOD = EVENT_DRIVEN
 DEFAULT_SMOOTH_METHOD = "LSODA"
 DEFAULT_SMOOTH_RTOL = 1e-8
