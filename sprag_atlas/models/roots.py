@@ -81,6 +81,8 @@ __all__ = [
     "quartic_factor",
     "quartic_roots",
     "quartic_roots_array",
+    "roots_from_factors",
+    "refine_factors",
 ]
 
 #: Compilation options.  fastmath stays off (the no-cancellation formulas rely
@@ -708,6 +710,17 @@ def _newton_refine(a, b, c, d, al1, be1, al2, be2):
     return al1, be1, al2, be2
 
 
+@_helper
+def refine_factors(a, b, c, d, al1, be1, al2, be2):
+    """Newton-refine a starting factorisation supplied by the caller; returns
+    ``(ok, alpha1, beta1, alpha2, beta2)`` with ``ok`` True when every coefficient
+    equation holds to 8 ulps of its terms (a backward-stable factorisation)."""
+    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2)
+    ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, al1, be1, al2, be2)
+    ok = _within(ra, rb, rc, rd, sa, sb, sc, sd, 8.0 * _NEWTON_DONE)
+    return ok, al1, be1, al2, be2
+
+
 # --------------------------------------------------------------------------
 # Public quartic kernels
 # --------------------------------------------------------------------------
@@ -784,6 +797,13 @@ def quartic_roots(a3, a2, a1, a0):
     (re0, im0, re1, im1, re2, im2, re3, im3) : float
     """
     al1, be1, al2, be2 = quartic_factor(a3, a2, a1, a0)
+    return roots_from_factors(al1, be1, al2, be2)
+
+
+@_kernel
+def roots_from_factors(al1, be1, al2, be2):
+    """The four roots of ``(x^2 + al1 x + be1)(x^2 + al2 x + be2)``, sorted as
+    ``quartic_roots`` sorts them."""
     r0, i0, r1, i1 = quadratic_roots(al1, be1)
     r2, i2, r3, i3 = quadratic_roots(al2, be2)
     # Merge the sorted pairs (0, 1) and (2, 3).

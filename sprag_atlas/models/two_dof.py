@@ -55,7 +55,7 @@ from . import regimes as R
 from .criteria import U, add, certain_sign, mul, scale
 from .geometry import GEOMETRY_ERROR_ULPS, geometry
 from .one_dof import ILL_CONDITIONED_KAPPA
-from .roots import quartic_roots
+from .roots import quartic_roots, refine_factors, roots_from_factors
 
 NAN = np.nan
 _GERR = GEOMETRY_ERROR_ULPS * U
@@ -209,7 +209,9 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
     if beta == 0.0:
         _roots_beta0(sigma, gamma, c2, epsc2, s2v, code, rr, ri)
     else:
-        r0, i0, r1, i1, r2, i2, r3, i3 = quartic_roots(b, a2, a1, a0)
+        k11 = (sigma + c2) / sigma
+        k22 = (s2 + gamma) / sigma
+        r0, i0, r1, i1, r2, i2, r3, i3 = structured_roots(b, a2, a1, a0, k11, k22)
         rr[0], ri[0], rr[1], ri[1] = r0, i0, r1, i1
         rr[2], ri[2], rr[3], ri[3] = r2, i2, r3, i3
     coef = work[0:4]
@@ -247,6 +249,46 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
             rr[i] = NAN
             ri[i] = NAN
     return code, nl, ill
+
+
+_STRUCTURED_RANGE = 1e150
+
+
+@njit(nogil=True, cache=True, inline="always")
+def structured_roots(b, a2, a1, a0, k11, k22):
+    """Roots of p = (l^2 + b l + K11)(l^2 + K22) - C from a factorisation started at the
+    model's own modes, Newton-refined; the general solver where that does not converge.
+
+    Two starting factorisations: the decoupled one (b, K11, 0, K22), exact at C = 0,
+    and the undamped modes (Eq. 49) with the damping split between them to first
+    order, alpha_i = b (K22 - kappa_j)/(kappa_i - kappa_j), exact at b = 0.  The one
+    with the smaller backward error is refined by Newton on the four coefficient
+    equations (:func:`.roots.refine_factors`); a factorisation that satisfies them
+    to 8 ulps is backward stable however it was started.  This skips the resolvent
+    cubic (a cube root or an arccosine and a cosine) at most points; near-coupled
+    or strongly overdamped points fall back to :func:`.roots.quartic_roots`.
+    """
+    big = max(abs(b), a2, abs(a1), a0)
+    if not big < _STRUCTURED_RANGE:
+        return quartic_roots(b, a2, a1, a0)
+    c = k11 * k22 - a0
+    al1, be1, al2, be2 = b, k11, 0.0, k22
+    dd = (k11 - k22) ** 2 + 4.0 * c
+    if dd > 0.0:
+        kb = 0.5 * (k11 + k22 + math.sqrt(dd))
+        ks = a0 / kb
+        if kb != ks:
+            # m1 + m2 = b and m1 ks + m2 kb = b K22 (the l^3 and l coefficients)
+            m1 = b * (kb - k22) / (kb - ks)
+            m2 = b - m1
+            e_dec = abs(c) / max(a0, 1e-300)
+            e_mod = abs(m1 * ks + m2 * kb - a1) / max(abs(a1), 1e-300) + abs(m1 * m2) / max(a2, 1e-300)
+            if e_mod < e_dec:
+                al1, be1, al2, be2 = m1, kb, m2, ks
+    ok, al1, be1, al2, be2 = refine_factors(b, a2, a1, a0, al1, be1, al2, be2)
+    if ok:
+        return roots_from_factors(al1, be1, al2, be2)
+    return quartic_roots(b, a2, a1, a0)
 
 
 @njit(nogil=True, cache=True, inline="always")
