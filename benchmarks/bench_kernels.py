@@ -10,8 +10,10 @@ and compared with:
 * ``np.linalg.eigvals`` on the stacked state matrices of the same grid (2x2 for 1-DOF,
   4x4 for 2-DOF), timed on every k-th point of the grid (k chosen so the baseline takes
   a few seconds) and quoted per point;
-* for the 1-DOF full case, a numpy ``fill`` of output arrays with as many bytes as
-  the kernel writes (regime, both roots, growth rate, frequency, ill-conditioning);
+* for the 1-DOF full case, a numpy fill (``np.full``, one thread) of the same output
+  arrays the kernel writes (regime, both roots, growth rate, frequency,
+  ill-conditioning): freshly allocated, as a sweep allocates each block's outputs,
+  and, stricter, into arrays whose pages are already touched;
 * for the 2-DOF regime-only case, the full 2-DOF case (labels must be identical).
 
 Times are medians over ``--repeat`` runs; machines here are noisy.  The targets of
@@ -140,14 +142,30 @@ def main(argv=None):
                            ratio_vs_eigvals=te / t2)
                 extra = ""
                 if model == "1d" and len(outputs) > 1:
-                    nbytes_per_point = 1 + 2 * 16 + 8 + 8 + 1  # regime, roots, growth, freq, ill
-                    buf = np.empty(n * nbytes_per_point, np.uint8)
-                    buf.fill(1)  # touch the pages first
-                    tf = median_time(lambda: buf.fill(0), args.repeat)
-                    rec["fill_seconds"] = tf
-                    rec["compute_over_fill"] = t2 / tf
-                    extra = f"compute/fill {t2 / tf:.2f} (target <= 2)"
-                    del buf
+                    # the same output arrays as the kernel writes: regime, 2 complex roots,
+                    # growth rate, frequency, ill_conditioned
+                    shapes = [((n,), np.int8), ((n, 2), np.float64), ((n, 2), np.float64),
+                              ((n,), np.float64), ((n,), np.float64), ((n,), np.int8)]
+
+                    def fill_fresh():
+                        for shp, dt in shapes:
+                            np.full(shp, 1, dt)
+
+                    bufs = [np.ones(shp, dt) for shp, dt in shapes]  # pages touched
+
+                    def fill_touched():
+                        for buf in bufs:
+                            buf.fill(0)
+
+                    tf = median_time(fill_fresh, args.repeat)
+                    tt = median_time(fill_touched, args.repeat)
+                    del bufs
+                    rec["fill_fresh_seconds"] = tf
+                    rec["fill_touched_seconds"] = tt
+                    rec["compute_over_fill_fresh"] = t2 / tf
+                    rec["compute_over_fill_touched"] = t2 / tt
+                    extra = (f"compute/fill {t2 / tf:.2f} fresh arrays, {t2 / tt:.2f} pre-touched "
+                             "(target <= 2)")
                 results[name] = rec
                 if model == "2d" and not beta0 and len(outputs) > 1:
                     reg = results.get("2d beta!=0 regime")

@@ -111,6 +111,6 @@ def atlas(
 
 def register(app: typer.Typer) -> None:
     """Add ``plot``, ``figure`` and ``atlas`` to ``app``."""
-    app.command("plot")(plot)
-    app.command("figure")(figure)
-    app.command("atlas")(atlas)
+    app.command("plot", short_help="Draw an atlas file: regime or continuous maps, lines, facets.")(plot)
+    app.command("figure", short_help="Sweep one paper figure's scene and draw it.")(figure)
+    app.command("atlas", short_help="Render every paper figure (Figs 4-17) with an HTML index.")(atlas)

@@ -71,7 +71,7 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict):
 def register(app: typer.Typer) -> None:
     """Add the ``simulate`` command to ``app``."""
 
-    @app.command(help=_HELP)
+    @app.command(help=_HELP, short_help="Integrate the nonlinear model at one point: stick-slip, limit cycles.")
     def simulate(
         scene_path: Optional[Path] = typer.Argument(None, metavar="[SCENE]", help="A simulation scene (TOML)."),
         output: Path = typer.Option(..., "-o", "--output", help="The NetCDF file to write."),
