@@ -176,15 +176,15 @@ def main(argv=None):
                     extra += f"; eigvals ratio target >= 20"
                 print(f"{name:38s} {n:10d} {n / t2 / 1e6:10.1f} {t1 / t2:6.2f} {te / t2:10.1f}  {extra}")
                 rows.append(rec)
-    # linear cost in the number of points: 1d regime-only at n/10 and n
-    axes_s, fixed = grid("1d", False, n_target // 10)
-    axes_l, _ = grid("1d", False, n_target)
+    # linear cost in the number of points: 1d regime-only at n and 10 n
+    axes_s, fixed = grid("1d", False, n_target)
+    axes_l, _ = grid("1d", False, 10 * n_target)
     ns = math.prod(len(v) for _, v in axes_s)
     nl = math.prod(len(v) for _, v in axes_l)
-    ts = median_time(lambda: run_engine("1d", axes_s, fixed, FULL, 2), args.repeat)
-    tl = median_time(lambda: run_engine("1d", axes_l, fixed, FULL, 2), args.repeat)
+    ts = median_time(lambda: run_engine("1d", axes_s, fixed, ("regime",), 2), args.repeat)
+    tl = median_time(lambda: run_engine("1d", axes_l, fixed, ("regime",), 2), max(1, args.repeat // 2))
     lin = (tl / nl) / (ts / ns)
-    print(f"linearity: time per point at {nl} vs {ns} points: {lin:.2f} (1 = linear)")
+    print(f"linearity (1d regime-only): time per point at {nl} vs {ns} points: {lin:.2f} (1 = linear)")
     results["linearity_per_point_ratio"] = lin
     print("targets: 1d full compute <= 2x fill; 2d beta!=0 full >= 20x eigvals; "
           "2d regime-only >= 5x full; 2 workers >= 1.7x one")

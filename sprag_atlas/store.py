@@ -175,7 +175,8 @@ def global_attrs(scene: Scene, history: str) -> dict[str, str]:
 
     return {
         "Conventions": CONVENTIONS,
-        "title": scene.title or f"sprag-atlas {scene.model} sweep {scene.name}",
+        "title": scene.title or (f"sprag-atlas {scene.model} sweep" if scene.name == "sweep"
+                                 else f"sprag-atlas {scene.model} sweep {scene.name}"),
         "source": f"sprag-atlas {__version__}",
         "history": history,
         "scene": scene.to_toml(),
