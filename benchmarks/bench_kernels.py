@@ -173,7 +173,7 @@ def main(argv=None):
                         rec["full_over_regime"] = t2 / reg["seconds_2w"]
                         extra = f"regime-only is {t2 / reg['seconds_2w']:.1f}x faster (target >= 5)"
                 if model == "2d" and not beta0 and len(outputs) > 1:
-                    extra += f"; eigvals ratio target >= 20"
+                    extra += "; eigvals ratio target >= 20"
                 print(f"{name:38s} {n:10d} {n / t2 / 1e6:10.1f} {t1 / t2:6.2f} {te / t2:10.1f}  {extra}")
                 rows.append(rec)
     # linear cost in the number of points: 1d regime-only at n and 10 n

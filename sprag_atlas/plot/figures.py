@@ -345,7 +345,6 @@ def _draw_fig11(fig: Figure, ds: xr.Dataset) -> None:
     higher = ds.eig_imag.max("root").rename("frequency")
     mesh = maps.continuous_map(ax, higher, "eps", "sigma", "frequency")
     maps.colorbar(fig, mesh, ax, r"higher Im$\,\lambda$ of the mode pair", "max")
-    eps = _dense(ds, "eps", 4001)
     lines = _coupling_overlay(ax, ds, mu0, gamma, COUPLING_STYLE)
     lines[0].set_label("mode coupling Disc = 0")
     ax.set_title(rf"2-DOF, $\gamma$ = {gamma:g}, $\beta$ = {float(ds.beta):g}, $\mu_0$ = {mu0:g}")

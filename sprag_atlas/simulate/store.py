@@ -23,9 +23,7 @@ into place, so there is never a partial file at the target.
 
 from __future__ import annotations
 
-import datetime as _dt
 import os
-import sys
 import tempfile
 from pathlib import Path
 
@@ -33,32 +31,22 @@ import numpy as np
 import xarray as xr
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.store import check_target as _check_atlas_target
+from sprag_atlas.store import history_line
 from sprag_atlas.simulate.integrate import SimulationResult
 
 CONVENTIONS = "CF-1.10"
 
 
 def check_target(path: str | Path, overwrite: bool) -> Path:
-    """The output path, or InputError("output", ...): call before any computation."""
+    """The output path, or InputError("output", ...): call before any computation.
+
+    The atlas store's checks (:func:`sprag_atlas.store.check_target`), and a NetCDF suffix.
+    """
     p = Path(path)
     if p.suffix.lower() not in (".nc", ".nc4", ".netcdf"):
         raise InputError("output", f"{str(p)!r} must end in .nc")
-    if p.is_dir():
-        raise InputError("output", f"{str(p)!r} is a directory")
-    if p.exists() and not overwrite:
-        raise InputError("output", f"{str(p)!r} exists; pass --overwrite to replace it")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError("output", f"the directory {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise InputError("output", f"the directory {str(parent)!r} is not writable")
-    return p
-
-
-def history_line(command: str | None = None) -> str:
-    now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
-    cmd = command if command is not None else " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])
-    return f"{now}: {cmd}"
+    return _check_atlas_target(p, overwrite)
 
 
 def _clean_attrs(attrs: dict) -> dict:
