@@ -109,18 +109,14 @@ def variables_for(outputs: Iterable[str]) -> tuple[str, ...]:
 
 
 def method_for(scene: Scene) -> str:
-    """The ``method`` attribute: how the model was evaluated."""
+    """The ``method`` attribute: how the model was evaluated (:data:`sprag_atlas.models.METHOD`)."""
+    from .models import METHOD
+
     eigen = set(scene.outputs) & {"growth_rate", "frequency", "eigenvalues"}
-    if scene.model == "static":
-        return "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)"
-    base = {
-        "1d": "1-DOF dynamic sprag model (Eqs. 13-17, 37-46)",
-        "2d": "2-DOF dynamic sprag model (Eqs. 31-36, 47-52)",
-    }[scene.model]
-    parts = [base, "regime from exact sign criteria on the characteristic polynomial"]
-    if eigen:
-        parts.append("eigenvalues from closed-form roots of the characteristic polynomial")
-    return "; ".join(parts)
+    text = METHOD[scene.model]
+    if scene.model != "static" and not eigen:
+        text += "; regime only: eigenvalues formed only where the criteria need them (2d, beta != 0)"
+    return text
 
 
 def check_compression(compression: str, complevel: int | None = None) -> tuple[str, int]:

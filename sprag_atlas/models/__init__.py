@@ -51,10 +51,14 @@ OUTPUTS_BY_MODEL = {
 NROOTS = {"1d": 2, "2d": 4}
 #: the method recorded in output files
 METHOD = {
-    "static": "closed form, Eq. 1",
-    "1d": "closed form, Eq. 38 in stable form; exact-sign criteria (Eqs. 37-46)",
-    "2d": "closed form, Eq. 49 (beta = 0); real quartic factorisation with Newton "
-    "refinement (beta != 0); exact-sign criteria (Eqs. 47-52, Routh-Hurwitz)",
+    "static": "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)",
+    "1d": "1-DOF dynamic sprag model (Eqs. 13-17): regime from exact-sign criteria "
+    "(Eqs. 37-46, filtered floating point with exact arbitration); roots of Eq. 38 in "
+    "cancellation-free form",
+    "2d": "2-DOF dynamic sprag model (Eqs. 31-36): regime from exact-sign criteria "
+    "(Eqs. 47-52, Routh-Hurwitz; rightmost-root type from certified roots, exact "
+    "arbitration); roots from Eq. 49 (beta = 0) or a Newton-refined real factorisation "
+    "of the characteristic quartic (beta != 0)",
 }
 
 
