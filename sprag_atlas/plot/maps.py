@@ -11,6 +11,7 @@ Design"), which stays distinguishable for the common colour-vision deficiencies.
 
 from __future__ import annotations
 
+import textwrap
 from typing import Iterable, Mapping, Sequence
 
 import matplotlib as mpl
@@ -430,6 +431,9 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
         fig.legend(handles=axes.flat[0].get_lines(), loc="outside right center", fontsize="small")
     title = str(ds.attrs.get("title", "")) or var
     fixed = _fixed_text(da)
+    # wrap to the figure's width (about 11 characters per inch at this size)
+    width = max(30, int(11 * fig.get_figwidth()))
+    title = textwrap.fill(title, width)
     fig.suptitle(title + (f"\n{fixed}" if fixed else ""), fontsize="medium")
     if var == "regime":
         codes = np.unique(da.values[np.isfinite(da.values)]).astype(int) if da.size else []
