@@ -190,27 +190,36 @@ def grid_2d(kind, gv, mv, sv, bv, cv, dims, shape, inner, regime, roots_re, root
     length = shape[inner]
     rows = np.empty((10, length))
     idx = np.zeros(NDIM + 1, np.int64)
-    rr = np.empty(4)
-    ri = np.empty(4)
-    work = np.empty(12)
     base = 0
     while base < n:
         _fill_rows(table, vals, dims, idx, inner, length, rows)
         for j in range(length):
-            code, ratio, bad = point_2d_geometry(
+            code, ratio, bad, has_roots, z = point_2d_geometry(
                 rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j], rows[5, j],
-                rows[6, j], rows[7, j], rows[8, j], rows[9, j], want_roots, rr, ri, work,
+                rows[6, j], rows[7, j], rows[8, j], rows[9, j], want_roots,
             )
             i = base + j
             regime[i] = code
             if want_nl:
                 nl[i] = ratio
             if want_roots:
-                for k in range(4):
-                    roots_re[i, k] = rr[k]
-                    roots_im[i, k] = ri[k]
-                growth[i] = rr[0]
-                freq[i] = abs(ri[0])
+                if has_roots:
+                    roots_re[i, 0] = z[0]
+                    roots_im[i, 0] = z[1]
+                    roots_re[i, 1] = z[2]
+                    roots_im[i, 1] = z[3]
+                    roots_re[i, 2] = z[4]
+                    roots_im[i, 2] = z[5]
+                    roots_re[i, 3] = z[6]
+                    roots_im[i, 3] = z[7]
+                    growth[i] = z[0]
+                    freq[i] = abs(z[1])
+                else:
+                    for k in range(4):
+                        roots_re[i, k] = np.nan
+                        roots_im[i, k] = np.nan
+                    growth[i] = np.nan
+                    freq[i] = np.nan
                 ill[i] = bad
         base += length
         if not _next_row(idx, shape, inner):

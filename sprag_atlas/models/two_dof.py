@@ -53,7 +53,7 @@ from numba import njit
 
 from . import regimes as R
 from .criteria import U, add, certain_sign, mul, scale
-from .geometry import GEOMETRY_ERROR_ULPS, geometry
+from .geometry import GEOMETRY_ERROR_ULPS
 from .one_dof import ILL_CONDITIONED_KAPPA
 from .roots import quartic_roots, refine_factors, roots_from_factors
 
@@ -106,32 +106,102 @@ def coupling_sign(mu0, gamma, sc):
 
 @njit(nogil=True, cache=True, inline="always")
 def coefficients_2d(sigma, beta, gamma, c2, s2, s2val):
-    """(a3, a2, a1, a0) of p; ``s2val`` is S2."""
-    b = beta * (gamma * (sigma + c2) / s2val)
-    a2 = (1.0 + gamma + sigma) / sigma
-    a1 = b * ((s2 + gamma) / sigma)
-    a0 = (s2val / sigma) / sigma
-    return b, a2, a1, a0
+    """(a3, a2, a1, a0) of p, and K22; ``s2val`` is S2.
+
+    Two divisions (1/sigma, 1/S2) serve all five quantities: the products add a
+    rounding or two to each coefficient, which the error bounds include."""
+    inv_sigma = 1.0 / sigma
+    inv_s2 = 1.0 / s2val
+    b = beta * (gamma * (sigma + c2) * inv_s2)
+    a2 = (1.0 + gamma + sigma) * inv_sigma
+    k22 = (s2 + gamma) * inv_sigma
+    a1 = b * k22
+    a0 = s2val * inv_sigma * inv_sigma
+    return b, a2, a1, a0, k22
 
 
 @njit(nogil=True, cache=True, inline="always")
-def _root_error_bounds(coef, eta, rr, ri, err):
-    """First-order bounds err_i = sum_k eta_k |a_k||l_i|^k / |p'(l_i)| (inf at a multiple root).
+def _root_error_bound(i, coef, eta, rr, ri):
+    """First-order bound sum_k eta_k |a_k||l_i|^k / |p'(l_i)| on root i (inf at a multiple root).
 
     |p'(l_i)| = prod_{j != i} |l_i - l_j| for the monic p; formed from squared moduli
-    (one square root per root, no complex arithmetic).
+    (one square root, no complex arithmetic).  ``coef``, ``eta``, ``rr``, ``ri`` are
+    4-tuples (a0..a3; real and imaginary parts).
     """
-    for i in range(4):
-        d2 = 1.0
-        for j in range(4):
-            if j != i:
-                xr = rr[i] - rr[j]
-                xi = ri[i] - ri[j]
-                d2 *= xr * xr + xi * xi
-        m = math.sqrt(rr[i] * rr[i] + ri[i] * ri[i])
-        num = eta[0] * abs(coef[0]) + m * (eta[1] * abs(coef[1]) + m * (
-            eta[2] * abs(coef[2]) + m * eta[3] * abs(coef[3])))
-        err[i] = num / math.sqrt(d2) if d2 > 0.0 else math.inf
+    d2 = 1.0
+    for j in range(4):
+        if j != i:
+            xr = rr[i] - rr[j]
+            xi = ri[i] - ri[j]
+            d2 *= xr * xr + xi * xi
+    m = math.sqrt(rr[i] * rr[i] + ri[i] * ri[i])
+    num = eta[0] * abs(coef[0]) + m * (eta[1] * abs(coef[1]) + m * (
+        eta[2] * abs(coef[2]) + m * eta[3] * abs(coef[3])))
+    return num / math.sqrt(d2) if d2 > 0.0 else math.inf
+
+
+@njit(nogil=True, cache=True, inline="always")
+def real_root_count(b, a2, k22, a0, eta):
+    """Certified number of real roots of p = l^4 + b l^3 + a2 l^2 + b K22 l + a0: 0, 2, 4 or -1.
+
+    From the signs of the discriminant Delta of p and, where Delta > 0, of
+    P = 8 a2 - 3 b^2 and D = 64 a0 - 16 a2^2 + 16 b^2 a2 - 16 b^2 K22 - 3 b^4 (the
+    classical invariants of a quartic): Delta < 0 two real roots; Delta > 0 four
+    (P < 0 and D < 0) or none (P > 0 or D > 0).  With a1 = b K22 the discriminant is
+    a cubic in B = b^2 (ours, from the general 16-term formula):
+
+        Delta = Q0 + B Q1 + B^2 Q2 + B^3 Q3,
+        Q0 = 16 a0 (a2^2 - 4 a0)^2,
+        Q1 = -192 k a0^2 + 144 a2 k^2 a0 + 144 a2 a0^2 - 80 a2^2 k a0 - 4 a2^3 k^2 - 4 a2^3 a0,
+        Q2 = -27 k^4 - 6 k^2 a0 + 18 a2 k^3 - 27 a0^2 + 18 a2 k a0 + a2^2 k^2,
+        Q3 = -4 k^3          (k = K22).
+
+    At b = 0, Delta = Q0 >= 0 and P > 0: no real roots, the undamped modes.  A sign is
+    certain only where the value exceeds a bound on its error -- rounding plus the
+    coefficients' own relative error ``eta`` times the degree; otherwise -1.
+    """
+    k = k22
+    d = a0
+    bb = b * b
+    a22 = a2 * a2
+    k2 = k * k
+    d2 = d * d
+    w = a22 - 4.0 * d
+    q0 = 16.0 * d * w * w
+    m0 = 16.0 * d * (a22 + 4.0 * d) ** 2
+    u1 = -192.0 * k * d2
+    u2 = 144.0 * a2 * k2 * d
+    u3 = 144.0 * a2 * d2
+    u4 = -80.0 * a22 * k * d
+    u5 = -4.0 * a22 * a2 * k2
+    u6 = -4.0 * a22 * a2 * d
+    q1 = (u1 + u2) + (u3 + u4) + (u5 + u6)
+    m1 = abs(u1) + abs(u2) + abs(u3) + abs(u4) + abs(u5) + abs(u6)
+    v1 = -27.0 * k2 * k2
+    v2 = -6.0 * k2 * d
+    v3 = 18.0 * a2 * k2 * k
+    v4 = -27.0 * d2
+    v5 = 18.0 * a2 * k * d
+    v6 = a22 * k2
+    q2 = (v1 + v2) + (v3 + v4) + (v5 + v6)
+    m2 = abs(v1) + abs(v2) + abs(v3) + abs(v4) + abs(v5) + abs(v6)
+    q3 = -4.0 * k2 * k
+    disc = q0 + bb * (q1 + bb * (q2 + bb * q3))
+    mag = m0 + bb * (m1 + bb * (m2 + bb * abs(q3)))
+    err = mag * (40.0 * U + 8.0 * eta)
+    if not (abs(disc) > err and mag < 1e300):
+        return -1
+    if disc < 0.0:
+        return 2
+    pv = 8.0 * a2 - 3.0 * bb
+    pe = (8.0 * a2 + 3.0 * bb) * (4.0 * U + 3.0 * eta)
+    dv = 64.0 * d - 16.0 * a22 + 16.0 * bb * (a2 - k) - 3.0 * bb * bb
+    de = (64.0 * d + 16.0 * a22 + 16.0 * bb * (a2 + k) + 3.0 * bb * bb) * (8.0 * U + 5.0 * eta)
+    if pv > pe or dv > de:
+        return 0
+    if pv < -pe and dv < -de:
+        return 4
+    return -1
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -156,34 +226,26 @@ def _leading_is_real(rr, ri, err):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def point_2d(kind, g, mu0, sigma, beta, gamma, want_roots, rr, ri, work):
-    """(regime, normal_force_ratio, ill) at one point; the sorted roots go into rr, ri.
-
-    See :func:`point_2d_geometry`, which takes the geometry already computed.
-    """
-    c2, sc, s2, epsc2, epsc2_err, scale_epsc2 = geometry(kind, g, mu0)
-    return point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, beta,
-                             gamma, want_roots, rr, ri, work)
-
-
-@njit(nogil=True, cache=True, inline="always")
 def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, beta, gamma,
-                      want_roots, rr, ri, work):
-    """(regime, normal_force_ratio, ill) at one point; the sorted roots go into rr, ri.
+                      want_roots):
+    """(regime, normal_force_ratio, ill, has_roots, roots) at one point.
 
-    ``rr``/``ri`` are length-4 scratch arrays, filled with NaN where there is no
-    steady sliding or the roots were not asked for; ``work`` is a length-12 scratch
-    array (the kernels allocate nothing per point).
+    The labels come from the exact-sign criteria here; only where they leave the
+    rightmost root's type open (two real roots and a complex pair), or where roots
+    are asked for, is :func:`roots_2d` called -- a separate, non-inlined function, so
+    that the regime-only path stays short (inlining the root code into it made the
+    common path four times slower).  ``roots`` is an 8-tuple (re0, im0, ..., re3,
+    im3), sorted by descending real then imaginary part; it is meaningful only where
+    ``has_roots`` (steady sliding exists and roots were asked for).  No arrays pass
+    between the functions, so no reference counting happens per point.
     """
+    none = (NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN)
     s2v, s2e = sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, epsc2_err)
-    for i in range(4):
-        rr[i] = NAN
-        ri[i] = NAN
     sg = certain_sign(s2v, s2e)
     if sg == -1 or sg == 2:
-        return R.NO_STEADY_SLIDING, NAN, 0
+        return R.NO_STEADY_SLIDING, NAN, 0, False, none
     if sg == 0 and not s2v > 0.0:
-        return R.UNDECIDED, NAN, 1
+        return R.UNDECIDED, NAN, 1, False, none
     nl = gamma * (sigma + c2) / s2v
     code = R.UNDECIDED
     if sg == 1:
@@ -200,34 +262,48 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
                 code = R.SPIRAL_OUT
             elif cs == 2:
                 code = R.MARGINAL
-    need_roots = want_roots or (code == R.UNDECIDED and sg == 1)
-    if not need_roots:
-        return code, nl, 0
-    scale2 = sigma * gamma + gamma * scale_epsc2 + sigma * s2
-    kappa_a0 = scale2 / abs(s2v) + 2.0
-    b, a2, a1, a0 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
+    kappa_a0 = (sigma * gamma + gamma * scale_epsc2 + sigma * s2) / abs(s2v) + 2.0
+    if code == R.UNDECIDED and sg == 1 and beta != 0.0:
+        # the rightmost root's type: certain without roots when all four roots are
+        # complex (it is then a complex pair) or all four are real
+        b, a2, a1, a0, k22 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
+        n_real = real_root_count(b, a2, k22, a0, 4.0 * U * (kappa_a0 + 20.0))
+        unstable = beta < 0.0
+        if n_real == 0:
+            code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
+        elif n_real == 4:
+            code = R.SOURCE if unstable else R.SINK
+    if not (want_roots or (code == R.UNDECIDED and sg == 1)):
+        return code, nl, 0, False, none
+    code, ill, roots = roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg)
+    return code, nl, ill, want_roots, roots
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg):
+    """(code, ill, roots): the four sorted roots, and the label completed from them.
+
+    Roots from Eq. 49 at beta = 0, else from :func:`structured_roots`.  First-order
+    error bounds (coefficient conditioning plus the solver's backward error) give the
+    ill-conditioning flag and certify the type of the rightmost root where the
+    criteria left it open; what they cannot certify stays UNDECIDED, for exact
+    arbitration.
+    """
+    b, a2, a1, a0, k22 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
     if beta == 0.0:
-        _roots_beta0(sigma, gamma, c2, epsc2, s2v, code, rr, ri)
+        r0, i0, r1, i1, r2, i2, r3, i3 = _roots_beta0(sigma, gamma, c2, epsc2, s2v, code)
     else:
         k11 = (sigma + c2) / sigma
-        k22 = (s2 + gamma) / sigma
         r0, i0, r1, i1, r2, i2, r3, i3 = structured_roots(b, a2, a1, a0, k11, k22)
-        rr[0], ri[0], rr[1], ri[1] = r0, i0, r1, i1
-        rr[2], ri[2], rr[3], ri[3] = r2, i2, r3, i3
-    coef = work[0:4]
-    coef[0] = a0
-    coef[1] = a1
-    coef[2] = a2
-    coef[3] = b
+    rr = (r0, r1, r2, r3)
+    ri = (i0, i1, i2, i3)
+    coef = (a0, a1, a2, b)
     # relative perturbations of the coefficients: their conditioning with respect to
     # the inputs plus the solver's backward error, with a margin of 4
-    eta = work[4:8]
-    eta[0] = 4.0 * U * (kappa_a0 + 16.0)
-    eta[1] = 4.0 * U * (kappa_a0 + 20.0)
-    eta[2] = 4.0 * U * 20.0
-    eta[3] = 4.0 * U * (kappa_a0 + 20.0)
-    err = work[8:12]
-    _root_error_bounds(coef, eta, rr, ri, err)
+    e1 = 4.0 * U * (kappa_a0 + 20.0)
+    eta = (4.0 * U * (kappa_a0 + 16.0), e1, 4.0 * U * 20.0, e1)
+    err = (_root_error_bound(0, coef, eta, rr, ri), _root_error_bound(1, coef, eta, rr, ri),
+           _root_error_bound(2, coef, eta, rr, ri), _root_error_bound(3, coef, eta, rr, ri))
     kappa = 0.0
     for i in range(4):
         m = math.sqrt(rr[i] * rr[i] + ri[i] * ri[i])
@@ -244,11 +320,7 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
             else:
                 code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
     ill = 1 if (kappa > ILL_CONDITIONED_KAPPA or code == R.UNDECIDED) else 0
-    if not want_roots:
-        for i in range(4):
-            rr[i] = NAN
-            ri[i] = NAN
-    return code, nl, ill
+    return code, ill, (r0, i0, r1, i1, r2, i2, r3, i3)
 
 
 _STRUCTURED_RANGE = 1e150
@@ -292,8 +364,10 @@ def structured_roots(b, a2, a1, a0, k11, k22):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def _roots_beta0(sigma, gamma, c2, epsc2, s2v, code, rr, ri):
-    """Eq. 49 without cancellation: kappa_big from the sum, kappa_small = a0/kappa_big."""
+def _roots_beta0(sigma, gamma, c2, epsc2, s2v, code):
+    """Eq. 49 without cancellation: kappa_big from the sum, kappa_small = a0/kappa_big.
+
+    Returns (re0, im0, ..., re3, im3), sorted."""
     a = 1.0 + gamma + sigma
     disc = (1.0 + gamma - sigma) ** 2 + 4.0 * sigma * c2 - 4.0 * gamma * epsc2
     a0 = (s2v / sigma) / sigma
@@ -303,18 +377,11 @@ def _roots_beta0(sigma, gamma, c2, epsc2, s2v, code, rr, ri):
         ks = a0 / kb
         wb = math.sqrt(kb)
         ws = math.sqrt(ks)
-        rr[0], ri[0] = 0.0, wb
-        rr[1], ri[1] = 0.0, ws
-        rr[2], ri[2] = 0.0, -ws
-        rr[3], ri[3] = 0.0, -wb
-        return
+        return 0.0, wb, 0.0, ws, 0.0, -ws, 0.0, -wb
     # -kappa = x +- i y with x = -a/(2 sigma) < 0, y = sqrt(-Disc)/(2 sigma);
     # sqrt(x + i y) = |y|/(2t) + i t with t = sqrt((|z| - x)/2): no cancellation
     x = -a / (2.0 * sigma)
     y = math.sqrt(max(-disc, 0.0)) / (2.0 * sigma)
     t = math.sqrt(0.5 * (math.hypot(x, y) - x))
     p = y / (2.0 * t)
-    rr[0], ri[0] = p, t
-    rr[1], ri[1] = p, -t
-    rr[2], ri[2] = -p, t
-    rr[3], ri[3] = -p, -t
+    return p, t, p, -t, -p, t, -p, -t
