@@ -155,3 +155,30 @@ def test_regime_only_matches_full():
     a = evaluate_points("2d", ["regime"], **kw)
     b = evaluate_points("2d", FULL, **kw)
     assert (a["regime"] == b["regime"]).all()
+
+
+def test_certified_real_root_count_matches_the_roots():
+    # the discriminant-based count (Delta as a cubic in b^2) against 50-digit roots of
+    # the same quartic; -1 (undecided) is allowed, a wrong count is not
+    import mpmath
+    from numba import njit
+
+    from sprag_atlas.models.two_dof import real_root_count
+
+    count = njit(lambda b, a2, k, a0: real_root_count(b, a2, k, a0, 0.0))
+    rng = np.random.default_rng(21)
+    decided = 0
+    for _ in range(400):
+        b = float(rng.normal() * 10 ** rng.uniform(-2, 1.5))
+        a2 = float(10 ** rng.uniform(-1, 2))
+        k = float(rng.uniform(0.01, 1.0) * a2)
+        a0 = float(10 ** rng.uniform(-2, 2))
+        n = count(b, a2, k, a0)
+        if n < 0:
+            continue
+        with mpmath.workdps(50):
+            roots = mpmath.polyroots([a0, b * k, a2, b, 1], maxsteps=200, extraprec=200, asc=True)
+            real = sum(1 for z in roots if abs(mpmath.im(z)) <= mpmath.mpf(10) ** -30 * abs(z))
+        assert n == real, (b, a2, k, a0)
+        decided += 1
+    assert decided > 350
