@@ -246,7 +246,8 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
         return R.NO_STEADY_SLIDING, NAN, 0, False, none
     if sg == 0 and not s2v > 0.0:
         return R.UNDECIDED, NAN, 1, False, none
-    nl = gamma * (sigma + c2) / s2v
+    inv_s2 = 1.0 / s2v
+    nl = gamma * (sigma + c2) * inv_s2
     code = R.UNDECIDED
     if sg == 1:
         if beta == 0.0:
@@ -262,7 +263,7 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
                 code = R.SPIRAL_OUT
             elif cs == 2:
                 code = R.MARGINAL
-    kappa_a0 = (sigma * gamma + gamma * scale_epsc2 + sigma * s2) / abs(s2v) + 2.0
+    kappa_a0 = (sigma * gamma + gamma * scale_epsc2 + sigma * s2) * abs(inv_s2) + 2.0
     if code == R.UNDECIDED and sg == 1 and beta != 0.0:
         # the rightmost root's type: certain without roots when all four roots are
         # complex (it is then a complex pair) or all four are real
