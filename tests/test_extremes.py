@@ -64,6 +64,22 @@ def test_zero_mislabels_at_the_extremes(model):
 
 
 @pytest.mark.parametrize("model", ["1d", "2d"])
+def test_regime_only_sweeps_label_the_extremes_exactly(model):
+    # regime-only evaluation decides without roots wherever the criteria allow
+    # (Routh-Hurwitz, the certified real-root count, the deflated-cubic test)
+    ref = _load(model)
+    p = ref["params"]
+    names = ["mu0", "sigma", "beta"] + (["gamma"] if model == "2d" else [])
+    got = np.empty(p.shape[0], np.int8)
+    for kind, geo in ((0, "eps"), (1, "theta")):
+        sel = ref["kind"] == kind
+        kw = {geo: p[sel, 0], **{n: p[sel, 1 + k] for k, n in enumerate(names)}}
+        got[sel] = evaluate_points(model, ["regime"], **kw)["regime"]
+    wrong = np.flatnonzero(got != ref["labels"])
+    assert wrong.size == 0, [(p[i].tolist(), got[i], ref["labels"][i]) for i in wrong[:5]]
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
 def test_roots_to_1e12_where_well_conditioned(model):
     ref = _load(model)
     res = _evaluate(model, ref)

@@ -182,3 +182,33 @@ def test_certified_real_root_count_matches_the_roots():
         assert n == real, (b, a2, k, a0)
         decided += 1
     assert decided > 350
+
+
+def test_deflated_cubic_test_for_the_rightmost_root():
+    # with two real roots and a complex pair, the Hurwitz test of p(r1 + z)/z at the
+    # largest real root r1 against 50-digit roots; 0 (undecided) is allowed
+    import mpmath
+    from numba import njit
+
+    from sprag_atlas.models.two_dof import leading_root_real_two_real, real_root_count
+
+    count = njit(lambda b, a2, k, a0: real_root_count(b, a2, k, a0, 0.0))
+    rng = np.random.default_rng(33)
+    decided = {1: 0, -1: 0}
+    for _ in range(3000):
+        b = float(rng.choice([-1, 1]) * 10 ** rng.uniform(-1, 1.5))
+        a2 = float(10 ** rng.uniform(-1, 2))
+        k = float(rng.uniform(0.01, 1.0) * a2)
+        a0 = float(10 ** rng.uniform(-2, 2))
+        if count(b, a2, k, a0) != 2:
+            continue
+        lr = leading_root_real_two_real(b, a2, b * k, a0, 0.0)
+        if lr == 0:
+            continue
+        with mpmath.workdps(50):
+            roots = mpmath.polyroots([a0, b * k, a2, b, 1], maxsteps=200, extraprec=200, asc=True)
+            lead = max(roots, key=lambda z: mpmath.re(z))
+            real = abs(mpmath.im(lead)) <= mpmath.mpf(10) ** -30 * abs(lead)
+        assert (lr == 1) == real, (b, a2, k, a0)
+        decided[lr] += 1
+    assert decided[1] > 20 and decided[-1] > 20, decided

@@ -204,6 +204,73 @@ def real_root_count(b, a2, k22, a0, eta):
     return -1
 
 
+_HURWITZ_MAX_NEWTON = 40
+
+
+@njit(nogil=True, cache=True)
+def leading_root_real_two_real(b, a2, a1, a0, eta):
+    """With exactly two real roots certified: is the rightmost root real? +1, -1 or 0.
+
+    At the largest real root r1 (found by Newton from a point right of it: 0 for
+    b > 0, |b| for b < 0, where p > 0 and p' > 0), every other root lies left of r1
+    iff the deflated cubic p(r1 + z)/z = z^3 + (p3/6) z^2 + (p2/2) z + p1 is Hurwitz
+    (p1, p2, p3: the first three derivatives of p at r1), i.e., p1 > 0 being automatic,
+    iff
+
+        p3 > 0   and   h = p3 p2 - 12 p1 > 0                         (ours).
+
+    The boundary h = 0 is where the complex pair's real part equals r1.  A Newton
+    iterate that crosses a root, stalls, or converges to a root with p' <= 0 (the other
+    real root) returns 0.  The signs are certain only beyond a bound on the errors:
+    r1's own uncertainty (residual and coefficient errors ``eta`` over p1), times the
+    slopes dh/dx = 12 p2 + p3^2 and dp3/dx = 24, plus rounding.
+    """
+    x = 0.0 if b > 0.0 else -b
+    conv = False
+    for _ in range(_HURWITZ_MAX_NEWTON):
+        pv = (((x + b) * x + a2) * x + a1) * x + a0
+        p1 = ((4.0 * x + 3.0 * b) * x + 2.0 * a2) * x + a1
+        ax = abs(x)
+        mag = (((ax + abs(b)) * ax + a2) * ax + abs(a1)) * ax + a0
+        if not (p1 > 0.0):
+            return 0
+        if abs(pv) <= 8.0 * U * mag:
+            conv = True
+            break
+        if pv < 0.0:
+            return 0  # crossed a root: not the monotone regime
+        x_new = x - pv / p1
+        if not (x_new < x):
+            return 0
+        x = x_new
+    if not conv:
+        return 0
+    p1 = ((4.0 * x + 3.0 * b) * x + 2.0 * a2) * x + a1
+    p2 = (12.0 * x + 6.0 * b) * x + 2.0 * a2
+    p3 = 24.0 * x + 6.0 * b
+    ax = abs(x)
+    mag = (((ax + abs(b)) * ax + a2) * ax + abs(a1)) * ax + a0
+    # uncertainty of r1: the residual (rounding) and the coefficients' own errors
+    delta = mag * (16.0 * U + 2.0 * eta) / p1
+    if not delta <= 1e-6 * max(ax, abs(b)):
+        return 0
+    m1 = ((4.0 * ax + 3.0 * abs(b)) * ax + 2.0 * a2) * ax + abs(a1)
+    m2 = (12.0 * ax + 6.0 * abs(b)) * ax + 2.0 * a2
+    m3 = 24.0 * ax + 6.0 * abs(b)
+    e3 = 24.0 * delta + m3 * (4.0 * U + eta)
+    if p3 < -e3:
+        return -1
+    if not p3 > e3:
+        return 0
+    h = p3 * p2 - 12.0 * p1
+    eh = (12.0 * abs(p2) + p3 * p3) * 2.0 * delta + (m3 * m2 + 12.0 * m1) * (8.0 * U + 2.0 * eta)
+    if h > eh:
+        return 1
+    if h < -eh:
+        return -1
+    return 0
+
+
 @njit(nogil=True, cache=True, inline="always")
 def _leading_is_real(rr, ri, err):
     """+1 leading root certainly real, -1 certainly complex, 0 undecided."""
@@ -274,6 +341,12 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
             code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
         elif n_real == 4:
             code = R.SOURCE if unstable else R.SINK
+        elif n_real == 2 and not want_roots:
+            lr = leading_root_real_two_real(b, a2, a1, a0, 4.0 * U * (kappa_a0 + 20.0))
+            if lr == 1:
+                code = R.SOURCE if unstable else R.SINK
+            elif lr == -1:
+                code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
     if not (want_roots or (code == R.UNDECIDED and sg == 1)):
         return code, nl, 0, False, none
     code, ill, roots = roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg)
