@@ -56,9 +56,10 @@ METHOD = {
     "(Eqs. 37-46, filtered floating point with exact arbitration); roots of Eq. 38 in "
     "cancellation-free form",
     "2d": "2-DOF dynamic sprag model (Eqs. 31-36): regime from exact-sign criteria "
-    "(Eqs. 47-52, Routh-Hurwitz; rightmost-root type from certified roots, exact "
-    "arbitration); roots from Eq. 49 (beta = 0) or a Newton-refined real factorisation "
-    "of the characteristic quartic (beta != 0)",
+    "(Eqs. 47-52, Routh-Hurwitz; rightmost-root type from a certified real-root count, "
+    "a deflated-cubic Hurwitz test or certified roots; exact arbitration); roots from "
+    "Eq. 49 (beta = 0) or a Newton-refined real factorisation of the characteristic "
+    "quartic (beta != 0)",
 }
 
 
