@@ -14,6 +14,17 @@ import math
 import numpy as np
 
 
+def root_set_distance(a, b):
+    """Greatest relative distance between two root sets, matched greedily (nearest first)."""
+    b = list(b)
+    worst = 0.0
+    for z in a:
+        j = min(range(len(b)), key=lambda k: abs(b[k] - z))
+        worst = max(worst, abs(b[j] - z) / max(abs(z), 1e-300))
+        b.pop(j)
+    return worst
+
+
 def friction(v_rel, mu0, c_mu, v_belt):
     """Linear friction law about the belt speed: mu = mu0 + C_mu (V_rel - V) (Eq. 7)."""
     return mu0 + c_mu * (v_rel - v_belt)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from dimensional import (
+    root_set_distance,
     atlas_coordinates,
     dimensionless_eigenvalues,
     normal_force_ratio,
@@ -18,17 +19,6 @@ from sprag_atlas.models import regimes as R
 from sprag_atlas.models.geometry import GEOMETRY_EPS, GEOMETRY_THETA
 
 FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
-
-
-def _match(a, b):
-    """Greatest relative distance between two root sets, matched greedily."""
-    b = list(b)
-    worst = 0.0
-    for z in a:
-        j = min(range(len(b)), key=lambda k: abs(b[k] - z))
-        worst = max(worst, abs(b[j] - z) / max(abs(z), 1e-300))
-        b.pop(j)
-    return worst
 
 
 @pytest.mark.parametrize("geometry", ["eps", "theta"])
@@ -49,7 +39,7 @@ def test_roots_match_dimensional_eigen_solve(geometry):
         got = r["eig_real"] + 1j * r["eig_imag"]
         if r["ill_conditioned"][()]:
             continue
-        assert _match(got, ref) < 1e-9  # eigvals of the Jacobian is the weaker side
+        assert root_set_distance(got, ref) < 1e-9  # eigvals of the Jacobian is the weaker side
         assert r["normal_force_ratio"][()] == pytest.approx(normal_force_ratio("1d", p), rel=1e-10)
         assert r["growth_rate"][()] == pytest.approx(ref[0].real, rel=1e-8, abs=1e-12)
         checked += 1
@@ -123,7 +113,7 @@ def test_theta_90_is_an_ordinary_point():
     assert r["normal_force_ratio"] == 1.0
     # delta = 0: u'' + beta u' + u = 0
     ref = np.roots([1, -0.2, 1])
-    assert _match(np.array([complex(*z) for z in r["eigenvalues"]]), ref) < 1e-14
+    assert root_set_distance(np.array([complex(*z) for z in r["eigenvalues"]]), ref) < 1e-14
     near = point("1d", theta=90.0 - 1e-7, mu0=0.7, sigma=0.3, beta=-0.2)
     assert math.isfinite(near["normal_force_ratio"]) and near["regime"] == "spiral_out"
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from dimensional import (
+    root_set_distance,
     atlas_coordinates,
     dimensionless_eigenvalues,
     normal_force_ratio,
@@ -18,16 +19,6 @@ from sprag_atlas.models import regimes as R
 from sprag_atlas.models.geometry import GEOMETRY_EPS, GEOMETRY_THETA
 
 FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
-
-
-def _match(a, b):
-    b = list(b)
-    worst = 0.0
-    for z in a:
-        j = min(range(len(b)), key=lambda k: abs(b[k] - z))
-        worst = max(worst, abs(b[j] - z) / max(abs(z), 1e-300))
-        b.pop(j)
-    return worst
 
 
 @pytest.mark.parametrize("geometry", ["eps", "theta"])
@@ -50,7 +41,7 @@ def test_roots_match_dimensional_eigen_solve(geometry, damped):
             continue
         ref = dimensionless_eigenvalues("2d", p)
         got = r["eig_real"] + 1j * r["eig_imag"]
-        assert _match(got, ref) < 1e-8
+        assert root_set_distance(got, ref) < 1e-8
         assert r["normal_force_ratio"][()] == pytest.approx(normal_force_ratio("2d", p), rel=1e-9)
         checked += 1
     assert checked > 150
