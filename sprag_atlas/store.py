@@ -330,19 +330,8 @@ class AtlasWriter:
         try:
             self._ds.close()
             self._ds = None
-            fd = os.open(self._tmp, os.O_RDONLY)
-            try:
-                os.fsync(fd)
-            finally:
-                os.close(fd)
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(self._tmp, 0o666 & ~umask)
-            if self.path.exists() and not self.overwrite:  # appeared while we computed
-                raise InputError("output", f"{str(self.path)!r} exists; pass --overwrite to replace it")
-            os.replace(self._tmp, self.path)
+            publish(self._tmp, self.path, self.overwrite)
             self._tmp = None
-            _fsync_dir(self.path.parent)
         except BaseException:
             self.abort()
             raise
@@ -361,6 +350,27 @@ class AtlasWriter:
             except FileNotFoundError:
                 pass
             self._tmp = None
+
+
+def publish(tmp: str | Path, target: Path, overwrite: bool) -> None:
+    """Move a finished temporary file into place atomically.
+
+    fsync the file, give it the permissions a new file would have (mkstemp makes it
+    0600), refuse a target that appeared meanwhile unless ``overwrite``, rename
+    (atomic on POSIX), fsync the directory.
+    """
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    if target.exists() and not overwrite:  # appeared while we computed
+        raise InputError("output", f"{str(target)!r} exists; pass --overwrite to replace it")
+    os.replace(tmp, target)
+    _fsync_dir(target.parent)
 
 
 def _fsync_dir(directory: Path) -> None:

@@ -32,7 +32,7 @@ import xarray as xr
 
 from sprag_atlas.errors import InputError
 from sprag_atlas.store import check_target as _check_atlas_target
-from sprag_atlas.store import history_line
+from sprag_atlas.store import history_line, publish
 from sprag_atlas.simulate.integrate import SimulationResult
 
 CONVENTIONS = "CF-1.10"
@@ -140,17 +140,7 @@ def write_simulation(result: SimulationResult, path: str | Path, *, overwrite: b
     try:
         encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
         ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4", encoding=encoding)
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        if target.exists() and not overwrite:
-            raise InputError("output", f"{str(target)!r} exists; pass --overwrite to replace it")
-        os.replace(tmp, target)
+        publish(tmp, target, overwrite)
         tmp = None
     finally:
         if tmp is not None and os.path.exists(tmp):
