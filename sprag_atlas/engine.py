@@ -23,6 +23,7 @@ depend on the block size, the worker count or the scheduler: bit for bit.
 from __future__ import annotations
 
 import itertools
+import queue
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -92,15 +93,26 @@ def evaluate_block(
     fixed: dict[str, float],
     outputs: tuple[str, ...],
     dtype: str,
+    recycled: "queue.SimpleQueue | None" = None,
 ) -> dict[str, np.ndarray]:
-    """One task: the model on one block's sub-axes (runs on a worker)."""
+    """One task: the model on one block's sub-axes (runs on a worker).
+
+    ``recycled``: a queue of already written results whose arrays this block may
+    reuse (local runs only)."""
     from .models import evaluate_grid
 
     # Fresh writable copies: arrays that arrive through dask.distributed may be
     # read-only views of the message buffers, and a mix of read-only and writable
     # axes would give the compiled kernels differently typed arguments.
     axes = [(name, np.array(values, dtype=np.float64)) for name, values in axes]
-    return evaluate_grid(model, axes, dict(fixed), tuple(outputs), dtype=np.dtype(dtype).type)
+    buffers = None
+    if recycled is not None:
+        try:
+            buffers = recycled.get_nowait()
+        except queue.Empty:
+            buffers = None
+    return evaluate_grid(model, axes, dict(fixed), tuple(outputs), dtype=np.dtype(dtype).type,
+                         buffers=buffers)
 
 
 def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
@@ -110,15 +122,20 @@ def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
 
 # ---------------------------------------------------------------------- schedulers
 def _run_local(
-    scene: Scene, blocks: Iterator[Block], dtype: str, workers: int
+    scene: Scene, blocks: Iterator[Block], dtype: str, workers: int,
+    recycled: "queue.SimpleQueue | None" = None,
 ) -> Iterator[tuple[Block, dict]]:
-    """Dask threaded scheduler, windows of 2*workers blocks, one window computing ahead."""
+    """Dask threaded scheduler, windows of 2*workers blocks, one window computing ahead.
+
+    Results already written come back through ``recycled`` and their arrays are
+    reused by later blocks (fresh pages cost as much as the kernels' own writes)."""
     import dask
 
     window = 2 * workers
 
     def compute(batch: list[Block]) -> list[dict]:
-        tasks = [dask.delayed(evaluate_block, pure=True)(*_block_args(scene, ix, dtype)) for ix in batch]
+        tasks = [dask.delayed(evaluate_block, pure=False)(*_block_args(scene, ix, dtype), recycled)
+                 for ix in batch]
         return list(dask.compute(*tasks, scheduler="threads", pool=pool))
 
     with ThreadPoolExecutor(workers, thread_name_prefix="sprag-worker") as pool, ThreadPoolExecutor(
@@ -241,18 +258,26 @@ def run(
 ) -> None:
     """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``).
 
+    ``store.write`` must copy what it keeps: in local runs the arrays of a written
+    block are reused by later blocks.
+
     ``scheduler``: None (local threads), an address, or a dask.distributed Client.
     """
     blocks = iter_blocks(scene.shape, block)
     bar = _Progress(n_blocks(scene.shape, block), scene.n_points, progress)
+    # written results, for reuse by later local blocks (the stores copy what they write)
+    recycled: queue.SimpleQueue = queue.SimpleQueue()
+    keep = 2 * int(workers) + 2
     with connect(scheduler) as client:
         if client is not None:
             stream = _run_distributed(scene, blocks, dtype, client)
         else:
-            stream = _run_local(scene, blocks, dtype, workers)
+            stream = _run_local(scene, blocks, dtype, workers, recycled)
         try:
             for ix, res in stream:
                 store.write(ix, res)
+                if client is None and recycled.qsize() < keep:
+                    recycled.put(res)
                 del res
                 if on_block is not None:
                     on_block(ix)
