@@ -47,6 +47,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.scenes import parse_values
 from sprag_atlas.simulate.friction import FrictionLaw
 
 #: Tolerance on the reproduction of mu0 and beta by a realisation (issue #4, Sec. 2).
@@ -514,25 +515,12 @@ class SimulationScene:
 
 
 def parse_axis(name: str, value) -> np.ndarray:
-    """A number, a list (or "a,b,c") or an inclusive range "start:stop:num"."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return np.array([float(value)])
-    if isinstance(value, (list, tuple)):
-        return np.array([_finite(name, v) for v in value])
-    if isinstance(value, str):
-        text = value.strip()
-        if text.count(":") == 2:
-            a, b, n = text.split(":")
-            try:
-                n = int(n)
-            except ValueError:
-                raise InputError(name, f"range {text!r}: num must be an integer") from None
-            if n < 1:
-                raise InputError(name, f"range {text!r} is empty")
-            return np.linspace(_finite(name, a), _finite(name, b), n)
-        if text:
-            return np.array([_finite(name, v) for v in text.split(",")])
-    raise InputError(name, f"expected a number, a list a,b,c or a range start:stop:num; got {value!r}")
+    """Values of one swept parameter, in the scenes' axis syntax (a number, a list or
+    "a,b,c", "start:stop:num", "log:start:stop:num"; :func:`sprag_atlas.scenes.parse_values`)."""
+    values, _ = parse_values(name, value)
+    if not np.all(np.isfinite(values)):
+        raise InputError(name, "must be finite (got NaN or infinity)")
+    return values
 
 
 def load_simulation_scene(path) -> SimulationScene:
