@@ -22,10 +22,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import sys
 import tempfile
-import time
 
 import numpy as np
 import xarray as xr
@@ -35,14 +33,8 @@ from sprag_atlas.models import boundaries, evaluate_grid
 from sprag_atlas.models import regimes as R
 from sprag_atlas.scenes import build_scene
 
-
-def median_time(fn, repeat):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+sys.path.insert(0, os.path.dirname(__file__))
+from bench_kernels import median_time  # noqa: E402  (one timing helper for the benchmarks)
 
 
 def dtype_trade(repeat):

@@ -15,6 +15,8 @@ from __future__ import annotations
 from numba import njit
 
 U = 2.0**-53
+#: returned by certain_sign for a value computed exactly as zero
+EXACT_ZERO = 2
 _SAFETY = 1.0 + 1e-12  # covers the rounding of the error bounds themselves
 _TINY = 1e-290  # below this the standard model fails (subnormals): never decide there
 
@@ -48,9 +50,6 @@ def certain_sign(v, e):
     if v < -bound and v < -_TINY:
         return -1
     if v == 0.0 and e == 0.0:
-        return 2  # exactly zero, exactly computed
+        return EXACT_ZERO  # exactly zero, exactly computed
     return 0
 
-
-#: returned by certain_sign for a value computed exactly as zero
-EXACT_ZERO = 2

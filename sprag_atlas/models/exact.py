@@ -154,16 +154,3 @@ def leading_root_is_real(coef) -> bool:
         lead = max(r.real for r in roots)
         top = [r for r in roots if abs(r.real - lead) <= tiny]
         return all(abs(r.imag) <= tiny for r in top)
-
-
-def roots_2d_reference(kind, g, mu0, sigma, beta, gamma, dps: int = 50):
-    """The four roots at ``dps`` digits, sorted by descending real then imaginary part."""
-    x, coef, s2v = characteristic_2d(kind, g, mu0, sigma, beta, gamma)
-    a0, a1, a2, a3 = coef
-    with mpmath.workdps(dps + 20):
-        roots = mpmath.polyroots(
-            [_mpf(a0), _mpf(a1), _mpf(a2), _mpf(a3), 1],
-            maxsteps=400, extraprec=4 * dps + 200, asc=True,
-        )
-        roots = [mpmath.mpc(r) for r in roots]
-        return sorted(roots, key=lambda r: (-r.real, -r.imag))

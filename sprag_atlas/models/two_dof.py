@@ -52,7 +52,7 @@ import numpy as np
 from numba import njit
 
 from . import regimes as R
-from .criteria import U, add, certain_sign, mul, scale
+from .criteria import EXACT_ZERO, U, add, certain_sign, mul, scale
 from .geometry import GEOMETRY_ERROR_ULPS
 from .one_dof import ILL_CONDITIONED_KAPPA
 from .roots import quartic_roots, refine_factors, roots_from_factors
@@ -91,7 +91,7 @@ def mode_coupling_discriminant(sigma, gamma, c2, epsc2, epsc2_err):
 def coupling_sign(mu0, gamma, sc):
     """Certain sign of C = K12*K21, i.e. of sc*(sc + mu0*gamma); 0 if undecided, 2 if zero."""
     if sc == 0.0:
-        return 2  # the sign of the computed sc is exact (see geometry); zero is exact
+        return EXACT_ZERO  # the sign of the computed sc is exact (see geometry)
     if sc > 0.0:
         return 1
     m, em = mul(mu0, 0.0, gamma, 0.0)
@@ -99,8 +99,8 @@ def coupling_sign(mu0, gamma, sc):
     s = certain_sign(v, e)
     if s == 0:
         return 0
-    if s == 2:
-        return 2
+    if s == EXACT_ZERO:
+        return EXACT_ZERO
     return -s  # sc < 0
 
 
@@ -309,7 +309,7 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
     none = (NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN)
     s2v, s2e = sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, epsc2_err)
     sg = certain_sign(s2v, s2e)
-    if sg == -1 or sg == 2:
+    if sg == -1 or sg == EXACT_ZERO:
         return R.NO_STEADY_SLIDING, NAN, 0, False, none
     if sg == 0 and not s2v > 0.0:
         return R.UNDECIDED, NAN, 1, False, none
@@ -328,7 +328,7 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
             cs = coupling_sign(mu0, gamma, sc)
             if cs == -1:
                 code = R.SPIRAL_OUT
-            elif cs == 2:
+            elif cs == EXACT_ZERO:
                 code = R.MARGINAL
     kappa_a0 = (sigma * gamma + gamma * scale_epsc2 + sigma * s2) * abs(inv_s2) + 2.0
     if code == R.UNDECIDED and sg == 1 and beta != 0.0:
