@@ -219,8 +219,9 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
     if model == "static":
         grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, inner, regime, nl, want_nl)
     elif model == "1d":
-        grid_1d(kind, *vals, dim_arr, shape_arr, inner, regime, rre, rim, growth, freq, nl,
-                ill, want_roots, want_nl)
+        # the (n, 2) root arrays go in flattened: stride-2 stores the kernel vectorises
+        grid_1d(kind, *vals, dim_arr, shape_arr, inner, regime, rre.reshape(-1),
+                rim.reshape(-1), growth, freq, nl, ill, want_roots, want_nl)
     else:
         grid_2d(kind, *vals, dim_arr, shape_arr, inner, regime, rre, rim, growth, freq, nl,
                 ill, want_roots, want_nl)

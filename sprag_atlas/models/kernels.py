@@ -26,12 +26,12 @@ from . import regimes as R
 from .geometry import geometry
 from .one_dof import (
     OUT_CODE,
+    OUT_ILL,
     OUT_IM0,
-    OUT_KAPPA,
     OUT_NL,
     OUT_RE0,
     OUT_RE1,
-    ill_conditioned,
+    ROWS_1D,
     row_1d_full,
     row_1d_regime,
 )
@@ -40,6 +40,9 @@ from .two_dof import point_2d_geometry
 
 NDIM = 5
 FIXED = NDIM  # the index slot that stays 0
+#: points per tile of a row: the tile's input rows stay in the L1 cache
+TILE = 512
+ROWS_ALL = tuple(range(10))
 _OPTS = dict(nogil=True, cache=True, error_model="numpy")
 
 
@@ -75,32 +78,35 @@ def geometry_table(kind, gv, mv, paired):
 
 
 @njit(**_OPTS)
-def _fill_rows(table, vals, dims, idx, inner, length, rows):
-    """Lay out one row's inputs: rows[0:6] geometry, rows[6] mu0, rows[7:] sigma, beta, gamma."""
+def _fill_rows(table, vals, dims, idx, inner, start, count, rows, wanted):
+    """Lay out the inputs of points start..start+count of one row, as rows[q, 0:count]:
+    q = 0..5 geometry, 6 mu0, 7.. sigma, beta, gamma; only the rows in ``wanted``."""
     dg = dims[0]
     dm = dims[1]
     paired = table.shape[2] == 1 and dg == dm and dg != FIXED
-    ig = idx[dg]
-    im = idx[dm]
-    for j in range(length):
-        if dg == inner:
-            ig = j
-        if dm == inner:
-            im = j
-        rows[6, j] = vals[1][im]
-        if paired:
-            im = 0
-        for q in range(6):
-            rows[q, j] = table[q, ig, im]
-    for p in range(2, len(vals)):
-        v = vals[p]
-        if dims[p] == inner:
-            for j in range(length):
-                rows[5 + p, j] = v[j]
+    for q in wanted:
+        if q < 6:
+            ig = idx[dg]
+            im = 0 if paired else idx[dm]
+            if dg == inner:
+                for j in range(count):
+                    rows[q, j] = table[q, start + j, 0 if paired else im]
+            elif dm == inner:
+                for j in range(count):
+                    rows[q, j] = table[q, ig, start + j]
+            else:
+                c = table[q, ig, im]
+                for j in range(count):
+                    rows[q, j] = c
         else:
-            c = v[idx[dims[p]]]
-            for j in range(length):
-                rows[5 + p, j] = c
+            v = vals[q - 5]
+            if dims[q - 5] == inner:
+                for j in range(count):
+                    rows[q, j] = v[start + j]
+            else:
+                c = v[idx[dims[q - 5]]]
+                for j in range(count):
+                    rows[q, j] = c
 
 
 @njit(**_OPTS)
@@ -140,41 +146,53 @@ def grid_static(kind, gv, mv, dims, shape, inner, regime, nl, want_nl):
 
 
 @njit(**_OPTS)
+def _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
+              want_roots, want_nl):
+    """Copy one computed tile into the outputs from index ``base`` on: one loop per
+    output array, each a plain (vectorised) copy; the roots arrays are flattened (n, 2)."""
+    for j in range(count):
+        regime[base + j] = np.int8(out[OUT_CODE, j])
+    if want_nl:
+        for j in range(count):
+            nl[base + j] = out[OUT_NL, j]
+    if want_roots:
+        for j in range(count):
+            roots_re[2 * (base + j)] = out[OUT_RE0, j]
+            roots_re[2 * (base + j) + 1] = out[OUT_RE1, j]
+        for j in range(count):
+            roots_im[2 * (base + j)] = out[OUT_IM0, j]
+            roots_im[2 * (base + j) + 1] = 0.0 - out[OUT_IM0, j]
+        for j in range(count):
+            growth[base + j] = out[OUT_RE0, j]
+        for j in range(count):
+            freq[base + j] = abs(out[OUT_IM0, j])
+        for j in range(count):
+            ill[base + j] = np.int8(out[OUT_ILL, j])
+
+
+@njit(**_OPTS)
 def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im, growth,
             freq, nl, ill, want_roots, want_nl):
-    """Fill regime[n] (and roots[n, 2], growth, frequency, ill[n], N/L[n] when asked)."""
+    """Fill regime[n] (and the flattened roots[2 n], growth, frequency, ill[n], N/L[n]
+    when asked), tile by tile of each row."""
     n = regime.shape[0]
     table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
     vals = (gv, mv, sv, bv)
     length = shape[inner]
-    rows = np.empty((10, length))
-    out = np.empty((6, length))
+    rows = np.empty((10, min(length, TILE)))
+    out = np.empty((6, min(length, TILE)))
     idx = np.zeros(NDIM + 1, np.int64)
     base = 0
     while base < n:
-        _fill_rows(table, vals, dims, idx, inner, length, rows)
-        if want_roots:
-            row_1d_full(rows, out, length)
-        else:
-            row_1d_regime(rows, out, length)
-        # scatter the row buffer into the outputs: simple copy loops
-        for j in range(length):
-            regime[base + j] = np.int8(out[OUT_CODE, j])
-        if want_nl:
-            for j in range(length):
-                nl[base + j] = out[OUT_NL, j]
-        if want_roots:
-            for j in range(length):
-                i = base + j
-                re0 = out[OUT_RE0, j]
-                im0 = out[OUT_IM0, j]
-                roots_re[i, 0] = re0
-                roots_re[i, 1] = out[OUT_RE1, j]
-                roots_im[i, 0] = im0
-                roots_im[i, 1] = 0.0 - im0
-                growth[i] = re0
-                freq[i] = abs(im0)
-                ill[i] = ill_conditioned(regime[i], out[OUT_KAPPA, j])
+        for start in range(0, length, TILE):
+            count = min(TILE, length - start)
+            _fill_rows(table, vals, dims, idx, inner, start, count, rows, ROWS_1D)
+            if want_roots:
+                row_1d_full(rows, out, count)
+            else:
+                row_1d_regime(rows, out, count)
+            _store_1d(out, count, base + start, regime, roots_re, roots_im, growth, freq,
+                      nl, ill, want_roots, want_nl)
         base += length
         if not _next_row(idx, shape, inner):
             break
@@ -188,42 +206,52 @@ def grid_2d(kind, gv, mv, sv, bv, cv, dims, shape, inner, regime, roots_re, root
     table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
     vals = (gv, mv, sv, bv, cv)
     length = shape[inner]
-    rows = np.empty((10, length))
+    rows = np.empty((10, min(length, TILE)))
     idx = np.zeros(NDIM + 1, np.int64)
     base = 0
     while base < n:
-        _fill_rows(table, vals, dims, idx, inner, length, rows)
-        for j in range(length):
-            code, ratio, bad, has_roots, z = point_2d_geometry(
-                rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j], rows[5, j],
-                rows[6, j], rows[7, j], rows[8, j], rows[9, j], want_roots,
-            )
-            i = base + j
-            regime[i] = code
-            if want_nl:
-                nl[i] = ratio
-            if want_roots:
-                if has_roots:
-                    roots_re[i, 0] = z[0]
-                    roots_im[i, 0] = z[1]
-                    roots_re[i, 1] = z[2]
-                    roots_im[i, 1] = z[3]
-                    roots_re[i, 2] = z[4]
-                    roots_im[i, 2] = z[5]
-                    roots_re[i, 3] = z[6]
-                    roots_im[i, 3] = z[7]
-                    growth[i] = z[0]
-                    freq[i] = abs(z[1])
-                else:
-                    for k in range(4):
-                        roots_re[i, k] = np.nan
-                        roots_im[i, k] = np.nan
-                    growth[i] = np.nan
-                    freq[i] = np.nan
-                ill[i] = bad
+        for start in range(0, length, TILE):
+            count = min(TILE, length - start)
+            _fill_rows(table, vals, dims, idx, inner, start, count, rows, ROWS_ALL)
+            _tile_2d(rows, count, base + start, regime, roots_re, roots_im, growth, freq, nl,
+                     ill, want_roots, want_nl)
         base += length
         if not _next_row(idx, shape, inner):
             break
+
+
+@njit(**_OPTS)
+def _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
+             want_roots, want_nl):
+    """The 2-DOF model, point by point, over one tile of input rows."""
+    for j in range(count):
+        code, ratio, bad, has_roots, z = point_2d_geometry(
+            rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j], rows[5, j],
+            rows[6, j], rows[7, j], rows[8, j], rows[9, j], want_roots,
+        )
+        i = base + j
+        regime[i] = code
+        if want_nl:
+            nl[i] = ratio
+        if want_roots:
+            if has_roots:
+                roots_re[i, 0] = z[0]
+                roots_im[i, 0] = z[1]
+                roots_re[i, 1] = z[2]
+                roots_im[i, 1] = z[3]
+                roots_re[i, 2] = z[4]
+                roots_im[i, 2] = z[5]
+                roots_re[i, 3] = z[6]
+                roots_im[i, 3] = z[7]
+                growth[i] = z[0]
+                freq[i] = abs(z[1])
+            else:
+                for k in range(4):
+                    roots_re[i, k] = np.nan
+                    roots_im[i, k] = np.nan
+                growth[i] = np.nan
+                freq[i] = np.nan
+            ill[i] = bad
 
 
 def undecided_indices(regime: np.ndarray) -> np.ndarray:

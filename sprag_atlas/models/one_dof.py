@@ -100,25 +100,27 @@ def criteria_1d(c2, epsc2, epsc2_err, sigma, beta):
     return code, s1, a
 
 
-# rows of the input buffer (see kernels._fill_rows) and of the output buffer
+# rows of the input buffer (see kernels._fill_rows)
 ROW_C2, ROW_SC, ROW_S2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_MU0, ROW_SIGMA, ROW_BETA, ROW_GAMMA = range(10)
-OUT_CODE, OUT_NL, OUT_RE0, OUT_RE1, OUT_IM0, OUT_KAPPA = range(6)
+#: the input rows the 1-DOF model reads
+ROWS_1D = (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_SIGMA, ROW_BETA)
 
 
-@njit(nogil=True, cache=True, inline="always")
-def ill_conditioned(code, kappa):
-    """1 where a root's relative condition number exceeds ILL_CONDITIONED_KAPPA (or is
-    NaN) or the label needed exact arbitration; 0 where there is no steady sliding."""
-    if code == R.NO_STEADY_SLIDING:
-        return 0
-    if code == R.UNDECIDED or not kappa <= ILL_CONDITIONED_KAPPA:
-        return 1
-    return 0
+#: rows of the output tile the row functions write (see kernels.grid_1d)
+OUT_CODE, OUT_NL, OUT_RE0, OUT_RE1, OUT_IM0, OUT_ILL = range(6)
+
+
+# The row functions compute one tile of points into a small (6, tile) scratch array in
+# one loop that LLVM vectorises; kernels.grid_1d then copies each output out with its
+# own loop.  (One loop storing straight into all seven output arrays is not
+# vectorised: LLVM gives up on the run-time alias checks between so many arrays.)
+# For vectorisation every store is unconditional, selections are arithmetic selects
+# and logic is bitwise (& |, never and/or).
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def row_1d_regime(rows, out, n):
-    """Labels and N/L for one row: out[OUT_CODE], out[OUT_NL] (branch-free, vectorised)."""
+    """Labels and N/L (Eq. 17) of one tile: out[OUT_CODE], out[OUT_NL]."""
     for j in range(n):
         code, s1, a = criteria_1d(rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j],
                                   rows[ROW_SIGMA, j], rows[ROW_BETA, j])
@@ -128,50 +130,61 @@ def row_1d_regime(rows, out, n):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_full(rows, out, n):
-    """Labels, N/L, both roots of Eq. 38 and their condition number for one row.
+def _roots_1d(c2, epsc2, err, scale, sigma, beta):
+    """code, N/L, both roots of Eq. 38 (re0 >= re1, im0 >= 0) and the ill-conditioning flag.
 
-    Both root formulas are evaluated and the one the exact label asks for is kept, so
-    the roots never contradict the label; the loop is branch-free and vectorised.
+    Both root formulas share their divisions and square roots, and the one the exact
+    label asks for is selected, so the roots never contradict the label.  Four
+    divisions and two square roots a point: the kernel's cost on this hardware.
     """
+    code, s1, a = criteria_1d(c2, epsc2, err, sigma, beta)
+    exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
+    inv = 1.0 / s1
+    ratio = a * inv  # N/L = (1 + delta)/(1 + eps delta), Eq. 17
+    e = s1 / sigma  # E = 1 + eps delta
+    b = beta * ratio  # b = beta (1 + delta)/(1 + eps delta)
+    rt = math.sqrt(e)
+    ab = abs(b)
+    h = 0.5 * ab
+    use_real = (code == R.SOURCE) | (code == R.SINK) | ((code == R.UNDECIDED) & (h >= rt))
+    # real pair (|b|/2 >= sqrt E): sqrt(b^2 - 4E) = |b| sqrt(1 - x^2), x = sqrt(E)/(|b|/2);
+    # complex pair: Im = sqrt(E) sqrt(1 - x^2), x = (|b|/2)/sqrt(E).  x <= 1 in either
+    # case, so neither b^2 nor 4E is formed and nothing overflows.
+    x = (rt if use_real else h) / (h if use_real else rt)
+    root = math.sqrt(max(1.0 - x * x, 0.0))
+    sq = ab * root
+    im = rt * root
+    q = -0.5 * (b + math.copysign(sq, b))  # larger-magnitude real root, no cancellation
+    r = e / q  # the other, from the product of the roots
+    re = 0.0 - 0.5 * b  # +0.0 at beta = 0
+    re0 = max(q, r) if use_real else re
+    re1 = min(q, r) if use_real else re
+    im0 = 0.0 if use_real else im
+    # relative condition numbers d lambda = -(lambda db + dE)/(2 lambda + b), with the
+    # conditioning of E = S1/sigma (ke) and of b (kb) with respect to the inputs;
+    # kappa = max over the two roots = (m |b| kb + E ke)/(m gap) at the smaller |root| m
+    # (|root| = sqrt E for a complex pair), compared without dividing
+    gap = sq if use_real else 2.0 * im
+    m = min(abs(q), abs(r)) if use_real else rt
+    ke = (sigma + scale) * inv + 1.0
+    kb = ke + 2.0
+    well = (m * ab * kb + e * ke) <= ILL_CONDITIONED_KAPPA * (m * gap)
+    flag = ((code == R.UNDECIDED) | (not well)) & (code != R.NO_STEADY_SLIDING)
+    return (code, ratio if exists else NAN, re0 if exists else NAN,
+            re1 if exists else NAN, im0 if exists else NAN, flag)
+
+
+@njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def row_1d_full(rows, out, n):
+    """Labels, N/L, both roots of Eq. 38 (re0 >= re1, im0 >= 0) and the
+    ill-conditioning flag of one tile, into out[OUT_*]."""
     for j in range(n):
-        sigma = rows[ROW_SIGMA, j]
-        beta = rows[ROW_BETA, j]
-        code, s1, a = criteria_1d(rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j],
-                                  sigma, beta)
-        exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
-        e = s1 / sigma  # 1 + eps delta
-        b = beta * (a / s1)  # beta (1 + delta)/(1 + eps delta)
-        rt = math.sqrt(e)
-        # real pair: sqrt(D) = |b| sqrt(1 - 4E/b^2) without forming b^2; q, then E/q
-        ab = abs(b)
-        t = (4.0 * e / ab) / ab
-        sq = ab * math.sqrt(max(1.0 - t, 0.0))
-        q = -0.5 * (b + math.copysign(sq, b))
-        r = e / q
-        # complex pair: -b/2 +- i sqrt(E) sqrt(1 - (b/(2 sqrt E))^2)
-        half = 0.5 * b
-        w = half / rt
-        im = rt * math.sqrt(max(1.0 - w * w, 0.0))
-        re = 0.0 - half  # +0.0 at beta = 0
-        use_real = (code == R.SOURCE) | (code == R.SINK) | ((code == R.UNDECIDED) & (ab * 0.5 >= rt))
-        re0 = max(q, r) if use_real else re
-        re1 = min(q, r) if use_real else re
-        im0 = 0.0 if use_real else im
-        gap = sq if use_real else 2.0 * im
-        m0 = abs(re0) if use_real else math.sqrt(re * re + im * im)
-        m1 = abs(re1) if use_real else m0
-        # relative condition numbers: d lambda = -(lambda db + dE)/(2 lambda + b), with
-        # the conditioning of E = S1/sigma and of b with respect to the inputs
-        ke = (sigma + rows[ROW_SCALE, j]) / s1 + 1.0
-        kb = ke + 2.0
-        k0 = (m0 * ab * kb + e * ke) / (m0 * gap)
-        k1 = (m1 * ab * kb + e * ke) / (m1 * gap)
+        code, ratio, re0, re1, im0, flag = _roots_1d(
+            rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j], rows[ROW_SCALE, j],
+            rows[ROW_SIGMA, j], rows[ROW_BETA, j])
         out[OUT_CODE, j] = code
-        out[OUT_NL, j] = a / s1 if exists else NAN
-        out[OUT_RE0, j] = re0 if exists else NAN
-        out[OUT_RE1, j] = re1 if exists else NAN
-        out[OUT_IM0, j] = im0 if exists else NAN
-        # the flag itself is set in the scatter loop: a boolean formed here stops LLVM
-        # from vectorising this loop
-        out[OUT_KAPPA, j] = max(k0, k1)
+        out[OUT_NL, j] = ratio
+        out[OUT_RE0, j] = re0
+        out[OUT_RE1, j] = re1
+        out[OUT_IM0, j] = im0
+        out[OUT_ILL, j] = flag
