@@ -7,10 +7,12 @@ it is fixed (``dims[p] == FIXED``).
 
 The geometry (cos^2, sin cos, ... of :mod:`.geometry`) depends only on the
 geometry value and mu0, so it is tabulated once per block over those two axes:
-no trigonometry or hypot in the per-point loop.  The block is then walked row by
-row along its last dimension; each row's parameters are laid out in contiguous
-buffers and the model's row function runs over them -- for the 1-DOF model a
-branch-free loop that LLVM vectorises.  Every point goes through the same
+no trigonometry or hypot in the per-point loop.  The block is then walked in C
+order, in tiles of TILE consecutive points (one or more rows of its last varying
+dimension, or parts of one): each tile's parameters are laid out in a small
+(10, TILE) array that stays in the L1 cache, the model's row function runs over
+it -- for the 1-DOF model a branch-free loop that LLVM vectorises -- and each
+output is copied out by its own plain loop.  Every point goes through the same
 arithmetic whatever the block's shape, so a sub-block gives bit-identical values
 to the same slice of a larger block.  Nothing is allocated per point, no Python
 object is touched, and the GIL is released: a Dask thread pool runs blocks in
@@ -78,35 +80,40 @@ def geometry_table(kind, gv, mv, paired):
 
 
 @njit(**_OPTS)
-def _fill_rows(table, vals, dims, idx, inner, start, count, rows, wanted):
-    """Lay out the inputs of points start..start+count of one row, as rows[q, 0:count]:
-    q = 0..5 geometry, 6 mu0, 7.. sigma, beta, gamma; only the rows in ``wanted``."""
+def _fill_rows(table, vals, dims, idx, inner, start, count, rows, at, wanted):
+    """Lay out the inputs of points start..start+count of the row at ``idx`` as
+    rows[q, at:at+count]: q = 0..5 geometry, 6 mu0, 7.. sigma, beta, gamma; only the
+    rows in ``wanted``."""
     dg = dims[0]
     dm = dims[1]
     paired = table.shape[2] == 1 and dg == dm and dg != FIXED
+    # unsigned indices: numba adds no negative-index wraparound to them, which keeps
+    # these short copy loops cheap and vectorised (rows can be only a few points long)
+    u0 = np.uint64(at)
+    s0 = np.uint64(start)
     for q in wanted:
         if q < 6:
             ig = idx[dg]
             im = 0 if paired else idx[dm]
             if dg == inner:
-                for j in range(count):
-                    rows[q, j] = table[q, start + j, 0 if paired else im]
+                for j in range(np.uint64(count)):
+                    rows[q, u0 + j] = table[q, s0 + j, im]
             elif dm == inner:
-                for j in range(count):
-                    rows[q, j] = table[q, ig, start + j]
+                for j in range(np.uint64(count)):
+                    rows[q, u0 + j] = table[q, ig, s0 + j]
             else:
                 c = table[q, ig, im]
-                for j in range(count):
-                    rows[q, j] = c
+                for j in range(np.uint64(count)):
+                    rows[q, u0 + j] = c
         else:
             v = vals[q - 5]
             if dims[q - 5] == inner:
-                for j in range(count):
-                    rows[q, j] = v[start + j]
+                for j in range(np.uint64(count)):
+                    rows[q, u0 + j] = v[s0 + j]
             else:
                 c = v[idx[dims[q - 5]]]
-                for j in range(count):
-                    rows[q, j] = c
+                for j in range(np.uint64(count)):
+                    rows[q, u0 + j] = c
 
 
 @njit(**_OPTS)
@@ -120,6 +127,25 @@ def _next_row(idx, shape, inner):
         idx[k] = 0
         k -= 1
     return False
+
+
+@njit(**_OPTS)
+def _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, wanted):
+    """Lay out the inputs of the next tile of up to TILE consecutive points (C order),
+    the first at index ``pos[0]`` of the row at ``idx``; rows may be shorter than a
+    tile, so a tile can span several.  Advances ``idx`` and ``pos``; returns the count."""
+    length = shape[inner]
+    t = 0
+    while t < TILE and pos[1] == 0:
+        seg = min(TILE - t, length - pos[0])
+        _fill_rows(table, vals, dims, idx, inner, pos[0], seg, rows, t, wanted)
+        t += seg
+        pos[0] += seg
+        if pos[0] == length:
+            pos[0] = 0
+            if not _next_row(idx, shape, inner):
+                pos[1] = 1  # the block is done
+    return t
 
 
 @njit(**_OPTS)
@@ -148,54 +174,55 @@ def grid_static(kind, gv, mv, dims, shape, inner, regime, nl, want_nl):
 @njit(**_OPTS)
 def _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
               want_roots, want_nl):
-    """Copy one computed tile into the outputs from index ``base`` on: one loop per
-    output array, each a plain (vectorised) copy; the roots arrays are flattened (n, 2)."""
-    for j in range(count):
-        regime[base + j] = np.int8(out[OUT_CODE, j])
+    """Copy one computed tile into the outputs from index ``base`` on: one plain,
+    vectorised loop per output array (unsigned indices, as in _fill_rows); the roots
+    arrays are flattened (n, 2)."""
+    b0 = np.uint64(base)
+    n = np.uint64(count)
+    two = np.uint64(2)
+    one = np.uint64(1)
+    for j in range(n):
+        regime[b0 + j] = np.int8(out[OUT_CODE, j])
     if want_nl:
-        for j in range(count):
-            nl[base + j] = out[OUT_NL, j]
+        for j in range(n):
+            nl[b0 + j] = out[OUT_NL, j]
     if want_roots:
-        for j in range(count):
-            roots_re[2 * (base + j)] = out[OUT_RE0, j]
-            roots_re[2 * (base + j) + 1] = out[OUT_RE1, j]
-        for j in range(count):
-            roots_im[2 * (base + j)] = out[OUT_IM0, j]
-            roots_im[2 * (base + j) + 1] = 0.0 - out[OUT_IM0, j]
-        for j in range(count):
-            growth[base + j] = out[OUT_RE0, j]
-        for j in range(count):
-            freq[base + j] = abs(out[OUT_IM0, j])
-        for j in range(count):
-            ill[base + j] = np.int8(out[OUT_ILL, j])
+        for j in range(n):
+            roots_re[two * (b0 + j)] = out[OUT_RE0, j]
+            roots_re[two * (b0 + j) + one] = out[OUT_RE1, j]
+        for j in range(n):
+            roots_im[two * (b0 + j)] = out[OUT_IM0, j]
+            roots_im[two * (b0 + j) + one] = 0.0 - out[OUT_IM0, j]
+        for j in range(n):
+            growth[b0 + j] = out[OUT_RE0, j]
+        for j in range(n):
+            freq[b0 + j] = abs(out[OUT_IM0, j])
+        for j in range(n):
+            ill[b0 + j] = np.int8(out[OUT_ILL, j])
 
 
 @njit(**_OPTS)
 def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im, growth,
             freq, nl, ill, want_roots, want_nl):
     """Fill regime[n] (and the flattened roots[2 n], growth, frequency, ill[n], N/L[n]
-    when asked), tile by tile of each row."""
+    when asked), tile by tile."""
     n = regime.shape[0]
     table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
     vals = (gv, mv, sv, bv)
-    length = shape[inner]
-    rows = np.empty((10, min(length, TILE)))
-    out = np.empty((6, min(length, TILE)))
+    rows = np.empty((10, TILE))
+    out = np.empty((6, TILE))
     idx = np.zeros(NDIM + 1, np.int64)
+    pos = np.zeros(2, np.int64)  # index within the row; 1 once the block is done
     base = 0
     while base < n:
-        for start in range(0, length, TILE):
-            count = min(TILE, length - start)
-            _fill_rows(table, vals, dims, idx, inner, start, count, rows, ROWS_1D)
-            if want_roots:
-                row_1d_full(rows, out, count)
-            else:
-                row_1d_regime(rows, out, count)
-            _store_1d(out, count, base + start, regime, roots_re, roots_im, growth, freq,
-                      nl, ill, want_roots, want_nl)
-        base += length
-        if not _next_row(idx, shape, inner):
-            break
+        count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_1D)
+        if want_roots:
+            row_1d_full(rows, out, count)
+        else:
+            row_1d_regime(rows, out, count)
+        _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
+                  want_roots, want_nl)
+        base += count
 
 
 @njit(**_OPTS)
@@ -205,19 +232,15 @@ def grid_2d(kind, gv, mv, sv, bv, cv, dims, shape, inner, regime, roots_re, root
     n = regime.shape[0]
     table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
     vals = (gv, mv, sv, bv, cv)
-    length = shape[inner]
-    rows = np.empty((10, min(length, TILE)))
+    rows = np.empty((10, TILE))
     idx = np.zeros(NDIM + 1, np.int64)
+    pos = np.zeros(2, np.int64)
     base = 0
     while base < n:
-        for start in range(0, length, TILE):
-            count = min(TILE, length - start)
-            _fill_rows(table, vals, dims, idx, inner, start, count, rows, ROWS_ALL)
-            _tile_2d(rows, count, base + start, regime, roots_re, roots_im, growth, freq, nl,
-                     ill, want_roots, want_nl)
-        base += length
-        if not _next_row(idx, shape, inner):
-            break
+        count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_ALL)
+        _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
+                 want_roots, want_nl)
+        base += count
 
 
 @njit(**_OPTS)
