@@ -10,8 +10,9 @@ worker thread), so memory is bounded by the block size, not by the grid size.
 Schedulers:
 
 * local (default): Dask's threaded scheduler on a pool of ``workers`` threads (the
-  compiled kernels release the GIL). Blocks go to Dask in windows of
-  ``2 * workers``; the next window computes while the main thread writes the last.
+  compiled kernels release the GIL). Blocks go to Dask in windows of ``workers``
+  blocks, two windows in flight on the same pool, so the workers never wait at a
+  window's end; the main thread writes finished windows meanwhile.
 * ``scheduler="tcp://host:port"``: a :class:`dask.distributed.Client` on that
   scheduler; blocks are submitted as futures, at most ``2 *`` the cluster's thread
   count at a time, and written in completion order.
@@ -22,6 +23,7 @@ depend on the block size, the worker count or the scheduler: bit for bit.
 
 from __future__ import annotations
 
+import collections
 import itertools
 import queue
 import sys
@@ -125,32 +127,49 @@ def _run_local(
     scene: Scene, blocks: Iterator[Block], dtype: str, workers: int,
     recycled: "queue.SimpleQueue | None" = None,
 ) -> Iterator[tuple[Block, dict]]:
-    """Dask threaded scheduler, windows of 2*workers blocks, one window computing ahead.
+    """Dask's threaded scheduler on one pool of ``workers`` threads, windows of
+    ``workers`` blocks, two windows in flight.
 
-    Results already written come back through ``recycled`` and their arrays are
-    reused by later blocks (fresh pages cost as much as the kernels' own writes)."""
-    import dask
+    Each window is one ``dask.compute``; the next window's tasks are already queued
+    on the shared pool when a window's last block finishes, so no worker idles at
+    the window boundary.  Results are yielded in block order.  Results already
+    written come back through ``recycled`` and their arrays are reused by later
+    blocks (fresh pages cost as much as the kernels' own writes)."""
+    from dask.threaded import get
 
-    window = 2 * workers
+    window = workers
+    depth = 2
+    serial = itertools.count()
 
-    def compute(batch: list[Block]) -> list[dict]:
-        tasks = [dask.delayed(evaluate_block, pure=False)(*_block_args(scene, ix, dtype), recycled)
-                 for ix in batch]
-        return list(dask.compute(*tasks, scheduler="threads", pool=pool))
+    def compute(batch: list[Block]) -> list:
+        # a plain task graph for the threaded scheduler: one task a block, no
+        # dependencies (dask.delayed + dask.compute costs ~1 ms a window more, all of it
+        # under the GIL)
+        w = next(serial)
+        keys = [("sprag-block", w, i) for i in range(len(batch))]
+        graph = {key: (evaluate_block, *_block_args(scene, ix, dtype), recycled)
+                 for key, ix in zip(keys, batch)}
+        return get(graph, keys, pool=pool)
 
     with ThreadPoolExecutor(workers, thread_name_prefix="sprag-worker") as pool, ThreadPoolExecutor(
-        1, thread_name_prefix="sprag-driver"
+        depth, thread_name_prefix="sprag-driver"
     ) as driver:
-        batch = list(itertools.islice(blocks, window))
-        pending = driver.submit(compute, batch) if batch else None
-        while pending is not None:
-            results = pending.result()
-            done = batch
+        pending: collections.deque = collections.deque()
+
+        def submit_next() -> None:
             batch = list(itertools.islice(blocks, window))
-            pending = driver.submit(compute, batch) if batch else None
-            for ix, res in zip(done, results):
+            if batch:
+                pending.append((batch, driver.submit(compute, batch)))
+
+        for _ in range(depth):
+            submit_next()
+        while pending:
+            batch, fut = pending.popleft()
+            results = fut.result()
+            submit_next()
+            for ix, res in zip(batch, results):
                 yield ix, res
-            del results, done
+            del results, batch
 
 
 #: how long to wait for a dask.distributed scheduler to answer
