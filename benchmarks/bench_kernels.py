@@ -10,14 +10,16 @@ and compared with:
 * ``np.linalg.eigvals`` on the stacked state matrices of the same grid (2x2 for 1-DOF,
   4x4 for 2-DOF), timed on every k-th point of the grid (k chosen so the baseline takes
   a few seconds) and quoted per point;
-* for the 1-DOF full case, a numpy fill (``np.full``, one thread) of the same output
-  arrays the kernel writes (regime, both roots, growth rate, frequency,
-  ill-conditioning): freshly allocated, as a sweep allocates each block's outputs,
-  and, stricter, into arrays whose pages are already touched;
+* for the 1-DOF full case, a numpy fill of the same output arrays the kernel writes
+  (regime, both roots, growth rate, frequency, ill-conditioning): into arrays whose
+  pages are already touched, one thread (the issue's baseline); freshly allocated
+  (``np.full``); and pre-touched with two threads, the memory floor of this machine;
 * for the 2-DOF regime-only case, the full 2-DOF case (labels must be identical).
 
-Times are medians over ``--repeat`` runs; machines here are noisy.  The targets of
-the "fast and exact" issue are printed beside each figure.
+The 2-worker/1-worker scaling is also measured on a 10x larger 1-DOF grid, where
+the pipeline's start-up and its last block weigh less.  Times are medians over
+``--repeat`` rounds in which the contenders take turns (machines here are noisy).
+The targets of the "fast and exact" issue are printed beside each figure.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import math
 import statistics
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -57,6 +60,43 @@ def median_time(fn, repeat):
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def interleaved_medians(fns, repeat):
+    """Median times of several functions run in turn, ``repeat`` rounds: on a noisy
+    machine a slow spell then hits every contender, not just one."""
+    times = [[] for _ in fns]
+    for _ in range(repeat):
+        for t, fn in zip(times, fns):
+            t0 = time.perf_counter()
+            fn()
+            t.append(time.perf_counter() - t0)
+    return [statistics.median(t) for t in times]
+
+
+def fill_baselines(n, repeat):
+    """Seconds for numpy to fill the arrays the 1-DOF full kernel writes for n points
+    (regime, both roots, growth rate, frequency, ill-conditioning): freshly allocated;
+    pre-touched, one thread; pre-touched, two threads (numpy releases the GIL)."""
+    shapes = [((n,), np.int8), ((n, 2), np.float64), ((n, 2), np.float64),
+              ((n,), np.float64), ((n,), np.float64), ((n,), np.int8)]
+
+    def fill_fresh():
+        for shp, dt in shapes:
+            np.full(shp, 1, dt)
+
+    bufs = [np.ones(shp, dt) for shp, dt in shapes]  # pages touched
+    halves = [part for b in bufs for part in np.array_split(b.reshape(-1), 2)]
+
+    def fill_touched():
+        for buf in bufs:
+            buf.fill(0)
+
+    with ThreadPoolExecutor(2) as pool:
+        def fill_touched_2t():
+            list(pool.map(lambda part: part.fill(0), halves))
+
+        return interleaved_medians([fill_fresh, fill_touched, fill_touched_2t], repeat)
 
 
 def grid(model, beta0, n):
@@ -130,9 +170,9 @@ def main(argv=None):
             for outputs in (("regime",), FULL):
                 axes, fixed = grid(model, beta0, n_target)
                 n = math.prod(len(v) for _, v in axes)
-                t2 = median_time(lambda: run_engine(model, axes, fixed, outputs, 2), args.repeat)
-                t1 = median_time(lambda: run_engine(model, axes, fixed, outputs, 1),
-                                 max(1, args.repeat // 2))
+                t2, t1 = interleaved_medians(
+                    [lambda: run_engine(model, axes, fixed, outputs, 2),
+                     lambda: run_engine(model, axes, fixed, outputs, 1)], args.repeat)
                 stride = max(1, n // (200_000 if model == "2d" else 2_000_000))
                 mats = state_matrices(model, axes, fixed, stride)
                 te = median_time(lambda: np.linalg.eigvals(mats), 3) / mats.shape[0] * n
@@ -142,30 +182,13 @@ def main(argv=None):
                            ratio_vs_eigvals=te / t2)
                 extra = ""
                 if model == "1d" and len(outputs) > 1:
-                    # the same output arrays as the kernel writes: regime, 2 complex roots,
-                    # growth rate, frequency, ill_conditioned
-                    shapes = [((n,), np.int8), ((n, 2), np.float64), ((n, 2), np.float64),
-                              ((n,), np.float64), ((n,), np.float64), ((n,), np.int8)]
-
-                    def fill_fresh():
-                        for shp, dt in shapes:
-                            np.full(shp, 1, dt)
-
-                    bufs = [np.ones(shp, dt) for shp, dt in shapes]  # pages touched
-
-                    def fill_touched():
-                        for buf in bufs:
-                            buf.fill(0)
-
-                    tf = median_time(fill_fresh, args.repeat)
-                    tt = median_time(fill_touched, args.repeat)
-                    del bufs
-                    rec["fill_fresh_seconds"] = tf
-                    rec["fill_touched_seconds"] = tt
-                    rec["compute_over_fill_fresh"] = t2 / tf
-                    rec["compute_over_fill_touched"] = t2 / tt
-                    extra = (f"compute/fill {t2 / tf:.2f} fresh arrays, {t2 / tt:.2f} pre-touched "
-                             "(target <= 2)")
+                    tf, tt, tt2 = fill_baselines(n, args.repeat)
+                    rec.update(fill_fresh_seconds=tf, fill_touched_seconds=tt,
+                               fill_touched_2threads_seconds=tt2,
+                               compute_over_fill_fresh=t2 / tf, compute_over_fill_touched=t2 / tt,
+                               compute_over_fill_touched_2threads=t2 / tt2)
+                    extra = (f"compute/fill {t2 / tt:.2f} (target <= 2; pre-touched arrays, one "
+                             f"thread), {t2 / tf:.2f} fresh arrays, {t2 / tt2:.2f} two-thread fill")
                 results[name] = rec
                 if model == "2d" and not beta0 and len(outputs) > 1:
                     reg = results.get("2d beta!=0 regime")
@@ -176,6 +199,18 @@ def main(argv=None):
                     extra += "; eigvals ratio target >= 20"
                 print(f"{name:38s} {n:10d} {n / t2 / 1e6:10.1f} {t1 / t2:6.2f} {te / t2:10.1f}  {extra}")
                 rows.append(rec)
+    # throughput scaling on a 10x larger grid, where start-up and the last block weigh less
+    axes_b, fixed_b = grid("1d", False, 10 * n_target)
+    nb = math.prod(len(v) for _, v in axes_b)
+    for outputs in (("regime",), FULL):
+        t2, t1 = interleaved_medians(
+            [lambda: run_engine("1d", axes_b, fixed_b, outputs, 2),
+             lambda: run_engine("1d", axes_b, fixed_b, outputs, 1)], max(2, args.repeat // 2))
+        label = "regime" if len(outputs) == 1 else "full"
+        print(f"1d beta!=0 {label} at {nb} points: {nb / t2 / 1e6:.1f} Mpts/s with 2 workers, "
+              f"2w/1w {t1 / t2:.2f} (target >= 1.7)")
+        results[f"1d beta!=0 {label} large"] = dict(points=nb, seconds_2w=t2, seconds_1w=t1,
+                                                    speedup_2w_over_1w=t1 / t2)
     # linear cost in the number of points: 1d regime-only at n and 10 n
     axes_s, fixed = grid("1d", False, n_target)
     axes_l, _ = grid("1d", False, 10 * n_target)
