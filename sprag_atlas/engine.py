@@ -27,6 +27,7 @@ import collections
 import itertools
 import queue
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
@@ -130,9 +131,9 @@ def _run_local(
     """Dask's threaded scheduler on one pool of ``workers`` threads, windows of
     ``workers`` blocks, two windows in flight.
 
-    Each window is one ``dask.compute``; the next window's tasks are already queued
-    on the shared pool when a window's last block finishes, so no worker idles at
-    the window boundary.  Results are yielded in block order.  Results already
+    Each window is one call of Dask's threaded scheduler (``dask.threaded.get``); the
+    next window's tasks are already queued on the shared pool when a window's last
+    block finishes, so no worker idles at the window boundary.  Results are yielded in block order.  Results already
     written come back through ``recycled`` and their arrays are reused by later
     blocks (fresh pages cost as much as the kernels' own writes)."""
     from dask.threaded import get
@@ -151,11 +152,10 @@ def _run_local(
                  for key, ix in zip(keys, batch)}
         return get(graph, keys, pool=pool)
 
-    with ThreadPoolExecutor(workers, thread_name_prefix="sprag-worker") as pool, ThreadPoolExecutor(
-        depth, thread_name_prefix="sprag-driver"
-    ) as driver:
-        pending: collections.deque = collections.deque()
-
+    pool = _pool("sprag-worker", workers)
+    driver = _pool("sprag-driver", depth)
+    pending: collections.deque = collections.deque()
+    try:
         def submit_next() -> None:
             batch = list(itertools.islice(blocks, window))
             if batch:
@@ -170,6 +170,30 @@ def _run_local(
             for ix, res in zip(batch, results):
                 yield ix, res
             del results, batch
+    finally:
+        # a run stopped early (an error while writing): wait for what is in flight, so
+        # no block of this run is still computing when the caller goes on
+        for _, fut in pending:
+            fut.cancel()
+        for _, fut in pending:
+            if not fut.cancelled():
+                fut.exception()
+
+
+_POOLS: dict[tuple[str, int], ThreadPoolExecutor] = {}
+_POOLS_LOCK = threading.Lock()
+
+
+def _pool(name: str, threads: int) -> ThreadPoolExecutor:
+    """A thread pool kept for the life of the process (as Dask keeps its default
+    pool): starting and joining threads for every sweep costs about 2 ms a run.
+    Idle threads cost nothing and end with the interpreter."""
+    with _POOLS_LOCK:
+        pool = _POOLS.get((name, threads))
+        if pool is None:
+            pool = _POOLS[(name, threads)] = ThreadPoolExecutor(
+                threads, thread_name_prefix=f"{name}-{threads}")
+        return pool
 
 
 #: how long to wait for a dask.distributed scheduler to answer

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import os
 import threading
+import time
 import tracemalloc
 
 import numpy as np
@@ -159,8 +160,8 @@ def test_blocks_in_flight_are_bounded(monkeypatch):
     block = engine.block_shape(scene.shape, 100)  # 200 blocks
     engine.run(scene, store, block=block, workers=workers, progress=False)
     assert store.written == engine.n_blocks(scene.shape, block) == 200
-    # one window being written + one computing ahead: at most 2 * (2 * workers)
-    assert store.max_backlog <= 4 * workers
+    # windows of `workers` blocks, two in flight and one being written: 3 * workers
+    assert store.max_backlog <= 3 * workers
     assert (store.inner.arrays["regime"] == original(*engine._block_args(
         scene, tuple(slice(0, n) for n in scene.shape), "float64"))["regime"]).all()
 
@@ -226,6 +227,47 @@ def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
     with pytest.raises(RuntimeError, match="kernel failure"):
         engine.sweep_to_file(scene, tmp_path / "a.nc", chunk_points=40, progress=False)
     assert listing(tmp_path) == []
+
+
+def test_a_failing_write_stops_the_run_and_the_next_run_is_whole():
+    # the local pools live on between runs; a run stopped by its store must not leave
+    # blocks computing, nor stale results for the next run
+    scene = build_scene(model="1d", eps="-3:1:400", sigma="0.1:1:50", beta=-1.0, outputs="regime")
+    block = engine.block_shape(scene.shape, 100)
+    running = {"n": 0, "max_after": 0}
+    original = engine.evaluate_block
+    lock = threading.Lock()
+
+    def tracked(*args):
+        with lock:
+            running["n"] += 1
+        try:
+            time.sleep(0.02)  # slow blocks: some are still in flight when the write fails
+            return original(*args)
+        finally:
+            with lock:
+                running["n"] -= 1
+
+    class FailingStore:
+        written = 0
+
+        def write(self, ix, res):
+            self.written += 1
+            if self.written == 7:
+                raise OSError("disk full")
+
+    engine.evaluate_block, saved = tracked, engine.evaluate_block
+    try:
+        with pytest.raises(OSError, match="disk full"):
+            engine.run(scene, FailingStore(), block=block, workers=2, progress=False)
+        assert running["n"] == 0
+    finally:
+        engine.evaluate_block = saved
+    store = MemoryStore(scene)
+    engine.run(scene, store, block=block, workers=2, progress=False)
+    whole = MemoryStore(scene)
+    engine.run(scene, whole, block=scene.shape, workers=1, progress=False)
+    assert (store.arrays["regime"] == whole.arrays["regime"]).all()
 
 
 @pytest.mark.parametrize(
