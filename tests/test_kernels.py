@@ -65,3 +65,18 @@ def test_reused_buffers_give_the_same_values(model):
     for k, v in fresh.items():
         assert np.array_equal(v, reused[k], equal_nan=True), k
         assert reused[k].__array_interface__["data"][0] == addresses[k], k  # really reused
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_output_subsets_agree_with_the_full_evaluation(model):
+    # without "eigenvalues" the roots are not stored at all; what is returned must be
+    # the same values, and a long row split across tiles must not shift anything
+    names = ["eps", "sigma", "beta"] + (["gamma"] if model == "2d" else [])
+    axes = [(n, AXES[n]) for n in names] + [("mu0", np.linspace(0.2, 1.4, 61))]
+    whole = evaluate_grid(model, axes, {}, FULL)
+    for outputs in (("regime",), ("growth_rate",), ("regime", "frequency"),
+                    ("normal_force_ratio",), ("eigenvalues",)):
+        part = evaluate_grid(model, axes, {}, outputs)
+        assert ("eig_real" in part) == ("eigenvalues" in outputs)
+        for k, v in part.items():
+            assert np.array_equal(v, whole[k], equal_nan=True), (outputs, k)

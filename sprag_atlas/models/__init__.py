@@ -211,8 +211,11 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
     m = npts if want_roots else 0
     regime = _take(buffers, "regime", (npts,), np.int8)
     nl = _take(buffers, "normal_force_ratio", (npts if want_nl else 0,), np.float64)
-    rre = _take(buffers, "eig_real", (m, nroot), np.float64)
-    rim = _take(buffers, "eig_imag", (m, nroot), np.float64)
+    # the roots themselves are stored only when asked for: growth rate and frequency
+    # alone are 16 bytes a point instead of 16 + 8 * 2 * nroot
+    me = m if "eigenvalues" in outputs else 0
+    rre = _take(buffers, "eig_real", (me, nroot), np.float64)
+    rim = _take(buffers, "eig_imag", (me, nroot), np.float64)
     growth = _take(buffers, "growth_rate", (m,), np.float64)
     freq = _take(buffers, "frequency", (m,), np.float64)
     ill = _take(buffers, "ill_conditioned", (m,), np.int8)
@@ -236,8 +239,9 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                 if want_nl:
                     nl[flat] = np.nan
                 if want_roots:
-                    rre[flat] = rim[flat] = np.nan
                     growth[flat] = freq[flat] = np.nan
+                if me:
+                    rre[flat] = rim[flat] = np.nan
 
     result: dict[str, np.ndarray] = {}
     if "regime" in outputs or not outputs:

@@ -176,7 +176,7 @@ def _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, il
               want_roots, want_nl):
     """Copy one computed tile into the outputs from index ``base`` on: one plain,
     vectorised loop per output array (unsigned indices, as in _fill_rows); the roots
-    arrays are flattened (n, 2)."""
+    arrays are flattened (n, 2), or empty when the roots are not asked for."""
     b0 = np.uint64(base)
     n = np.uint64(count)
     two = np.uint64(2)
@@ -186,13 +186,14 @@ def _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, il
     if want_nl:
         for j in range(n):
             nl[b0 + j] = out[OUT_NL, j]
-    if want_roots:
+    if want_roots and roots_re.shape[0] > 0:
         for j in range(n):
             roots_re[two * (b0 + j)] = out[OUT_RE0, j]
             roots_re[two * (b0 + j) + one] = out[OUT_RE1, j]
         for j in range(n):
             roots_im[two * (b0 + j)] = out[OUT_IM0, j]
             roots_im[two * (b0 + j) + one] = 0.0 - out[OUT_IM0, j]
+    if want_roots:
         for j in range(n):
             growth[b0 + j] = out[OUT_RE0, j]
         for j in range(n):
@@ -246,7 +247,9 @@ def grid_2d(kind, gv, mv, sv, bv, cv, dims, shape, inner, regime, roots_re, root
 @njit(**_OPTS)
 def _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
              want_roots, want_nl):
-    """The 2-DOF model, point by point, over one tile of input rows."""
+    """The 2-DOF model, point by point, over one tile of input rows (the roots
+    arrays are empty when the roots are not asked for)."""
+    eigs = roots_re.shape[0] > 0
     for j in range(count):
         code, ratio, bad, has_roots, z = point_2d_geometry(
             rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j], rows[5, j],
@@ -258,20 +261,17 @@ def _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, il
             nl[i] = ratio
         if want_roots:
             if has_roots:
-                roots_re[i, 0] = z[0]
-                roots_im[i, 0] = z[1]
-                roots_re[i, 1] = z[2]
-                roots_im[i, 1] = z[3]
-                roots_re[i, 2] = z[4]
-                roots_im[i, 2] = z[5]
-                roots_re[i, 3] = z[6]
-                roots_im[i, 3] = z[7]
+                if eigs:
+                    for k in range(4):
+                        roots_re[i, k] = z[2 * k]
+                        roots_im[i, k] = z[2 * k + 1]
                 growth[i] = z[0]
                 freq[i] = abs(z[1])
             else:
-                for k in range(4):
-                    roots_re[i, k] = np.nan
-                    roots_im[i, k] = np.nan
+                if eigs:
+                    for k in range(4):
+                        roots_re[i, k] = np.nan
+                        roots_im[i, k] = np.nan
                 growth[i] = np.nan
                 freq[i] = np.nan
             ill[i] = bad

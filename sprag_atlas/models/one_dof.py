@@ -126,7 +126,8 @@ def row_1d_regime(rows, out, n):
                                   rows[ROW_SIGMA, j], rows[ROW_BETA, j])
         out[OUT_CODE, j] = code
         exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
-        out[OUT_NL, j] = a / s1 if exists else NAN
+        # a * (1/s1) as in _roots_1d, so N/L does not depend on the outputs asked for
+        out[OUT_NL, j] = a * (1.0 / s1) if exists else NAN
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
