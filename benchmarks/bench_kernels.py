@@ -4,7 +4,7 @@
 
 For each case (1-DOF and 2-DOF; beta = 0 and beta != 0; regime-only and full) the
 grid of about ``--points`` points is evaluated through the engine (Dask threads,
-blocks of 2^20 points, results discarded by a null store) with 2 workers and with 1,
+the default blocks, results discarded by a null store) with 2 workers and with 1,
 and compared with:
 
 * ``np.linalg.eigvals`` on the stacked state matrices of the same grid (2x2 for 1-DOF,
@@ -144,7 +144,7 @@ def state_matrices(model, axes, fixed, stride):
 def run_engine(model, axes, fixed, outputs, workers, store=None):
     scene = build_scene(model=model, outputs=list(outputs),
                         **{n: v for n, v in axes}, **fixed)
-    block = engine.block_shape(scene.shape, 1 << 20)
+    block = engine.block_shape(scene.shape, engine.default_chunk_points(scene))
     engine.run(scene, store or NullStore(), block=block, workers=workers, progress=False)
     return scene
 

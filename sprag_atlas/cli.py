@@ -137,7 +137,11 @@ def sweep(
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
     workers: int = typer.Option(2, help="Worker threads (local scheduler)."),
-    chunk_points: int = typer.Option(DEFAULT_CHUNK_POINTS, help="Points per block (and per HDF5 chunk)."),
+    chunk_points: Optional[int] = typer.Option(
+        None,
+        help="Points per block (and per HDF5 chunk) [default: about 32 MiB of outputs a "
+        f"block, a power of two up to {DEFAULT_CHUNK_POINTS}].",
+    ),
     scheduler: Optional[str] = typer.Option(
         None, help="Address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786."
     ),

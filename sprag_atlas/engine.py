@@ -2,7 +2,7 @@
 
 The grid of a scene is cut into rectangular blocks of about ``chunk_points`` points
 (:func:`block_shape`: whole trailing dimensions first, so a block is contiguous in C
-order). Each block is one Dask task calling :func:`sprag_atlas.models.evaluate_grid`
+order); by default about 32 MiB of outputs a block (:func:`default_chunk_points`). Each block is one Dask task calling :func:`sprag_atlas.models.evaluate_grid`
 on the block's sub-axes; the main process receives finished blocks and writes them
 to the store. At most a bounded number of blocks is pending at any time (a few per
 worker thread), so memory is bounded by the block size, not by the grid size.
@@ -47,17 +47,45 @@ from .store import (
     check_target,
 )
 
-#: Default block size: 2**20 points is 8 MB per float64 variable, a reasonable HDF5
-#: chunk, and long enough per task (~10 ms for the fastest kernel) that the per-block
-#: overhead stays small: measured on a 1e8-point 1-DOF regime sweep, 2**18-point
-#: blocks ran at 22 Mpts/s and 2**20 at 36 Mpts/s (2 workers).
+#: Largest default block: 2**20 points is 1 MB of regime labels, a reasonable HDF5
+#: chunk, and long enough per task (~5 ms for the fastest kernel, regime only) that
+#: the per-block overhead (~0.3 ms) stays small.
 DEFAULT_CHUNK_POINTS = 2**20
+#: Default blocks hold about this many bytes of output arrays (the kernels' own
+#: float64 arrays): a first block's fresh pages cost about as much as the kernel's
+#: writes, so smaller blocks for heavy outputs cut a sweep's start-up cost.  Measured
+#: on a 10^7-point 1-DOF sweep with all outputs (50 bytes a point), 2 workers:
+#: 2^19-point blocks (26 MB) 12 % faster than 2^20; regime only, 2^20 stays best.
+DEFAULT_BLOCK_BYTES = 32 * 2**20
+MIN_DEFAULT_CHUNK_POINTS = 2**16
 DEFAULT_WORKERS = 2
 #: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB: 2**26 points keep the
 #: largest (2-DOF eigenvalues, 4 float64 roots a point) at 2 GiB.
 MAX_CHUNK_POINTS = 2**26
 
 Block = tuple[slice, ...]
+
+
+def output_bytes_per_point(scene: Scene) -> int:
+    """Bytes of the kernels' output arrays per grid point for the scene's outputs."""
+    outs = set(scene.outputs)
+    nroot = {"1d": 2, "2d": 4}.get(scene.model, 0)
+    n = 1  # regime (int8), always computed
+    if "normal_force_ratio" in outs:
+        n += 8
+    if nroot and outs & {"growth_rate", "frequency", "eigenvalues"}:
+        n += 8 + 8 + 1  # growth rate, frequency, ill_conditioned
+        if "eigenvalues" in outs:
+            n += 2 * 8 * nroot
+    return n
+
+
+def default_chunk_points(scene: Scene) -> int:
+    """Points per block when none are asked for: a power of two with about
+    DEFAULT_BLOCK_BYTES of outputs, between 2^16 and DEFAULT_CHUNK_POINTS."""
+    pts = DEFAULT_BLOCK_BYTES // output_bytes_per_point(scene)
+    pts = 1 << max(0, int(pts).bit_length() - 1)
+    return int(min(DEFAULT_CHUNK_POINTS, max(MIN_DEFAULT_CHUNK_POINTS, pts)))
 
 
 def block_shape(shape: tuple[int, ...], chunk_points: int) -> tuple[int, ...]:
@@ -330,10 +358,13 @@ def run(
             bar.close()
 
 
-def _check_run_options(workers: int, chunk_points: int, scheduler: str | None) -> None:
+def _check_run_options(workers: int, chunk_points: int | None, scheduler: str | None) -> None:
     if not isinstance(workers, (int, np.integer)) or isinstance(workers, bool) or workers < 1:
         raise InputError("workers", f"must be an integer >= 1, got {workers!r}")
-    if not isinstance(chunk_points, (int, np.integer)) or not 1 <= chunk_points <= MAX_CHUNK_POINTS:
+    if chunk_points is None:
+        pass
+    elif (not isinstance(chunk_points, (int, np.integer)) or isinstance(chunk_points, bool)
+          or not 1 <= chunk_points <= MAX_CHUNK_POINTS):
         raise InputError(
             "chunk_points", f"must be an integer in 1..{MAX_CHUNK_POINTS}, got {chunk_points!r}"
         )
@@ -350,7 +381,7 @@ def sweep_to_file(
     *,
     overwrite: bool = False,
     workers: int = DEFAULT_WORKERS,
-    chunk_points: int = DEFAULT_CHUNK_POINTS,
+    chunk_points: int | None = None,
     scheduler: str | None = None,
     progress: bool = True,
     compression: str = DEFAULT_COMPRESSION,
@@ -367,7 +398,7 @@ def sweep_to_file(
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
     path = check_target(output, overwrite)
-    block = block_shape(scene.shape, int(chunk_points))
+    block = block_shape(scene.shape, int(chunk_points or default_chunk_points(scene)))
     with connect(scheduler) as client:  # an unreachable scheduler fails before any file
         with AtlasWriter(
             path,
@@ -387,7 +418,7 @@ def sweep(
     scene_or_path: Scene | str | Path | Mapping[str, Any] | None = None,
     *,
     workers: int = DEFAULT_WORKERS,
-    chunk_points: int = DEFAULT_CHUNK_POINTS,
+    chunk_points: int | None = None,
     scheduler: str | None = None,
     progress: bool = False,
     dtype: str = "float64",
@@ -436,6 +467,6 @@ def sweep(
     _check_run_options(workers, chunk_points, scheduler)
     dt = np.dtype(check_dtype(dtype)).name
     store = MemoryStore(scene, dtype=dt, history=history)
-    block = block_shape(scene.shape, int(chunk_points))
+    block = block_shape(scene.shape, int(chunk_points or default_chunk_points(scene)))
     run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
     return store.dataset()

@@ -62,6 +62,25 @@ def test_blocks_tile_the_grid_once(shape, points):
     assert n == engine.n_blocks(shape, block)
 
 
+def test_default_blocks_hold_about_32_mib_of_outputs():
+    def pts(model, outputs, **kw):
+        return engine.default_chunk_points(build_scene(model=model, outputs=outputs, **kw))
+
+    one = dict(eps="-3:1:10", sigma=0.5, beta=-1.0)
+    two = dict(one, gamma=1.0)
+    assert pts("1d", "regime", **one) == 2**20  # 1 byte a point: the cap
+    assert pts("1d", "regime,growth_rate,frequency", **one) == 2**20  # 18 bytes
+    assert pts("1d", "regime,growth_rate,frequency,eigenvalues", **one) == 2**19  # 50 bytes
+    assert pts("2d", "regime,growth_rate,frequency,eigenvalues", **two) == 2**18  # 82 bytes
+    assert pts("static", "regime,normal_force_ratio", eps="-3:1:10", mu0=0.7) == 2**20
+    for model, kw in (("1d", one), ("2d", two)):
+        sc = build_scene(model=model, outputs="regime,eigenvalues,normal_force_ratio", **kw)
+        res = engine.evaluate_block(*engine._block_args(sc, tuple(slice(0, n) for n in sc.shape), "float64"))
+        kernel_bytes = sum(v.nbytes for v in res.values()) + (8 + 8) * res["regime"].size
+        # growth rate and frequency are computed (not returned here): what the rule counts
+        assert engine.output_bytes_per_point(sc) * res["regime"].size == kernel_bytes
+
+
 def test_block_shape_fills_trailing_dimensions_first():
     assert engine.block_shape((100, 50, 4), 1000) == (5, 50, 4)
     assert engine.block_shape((100, 50, 4), 10**9) == (100, 50, 4)
