@@ -42,7 +42,8 @@ from .two_dof import point_2d_geometry
 
 NDIM = 5
 FIXED = NDIM  # the index slot that stays 0
-#: points per tile of a row: the tile's input rows stay in the L1 cache
+#: points per tile (consecutive in C order, across rows): the tile's input and output
+#: scratch rows, 128 KiB, stay in the L2 cache (measured: 128, 256 and 512 run alike)
 TILE = 512
 ROWS_ALL = tuple(range(10))
 _OPTS = dict(nogil=True, cache=True, error_model="numpy")
@@ -181,8 +182,9 @@ def _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, il
     n = np.uint64(count)
     two = np.uint64(2)
     one = np.uint64(1)
-    for j in range(n):
-        regime[b0 + j] = np.int8(out[OUT_CODE, j])
+    if not want_roots:  # (the full row function stores these itself)
+        for j in range(n):
+            regime[b0 + j] = np.int8(out[OUT_CODE, j])
     if want_nl:
         for j in range(n):
             nl[b0 + j] = out[OUT_NL, j]
@@ -193,13 +195,6 @@ def _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, il
         for j in range(n):
             roots_im[two * (b0 + j)] = out[OUT_IM0, j]
             roots_im[two * (b0 + j) + one] = 0.0 - out[OUT_IM0, j]
-    if want_roots:
-        for j in range(n):
-            growth[b0 + j] = out[OUT_RE0, j]
-        for j in range(n):
-            freq[b0 + j] = abs(out[OUT_IM0, j])
-        for j in range(n):
-            ill[b0 + j] = np.int8(out[OUT_ILL, j])
 
 
 @njit(**_OPTS)
@@ -218,7 +213,7 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
     while base < n:
         count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_1D)
         if want_roots:
-            row_1d_full(rows, out, count)
+            row_1d_full(rows, out, count, base, regime, growth, freq, ill)
         else:
             row_1d_regime(rows, out, count)
         _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,

@@ -110,10 +110,13 @@ ROWS_1D = (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_SIGMA, ROW_BETA)
 OUT_CODE, OUT_NL, OUT_RE0, OUT_RE1, OUT_IM0, OUT_ILL = range(6)
 
 
-# The row functions compute one tile of points into a small (6, tile) scratch array in
-# one loop that LLVM vectorises; kernels.grid_1d then copies each output out with its
-# own loop.  (One loop storing straight into all seven output arrays is not
-# vectorised: LLVM gives up on the run-time alias checks between so many arrays.)
+# The row functions compute one tile of points in one loop that LLVM vectorises: the
+# full one stores labels, growth rate, frequency and flag straight into their output
+# arrays (those stores overlap the arithmetic: 16 % faster than a scratch round trip,
+# measured) and N/L and the roots into a small (6, tile) scratch array, which
+# kernels.grid_1d copies out with one loop per array.  (One loop storing into all
+# seven output arrays is not vectorised: LLVM gives up on the run-time alias checks
+# between so many arrays.)
 # For vectorisation every store is unconditional, selections are arithmetic selects
 # and logic is bitwise (& |, never and/or).
 
@@ -176,16 +179,21 @@ def _roots_1d(c2, epsc2, err, scale, sigma, beta):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_full(rows, out, n):
+def row_1d_full(rows, out, n, base, regime, growth, freq, ill):
     """Labels, N/L, both roots of Eq. 38 (re0 >= re1, im0 >= 0) and the
-    ill-conditioning flag of one tile, into out[OUT_*]."""
-    for j in range(n):
+    ill-conditioning flag of one tile: the labels, growth rate, frequency and flag
+    straight into their output arrays from index ``base`` on (their stores then
+    overlap the arithmetic), N/L and the roots into out[OUT_*]."""
+    b0 = np.uint64(base)
+    for j in range(np.uint64(n)):
         code, ratio, re0, re1, im0, flag = _roots_1d(
             rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j], rows[ROW_SCALE, j],
             rows[ROW_SIGMA, j], rows[ROW_BETA, j])
-        out[OUT_CODE, j] = code
+        regime[b0 + j] = code
+        growth[b0 + j] = re0
+        freq[b0 + j] = abs(im0)
+        ill[b0 + j] = flag
         out[OUT_NL, j] = ratio
         out[OUT_RE0, j] = re0
         out[OUT_RE1, j] = re1
         out[OUT_IM0, j] = im0
-        out[OUT_ILL, j] = flag
