@@ -28,7 +28,6 @@ from . import regimes as R
 from .geometry import geometry
 from .one_dof import (
     OUT_CODE,
-    OUT_ILL,
     OUT_IM0,
     OUT_NL,
     OUT_RE0,

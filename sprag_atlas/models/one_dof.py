@@ -107,13 +107,13 @@ ROWS_1D = (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_SIGMA, ROW_BETA)
 
 
 #: rows of the output tile the row functions write (see kernels.grid_1d)
-OUT_CODE, OUT_NL, OUT_RE0, OUT_RE1, OUT_IM0, OUT_ILL = range(6)
+OUT_CODE, OUT_NL, OUT_RE0, OUT_RE1, OUT_IM0 = range(5)
 
 
 # The row functions compute one tile of points in one loop that LLVM vectorises: the
 # full one stores labels, growth rate, frequency and flag straight into their output
 # arrays (those stores overlap the arithmetic: 16 % faster than a scratch round trip,
-# measured) and N/L and the roots into a small (6, tile) scratch array, which
+# measured) and N/L and the roots into a small (6, tile) scratch array (rows OUT_*), which
 # kernels.grid_1d copies out with one loop per array.  (One loop storing into all
 # seven output arrays is not vectorised: LLVM gives up on the run-time alias checks
 # between so many arrays.)
