@@ -2,8 +2,9 @@
 
 The grid of a scene is cut into rectangular blocks of about ``chunk_points`` points
 (:func:`block_shape`: whole trailing dimensions first, so a block is contiguous in C
-order); by default about 32 MiB of outputs a block (:func:`default_chunk_points`). Each block is one Dask task calling :func:`sprag_atlas.models.evaluate_grid`
-on the block's sub-axes; the main process receives finished blocks and writes them
+order); by default about 32 MiB of outputs a block (:func:`default_chunk_points`).
+Each block is one Dask task calling :func:`sprag_atlas.models.evaluate_grid` on the
+block's sub-axes; the main process receives finished blocks and writes them
 to the store. At most a bounded number of blocks is pending at any time (a few per
 worker thread), so memory is bounded by the block size, not by the grid size.
 
@@ -161,9 +162,10 @@ def _run_local(
 
     Each window is one call of Dask's threaded scheduler (``dask.threaded.get``); the
     next window's tasks are already queued on the shared pool when a window's last
-    block finishes, so no worker idles at the window boundary.  Results are yielded in block order.  Results already
-    written come back through ``recycled`` and their arrays are reused by later
-    blocks (fresh pages cost as much as the kernels' own writes)."""
+    block finishes, so no worker idles at the window boundary.  Results are yielded
+    in block order.  Results already written come back through ``recycled`` and their
+    arrays are reused by later blocks (fresh pages cost as much as the kernels' own
+    writes)."""
     from dask.threaded import get
 
     window = workers
