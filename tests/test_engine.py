@@ -248,7 +248,7 @@ def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
     assert listing(tmp_path) == []
 
 
-def test_a_failing_write_stops_the_run_and_the_next_run_is_whole():
+def test_a_failing_write_stops_the_run_and_the_next_run_is_whole(monkeypatch):
     # the local pools live on between runs; a run stopped by its store must not leave
     # blocks computing, nor stale results for the next run
     scene = build_scene(model="1d", eps="-3:1:400", sigma="0.1:1:50", beta=-1.0, outputs="regime")
@@ -275,13 +275,11 @@ def test_a_failing_write_stops_the_run_and_the_next_run_is_whole():
             if self.written == 7:
                 raise OSError("disk full")
 
-    engine.evaluate_block, saved = tracked, engine.evaluate_block
-    try:
-        with pytest.raises(OSError, match="disk full"):
-            engine.run(scene, FailingStore(), block=block, workers=2, progress=False)
-        assert running["n"] == 0
-    finally:
-        engine.evaluate_block = saved
+    monkeypatch.setattr(engine, "evaluate_block", tracked)
+    with pytest.raises(OSError, match="disk full"):
+        engine.run(scene, FailingStore(), block=block, workers=2, progress=False)
+    assert running["n"] == 0
+    monkeypatch.undo()
     store = MemoryStore(scene)
     engine.run(scene, store, block=block, workers=2, progress=False)
     whole = MemoryStore(scene)
