@@ -54,12 +54,7 @@ class NullStore:
 
 
 def median_time(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return interleaved_medians([fn], repeat)[0]
 
 
 def interleaved_medians(fns, repeat):

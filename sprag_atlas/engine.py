@@ -69,8 +69,10 @@ Block = tuple[slice, ...]
 
 def output_bytes_per_point(scene: Scene) -> int:
     """Bytes of the kernels' output arrays per grid point for the scene's outputs."""
+    from .models import NROOTS  # (lazily: the models load the compiled kernels)
+
     outs = set(scene.outputs)
-    nroot = {"1d": 2, "2d": 4}.get(scene.model, 0)
+    nroot = NROOTS.get(scene.model, 0)
     n = 1  # regime (int8), always computed
     if "normal_force_ratio" in outs:
         n += 8
@@ -170,14 +172,12 @@ def _run_local(
 
     window = workers
     depth = 2
-    serial = itertools.count()
 
     def compute(batch: list[Block]) -> list:
         # a plain task graph for the threaded scheduler: one task a block, no
         # dependencies (dask.delayed + dask.compute costs ~1 ms a window more, all of it
-        # under the GIL)
-        w = next(serial)
-        keys = [("sprag-block", w, i) for i in range(len(batch))]
+        # under the GIL); keys need only be unique within one graph
+        keys = [("sprag-block", i) for i in range(len(batch))]
         graph = {key: (evaluate_block, *_block_args(scene, ix, dtype), recycled)
                  for key, ix in zip(keys, batch)}
         return get(graph, keys, pool=pool)
@@ -360,6 +360,11 @@ def run(
             bar.close()
 
 
+def _blocks_of(scene: Scene, chunk_points: int | None) -> tuple[int, ...]:
+    """The block shape for ``chunk_points`` points, or the default for the scene."""
+    return block_shape(scene.shape, int(chunk_points or default_chunk_points(scene)))
+
+
 def _check_run_options(workers: int, chunk_points: int | None, scheduler: str | None) -> None:
     if not isinstance(workers, (int, np.integer)) or isinstance(workers, bool) or workers < 1:
         raise InputError("workers", f"must be an integer >= 1, got {workers!r}")
@@ -400,7 +405,7 @@ def sweep_to_file(
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
     path = check_target(output, overwrite)
-    block = block_shape(scene.shape, int(chunk_points or default_chunk_points(scene)))
+    block = _blocks_of(scene, chunk_points)
     with connect(scheduler) as client:  # an unreachable scheduler fails before any file
         with AtlasWriter(
             path,
@@ -469,6 +474,6 @@ def sweep(
     _check_run_options(workers, chunk_points, scheduler)
     dt = np.dtype(check_dtype(dtype)).name
     store = MemoryStore(scene, dtype=dt, history=history)
-    block = block_shape(scene.shape, int(chunk_points or default_chunk_points(scene)))
+    block = _blocks_of(scene, chunk_points)
     run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
     return store.dataset()
