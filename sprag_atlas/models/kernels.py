@@ -10,9 +10,9 @@ geometry value and mu0, so it is tabulated once per block over those two axes:
 no trigonometry or hypot in the per-point loop.  The block is then walked in C
 order, in tiles of TILE consecutive points (one or more rows of its last varying
 dimension, or parts of one): each tile's parameters are laid out in a small
-(10, TILE) array that stays in the L1 cache, the model's row function runs over
-it -- for the 1-DOF model a branch-free loop that LLVM vectorises -- and each
-output is copied out by its own plain loop.  Every point goes through the same
+(10, TILE) array that stays in the L1 or L2 cache, and the model's row function
+runs over it -- for the 1-DOF model a branch-free loop that LLVM vectorises, which
+stores each output straight into its array.  Every point goes through the same
 arithmetic whatever the block's shape, so a sub-block gives bit-identical values
 to the same slice of a larger block.  Nothing is allocated per point, no Python
 object is touched, and the GIL is released: a Dask thread pool runs blocks in
@@ -26,23 +26,14 @@ from numba import njit
 
 from . import regimes as R
 from .geometry import geometry
-from .one_dof import (
-    OUT_CODE,
-    OUT_IM0,
-    OUT_NL,
-    OUT_RE0,
-    OUT_RE1,
-    ROWS_1D,
-    row_1d_full,
-    row_1d_regime,
-)
+from .one_dof import ROWS_1D, row_1d_full, row_1d_regime, row_1d_roots
 from .static import point_static
 from .two_dof import point_2d_geometry
 
 NDIM = 5
 FIXED = NDIM  # the index slot that stays 0
-#: points per tile (consecutive in C order, across rows): the tile's input and output
-#: scratch rows, 128 KiB, stay in the L2 cache (measured: 128, 256 and 512 run alike)
+#: points per tile (consecutive in C order, across rows): the tile's input rows,
+#: 40 KiB, stay in the L2 cache (measured: 128, 256 and 512 run alike)
 TILE = 512
 ROWS_ALL = tuple(range(10))
 _OPTS = dict(nogil=True, cache=True, error_model="numpy")
@@ -172,51 +163,31 @@ def grid_static(kind, gv, mv, dims, shape, inner, regime, nl, want_nl):
 
 
 @njit(**_OPTS)
-def _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
-              want_roots, want_nl):
-    """Copy one computed tile into the outputs from index ``base`` on: one plain,
-    vectorised loop per output array (unsigned indices, as in _fill_rows); the roots
-    arrays are flattened (n, 2), or empty when the roots are not asked for."""
-    b0 = np.uint64(base)
-    n = np.uint64(count)
-    two = np.uint64(2)
-    one = np.uint64(1)
-    if not want_roots:  # (the full row function stores these itself)
-        for j in range(n):
-            regime[b0 + j] = np.int8(out[OUT_CODE, j])
-    if want_nl:
-        for j in range(n):
-            nl[b0 + j] = out[OUT_NL, j]
-    if want_roots and roots_re.shape[0] > 0:
-        for j in range(n):
-            roots_re[two * (b0 + j)] = out[OUT_RE0, j]
-            roots_re[two * (b0 + j) + one] = out[OUT_RE1, j]
-        for j in range(n):
-            roots_im[two * (b0 + j)] = out[OUT_IM0, j]
-            roots_im[two * (b0 + j) + one] = 0.0 - out[OUT_IM0, j]
-
-
-@njit(**_OPTS)
 def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im, growth,
             freq, nl, ill, want_roots, want_nl):
     """Fill regime[n] (and the flattened roots[2 n], growth, frequency, ill[n], N/L[n]
-    when asked), tile by tile."""
+    when asked), tile by tile; the roots arrays are empty when not asked for."""
     n = regime.shape[0]
     table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
     vals = (gv, mv, sv, bv)
     rows = np.empty((10, TILE))
-    out = np.empty((6, TILE))
+    nlt = np.empty(TILE)
+    eigs = roots_re.shape[0] > 0
     idx = np.zeros(NDIM + 1, np.int64)
     pos = np.zeros(2, np.int64)  # index within the row; 1 once the block is done
     base = 0
     while base < n:
         count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_1D)
-        if want_roots:
-            row_1d_full(rows, out, count, base, regime, growth, freq, ill)
+        if want_roots and eigs:
+            row_1d_roots(rows, nlt, count, base, regime, growth, freq, ill, roots_re, roots_im)
+        elif want_roots:
+            row_1d_full(rows, nlt, count, base, regime, growth, freq, ill)
         else:
-            row_1d_regime(rows, out, count)
-        _store_1d(out, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
-                  want_roots, want_nl)
+            row_1d_regime(rows, nlt, count, base, regime)
+        if want_nl:  # unsigned indices, as in _fill_rows
+            b0 = np.uint64(base)
+            for j in range(np.uint64(count)):
+                nl[b0 + j] = nlt[j]
         base += count
 
 

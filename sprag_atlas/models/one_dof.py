@@ -106,31 +106,29 @@ ROW_C2, ROW_SC, ROW_S2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_MU0, ROW_SIGMA, ROW_B
 ROWS_1D = (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_SIGMA, ROW_BETA)
 
 
-#: rows of the output tile the row functions write (see kernels.grid_1d)
-OUT_CODE, OUT_NL, OUT_RE0, OUT_RE1, OUT_IM0 = range(5)
 
 
-# The row functions compute one tile of points in one loop that LLVM vectorises: the
-# full one stores labels, growth rate, frequency and flag straight into their output
-# arrays (those stores overlap the arithmetic: 16 % faster than a scratch round trip,
-# measured) and N/L and the roots into a small (6, tile) scratch array (rows OUT_*), which
-# kernels.grid_1d copies out with one loop per array.  (One loop storing into all
-# seven output arrays is not vectorised: LLVM gives up on the run-time alias checks
-# between so many arrays.)
+# The row functions compute one tile of points in one loop that LLVM vectorises and
+# store every output straight into its array from index ``base`` on, so the stores
+# overlap the arithmetic (a scratch tile copied out afterwards is a separate,
+# memory-bound pass: 15-20 % slower, measured); N/L goes into a scratch row
+# ``nlt`` that kernels.grid_1d copies out only when asked for.
 # For vectorisation every store is unconditional, selections are arithmetic selects
-# and logic is bitwise (& |, never and/or).
+# and logic is bitwise (& |, never and/or); indices are unsigned (numba adds no
+# negative-index wraparound to them).
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_regime(rows, out, n):
-    """Labels and N/L (Eq. 17) of one tile: out[OUT_CODE], out[OUT_NL]."""
-    for j in range(n):
+def row_1d_regime(rows, nlt, n, base, regime):
+    """Labels and N/L (Eq. 17, into ``nlt``) of one tile."""
+    b0 = np.uint64(base)
+    for j in range(np.uint64(n)):
         code, s1, a = criteria_1d(rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j],
                                   rows[ROW_SIGMA, j], rows[ROW_BETA, j])
-        out[OUT_CODE, j] = code
+        regime[b0 + j] = code
         exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
         # a * (1/s1) as in _roots_1d, so N/L does not depend on the outputs asked for
-        out[OUT_NL, j] = a * (1.0 / s1) if exists else NAN
+        nlt[j] = a * (1.0 / s1) if exists else NAN
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
@@ -179,11 +177,9 @@ def _roots_1d(c2, epsc2, err, scale, sigma, beta):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_full(rows, out, n, base, regime, growth, freq, ill):
-    """Labels, N/L, both roots of Eq. 38 (re0 >= re1, im0 >= 0) and the
-    ill-conditioning flag of one tile: the labels, growth rate, frequency and flag
-    straight into their output arrays from index ``base`` on (their stores then
-    overlap the arithmetic), N/L and the roots into out[OUT_*]."""
+def row_1d_full(rows, nlt, n, base, regime, growth, freq, ill):
+    """Labels, growth rate, frequency, ill-conditioning flag and N/L (into ``nlt``)
+    of one tile, without the roots themselves."""
     b0 = np.uint64(base)
     for j in range(np.uint64(n)):
         code, ratio, re0, re1, im0, flag = _roots_1d(
@@ -193,7 +189,27 @@ def row_1d_full(rows, out, n, base, regime, growth, freq, ill):
         growth[b0 + j] = re0
         freq[b0 + j] = abs(im0)
         ill[b0 + j] = flag
-        out[OUT_NL, j] = ratio
-        out[OUT_RE0, j] = re0
-        out[OUT_RE1, j] = re1
-        out[OUT_IM0, j] = im0
+        nlt[j] = ratio
+
+
+@njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def row_1d_roots(rows, nlt, n, base, regime, growth, freq, ill, roots_re, roots_im):
+    """As :func:`row_1d_full`, and both roots of Eq. 38 (re0 >= re1, im0 >= 0) into
+    the flattened (2 n) root arrays."""
+    b0 = np.uint64(base)
+    two = np.uint64(2)
+    one = np.uint64(1)
+    for j in range(np.uint64(n)):
+        code, ratio, re0, re1, im0, flag = _roots_1d(
+            rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j], rows[ROW_SCALE, j],
+            rows[ROW_SIGMA, j], rows[ROW_BETA, j])
+        i = b0 + j
+        regime[i] = code
+        growth[i] = re0
+        freq[i] = abs(im0)
+        ill[i] = flag
+        roots_re[two * i] = re0
+        roots_re[two * i + one] = re1
+        roots_im[two * i] = im0
+        roots_im[two * i + one] = 0.0 - im0
+        nlt[j] = ratio
