@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import collections
 import itertools
-import queue
 import sys
 import threading
 import time
@@ -127,12 +126,12 @@ def evaluate_block(
     fixed: dict[str, float],
     outputs: tuple[str, ...],
     dtype: str,
-    recycled: "queue.SimpleQueue | None" = None,
+    recycled: "_BufferPool | None" = None,
 ) -> dict[str, np.ndarray]:
     """One task: the model on one block's sub-axes (runs on a worker).
 
-    ``recycled``: a queue of already written results whose arrays this block may
-    reuse (local runs only)."""
+    ``recycled``: already written results whose arrays this block may reuse (local
+    runs only)."""
     from .models import evaluate_grid
 
     # Fresh writable copies: arrays that arrive through dask.distributed may be
@@ -141,10 +140,7 @@ def evaluate_block(
     axes = [(name, np.array(values, dtype=np.float64)) for name, values in axes]
     buffers = None
     if recycled is not None:
-        try:
-            buffers = recycled.get_nowait()
-        except queue.Empty:
-            buffers = None
+        buffers = recycled.get(int(np.prod([len(v) for _, v in axes])))
     return evaluate_grid(model, axes, dict(fixed), tuple(outputs), dtype=np.dtype(dtype).type,
                          buffers=buffers)
 
@@ -157,7 +153,7 @@ def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
 # ---------------------------------------------------------------------- schedulers
 def _run_local(
     scene: Scene, blocks: Iterator[Block], dtype: str, workers: int,
-    recycled: "queue.SimpleQueue | None" = None,
+    recycled: "_BufferPool | None" = None,
 ) -> Iterator[tuple[Block, dict]]:
     """Dask's threaded scheduler on one pool of ``workers`` threads, windows of
     ``workers`` blocks, two windows in flight.
@@ -332,24 +328,26 @@ def run(
     """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``).
 
     ``store.write`` must copy what it keeps: in local runs the arrays of a written
-    block are reused by later blocks.
+    block are reused by later blocks, and by later runs (:class:`_BufferCache`).
 
     ``scheduler``: None (local threads), an address, or a dask.distributed Client.
     """
     blocks = iter_blocks(scene.shape, block)
     bar = _Progress(n_blocks(scene.shape, block), scene.n_points, progress)
-    # written results, for reuse by later local blocks (the stores copy what they write)
-    recycled: queue.SimpleQueue = queue.SimpleQueue()
-    keep = 2 * int(workers) + 2
+    # written results, for reuse by later local blocks (the stores copy what they
+    # write), seeded with those a previous run of the same kind left behind
+    key = (scene.model, tuple(scene.outputs), np.dtype(dtype).str)
     with connect(scheduler) as client:
+        recycled = None
         if client is not None:
             stream = _run_distributed(scene, blocks, dtype, client)
         else:
+            recycled = _BufferPool(2 * int(workers) + 2, _BUFFERS.take(key))
             stream = _run_local(scene, blocks, dtype, workers, recycled)
         try:
             for ix, res in stream:
                 store.write(ix, res)
-                if client is None and recycled.qsize() < keep:
+                if recycled is not None:
                     recycled.put(res)
                 del res
                 if on_block is not None:
@@ -358,6 +356,97 @@ def run(
         finally:
             stream.close()
             bar.close()
+            if recycled is not None:
+                _BUFFERS.keep(key, recycled.drain())
+
+
+class _BufferPool:
+    """Written results of one local run, by point count, whose arrays later blocks
+    of that size overwrite: a sweep does not pay for fresh pages block after block.
+    At most ``limit`` results are held (a run has about ``2 * workers + 2`` in
+    circulation).  Thread-safe."""
+
+    def __init__(self, limit: int, results: list | None = None) -> None:
+        self.limit = limit
+        self._lock = threading.Lock()
+        self._free: list[dict] = list(results or [])[:limit]
+
+    def get(self, points: int) -> dict | None:
+        with self._lock:
+            for i, res in enumerate(self._free):
+                if res["regime"].size == points:
+                    return self._free.pop(i)
+        return None
+
+    def put(self, res: dict) -> None:
+        with self._lock:
+            if len(self._free) < self.limit:
+                self._free.append(res)
+
+    def drain(self) -> list[dict]:
+        with self._lock:
+            out, self._free = self._free, []
+            return out
+
+
+#: Bytes of written blocks' arrays kept between local runs (see :class:`_BufferCache`).
+BUFFER_CACHE_BYTES = 256 * 2**20
+
+
+class _BufferCache:
+    """The result arrays local runs leave behind, for the next run of the same model,
+    outputs and dtype (for example the rounds of a benchmark, or the scenes of an
+    atlas that share a grid).
+
+    Fresh pages cost this machine about as much again as the kernels' own writes:
+    a first touch runs at 2-3 GB/s, a second at 5-6 GB/s.  Up to
+    :data:`BUFFER_CACHE_BYTES` are kept in all, the most recent run's first;
+    :func:`release_buffers` gives them back.  Thread-safe: a run takes the arrays it
+    uses out of the cache, so two concurrent runs never share one."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._sets: collections.OrderedDict = collections.OrderedDict()
+
+    def take(self, key) -> list:
+        with self._lock:
+            return self._sets.pop(key, [])
+
+    def keep(self, key, results: list) -> None:
+        if not results:
+            return
+        with self._lock:
+            self._sets[key] = results
+            self._sets.move_to_end(key, last=False)
+            total = 0
+            for k in list(self._sets):
+                kept = []
+                for res in self._sets[k]:
+                    size = sum(a.nbytes for a in res.values())
+                    if total + size <= BUFFER_CACHE_BYTES:
+                        kept.append(res)
+                        total += size
+                if kept:
+                    self._sets[k] = kept
+                else:
+                    del self._sets[k]
+
+    def nbytes(self) -> int:
+        with self._lock:
+            return sum(a.nbytes for sets in self._sets.values() for res in sets
+                       for a in res.values())
+
+    def clear(self) -> None:
+        with self._lock:
+            self._sets.clear()
+
+
+_BUFFERS = _BufferCache()
+
+
+def release_buffers() -> None:
+    """Free the block arrays kept from earlier local runs (see :class:`_BufferCache`)."""
+    _BUFFERS.clear()
 
 
 def _blocks_of(scene: Scene, chunk_points: int | None) -> tuple[int, ...]:

@@ -230,6 +230,54 @@ def test_writer_does_not_keep_written_chunks(tmp_path):
     assert growth < 24 * 2**20, f"RSS grew by {growth / 2**20:.0f} MB while writing"
 
 
+class AddressStore(MemoryStore):
+    """A memory store that also records where each written block's arrays live."""
+
+    def __init__(self, scene):
+        super().__init__(scene)
+        self.addresses = set()
+
+    def write(self, ix, res):
+        super().write(ix, res)
+        self.addresses |= {a.__array_interface__["data"][0] for a in res.values()}
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_a_second_run_reuses_the_first_runs_arrays_and_overwrites_them(model):
+    # same model, outputs and block sizes, other values: the arrays the first run left
+    # behind are written again, and nothing of the first run's values survives
+    kw = dict(model=model, eps="-3:1.5:41", sigma="log:0.01:10:30", beta="-1,0.5", outputs=FULL)
+    if model == "2d":
+        kw["gamma"] = 1.0
+    first, second = build_scene(**kw), build_scene(**dict(kw, eps="-2:4:41", beta="0,2"))
+    block = engine.block_shape(first.shape, 120)  # 21 blocks
+    engine.release_buffers()
+    engine.run(first, MemoryStore(first), block=block, workers=2, progress=False)
+    # (held here, the kept arrays' memory cannot go to other arrays meanwhile)
+    kept = [arr for sets in engine._BUFFERS._sets.values() for res in sets for arr in res.values()]
+    assert kept
+    b = AddressStore(second)
+    engine.run(second, b, block=block, workers=2, progress=False)
+    assert {arr.__array_interface__["data"][0] for arr in kept} & b.addresses
+    whole = MemoryStore(second)
+    engine.run(second, whole, block=second.shape, workers=1, progress=False)
+    for name, arr in whole.arrays.items():
+        assert arr.tobytes() == b.arrays[name].tobytes(), name
+    engine.release_buffers()
+    assert engine._BUFFERS.nbytes() == 0
+
+
+def test_the_kept_arrays_are_bounded(monkeypatch):
+    monkeypatch.setattr(engine, "BUFFER_CACHE_BYTES", 300_000)
+    engine.release_buffers()
+    for eps in ("-3:1:400", "-2:1:400"):  # 3.3 kB of outputs a block row, 100 rows a block
+        scene = build_scene(model="1d", eps=eps, sigma="0.1:1:50", beta="-1:1:10", outputs=FULL)
+        engine.run(scene, MemoryStore(scene), block=engine.block_shape(scene.shape, 5000),
+                   workers=2, progress=False)
+        assert 0 < engine._BUFFERS.nbytes() <= 300_000
+    engine.release_buffers()
+
+
 # ------------------------------------------------------------------------ failures
 def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
     calls = {"n": 0}
