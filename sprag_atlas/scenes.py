@@ -127,6 +127,10 @@ def parse_values(name: str, value: Any) -> tuple[np.ndarray, bool]:
         return np.array([float(value)]), True
     if isinstance(value, str):
         return _parse_text(name, value)
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":  # (no per-item checks)
+        if value.size == 0:
+            raise InputError(name, "empty list of values")
+        return np.array(value, dtype=np.float64).ravel(), False
     if isinstance(value, np.ndarray) or isinstance(value, Sequence):
         items = list(np.asarray(value).ravel()) if isinstance(value, np.ndarray) else list(value)
         if not items:
@@ -178,8 +182,17 @@ def _parse_text(name: str, text: str) -> tuple[np.ndarray, bool]:
 
 # ------------------------------------------------------------------------ validation
 def check_values(name: str, values: np.ndarray) -> None:
-    """Raise :class:`InputError` unless every value is allowed for parameter ``name``."""
-    for v in np.asarray(values, dtype=np.float64).ravel():
+    """Raise :class:`InputError` unless every value is allowed for parameter ``name``
+    (naming the first value that is not)."""
+    arr = np.asarray(values, dtype=np.float64).ravel()
+    ok = np.isfinite(arr)
+    if name in ("mu0", "sigma", "gamma"):
+        ok &= arr > 0
+    elif name == "theta":
+        ok &= (arr > 0) & (arr < 180)
+    if ok.all():
+        return
+    for v in arr[~ok][:1]:
         v = float(v)
         if not math.isfinite(v):
             raise InputError(name, f"must be a finite number, got {_fmt(v)}")
@@ -457,7 +470,7 @@ def build_scene(
             arr = np.array(values, dtype=np.float64)
             arr.setflags(write=False)
             axes[nm] = arr
-            specs[nm] = value.strip() if isinstance(value, str) else [float(v) for v in arr]
+            specs[nm] = value.strip() if isinstance(value, str) else arr.tolist()
         else:
             fixed[nm] = float(values[0])
 

@@ -175,6 +175,12 @@ BAD_FLAGS = [
     (dict(eps="0:1:3", beta="inf"), "beta", "finite"),
     (dict(eps="0:1:3", sigma="-inf"), "sigma", "finite"),
     (dict(eps="0:inf:3"), "eps", "finite"),
+    # numpy arrays are checked whole, and the first bad value is named
+    (dict(eps="0:1:3", sigma=np.array([1.0, 0.5, -0.25, -3.0])), "sigma", "must be > 0, got -0.25"),
+    (dict(eps=np.array([0.0, np.nan])), "eps", "finite"),
+    (dict(theta=np.array([10, 20, 180])), "theta", "(0, 180)"),
+    (dict(eps=np.array([], dtype=float)), "eps", "empty list"),
+    (dict(eps=np.array([True, False])), "eps", "must be numbers"),
     (dict(theta="0:90:3"), "theta", "(0, 180)"),
     (dict(theta="10,180"), "theta", "(0, 180)"),
     (dict(theta="-5,10"), "theta", "(0, 180)"),
