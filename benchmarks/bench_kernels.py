@@ -12,8 +12,11 @@ and compared with:
   a few seconds) and quoted per point;
 * for the 1-DOF full case, a numpy fill of the same output arrays the kernel writes
   (regime, both roots, growth rate, frequency, ill-conditioning): into arrays whose
-  pages are already touched, one thread (the issue's baseline); freshly allocated
-  (``np.full``); and pre-touched with two threads, the memory floor of this machine;
+  pages are already touched, one thread (the issue's baseline); and pre-touched with
+  two threads, the memory floor of this machine.  Repeated sweeps write into the
+  arrays the previous one left (the engine keeps them), as the pre-touched fills do;
+  a process's first sweep pays for fresh pages, and is timed too (after
+  ``engine.release_buffers()``) against a fill of freshly allocated arrays (``np.full``);
 * for the 2-DOF regime-only case, the full 2-DOF case (labels must be identical).
 
 The 2-worker/1-worker scaling is also measured on a 10x larger 1-DOF grid, where
@@ -139,7 +142,7 @@ def state_matrices(model, axes, fixed, stride):
 def run_engine(model, axes, fixed, outputs, workers, store=None):
     scene = build_scene(model=model, outputs=list(outputs),
                         **{n: v for n, v in axes}, **fixed)
-    block = engine.block_shape(scene.shape, engine.default_chunk_points(scene))
+    block = engine.block_shape(scene.shape, engine.default_chunk_points(scene, workers))
     engine.run(scene, store or NullStore(), block=block, workers=workers, progress=False)
     return scene
 
@@ -165,9 +168,16 @@ def main(argv=None):
             for outputs in (("regime",), FULL):
                 axes, fixed = grid(model, beta0, n_target)
                 n = math.prod(len(v) for _, v in axes)
-                t2, t1 = interleaved_medians(
-                    [lambda: run_engine(model, axes, fixed, outputs, 2),
-                     lambda: run_engine(model, axes, fixed, outputs, 1)], args.repeat)
+                full_1d = model == "1d" and len(outputs) > 1
+
+                def cold():  # a process's first sweep: no arrays kept from earlier runs
+                    engine.release_buffers()
+                    run_engine(model, axes, fixed, outputs, 2)
+
+                contenders = [lambda: run_engine(model, axes, fixed, outputs, 2),
+                              lambda: run_engine(model, axes, fixed, outputs, 1)]
+                t2, t1, *tc = interleaved_medians(contenders + ([cold] if full_1d else []),
+                                                  args.repeat)
                 stride = max(1, n // (200_000 if model == "2d" else 2_000_000))
                 mats = state_matrices(model, axes, fixed, stride)
                 te = median_time(lambda: np.linalg.eigvals(mats), 3) / mats.shape[0] * n
@@ -176,14 +186,17 @@ def main(argv=None):
                            mpts_per_s=n / t2 / 1e6, speedup_2w_over_1w=t1 / t2,
                            ratio_vs_eigvals=te / t2)
                 extra = ""
-                if model == "1d" and len(outputs) > 1:
+                if full_1d:
                     tf, tt, tt2 = fill_baselines(n, args.repeat)
+                    tc = tc[0]
                     rec.update(fill_fresh_seconds=tf, fill_touched_seconds=tt,
-                               fill_touched_2threads_seconds=tt2,
-                               compute_over_fill_fresh=t2 / tf, compute_over_fill_touched=t2 / tt,
-                               compute_over_fill_touched_2threads=t2 / tt2)
+                               fill_touched_2threads_seconds=tt2, seconds_cold=tc,
+                               compute_over_fill_touched=t2 / tt,
+                               compute_over_fill_touched_2threads=t2 / tt2,
+                               cold_compute_over_fill_fresh=tc / tf)
                     extra = (f"compute/fill {t2 / tt:.2f} (target <= 2; pre-touched arrays, one "
-                             f"thread), {t2 / tf:.2f} fresh arrays, {t2 / tt2:.2f} two-thread fill")
+                             f"thread), {t2 / tt2:.2f} two-thread fill; a first sweep (fresh "
+                             f"pages) {tc * 1e3:.0f} ms: {tc / tf:.2f} a fill of fresh arrays")
                 results[name] = rec
                 if model == "2d" and not beta0 and len(outputs) > 1:
                     reg = results.get("2d beta!=0 regime")

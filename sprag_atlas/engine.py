@@ -57,6 +57,9 @@ DEFAULT_CHUNK_POINTS = 2**20
 #: on a 10^7-point 1-DOF sweep with all outputs (50 bytes a point), 2 workers:
 #: 2^19-point blocks (26 MB) 12 % faster than 2^20; regime only, 2^20 stays best.
 DEFAULT_BLOCK_BYTES = 32 * 2**20
+#: Default blocks are made smaller for grids that would otherwise give fewer blocks
+#: than this a worker, so that every worker has work and the last ones are short.
+BLOCKS_PER_WORKER = 4
 MIN_DEFAULT_CHUNK_POINTS = 2**16
 DEFAULT_WORKERS = 2
 #: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB: 2**26 points keep the
@@ -82,19 +85,25 @@ def output_bytes_per_point(scene: Scene) -> int:
     return n
 
 
-def default_chunk_points(scene: Scene) -> int:
+def default_chunk_points(scene: Scene, workers: int = DEFAULT_WORKERS) -> int:
     """Points per block when none are asked for: a power of two with about
-    DEFAULT_BLOCK_BYTES of outputs, between 2^16 and DEFAULT_CHUNK_POINTS."""
+    DEFAULT_BLOCK_BYTES of outputs, between 2^16 and DEFAULT_CHUNK_POINTS; fewer where
+    the grid would otherwise give less than BLOCKS_PER_WORKER blocks a worker (but
+    not below 2^16 points)."""
     pts = DEFAULT_BLOCK_BYTES // output_bytes_per_point(scene)
     pts = 1 << max(0, int(pts).bit_length() - 1)
-    return int(min(DEFAULT_CHUNK_POINTS, max(MIN_DEFAULT_CHUNK_POINTS, pts)))
+    pts = min(DEFAULT_CHUNK_POINTS, max(MIN_DEFAULT_CHUNK_POINTS, pts))
+    spread = -(-scene.n_points // (BLOCKS_PER_WORKER * max(1, int(workers))))
+    return int(max(MIN_DEFAULT_CHUNK_POINTS, min(pts, spread)))
 
 
 def block_shape(shape: tuple[int, ...], chunk_points: int) -> tuple[int, ...]:
     """The shape of the blocks that tile ``shape`` with about ``chunk_points`` points each.
 
     Filled from the last dimension: whole trailing dimensions while they fit, then a
-    part of the next one, and 1 along the leading ones.
+    part of the next one, and 1 along the leading ones.  That part is cut evenly: the
+    fewest pieces of at most the budget, of equal length but the last (no short
+    remainder block for one worker to finish alone).
     """
     if chunk_points < 1:
         raise InputError("chunk_points", f"must be >= 1, got {chunk_points}")
@@ -102,9 +111,11 @@ def block_shape(shape: tuple[int, ...], chunk_points: int) -> tuple[int, ...]:
     budget = int(chunk_points)
     for i in range(len(shape) - 1, -1, -1):
         take = max(1, min(shape[i], budget))
+        pieces = -(-shape[i] // take)
+        take = max(1, -(-shape[i] // pieces))
         out[i] = take
         budget //= take
-        if budget <= 1:
+        if budget <= 1 or take < shape[i]:
             break
     return tuple(out)
 
@@ -449,9 +460,9 @@ def release_buffers() -> None:
     _BUFFERS.clear()
 
 
-def _blocks_of(scene: Scene, chunk_points: int | None) -> tuple[int, ...]:
+def _blocks_of(scene: Scene, chunk_points: int | None, workers: int) -> tuple[int, ...]:
     """The block shape for ``chunk_points`` points, or the default for the scene."""
-    return block_shape(scene.shape, int(chunk_points or default_chunk_points(scene)))
+    return block_shape(scene.shape, int(chunk_points or default_chunk_points(scene, workers)))
 
 
 def _check_run_options(workers: int, chunk_points: int | None, scheduler: str | None) -> None:
@@ -494,7 +505,7 @@ def sweep_to_file(
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
     path = check_target(output, overwrite)
-    block = _blocks_of(scene, chunk_points)
+    block = _blocks_of(scene, chunk_points, workers)
     with connect(scheduler) as client:  # an unreachable scheduler fails before any file
         with AtlasWriter(
             path,
@@ -563,6 +574,6 @@ def sweep(
     _check_run_options(workers, chunk_points, scheduler)
     dt = np.dtype(check_dtype(dtype)).name
     store = MemoryStore(scene, dtype=dt, history=history)
-    block = _blocks_of(scene, chunk_points)
+    block = _blocks_of(scene, chunk_points, workers)
     run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
     return store.dataset()

@@ -66,14 +66,15 @@ def test_default_blocks_hold_about_32_mib_of_outputs():
     def pts(model, outputs, **kw):
         return engine.default_chunk_points(build_scene(model=model, outputs=outputs, **kw))
 
-    one = dict(eps="-3:1:10", sigma=0.5, beta=-1.0)
+    one = dict(eps="-3:1:10000", sigma="0.1:1:10000", beta=-1.0)  # 10^8 points
     two = dict(one, gamma=1.0)
     assert pts("1d", "regime", **one) == 2**20  # 1 byte a point: the cap
     assert pts("1d", "regime,growth_rate,frequency", **one) == 2**20  # 18 bytes
     assert pts("1d", "regime,growth_rate,frequency,eigenvalues", **one) == 2**19  # 50 bytes
     assert pts("2d", "regime,growth_rate,frequency,eigenvalues", **two) == 2**18  # 82 bytes
-    assert pts("static", "regime,normal_force_ratio", eps="-3:1:10", mu0=0.7) == 2**20
-    for model, kw in (("1d", one), ("2d", two)):
+    assert pts("static", "regime,normal_force_ratio", eps="-3:1:10000", mu0="0.1:1:10000") == 2**20
+    small = dict(eps="-3:1:10", sigma=0.5, beta=-1.0)
+    for model, kw in (("1d", small), ("2d", dict(small, gamma=1.0))):
         sc = build_scene(model=model, outputs="regime,eigenvalues,normal_force_ratio", **kw)
         res = engine.evaluate_block(*engine._block_args(sc, tuple(slice(0, n) for n in sc.shape), "float64"))
         kernel_bytes = sum(v.nbytes for v in res.values()) + (8 + 8) * res["regime"].size
@@ -84,7 +85,19 @@ def test_default_blocks_hold_about_32_mib_of_outputs():
 def test_block_shape_fills_trailing_dimensions_first():
     assert engine.block_shape((100, 50, 4), 1000) == (5, 50, 4)
     assert engine.block_shape((100, 50, 4), 10**9) == (100, 50, 4)
-    assert engine.block_shape((3, 10**6), 2**18) == (1, 2**18)
+    # a dimension is cut into the fewest pieces of at most the budget, of equal length
+    assert engine.block_shape((3, 10**6), 2**18) == (1, 250_000)
+    assert engine.block_shape((3162, 3162, 1), 2**20) == (317, 3162, 1)
+    assert engine.n_blocks((3162, 3162, 1), (317, 3162, 1)) == 10
+
+
+def test_small_grids_get_blocks_for_every_worker():
+    scene = build_scene(model="1d", eps="-3:1:1000", sigma="0.1:1:1000", beta=-1.0)  # 10^6 points
+    for workers in (1, 2, 3):
+        points = engine.default_chunk_points(scene, workers)
+        assert 4 * workers <= engine.n_blocks(scene.shape, engine.block_shape(scene.shape, points)) <= 4 * workers + 1
+    tiny = build_scene(model="1d", eps="-3:1:100", sigma="0.1:1:100", beta=-1.0)
+    assert engine.default_chunk_points(tiny, 2) == 2**16  # no blocks below 2^16 points
 
 
 # ----------------------------------------------------------------------- invariance
