@@ -140,7 +140,8 @@ def sweep(
     chunk_points: Optional[int] = typer.Option(
         None,
         help="Points per block (and per HDF5 chunk) [default: about 32 MiB of outputs a "
-        f"block, a power of two up to {DEFAULT_CHUNK_POINTS}].",
+        f"block, a power of two up to {DEFAULT_CHUNK_POINTS}; smaller for grids that would "
+        "give fewer than 4 blocks a worker].",
     ),
     scheduler: Optional[str] = typer.Option(
         None, help="Address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786."
