@@ -106,8 +106,6 @@ ROW_C2, ROW_SC, ROW_S2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_MU0, ROW_SIGMA, ROW_B
 ROWS_1D = (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_SIGMA, ROW_BETA)
 
 
-
-
 # The row functions compute one tile of points in one loop that LLVM vectorises and
 # store every output straight into its array from index ``base`` on, so the stores
 # overlap the arithmetic (a scratch tile copied out afterwards is a separate,
