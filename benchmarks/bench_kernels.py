@@ -21,7 +21,8 @@ and compared with:
 
 The 2-worker/1-worker scaling is also measured on a 10x larger 1-DOF grid, where
 the pipeline's start-up and its last block weigh less.  Times are medians over
-``--repeat`` rounds in which the contenders take turns (machines here are noisy).
+``--repeat`` rounds in which the contenders (the fills included) take turns: machines
+here are noisy, and a slow spell then hits every contender, not just one.
 The targets of the "fast and exact" issue are printed beside each figure.
 """
 
@@ -72,10 +73,11 @@ def interleaved_medians(fns, repeat):
     return [statistics.median(t) for t in times]
 
 
-def fill_baselines(n, repeat):
-    """Seconds for numpy to fill the arrays the 1-DOF full kernel writes for n points
-    (regime, both roots, growth rate, frequency, ill-conditioning): freshly allocated;
-    pre-touched, one thread; pre-touched, two threads (numpy releases the GIL)."""
+def fill_baselines(n, pool):
+    """Functions that fill, with numpy, the arrays the 1-DOF full kernel writes for n
+    points (regime, both roots, growth rate, frequency, ill-conditioning): freshly
+    allocated; pre-touched, one thread; pre-touched, two threads of ``pool`` (numpy
+    releases the GIL)."""
     shapes = [((n,), np.int8), ((n, 2), np.float64), ((n, 2), np.float64),
               ((n,), np.float64), ((n,), np.float64), ((n,), np.int8)]
 
@@ -90,11 +92,10 @@ def fill_baselines(n, repeat):
         for buf in bufs:
             buf.fill(0)
 
-    with ThreadPoolExecutor(2) as pool:
-        def fill_touched_2t():
-            list(pool.map(lambda part: part.fill(0), halves))
+    def fill_touched_2t():
+        list(pool.map(lambda part: part.fill(0), halves))
 
-        return interleaved_medians([fill_fresh, fill_touched, fill_touched_2t], repeat)
+    return [fill_fresh, fill_touched, fill_touched_2t]
 
 
 def grid(model, beta0, n):
@@ -155,14 +156,18 @@ def main(argv=None):
     args = ap.parse_args(argv)
     n_target = int(args.points)
     rows = []
-    # warm up the compiled kernels
+    # warm up the compiled kernels, and the engine (its first run imports Dask's
+    # scheduler and starts the thread pools: ~0.1 s once per process)
     for model in ("1d", "2d"):
         axes, fixed = grid(model, False, 1000)
         evaluate_grid(model, axes, fixed, FULL)
         evaluate_grid(model, axes, fixed, ("regime",))
+        for workers in (1, 2):
+            run_engine(model, axes, fixed, ("regime",), workers)
     print(f"{'case':38s} {'points':>10s} {'Mpts/s 2w':>10s} {'2w/1w':>6s} "
           f"{'x eigvals':>10s}  extra")
     results = {}
+    fill_pool = ThreadPoolExecutor(2)
     for model in ("1d", "2d"):
         for beta0 in (True, False):
             for outputs in (("regime",), FULL):
@@ -176,8 +181,10 @@ def main(argv=None):
 
                 contenders = [lambda: run_engine(model, axes, fixed, outputs, 2),
                               lambda: run_engine(model, axes, fixed, outputs, 1)]
-                t2, t1, *tc = interleaved_medians(contenders + ([cold] if full_1d else []),
-                                                  args.repeat)
+                if full_1d:  # the fills take their turns in the same rounds
+                    contenders += [cold] + fill_baselines(math.prod(len(v) for _, v in axes),
+                                                          fill_pool)
+                t2, t1, *rest = interleaved_medians(contenders, args.repeat)
                 stride = max(1, n // (200_000 if model == "2d" else 2_000_000))
                 mats = state_matrices(model, axes, fixed, stride)
                 te = median_time(lambda: np.linalg.eigvals(mats), 3) / mats.shape[0] * n
@@ -187,8 +194,7 @@ def main(argv=None):
                            ratio_vs_eigvals=te / t2)
                 extra = ""
                 if full_1d:
-                    tf, tt, tt2 = fill_baselines(n, args.repeat)
-                    tc = tc[0]
+                    tc, tf, tt, tt2 = rest
                     rec.update(fill_fresh_seconds=tf, fill_touched_seconds=tt,
                                fill_touched_2threads_seconds=tt2, seconds_cold=tc,
                                compute_over_fill_touched=t2 / tt,
