@@ -219,7 +219,7 @@ def main(argv=None):
     for outputs in (("regime",), FULL):
         t2, t1 = interleaved_medians(
             [lambda: run_engine("1d", axes_b, fixed_b, outputs, 2),
-             lambda: run_engine("1d", axes_b, fixed_b, outputs, 1)], max(2, args.repeat // 2))
+             lambda: run_engine("1d", axes_b, fixed_b, outputs, 1)], max(3, args.repeat // 2 + 1))
         label = "regime" if len(outputs) == 1 else "full"
         print(f"1d beta!=0 {label} at {nb} points: {nb / t2 / 1e6:.1f} Mpts/s with 2 workers, "
               f"2w/1w {t1 / t2:.2f} (target >= 1.7)")
