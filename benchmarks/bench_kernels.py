@@ -23,7 +23,9 @@ The 2-worker/1-worker scaling is also measured on a 10x larger 1-DOF grid, where
 the pipeline's start-up and its last block weigh less.  Times are medians over
 ``--repeat`` rounds in which the contenders (the fills included) take turns: machines
 here are noisy, and a slow spell then hits every contender, not just one.
-The targets of the "fast and exact" issue are printed beside each figure.
+The targets of the "fast and exact" issue are printed beside each figure, and so
+is the share of CPU time the host took for other guests meanwhile ("steal", from
+/proc/stat): it slows 2 workers more than one.
 """
 
 from __future__ import annotations
@@ -98,6 +100,34 @@ def fill_baselines(n, pool):
     return [fill_fresh, fill_touched, fill_touched_2t]
 
 
+def _cpu_jiffies():
+    """(busy, steal) jiffies of all CPUs from /proc/stat, or None off Linux."""
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+    user, nice, system, _idle, _iowait, irq, softirq, steal = v
+    return user + nice + system + irq + softirq, steal
+
+
+class Steal:
+    """The share of the CPU time this machine wanted that its host gave to others
+    instead (the "steal" column of /proc/stat) since the last call: on a shared VM,
+    the reason two workers sometimes gain less than the kernels allow."""
+
+    def __init__(self):
+        self.last = _cpu_jiffies()
+
+    def share(self):
+        now = _cpu_jiffies()
+        if now is None or self.last is None:
+            return float("nan")
+        busy, steal = (b - a for a, b in zip(self.last, now))
+        self.last = now
+        return steal / max(1, busy + steal)
+
+
 def grid(model, beta0, n):
     """Axes of a grid of about n points over the atlas's usual ranges."""
     side = round((n / (1 if beta0 else 50)) ** 0.5)
@@ -165,9 +195,10 @@ def main(argv=None):
         for workers in (1, 2):
             run_engine(model, axes, fixed, ("regime",), workers)
     print(f"{'case':38s} {'points':>10s} {'Mpts/s 2w':>10s} {'2w/1w':>6s} "
-          f"{'x eigvals':>10s}  extra")
+          f"{'x eigvals':>10s} {'steal':>6s}  extra")
     results = {}
     fill_pool = ThreadPoolExecutor(2)
+    steal = Steal()
     for model in ("1d", "2d"):
         for beta0 in (True, False):
             for outputs in (("regime",), FULL):
@@ -184,14 +215,16 @@ def main(argv=None):
                 if full_1d:  # the fills take their turns in the same rounds
                     contenders += [cold] + fill_baselines(math.prod(len(v) for _, v in axes),
                                                           fill_pool)
+                steal.share()
                 t2, t1, *rest = interleaved_medians(contenders, args.repeat)
+                stolen = steal.share()
                 stride = max(1, n // (200_000 if model == "2d" else 2_000_000))
                 mats = state_matrices(model, axes, fixed, stride)
                 te = median_time(lambda: np.linalg.eigvals(mats), 3) / mats.shape[0] * n
                 name = f"{model} beta{'=0' if beta0 else '!=0'} {'regime' if len(outputs) == 1 else 'full'}"
                 rec = dict(case=name, points=n, seconds_2w=t2, seconds_1w=t1,
                            mpts_per_s=n / t2 / 1e6, speedup_2w_over_1w=t1 / t2,
-                           ratio_vs_eigvals=te / t2)
+                           ratio_vs_eigvals=te / t2, host_steal_share=stolen)
                 extra = ""
                 if full_1d:
                     tc, tf, tt, tt2 = rest
@@ -211,20 +244,24 @@ def main(argv=None):
                         extra = f"regime-only is {t2 / reg['seconds_2w']:.1f}x faster (target >= 5)"
                 if model == "2d" and not beta0 and len(outputs) > 1:
                     extra += "; eigvals ratio target >= 20"
-                print(f"{name:38s} {n:10d} {n / t2 / 1e6:10.1f} {t1 / t2:6.2f} {te / t2:10.1f}  {extra}")
+                print(f"{name:38s} {n:10d} {n / t2 / 1e6:10.1f} {t1 / t2:6.2f} {te / t2:10.1f} "
+                      f"{stolen:6.1%}  {extra}")
                 rows.append(rec)
     # throughput scaling on a 10x larger grid, where start-up and the last block weigh less
     axes_b, fixed_b = grid("1d", False, 10 * n_target)
     nb = math.prod(len(v) for _, v in axes_b)
     for outputs in (("regime",), FULL):
+        steal.share()
         t2, t1 = interleaved_medians(
             [lambda: run_engine("1d", axes_b, fixed_b, outputs, 2),
              lambda: run_engine("1d", axes_b, fixed_b, outputs, 1)], max(3, args.repeat // 2 + 1))
+        stolen = steal.share()
         label = "regime" if len(outputs) == 1 else "full"
         print(f"1d beta!=0 {label} at {nb} points: {nb / t2 / 1e6:.1f} Mpts/s with 2 workers, "
-              f"2w/1w {t1 / t2:.2f} (target >= 1.7)")
+              f"2w/1w {t1 / t2:.2f} (target >= 1.7); host steal {stolen:.1%}")
         results[f"1d beta!=0 {label} large"] = dict(points=nb, seconds_2w=t2, seconds_1w=t1,
-                                                    speedup_2w_over_1w=t1 / t2)
+                                                    speedup_2w_over_1w=t1 / t2,
+                                                    host_steal_share=stolen)
     # linear cost in the number of points: 1d regime-only at n and 10 n
     axes_s, fixed = grid("1d", False, n_target)
     axes_l, _ = grid("1d", False, 10 * n_target)
