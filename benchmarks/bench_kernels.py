@@ -213,8 +213,7 @@ def main(argv=None):
                 contenders = [lambda: run_engine(model, axes, fixed, outputs, 2),
                               lambda: run_engine(model, axes, fixed, outputs, 1)]
                 if full_1d:  # the fills take their turns in the same rounds
-                    contenders += [cold] + fill_baselines(math.prod(len(v) for _, v in axes),
-                                                          fill_pool)
+                    contenders += [cold] + fill_baselines(n, fill_pool)
                 steal.share()
                 t2, t1, *rest = interleaved_medians(contenders, args.repeat)
                 stolen = steal.share()
@@ -242,11 +241,11 @@ def main(argv=None):
                     if reg:
                         rec["full_over_regime"] = t2 / reg["seconds_2w"]
                         extra = f"regime-only is {t2 / reg['seconds_2w']:.1f}x faster (target >= 5)"
-                if model == "2d" and not beta0 and len(outputs) > 1:
                     extra += "; eigvals ratio target >= 20"
                 print(f"{name:38s} {n:10d} {n / t2 / 1e6:10.1f} {t1 / t2:6.2f} {te / t2:10.1f} "
                       f"{stolen:6.1%}  {extra}")
                 rows.append(rec)
+    fill_pool.shutdown()
     # throughput scaling on a 10x larger grid, where start-up and the last block weigh less
     axes_b, fixed_b = grid("1d", False, 10 * n_target)
     nb = math.prod(len(v) for _, v in axes_b)
