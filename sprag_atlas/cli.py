@@ -28,6 +28,7 @@ except ImportError:  # pragma: no cover - older typer on top of click
 
 from . import __version__
 from .engine import DEFAULT_CHUNK_POINTS
+from .scenes import DEFAULT_MAX_POINTS
 from .errors import InputError
 
 EXIT_BAD_INPUT = 2
@@ -121,7 +122,9 @@ _AXIS_HELP = "a number (fixed), a list a,b,c, a range start:stop:num or log:star
 @app.command()
 def sweep(
     scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
-    output: Path = typer.Option(..., "-o", "--output", help="NetCDF file to write."),
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output", help="NetCDF file to write (required unless --dry-run)."
+    ),
     eps: Optional[str] = typer.Option(None, help=f"Sprag parameter eps = 1 - mu0 tan(theta): {_AXIS_HELP}."),
     theta: Optional[str] = typer.Option(None, help=f"Inclination [deg], 0 < theta < 180 (instead of eps): {_AXIS_HELP}."),
     mu0: Optional[str] = typer.Option(None, help="Friction coefficient mu0 > 0 [default 0.7]."),
@@ -149,6 +152,14 @@ def sweep(
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on a terminal."),
     compression: str = typer.Option("zlib", help="none, zlib (level 1 + shuffle) or zstd."),
     dtype: str = typer.Option("float64", help="float64 or float32 for the float variables."),
+    dry_run: bool = typer.Option(
+        False, "--dry-run", help="Check everything and print the grid's points, blocks, output "
+        "bytes and estimated time; compute and write nothing (-o, if given, is checked)."
+    ),
+    max_points: int = typer.Option(
+        DEFAULT_MAX_POINTS, "--max-points", min=1,
+        help="Refuse grids of more points than this (checked before anything is built).",
+    ),
 ) -> None:
     """Sweep a scene over its grid and write a NetCDF atlas.
 
@@ -178,7 +189,13 @@ def sweep(
         sigma=sigma,
         beta=beta,
         gamma=gamma,
+        max_points=max_points,
     )
+    if dry_run:
+        _print_plan(sc, output, overwrite, workers, chunk_points, scheduler, compression, dtype)
+        return
+    if output is None:
+        raise InputError("output", "missing option '-o' / '--output' (needed unless --dry-run)")
     t0 = time.perf_counter()
     path = sweep_to_file(
         sc,
@@ -194,6 +211,23 @@ def sweep(
     )
     dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
     typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
+
+
+def _print_plan(sc, output, overwrite, workers, chunk_points, scheduler, compression, dtype) -> None:
+    """``sweep --dry-run``: the run's options checked as ``sweep_to_file`` checks them
+    (the scheduler not contacted), then its plan; nothing computed or written."""
+    from .engine import _check_run_options
+    from .plan import plan_sweep
+    from .store import check_compression, check_dtype, check_target
+
+    _check_run_options(workers, chunk_points, scheduler)
+    check_compression(compression)
+    check_dtype(dtype)
+    if output is not None:
+        check_target(output, overwrite)
+    for line in plan_sweep(sc, workers=workers, chunk_points=chunk_points).lines():
+        typer.echo(line)
+    typer.echo(f"dry run: nothing computed{'' if output is None else f', {str(output)!r} not written'}")
 
 
 def _json_safe(value: Any) -> Any:

@@ -97,56 +97,145 @@ def _fmt(x: float) -> str:
 
 
 # --------------------------------------------------------------------------- parsing
+#: The largest grid a scene may have unless asked otherwise (``max_points=`` of
+#: :func:`build_scene`, ``--max-points`` of ``sprag-atlas sweep``): twice the largest
+#: sweep the README runs (10^9 points in ``benchmarks/bench_billion.py``); about 40 s
+#: and 2 GB of output regime-only, an hour and 150 GB with every 2-DOF output.
+DEFAULT_MAX_POINTS = 2 * 10**9
+#: Beyond any limit: numpy indexes a grid with 64-bit integers.
+HARD_MAX_POINTS = 2**63 - 1
+_UNINDEXABLE = "more than 64-bit indices can address (2**63 - 1): no --max-points can run it"
+
+
+def _show(text: str, limit: int = 40) -> str:
+    """``text`` quoted for a message, cut to ``limit`` characters."""
+    text = text.strip()
+    return repr(text) if len(text) <= limit else repr(text[: limit - 3] + "...")
+
+
 def _number(name: str, text: str) -> float:
     try:
-        return float(text)
+        x = float(text)
     except ValueError:
-        raise InputError(name, f"cannot read {text.strip()!r} as a number; expected {_SYNTAX}") from None
+        raise InputError(name, f"cannot read {_show(text)} as a number; expected {_SYNTAX}") from None
+    if not math.isfinite(x):
+        raise InputError(name, f"must be a finite number, got {_show(text)}")
+    return x
 
 
 def _count(name: str, text: str) -> int:
     try:
         n = int(text)
-    except ValueError:
-        raise InputError(name, f"the number of points {text.strip()!r} is not an integer") from None
+    except ValueError:  # (also a count of more than 4300 digits)
+        raise InputError(name, f"the number of points {_show(text)} is not an integer") from None
     if n < 1:
-        raise InputError(name, f"empty range: the number of points must be >= 1, got {n}")
+        raise InputError(name, f"empty range: the number of points must be >= 1, got {_show(text)}")
     return n
 
 
-def parse_values(name: str, value: Any) -> tuple[np.ndarray, bool]:
-    """Values of one parameter from the axis syntax: ``(float64 array, is_scalar)``.
+@dataclass(frozen=True)
+class Values:
+    """One parameter's values as written, not yet built: ``size`` is known (an exact
+    integer) before :meth:`array` allocates anything.
+
+    ``kind`` is ``"list"`` (``items``), ``"range"`` or ``"log"`` (``start``, ``stop``,
+    ``size`` points, ends included); ``scalar`` tells a bare number (which fixes a
+    parameter on the command line) from a list or range."""
+
+    name: str
+    kind: str
+    size: int
+    scalar: bool = False
+    items: Any = None
+    start: float = 0.0
+    stop: float = 0.0
+
+    def check_size(self, max_points: int | None) -> "Values":
+        """Raise InputError(max_points) if there are more values than ``max_points``."""
+        if self.size > HARD_MAX_POINTS:
+            raise InputError("max_points", f"the {self.name} axis has {self.size} points, {_UNINDEXABLE}")
+        if max_points is not None and self.size > max_points:
+            raise InputError(
+                "max_points",
+                f"the {self.name} axis has {self.size} points, more than max_points {max_points}; "
+                f"pass --max-points {self.size} (max_points={self.size} in Python) to allow it",
+            )
+        return self
+
+    def array(self) -> np.ndarray:
+        """The values as a float64 array: finite, between the ends of a range."""
+        if self.kind == "list":
+            return np.array(self.items, dtype=np.float64).ravel()
+        if self.kind == "log":
+            with np.errstate(all="ignore"):  # (checked below)
+                values = np.logspace(math.log10(self.start), math.log10(self.stop), self.size)
+            if not (np.isfinite(values).all() and (values > 0).all()):
+                raise InputError(
+                    self.name,
+                    f"log range {_fmt(self.start)}:{_fmt(self.stop)} overflows float64; "
+                    "the ends must be within about 1e-307 .. 1e307",
+                )
+            return values
+        if abs(self.stop - self.start) <= 1e300:
+            return np.linspace(self.start, self.stop, self.size)
+        # a span beyond float64 (-1e308:1e308): linspace over the halves, doubled back
+        # (exact but for subnormal halves: the ends are set as written)
+        values = np.linspace(self.start / 2, self.stop / 2, self.size) * 2
+        values[0], values[-1] = self.start, self.stop
+        return values
+
+
+def parse(name: str, value: Any) -> Values:
+    """The :class:`Values` of one parameter from the axis syntax (nothing allocated
+    for a range), or InputError naming ``name``.
 
     ``value`` is a string in the axis syntax, a number, or a sequence of numbers.
-    ``is_scalar`` tells a bare number (which fixes a parameter on the command line)
-    from a list or range.
+    Every value must be finite; whether it is allowed for the parameter is
+    :func:`check_values`' business.
     """
     if isinstance(value, bool):
         raise InputError(name, f"expected {_SYNTAX}, got {value!r}")
     if isinstance(value, (int, float, np.integer, np.floating)):
-        return np.array([float(value)]), True
+        try:
+            x = float(value)
+        except OverflowError:  # an int beyond float64
+            x = math.inf
+        if not math.isfinite(x):
+            raise InputError(name, f"must be a finite number, got {_show(str(value))}")
+        return Values(name, "list", 1, scalar=True, items=(x,))
     if isinstance(value, str):
         return _parse_text(name, value)
-    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":  # (no per-item checks)
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
         if value.size == 0:
             raise InputError(name, "empty list of values")
-        return np.array(value, dtype=np.float64).ravel(), False
-    if isinstance(value, np.ndarray) or isinstance(value, Sequence):
+        with np.errstate(all="ignore"):
+            arr = np.array(value, dtype=np.float64).ravel()
+        if not np.isfinite(arr).all():
+            raise InputError(name, f"must be finite numbers, got {_fmt(float(arr[~np.isfinite(arr)][0]))}")
+        return Values(name, "list", arr.size, items=arr)
+    if isinstance(value, (np.ndarray, Sequence)):
         items = list(np.asarray(value).ravel()) if isinstance(value, np.ndarray) else list(value)
         if not items:
             raise InputError(name, "empty list of values")
-        out = []
         for item in items:
-            if isinstance(item, bool) or not isinstance(
-                item, (int, float, np.integer, np.floating)
-            ):
-                raise InputError(name, f"list items must be numbers, got {item!r}")
-            out.append(float(item))
-        return np.array(out, dtype=np.float64), False
-    raise InputError(name, f"expected {_SYNTAX}, got {value!r}")
+            if isinstance(item, bool) or not isinstance(item, (int, float, np.integer, np.floating)):
+                raise InputError(name, f"list items must be numbers, got {_show(repr(item))}")
+        return Values(name, "list", len(items), items=tuple(parse(name, x).items[0] for x in items))
+    raise InputError(name, f"expected {_SYNTAX}, got {_show(repr(value))}")
 
 
-def _parse_text(name: str, text: str) -> tuple[np.ndarray, bool]:
+def parse_values(name: str, value: Any, max_points: int | None = None) -> tuple[np.ndarray, bool]:
+    """Values of one parameter from the axis syntax: ``(float64 array, is_scalar)``.
+
+    As :func:`parse`, then refused (InputError("max_points", ...)) before anything
+    is allocated if there are more than ``max_points`` values (None: no limit but
+    numpy's), then built.
+    """
+    spec = parse(name, value).check_size(max_points)
+    return spec.array(), spec.scalar
+
+
+def _parse_text(name: str, text: str) -> Values:
     s = text.strip()
     if not s:
         raise InputError(name, f"empty value; expected {_SYNTAX}")
@@ -157,27 +246,22 @@ def _parse_text(name: str, text: str) -> tuple[np.ndarray, bool]:
             parts = parts[1:]
         if len(parts) != 3 or any(not p for p in parts):
             form = "log:start:stop:num" if log else "start:stop:num"
-            raise InputError(name, f"malformed range {s!r}; expected {form}")
+            raise InputError(name, f"malformed range {_show(s)}; expected {form}")
         start, stop = _number(name, parts[0]), _number(name, parts[1])
         num = _count(name, parts[2])
-        for v in (start, stop):
-            if not math.isfinite(v):
-                raise InputError(name, f"range ends must be finite, got {_fmt(v)}")
         if num == 1 and start != stop:
-            raise InputError(name, f"a range of 1 point needs start == stop, got {s!r}")
-        if log:
-            if start <= 0 or stop <= 0:
-                raise InputError(name, f"log range ends must be > 0, got {s!r}")
-            return np.logspace(math.log10(start), math.log10(stop), num), False
-        return np.linspace(start, stop, num), False
+            raise InputError(name, f"a range of 1 point needs start == stop, got {_show(s)}")
+        if log and (start <= 0 or stop <= 0):
+            raise InputError(name, f"log range ends must be > 0, got {_show(s)}")
+        return Values(name, "log" if log else "range", num, start=start, stop=stop)
     if "," in s:
         parts = [p.strip() for p in s.split(",")]
         if parts and parts[-1] == "":  # allow a trailing comma: "0.5," is a 1-point list
             parts = parts[:-1]
         if not parts or any(not p for p in parts):
-            raise InputError(name, f"malformed list {s!r}; expected a,b,c")
-        return np.array([_number(name, p) for p in parts], dtype=np.float64), False
-    return np.array([_number(name, s)]), True
+            raise InputError(name, f"malformed list {_show(s)}; expected a,b,c")
+        return Values(name, "list", len(parts), items=tuple(_number(name, p) for p in parts))
+    return Values(name, "list", 1, scalar=True, items=(_number(name, s),))
 
 
 # ------------------------------------------------------------------------ validation
@@ -257,9 +341,10 @@ def check_point(model: str, params: Mapping[str, float]) -> dict[str, float]:
     for name in PARAMETERS:
         if name in given:
             check_model_parameter(model, name)
-            values, scalar = parse_values(name, given[name])
-            if not scalar and values.size != 1:
+            spec = parse(name, given[name])
+            if not spec.scalar and spec.size != 1:
                 raise InputError(name, "a point takes one number, not a list or range")
+            values = spec.array()
             check_values(name, values)
             out[name] = float(values[0])
         elif name in MODEL_PARAMETERS[model]:
@@ -297,7 +382,8 @@ class Scene:
 
     @property
     def n_points(self) -> int:
-        return int(np.prod(self.shape, dtype=np.int64))
+        """The number of grid points, an exact integer."""
+        return math.prod(self.shape)
 
     @property
     def geometry(self) -> str:
@@ -373,9 +459,8 @@ def _from_raw(raw: Mapping[str, Any]) -> dict[str, Any]:
                 )
     for name, value in fixed.items():
         if not _is_scalar_toml(value):
-            values, scalar = parse_values(name, value) if isinstance(value, str) else (None, False)
-            if not scalar:
-                raise InputError(name, f"a fixed value must be one number, got {value!r}")
+            if not (isinstance(value, str) and parse(name, value).scalar):
+                raise InputError(name, f"a fixed value must be one number, got {_show(repr(value))}")
     both = set(axes) & set(fixed)
     if both:
         name = sorted(both)[0]
@@ -399,6 +484,7 @@ def build_scene(
     name: str | None = None,
     title: str | None = None,
     outputs_field: str = "outputs",
+    max_points: int | None = DEFAULT_MAX_POINTS,
     **params: Any,
 ) -> Scene:
     """A validated :class:`Scene` from a scene file (or table, or Scene) and overrides.
@@ -407,8 +493,12 @@ def build_scene(
     ``beta``, ``gamma``); each is a string in the axis syntax, a number (fixes the
     parameter) or a sequence of numbers (sweeps it); ``None`` means "not given".
     ``outputs_field`` names the outputs in error messages (the CLI passes ``"vars"``).
+    ``max_points``: the largest grid allowed (default :data:`DEFAULT_MAX_POINTS`;
+    None: no limit but numpy's). The grid's size is checked, in exact integers,
+    before any axis is built.
     Every bad input raises :class:`InputError` naming the field.
     """
+    _check_max_points(max_points)
     if isinstance(scene, Scene):
         raw: dict[str, Any] = scene.to_dict()
     elif isinstance(scene, Mapping):
@@ -418,7 +508,74 @@ def build_scene(
     else:
         raw = {}
     parts = _from_raw(raw)
+    mdl = check_model(model if model is not None else parts["model"] or "1d")
+    axes, fixed = _entries(mdl, parts, params)
 
+    if outputs is not None:
+        outs = check_outputs(mdl, outputs, outputs_field)
+    elif parts["outputs"] is not None:
+        outs = check_outputs(mdl, parts["outputs"], "outputs")
+    else:
+        outs = DEFAULT_OUTPUTS[mdl]
+    scene_name = name if name is not None else (parts["name"] or "sweep")
+    scene_title = title if title is not None else (parts["title"] or "")
+    if not re.fullmatch(r"[A-Za-z0-9_.\-]+", scene_name):
+        raise InputError("name", f"must be letters, digits, '_', '-' or '.', got {scene_name!r}")
+
+    _check_grid_size(mdl, outs, axes, max_points)
+    arrays: dict[str, np.ndarray] = {}
+    for nm, (value, spec) in axes.items():
+        arr = spec.array()
+        check_values(nm, arr)
+        arr.setflags(write=False)
+        arrays[nm] = arr
+    return Scene(
+        model=mdl,
+        axes=arrays,
+        fixed=fixed,
+        outputs=outs,
+        name=scene_name,
+        title=scene_title,
+        description=parts["description"] or "",
+        specs={nm: value.strip() if isinstance(value, str) else arrays[nm].tolist()
+               for nm, (value, _) in axes.items()},
+    )
+
+
+def _check_max_points(max_points: Any) -> None:
+    if max_points is None:
+        return
+    if isinstance(max_points, bool) or not isinstance(max_points, (int, np.integer)) or max_points < 1:
+        raise InputError("max_points", f"must be an integer >= 1 (or None), got {_show(repr(max_points))}")
+
+
+def _check_grid_size(
+    model: str, outputs: tuple[str, ...], axes: Mapping[str, tuple[Any, Values]], max_points: int | None
+) -> None:
+    """Refuse a grid of more than ``max_points`` points (counted exactly, nothing built)."""
+    shape = [spec.size for _, spec in axes.values()]
+    n = math.prod(shape)
+    if n <= (HARD_MAX_POINTS if max_points is None else max_points):
+        return
+    dims = " x ".join(f"{nm} {spec.size}" for nm, (_, spec) in axes.items())
+    if n > HARD_MAX_POINTS:
+        raise InputError("max_points", f"the grid has {n} points ({dims}), {_UNINDEXABLE}")
+    from .plan import estimate  # the rates and bytes of a run (a layer above; error path only)
+
+    raise InputError(
+        "max_points",
+        f"the grid has {n} points ({dims}), more than --max-points {max_points}; "
+        f"pass --max-points {n} (max_points={n} in Python) to run it "
+        f"({estimate(model, outputs, n).summary()})",
+    )
+
+
+def _entries(
+    mdl: str, parts: Mapping[str, Any], params: Mapping[str, Any]
+) -> tuple[dict[str, tuple[Any, Values]], dict[str, float]]:
+    """The scene's axes (as written, and parsed but not built) in dimension order,
+    and its fixed values (checked, defaults filled in), from the file's parts and the
+    flags ``params``."""
     for key in params:
         if key not in PARAMETERS:
             raise InputError(key, f"unknown parameter; allowed: {', '.join(PARAMETERS)}")
@@ -437,8 +594,6 @@ def build_scene(
         file_entries.pop("eps", None)
         file_entries.pop("theta", None)
 
-    mdl = check_model(model if model is not None else parts["model"] or "1d")
-
     # Axis order: the file's axes in file order (a geometry flag takes the place of
     # the file's geometry axis), then new axes in PARAMETERS order.
     flag_geometry = "theta" if "theta" in flags else ("eps" if "eps" in flags else None)
@@ -450,31 +605,28 @@ def build_scene(
             order.append(nm)
     order += [nm for nm in PARAMETERS if nm not in order]
 
-    axes: dict[str, np.ndarray] = {}
+    axes: dict[str, tuple[Any, Values]] = {}
     fixed: dict[str, float] = {}
-    specs: dict[str, Any] = {}
     for nm in order:
         if nm in flags:
             value = flags[nm]
-            values, scalar = parse_values(nm, value)
-            as_axis = not scalar
+            spec = parse(nm, value)
+            as_axis = not spec.scalar
         elif nm in file_entries:
             kind, value = file_entries[nm]
-            values, scalar = parse_values(nm, value)
+            spec = parse(nm, value)
             as_axis = kind == "axis"
         else:
             continue
         check_model_parameter(mdl, nm)
-        check_values(nm, values)
         if as_axis:
-            arr = np.array(values, dtype=np.float64)
-            arr.setflags(write=False)
-            axes[nm] = arr
-            specs[nm] = value.strip() if isinstance(value, str) else arr.tolist()
+            axes[nm] = (value, spec)
         else:
+            values = spec.array()
+            check_values(nm, values)
             fixed[nm] = float(values[0])
 
-    if "eps" not in axes and "eps" not in fixed and "theta" not in axes and "theta" not in fixed:
+    if not ({"eps", "theta"} & (set(axes) | set(fixed))):
         raise InputError("eps", "the geometry is missing: give eps or theta")
     for nm in MODEL_PARAMETERS[mdl]:
         if nm not in axes and nm not in fixed:
@@ -484,36 +636,14 @@ def build_scene(
             "axes", "nothing is swept: give at least one axis as a list or a range"
         )
     # fixed in the documented order
-    fixed = {nm: fixed[nm] for nm in PARAMETERS if nm in fixed}
-
-    if outputs is not None:
-        outs = check_outputs(mdl, outputs, outputs_field)
-    elif parts["outputs"] is not None:
-        outs = check_outputs(mdl, parts["outputs"], "outputs")
-    else:
-        outs = DEFAULT_OUTPUTS[mdl]
-
-    scene_name = name if name is not None else (parts["name"] or "sweep")
-    scene_title = title if title is not None else (parts["title"] or "")
-    if not re.fullmatch(r"[A-Za-z0-9_.\-]+", scene_name):
-        raise InputError("name", f"must be letters, digits, '_', '-' or '.', got {scene_name!r}")
-    return Scene(
-        model=mdl,
-        axes=axes,
-        fixed=fixed,
-        outputs=outs,
-        name=scene_name,
-        title=scene_title,
-        description=parts["description"] or "",
-        specs=specs,
-    )
+    return axes, {nm: fixed[nm] for nm in PARAMETERS if nm in fixed}
 
 
-def load_scene(path: str | Path) -> Scene:
-    """The validated scene of a TOML file."""
-    return build_scene(path)
+def load_scene(path: str | Path, max_points: int | None = DEFAULT_MAX_POINTS) -> Scene:
+    """The validated scene of a TOML file (at most ``max_points`` grid points)."""
+    return build_scene(path, max_points=max_points)
 
 
-def scene_from_toml(text: str) -> Scene:
+def scene_from_toml(text: str, max_points: int | None = DEFAULT_MAX_POINTS) -> Scene:
     """The validated scene of TOML text (for example a NetCDF file's ``scene`` attribute)."""
-    return build_scene(_scene_dict_from_text(text, "the scene text"))
+    return build_scene(_scene_dict_from_text(text, "the scene text"), max_points=max_points)

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from sprag_atlas.errors import InputError
 from sprag_atlas.scenes import (
@@ -306,3 +309,205 @@ def test_geometry_flag_takes_the_place_of_the_files_geometry_axis(tmp_path):
     p = write(tmp_path, "model='1d'\n[axes]\neps='0:1:3'\nsigma='0.1,1'\nbeta='-1,0'\n")
     assert build_scene(p, eps="0:2:5", beta=-1.0).dims == ("eps", "sigma")
     assert build_scene(p, theta="10,20").dims == ("theta", "sigma", "beta")
+
+
+# ------------------------------------------- issue 10 §4 and §6: sizes and extreme text
+@pytest.fixture
+def no_axis_built(monkeypatch):
+    """Fail the test if any range is materialised (np.linspace / np.logspace)."""
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("an axis was built before the grid's size was checked")
+
+    monkeypatch.setattr(np, "linspace", refuse)
+    monkeypatch.setattr(np, "logspace", refuse)
+
+
+def test_n_points_is_an_exact_integer():
+    # 10^7 x 10^7 x 10^7 overflowed int64 before (3875820019684212736); axes as
+    # zero-memory views, since only their lengths matter here
+    axis = np.broadcast_to(np.float64(0.0), (10**7,))
+    scene = Scene(model="1d", axes={"eps": axis, "sigma": axis, "beta": axis},
+                  fixed={"mu0": 0.7}, outputs=("regime",))
+    assert scene.n_points == 10**21 and type(scene.n_points) is int
+
+
+def test_a_huge_range_is_refused_before_it_is_built(no_axis_built):
+    # before: np.linspace(0, 1, 10**12) tried to allocate 7.3 TiB
+    with pytest.raises(InputError) as exc:
+        build_scene(model="1d", eps="0:1:1000000000000")
+    assert exc.value.field == "max_points"
+    msg = exc.value.message
+    assert "the grid has 1000000000000 points (eps 1000000000000)" in msg
+    assert "more than --max-points 2000000000" in msg and "pass --max-points 1000000000000" in msg
+    assert "\n" not in msg
+
+
+def test_the_grid_product_is_checked_before_any_axis_is_built(no_axis_built):
+    # before: three 10^4-point axes were built and a 10^12-point scene returned
+    with pytest.raises(InputError) as exc:
+        build_scene(model="1d", eps="0:1:10000", sigma="log:0.1:1:10000", beta="0:1:10000")
+    assert exc.value.field == "max_points"
+    assert "the grid has 1000000000000 points (eps 10000 x sigma 10000 x beta 10000)" in exc.value.message
+
+
+def test_a_grid_beyond_int64_cannot_be_allowed(no_axis_built):
+    with pytest.raises(InputError) as exc:
+        build_scene(model="1d", eps="0:1:10000000", sigma="1:2:10000000", beta="0:1:10000000",
+                    max_points=None)
+    assert exc.value.field == "max_points"
+    assert "1000000000000000000000 points" in exc.value.message
+    assert "no --max-points can run it" in exc.value.message
+    with pytest.raises(InputError, match="no --max-points can run it"):
+        parse_values("eps", "0:1:99999999999999999999999")
+
+
+def test_max_points_is_a_limit_that_can_be_raised_or_lifted():
+    flags = dict(model="1d", eps="0:1:3", sigma="1,2")
+    assert build_scene(**flags, max_points=6).n_points == 6
+    with pytest.raises(InputError, match=r"the grid has 6 points \(eps 3 x sigma 2\), more than "
+                                         r"--max-points 5; pass --max-points 6 \(max_points=6"):
+        build_scene(**flags, max_points=5)
+    assert build_scene(**flags, max_points=None).n_points == 6
+    for bad in (0, -1, 2.5, True, "10"):
+        with pytest.raises(InputError) as exc:
+            build_scene(**flags, max_points=bad)
+        assert exc.value.field == "max_points"
+
+
+def test_a_scene_file_past_max_points_is_refused(tmp_path, no_axis_built):
+    path = write(tmp_path, 'model = "1d"\n[axes]\neps = "-3:1:100000"\nsigma = "log:0.01:10:100000"\n')
+    for load in (load_scene, build_scene):
+        with pytest.raises(InputError) as exc:
+            load(path)
+        assert exc.value.field == "max_points"
+        assert "10000000000 points (eps 100000 x sigma 100000)" in exc.value.message
+    with pytest.raises(InputError, match="max_points"):
+        scene_from_toml(path.read_text())
+
+
+def test_a_range_under_fixed_is_not_built_to_be_refused(tmp_path, no_axis_built):
+    path = write(tmp_path, '[axes]\neps = "0,1"\n[fixed]\nsigma = "0:1:1000000000000"\n')
+    with pytest.raises(InputError, match="a fixed value must be one number"):
+        load_scene(path)
+
+
+def test_a_point_refuses_a_huge_range_without_building_it(no_axis_built):
+    with pytest.raises(InputError, match="a point takes one number"):
+        check_point("1d", {"eps": "0:1:1000000000000"})
+
+
+def test_an_overflowing_span_gives_finite_exact_values():
+    # before: four RuntimeWarnings and [nan, nan, nan, nan, 1e308]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        values, scalar = parse_values("eps", "-1e308:1e308:5")
+        top, _ = parse_values("eps", "-1.7976931348623157e308:1.7976931348623157e308:3")
+    assert values.tolist() == [-1e308, -5e307, 0.0, 5e307, 1e308] and not scalar
+    assert top.tolist() == [-1.7976931348623157e308, 0.0, 1.7976931348623157e308]
+
+
+def test_an_overflowing_log_range_is_one_error():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InputError) as exc:
+            parse_values("sigma", "log:1:1.7976931348623157e308:3")
+    assert exc.value.field == "sigma" and "overflows float64" in exc.value.message
+
+
+@pytest.mark.parametrize("text", ["inf", "-inf", "nan", "1e400", "0:1e400:3", "1,nan,2",
+                                  "log:nan:1:3", "-1e309:0:4"])
+def test_non_finite_numbers_are_refused_in_parsing(text):
+    with pytest.raises(InputError) as exc:
+        parse_values("beta", text)
+    assert exc.value.field == "beta" and "finite" in exc.value.message
+    assert "nan" not in exc.value.message.replace("'nan'", "").replace("nan,", "")
+
+
+@pytest.mark.parametrize("value", [math.inf, math.nan, [1.0, math.inf], 10**400, np.float32("inf"),
+                                   np.array([1.0, np.inf])])
+def test_non_finite_numbers_are_refused_from_python_and_toml(value):
+    with pytest.raises(InputError) as exc:
+        parse_values("beta", value)
+    assert exc.value.field == "beta" and "finite" in exc.value.message
+
+
+def test_non_finite_toml_floats_are_refused(tmp_path):
+    path = write(tmp_path, '[axes]\neps = [0.0, inf]\n')
+    with pytest.raises(InputError) as exc:
+        load_scene(path)
+    assert exc.value.field == "eps" and "finite" in exc.value.message
+
+
+@pytest.mark.parametrize("text, words", [
+    ("0:1:0", "must be >= 1, got '0'"),
+    ("0:1:-3", "must be >= 1, got '-3'"),
+    ("0:1:1e3", "'1e3' is not an integer"),
+    ("0:1:" + "9" * 5000, "is not an integer"),  # beyond Python's int-from-text limit
+    ("0:1:99999999999999999999999", "no --max-points can run it"),
+    ("0:1:1001", "more than max_points 1000; pass --max-points 1001"),
+])
+def test_bad_counts_are_one_line(text, words):
+    with pytest.raises(InputError) as exc:
+        parse_values("eps", text, max_points=1000)
+    assert words in exc.value.message and "\n" not in exc.value.message
+    assert len(exc.value.message) < 200
+
+
+def test_a_huge_list_parses_and_is_counted():
+    text = ",".join(["0.5"] * 200_000)
+    values, _ = parse_values("eps", text)
+    assert values.size == 200_000
+    with pytest.raises(InputError) as exc:
+        parse_values("eps", text, max_points=1000)
+    assert "the eps axis has 200000 points, more than max_points 1000" in exc.value.message
+    with pytest.raises(InputError) as exc:
+        parse_values("eps", text + ",x")
+    assert len(exc.value.message) < 200  # the value is quoted cut short
+
+
+# Any text either parses to finite values within the range's ends, or is refused with
+# a one-line InputError naming the field: never a warning, never another exception.
+_NUMBERS = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(min_value=-10**30, max_value=10**30).map(str),
+    st.sampled_from(["1e308", "-1e308", "1.7976931348623157e308", "5e-324", "1e-320", "0", "-0",
+                     "1e400", "inf", "nan", "1_000", "0x10", "", " ", "1e3", "+2", "--1"]),
+)
+_COUNTS = st.one_of(st.integers(min_value=-5, max_value=60).map(str),
+                    st.sampled_from(["0", "1e3", "2.5", "99999999999999999999999", "10**3", ""]))
+_TEXTS = st.one_of(
+    st.text(max_size=30),
+    st.text(alphabet="0123456789.,:-+eElog infa", max_size=30),
+    _NUMBERS,
+    st.lists(_NUMBERS, min_size=1, max_size=6).map(",".join),
+    st.tuples(_NUMBERS, _NUMBERS, _COUNTS).map(":".join),
+    st.tuples(_NUMBERS, _NUMBERS, _COUNTS).map(lambda t: "log:" + ":".join(t)),
+)
+
+
+@settings(max_examples=600, derandomize=True, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(_TEXTS)
+def test_any_axis_text_parses_to_finite_values_or_one_error(text):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            values, scalar = parse_values("eps", text, max_points=100)
+        except InputError as exc:
+            assert exc.field in ("eps", "max_points")
+            assert exc.message and "\n" not in exc.message and len(exc.message) < 300
+            return
+    assert values.dtype == np.float64 and 1 <= values.size <= 100
+    assert np.isfinite(values).all()
+    if ":" in text:
+        lo, hi = sorted(float(p) for p in text.split(":")[-3:-1])
+        if text.strip().lower().startswith("log"):
+            # logspace is 10**linspace(log10 ...): a few ulps off, more for subnormal ends
+            slack = 1e-12 if lo > 1e-300 else 0.5
+            assert (values > 0).all()
+            assert lo * (1 - slack) <= values.min() and values.max() <= hi * (1 + slack)
+        else:
+            assert values[0] == float(text.split(":")[0]) and lo <= values.min()
+            assert values.max() <= hi
+    assert scalar == (":" not in text and "," not in text)

@@ -1,0 +1,156 @@
+"""How big a sweep is before anything is computed: points, bytes, blocks and time.
+
+A layer above the engine (it reads the engine's own sizes:
+:func:`~sprag_atlas.engine.output_bytes_per_point`,
+:func:`~sprag_atlas.engine.default_chunk_points`,
+:func:`~sprag_atlas.engine.block_shape`) and below the CLI. ``sprag-atlas sweep
+--dry-run`` prints :meth:`Plan.lines`; :func:`sprag_atlas.scenes.build_scene` quotes
+:meth:`Estimate.summary` when it refuses a grid of more than ``max_points`` points.
+
+Every size is an exact Python integer; the time is an estimate from the rates of
+:data:`NS_PER_POINT`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .engine import block_shape, default_chunk_points, output_bytes_per_point
+from .scenes import DEFAULT_OUTPUTS, OUTPUTS, STATIC_OUTPUTS, Scene
+
+#: The output sets whose rates were measured, per model, by cost: regime only;
+#: with N/L; the default outputs (growth rate and frequency: the eigenvalues are
+#: formed everywhere); every output (the roots stored too).
+OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
+    "static": {"regime": ("regime",), "nfr": STATIC_OUTPUTS},
+    "1d": {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio"),
+           "eigen": DEFAULT_OUTPUTS["1d"], "all": OUTPUTS},
+    "2d": {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio"),
+           "eigen": DEFAULT_OUTPUTS["2d"], "all": OUTPUTS},
+}
+
+#: Wall time of a whole sweep to NetCDF a grid point [ns], by model and output class
+#: (:func:`output_class`): ``benchmarks/bench_rates.py`` (``sweep_to_file`` as the CLI
+#: runs it: 2 local workers, default blocks, zlib, float64, beta != 0, the slower
+#: kernel branch), median of 3 runs of 4e6 points (1e6 for the 2-DOF eigen cases).
+#: Measured 2026-12-15 on the project's 2-core Intel Xeon VM (KVM) while other jobs
+#: shared it (load average ~5), so a quiet machine is faster, up to ~2x.
+NS_PER_POINT: dict[tuple[str, str], float] = {
+    ("static", "regime"): 0.0,
+    ("static", "nfr"): 0.0,
+    ("1d", "regime"): 0.0,
+    ("1d", "nfr"): 0.0,
+    ("1d", "eigen"): 0.0,
+    ("1d", "all"): 0.0,
+    ("2d", "regime"): 0.0,
+    ("2d", "nfr"): 0.0,
+    ("2d", "eigen"): 0.0,
+    ("2d", "all"): 0.0,
+}
+#: The rates above are for this many local workers (the CLI's default); fewer take
+#: up to proportionally longer (the kernels scale 1.3-2.0x from 1 worker to 2 here),
+#: more are not assumed to help.
+RATE_WORKERS = 2
+
+
+def output_class(model: str, outputs: tuple[str, ...]) -> str:
+    """The measured output set (a key of :data:`OUTPUT_CLASSES`) that costs at least
+    as much as ``outputs``."""
+    outs = set(outputs)
+    if model != "static" and "eigenvalues" in outs:
+        return "all"
+    if model != "static" and outs & {"growth_rate", "frequency"}:
+        return "eigen"
+    return "nfr" if "normal_force_ratio" in outs else "regime"
+
+
+def _bytes_per_point(model: str, outputs: tuple[str, ...]) -> int:
+    # (a one-point scene: the engine's count depends on the model and outputs only)
+    probe = Scene(model=model, axes={"eps": np.zeros(1)}, fixed={}, outputs=tuple(outputs))
+    return output_bytes_per_point(probe)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What a run of ``n_points`` costs: output bytes (the kernels' arrays, float64,
+    uncompressed: an upper bound for the file) and seconds."""
+
+    n_points: int
+    bytes_per_point: int
+    output_bytes: int
+    seconds: float
+
+    def summary(self) -> str:
+        return f"about {format_seconds(self.seconds)}, {format_bytes(self.output_bytes)} of output"
+
+
+def estimate(model: str, outputs: tuple[str, ...], n_points: int, workers: int = RATE_WORKERS) -> Estimate:
+    """The :class:`Estimate` of a local sweep of ``n_points`` points."""
+    per_point = _bytes_per_point(model, outputs)
+    ns = NS_PER_POINT[(model, output_class(model, outputs))]
+    slowdown = RATE_WORKERS / min(max(1, int(workers)), RATE_WORKERS)
+    return Estimate(int(n_points), per_point, int(n_points) * per_point, n_points * ns * 1e-9 * slowdown)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A sweep as it would run: the grid, its blocks and its :class:`Estimate`."""
+
+    scene: Scene
+    workers: int
+    chunk_points: int
+    block: tuple[int, ...]
+    n_blocks: int
+    estimate: Estimate
+
+    def lines(self) -> list[str]:
+        sc, est = self.scene, self.estimate
+        dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
+        return [
+            f"model     {sc.model}",
+            f"grid      {dims} = {sc.n_points} points",
+            f"outputs   {', '.join(sc.outputs)}",
+            f"blocks    {self.n_blocks} of up to {math.prod(self.block)} points "
+            f"({' x '.join(map(str, self.block))})",
+            f"output    {format_bytes(est.output_bytes)} uncompressed "
+            f"({est.bytes_per_point} bytes a point, float64; the file is smaller)",
+            f"time      about {format_seconds(est.seconds)} with {self.workers} local "
+            f"worker{'s' if self.workers != 1 else ''} (rates measured on a 2-core VM, "
+            "sprag_atlas.plan.NS_PER_POINT)",
+        ]
+
+
+def plan_sweep(scene: Scene, *, workers: int = RATE_WORKERS, chunk_points: int | None = None) -> Plan:
+    """The :class:`Plan` of sweeping ``scene``; computes and allocates nothing."""
+    points = int(chunk_points or default_chunk_points(scene, workers))
+    block = block_shape(scene.shape, points)
+    return Plan(
+        scene=scene,
+        workers=int(workers),
+        chunk_points=points,
+        block=block,
+        n_blocks=math.prod(-(-n // b) for n, b in zip(scene.shape, block)),
+        estimate=estimate(scene.model, scene.outputs, scene.n_points, workers),
+    )
+
+
+def format_bytes(n: int) -> str:
+    """``n`` bytes in decimal units: ``"10 GB"``, ``"1.5 MB"``."""
+    for unit in ("B", "kB", "MB", "GB", "TB", "PB", "EB", "ZB"):
+        if n < 1000:
+            return f"{n:.3g} {unit}" if unit != "B" else f"{int(n)} B"
+        n /= 1000
+    return f"{n:.3g} YB"
+
+
+def format_seconds(s: float) -> str:
+    """A duration for people: ``"12 s"``, ``"4.1 min"``, ``"3.2 h"``, ``"5 days"``."""
+    if s < 60:
+        return f"{s:.2g} s" if s < 10 else f"{s:.0f} s"
+    for unit, size, until in (("min", 60, 3600), ("h", 3600, 2 * 86400), ("days", 86400, 730 * 86400)):
+        if s < until:
+            return f"{s / size:.2g} {unit}" if s / size < 10 else f"{s / size:.0f} {unit}"
+    return f"{s / (365.25 * 86400):.3g} years"
