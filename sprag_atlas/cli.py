@@ -173,6 +173,7 @@ def sweep(
       sprag-atlas sweep --model 1d --eps=-3:1:201 --sigma log:0.01:10:151 --beta=-1 -o a.nc
       sprag-atlas sweep sweeps/example_2d.toml --gamma 0.4 --vars regime -o g04.nc
       sprag-atlas sweep sweeps/example_1d.toml --scheduler tcp://127.0.0.1:8786 -o a.nc
+      sprag-atlas sweep --eps=-3:1:100000 --sigma log:0.01:10:100000 --dry-run
     """
     from .engine import sweep_to_file
     from .scenes import build_scene
@@ -225,7 +226,8 @@ def _print_plan(sc, output, overwrite, workers, chunk_points, scheduler, compres
     check_dtype(dtype)
     if output is not None:
         check_target(output, overwrite)
-    for line in plan_sweep(sc, workers=workers, chunk_points=chunk_points).lines():
+    plan = plan_sweep(sc, workers=workers, chunk_points=chunk_points, distributed=scheduler is not None)
+    for line in plan.lines():
         typer.echo(line)
     typer.echo(f"dry run: nothing computed{'' if output is None else f', {str(output)!r} not written'}")
 

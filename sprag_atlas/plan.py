@@ -35,20 +35,23 @@ OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
 #: Wall time of a whole sweep to NetCDF a grid point [ns], by model and output class
 #: (:func:`output_class`): ``benchmarks/bench_rates.py`` (``sweep_to_file`` as the CLI
 #: runs it: 2 local workers, default blocks, zlib, float64, beta != 0, the slower
-#: kernel branch), median of 3 runs of 4e6 points (1e6 for the 2-DOF eigen cases).
-#: Measured 2026-12-15 on the project's 2-core Intel Xeon VM (KVM) while other jobs
-#: shared it (load average ~5), so a quiet machine is faster, up to ~2x.
+#: kernel branch), median of 3 runs of 4e7 points regime-only, 1e7 with N/L, 4e6
+#: with eigen outputs (1e6 for 2-DOF).  Measured 2026-12-15 on the project's 2-core
+#: Intel Xeon VM (KVM) while other jobs shared it (load average 3-6): upper
+#: estimates; the same sweeps ran up to ~3x faster there in quiet hours (README:
+#: 12-23 ns a point for 10^9 1-DOF regime-only points).  Beyond regime-only, writing
+#: (zlib, one thread) takes most of the time.
 NS_PER_POINT: dict[tuple[str, str], float] = {
-    ("static", "regime"): 0.0,
-    ("static", "nfr"): 0.0,
-    ("1d", "regime"): 0.0,
-    ("1d", "nfr"): 0.0,
-    ("1d", "eigen"): 0.0,
-    ("1d", "all"): 0.0,
-    ("2d", "regime"): 0.0,
-    ("2d", "nfr"): 0.0,
-    ("2d", "eigen"): 0.0,
-    ("2d", "all"): 0.0,
+    ("static", "regime"): 5.7,
+    ("static", "nfr"): 43,
+    ("1d", "regime"): 41,
+    ("1d", "nfr"): 220,
+    ("1d", "eigen"): 560,
+    ("1d", "all"): 1930,
+    ("2d", "regime"): 135,
+    ("2d", "nfr"): 380,
+    ("2d", "eigen"): 1550,
+    ("2d", "all"): 5670,
 }
 #: The rates above are for this many local workers (the CLI's default); fewer take
 #: up to proportionally longer (the kernels scale 1.3-2.0x from 1 worker to 2 here),
@@ -105,6 +108,7 @@ class Plan:
     block: tuple[int, ...]
     n_blocks: int
     estimate: Estimate
+    distributed: bool = False
 
     def lines(self) -> list[str]:
         sc, est = self.scene, self.estimate
@@ -117,14 +121,19 @@ class Plan:
             f"({' x '.join(map(str, self.block))})",
             f"output    {format_bytes(est.output_bytes)} uncompressed "
             f"({est.bytes_per_point} bytes a point, float64; the file is smaller)",
-            f"time      about {format_seconds(est.seconds)} with {self.workers} local "
-            f"worker{'s' if self.workers != 1 else ''} (rates measured on a 2-core VM, "
-            "sprag_atlas.plan.NS_PER_POINT)",
+            f"time      about {format_seconds(est.seconds)} "
+            + ("at the rate of 2 local workers (a cluster's is not known ahead)" if self.distributed
+               else f"with {self.workers} local worker{'s' if self.workers != 1 else ''}")
+            + " (rates measured on a 2-core VM: sprag_atlas.plan.NS_PER_POINT)",
         ]
 
 
-def plan_sweep(scene: Scene, *, workers: int = RATE_WORKERS, chunk_points: int | None = None) -> Plan:
-    """The :class:`Plan` of sweeping ``scene``; computes and allocates nothing."""
+def plan_sweep(
+    scene: Scene, *, workers: int = RATE_WORKERS, chunk_points: int | None = None,
+    distributed: bool = False,
+) -> Plan:
+    """The :class:`Plan` of sweeping ``scene`` (on a dask.distributed cluster if
+    ``distributed``); computes and allocates nothing."""
     points = int(chunk_points or default_chunk_points(scene, workers))
     block = block_shape(scene.shape, points)
     return Plan(
@@ -133,7 +142,9 @@ def plan_sweep(scene: Scene, *, workers: int = RATE_WORKERS, chunk_points: int |
         chunk_points=points,
         block=block,
         n_blocks=math.prod(-(-n // b) for n, b in zip(scene.shape, block)),
-        estimate=estimate(scene.model, scene.outputs, scene.n_points, workers),
+        estimate=estimate(scene.model, scene.outputs, scene.n_points,
+                          RATE_WORKERS if distributed else workers),
+        distributed=distributed,
     )
 
 
@@ -148,6 +159,8 @@ def format_bytes(n: int) -> str:
 
 def format_seconds(s: float) -> str:
     """A duration for people: ``"12 s"``, ``"4.1 min"``, ``"3.2 h"``, ``"5 days"``."""
+    if s < 1:
+        return "under 1 s"
     if s < 60:
         return f"{s:.2g} s" if s < 10 else f"{s:.0f} s"
     for unit, size, until in (("min", 60, 3600), ("h", 3600, 2 * 86400), ("days", 86400, 730 * 86400)):

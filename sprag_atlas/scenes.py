@@ -158,7 +158,7 @@ class Values:
             raise InputError(
                 "max_points",
                 f"the {self.name} axis has {self.size} points, more than max_points {max_points}; "
-                f"pass --max-points {self.size} (max_points={self.size} in Python) to allow it",
+                f"pass --max-points {self.size} to allow it",
             )
         return self
 
@@ -555,7 +555,7 @@ def _check_grid_size(
     """Refuse a grid of more than ``max_points`` points (counted exactly, nothing built)."""
     shape = [spec.size for _, spec in axes.values()]
     n = math.prod(shape)
-    if n <= (HARD_MAX_POINTS if max_points is None else max_points):
+    if n <= HARD_MAX_POINTS and (max_points is None or n <= max_points):
         return
     dims = " x ".join(f"{nm} {spec.size}" for nm, (_, spec) in axes.items())
     if n > HARD_MAX_POINTS:
@@ -565,7 +565,7 @@ def _check_grid_size(
     raise InputError(
         "max_points",
         f"the grid has {n} points ({dims}), more than --max-points {max_points}; "
-        f"pass --max-points {n} (max_points={n} in Python) to run it "
+        f"pass --max-points {n} to run it "
         f"({estimate(model, outputs, n).summary()})",
     )
 
