@@ -87,7 +87,11 @@ class Estimate:
     seconds: float
 
     def summary(self) -> str:
-        return f"about {format_seconds(self.seconds)}, {format_bytes(self.output_bytes)} of output"
+        return f"{self.time_text()}, {format_bytes(self.output_bytes)} of output"
+
+    def time_text(self) -> str:
+        """``"about 4.1 min"`` (or ``"under 1 s"``)."""
+        return "under 1 s" if self.seconds < 1 else f"about {format_seconds(self.seconds)}"
 
 
 def estimate(model: str, outputs: tuple[str, ...], n_points: int, workers: int = RATE_WORKERS) -> Estimate:
@@ -121,7 +125,7 @@ class Plan:
             f"({' x '.join(map(str, self.block))})",
             f"output    {format_bytes(est.output_bytes)} uncompressed "
             f"({est.bytes_per_point} bytes a point, float64; the file is smaller)",
-            f"time      about {format_seconds(est.seconds)} "
+            f"time      {est.time_text()} "
             + ("at the rate of 2 local workers (a cluster's is not known ahead)" if self.distributed
                else f"with {self.workers} local worker{'s' if self.workers != 1 else ''}")
             + " (rates measured on a 2-core VM: sprag_atlas.plan.NS_PER_POINT)",
@@ -158,9 +162,7 @@ def format_bytes(n: int) -> str:
 
 
 def format_seconds(s: float) -> str:
-    """A duration for people: ``"12 s"``, ``"4.1 min"``, ``"3.2 h"``, ``"5 days"``."""
-    if s < 1:
-        return "under 1 s"
+    """A duration for people: ``"0.3 s"``, ``"12 s"``, ``"4.1 min"``, ``"3.2 h"``, ``"5 days"``."""
     if s < 60:
         return f"{s:.2g} s" if s < 10 else f"{s:.0f} s"
     for unit, size, until in (("min", 60, 3600), ("h", 3600, 2 * 86400), ("days", 86400, 730 * 86400)):

@@ -173,7 +173,7 @@ class Values:
                 raise InputError(
                     self.name,
                     f"log range {_fmt(self.start)}:{_fmt(self.stop)} overflows float64; "
-                    "the ends must be within about 1e-307 .. 1e307",
+                    "keep the ends below about 1e308",
                 )
             return values
         if abs(self.stop - self.start) <= 1e300:
@@ -196,13 +196,7 @@ def parse(name: str, value: Any) -> Values:
     if isinstance(value, bool):
         raise InputError(name, f"expected {_SYNTAX}, got {value!r}")
     if isinstance(value, (int, float, np.integer, np.floating)):
-        try:
-            x = float(value)
-        except OverflowError:  # an int beyond float64
-            x = math.inf
-        if not math.isfinite(x):
-            raise InputError(name, f"must be a finite number, got {_show(str(value))}")
-        return Values(name, "list", 1, scalar=True, items=(x,))
+        return Values(name, "list", 1, scalar=True, items=(_finite(name, value),))
     if isinstance(value, str):
         return _parse_text(name, value)
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
@@ -220,8 +214,19 @@ def parse(name: str, value: Any) -> Values:
         for item in items:
             if isinstance(item, bool) or not isinstance(item, (int, float, np.integer, np.floating)):
                 raise InputError(name, f"list items must be numbers, got {_show(repr(item))}")
-        return Values(name, "list", len(items), items=tuple(parse(name, x).items[0] for x in items))
+        return Values(name, "list", len(items), items=tuple(_finite(name, x) for x in items))
     raise InputError(name, f"expected {_SYNTAX}, got {_show(repr(value))}")
+
+
+def _finite(name: str, number: Any) -> float:
+    """A Python or numpy number as a finite float, or InputError."""
+    try:
+        x = float(number)
+    except OverflowError:  # an int beyond float64
+        x = math.inf
+    if not math.isfinite(x):
+        raise InputError(name, f"must be a finite number, got {_show(str(number))}")
+    return x
 
 
 def parse_values(name: str, value: Any, max_points: int | None = None) -> tuple[np.ndarray, bool]:

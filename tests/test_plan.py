@@ -84,7 +84,7 @@ def test_format_bytes(n, text):
     assert format_bytes(n) == text
 
 
-@pytest.mark.parametrize("s, text", [(0.2, "under 1 s"), (2.5, "2.5 s"), (42, "42 s"), (246, "4.1 min"),
+@pytest.mark.parametrize("s, text", [(0.2, "0.2 s"), (2.5, "2.5 s"), (42, "42 s"), (246, "4.1 min"),
                                      (5800, "1.6 h"), (86400 * 6.5, "6.5 days"),
                                      (3.9e18 * 20e-9, "2.47e+03 years")])
 def test_format_seconds(s, text):
@@ -99,8 +99,8 @@ def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path):
     assert r.exit_code == 0, r.stderr
     assert "grid      eps 1000 x sigma 3000 = 3000000 points" in r.stdout
     assert "output    3 MB uncompressed (1 bytes a point" in r.stdout
-    seconds = format_seconds(3_000_000 * NS_PER_POINT[("1d", "regime")] * 1e-9)
-    assert f"time      about {seconds} with 2 local workers" in r.stdout
+    seconds = estimate("1d", ("regime",), 3_000_000).time_text()
+    assert f"time      {seconds} with 2 local workers" in r.stdout
     scene = build_scene(model="1d", eps="-3:1:1000", sigma="log:0.01:10:3000", outputs="regime")
     blocks = engine.block_shape(scene.shape, engine.default_chunk_points(scene, 2))
     assert f"blocks    {engine.n_blocks(scene.shape, blocks)} of up to {math.prod(blocks)} points" in r.stdout
@@ -211,3 +211,10 @@ def test_extreme_axis_text_is_at_most_one_line_and_no_warning(flag, tmp_path):
         assert r.exit_code == 2 and r.stderr.count("\n") == 1
         field = flag[2:].split("=")[0]
         assert r.stderr.startswith((f"error: {field}: ", "error: max_points: "))
+
+
+def test_time_text():
+    assert estimate("static", ("regime",), 10).time_text() == "under 1 s"
+    n = 10**10
+    assert estimate("1d", ("regime",), n).time_text() == (
+        f"about {format_seconds(n * NS_PER_POINT[('1d', 'regime')] * 1e-9)}")

@@ -366,7 +366,7 @@ def test_max_points_is_a_limit_that_can_be_raised_or_lifted():
     flags = dict(model="1d", eps="0:1:3", sigma="1,2")
     assert build_scene(**flags, max_points=6).n_points == 6
     with pytest.raises(InputError, match=r"the grid has 6 points \(eps 3 x sigma 2\), more than "
-                                         r"--max-points 5; pass --max-points 6 to run it \(about"):
+                                         r"--max-points 5; pass --max-points 6 to run it \(under 1 s, 156 B of output\)"):
         build_scene(**flags, max_points=5)
     assert build_scene(**flags, max_points=None).n_points == 6
     for bad in (0, -1, 2.5, True, "10"):
