@@ -124,7 +124,8 @@ class Plan:
             f"blocks    {self.n_blocks} of up to {math.prod(self.block)} points "
             f"({' x '.join(map(str, self.block))})",
             f"output    {format_bytes(est.output_bytes)} uncompressed "
-            f"({est.bytes_per_point} bytes a point, float64; the file is smaller)",
+            f"({est.bytes_per_point} byte{'s' if est.bytes_per_point != 1 else ''} a point, "
+            "float64; the file is smaller)",
             f"time      {est.time_text()} "
             + ("at the rate of 2 local workers (a cluster's is not known ahead)" if self.distributed
                else f"with {self.workers} local worker{'s' if self.workers != 1 else ''}")

@@ -98,7 +98,7 @@ def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path):
                "--vars", "regime", "--dry-run", "-o", out)
     assert r.exit_code == 0, r.stderr
     assert "grid      eps 1000 x sigma 3000 = 3000000 points" in r.stdout
-    assert "output    3 MB uncompressed (1 bytes a point" in r.stdout
+    assert "output    3 MB uncompressed (1 byte a point" in r.stdout
     seconds = estimate("1d", ("regime",), 3_000_000).time_text()
     assert f"time      {seconds} with 2 local workers" in r.stdout
     scene = build_scene(model="1d", eps="-3:1:1000", sigma="log:0.01:10:3000", outputs="regime")
