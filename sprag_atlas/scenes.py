@@ -27,6 +27,12 @@ dimension order; a new axis goes after the file's axes, in the order
 eps|theta, mu0, sigma, beta, gamma). ``theta`` given as a flag replaces the file's
 ``eps`` and vice versa; both in the same place is an error.
 
+Bounds: every value is a finite float64 (``inf``, ``nan``, ``1e400`` are refused by
+the parser, naming the parameter); a range's count is an integer >= 1. A scene's
+grid is at most ``max_points`` points (:data:`DEFAULT_MAX_POINTS`), counted in
+exact integers from the text (:class:`Values`) before any axis is built, so a
+``0:1:1000000000000`` is refused, not allocated.
+
 Parameters (paper symbol, see README): ``eps`` = 1 - mu0 tan(theta) (Eq. 12) or
 ``theta`` [deg], 0 < theta < 180 -- exactly one of them; ``mu0`` > 0 (Eq. 7);
 ``sigma`` = k2/k > 0 (Eq. 33); ``beta`` = C_mu L / sqrt(m k2) (Eq. 14), any sign;
