@@ -36,22 +36,23 @@ OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
 #: (:func:`output_class`): ``benchmarks/bench_rates.py`` (``sweep_to_file`` as the CLI
 #: runs it: 2 local workers, default blocks, zlib, float64, beta != 0, the slower
 #: kernel branch), median of 3 runs of 4e7 points regime-only, 1e7 with N/L, 4e6
-#: with eigen outputs (1e6 for 2-DOF).  Measured 2026-12-15 on the project's 2-core
-#: Intel Xeon VM (KVM) while other jobs shared it (load average 3-6): upper
-#: estimates; the same sweeps ran up to ~3x faster there in quiet hours (README:
+#: with eigen outputs (1e6 for 2-DOF); the mean of two such runs of the benchmark,
+#: which differed by up to 1.5x.  Measured 2026-12-15 on the project's 2-core
+#: Intel Xeon VM (KVM) while other jobs shared it (load average 3-6): the rates of
+#: a loaded machine; the same sweeps ran up to ~3x faster there in quiet hours (README:
 #: 12-23 ns a point for 10^9 1-DOF regime-only points).  Beyond regime-only, writing
 #: (zlib, one thread) takes most of the time.
 NS_PER_POINT: dict[tuple[str, str], float] = {
-    ("static", "regime"): 5.7,
+    ("static", "regime"): 6.1,
     ("static", "nfr"): 43,
-    ("1d", "regime"): 41,
-    ("1d", "nfr"): 220,
-    ("1d", "eigen"): 560,
-    ("1d", "all"): 1930,
-    ("2d", "regime"): 135,
-    ("2d", "nfr"): 380,
-    ("2d", "eigen"): 1550,
-    ("2d", "all"): 5670,
+    ("1d", "regime"): 35,
+    ("1d", "nfr"): 270,
+    ("1d", "eigen"): 710,
+    ("1d", "all"): 2060,
+    ("2d", "regime"): 150,
+    ("2d", "nfr"): 390,
+    ("2d", "eigen"): 1300,
+    ("2d", "all"): 4880,
 }
 #: The rates above are for this many local workers (the CLI's default); fewer take
 #: up to proportionally longer (the kernels scale 1.3-2.0x from 1 worker to 2 here),
