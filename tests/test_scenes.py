@@ -486,7 +486,7 @@ _TEXTS = st.one_of(
 )
 
 
-@settings(max_examples=600, derandomize=True, deadline=None,
+@settings(max_examples=600, derandomize=True, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(_TEXTS)
 def test_any_axis_text_parses_to_finite_values_or_one_error(text):
