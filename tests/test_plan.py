@@ -218,3 +218,14 @@ def test_time_text():
     n = 10**10
     assert estimate("1d", ("regime",), n).time_text() == (
         f"about {format_seconds(n * NS_PER_POINT[('1d', 'regime')] * 1e-9)}")
+
+
+def test_the_default_limit_admits_every_documented_sweep(sweeps_dir):
+    # bench_billion.py's command (the README's largest run: 10^9 points)
+    r = invoke("sweep", "--model", "1d", "--eps", "-3:2:3162", "--sigma", "log:0.001:10:3162",
+               "--beta", "-2:2:100", "--mu0", "0.7", "--vars", "regime", "--dry-run")
+    assert r.exit_code == 0, r.stderr
+    assert "= 999824400 points" in r.stdout
+    for path in sorted(sweeps_dir.glob("*.toml")):
+        r = invoke("sweep", path, "--dry-run")
+        assert r.exit_code == 0, (path.name, r.stderr)
