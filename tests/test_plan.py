@@ -226,6 +226,8 @@ def test_the_default_limit_admits_every_documented_sweep(sweeps_dir):
                "--beta", "-2:2:100", "--mu0", "0.7", "--vars", "regime", "--dry-run")
     assert r.exit_code == 0, r.stderr
     assert "= 999824400 points" in r.stdout
-    for path in sorted(sweeps_dir.glob("*.toml")):
+    atlas_scenes = sorted(sweeps_dir.glob("example_*.toml")) + [
+        sweeps_dir / f"fig{n:02d}.toml" for n in range(4, 14)]  # (fig14-17 are simulations)
+    for path in atlas_scenes:
         r = invoke("sweep", path, "--dry-run")
         assert r.exit_code == 0, (path.name, r.stderr)
