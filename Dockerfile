@@ -6,7 +6,6 @@ FROM python:3.11-slim
 ENV PYTHONDONTWRITEBYTECODE=1 \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1 \
-    NUMBA_CACHE_DIR=/home/app/.cache/numba \
     MPLCONFIGDIR=/home/app/.cache/matplotlib
 
 RUN useradd --create-home --uid 1000 app
@@ -18,8 +17,8 @@ COPY sweeps ./sweeps
 RUN pip install . && rm -rf build
 
 USER app
-# Compile the kernels once at build time (numba caches them in NUMBA_CACHE_DIR), so
-# that the first sweep in a container does not pay for it.
+# Compile the kernels once at build time (cached in the user's ~/.cache/sprag-atlas/numba,
+# not in the installed package), so that the first sweep in a container does not pay for it.
 RUN cd /tmp \
  && sprag-atlas sweep --model 1d --eps=-1:1:5 --sigma 0.1,1 --beta=-1,0 \
       --vars regime,growth_rate,frequency,eigenvalues,normal_force_ratio -o /tmp/w1.nc --no-progress \

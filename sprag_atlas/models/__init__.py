@@ -18,6 +18,9 @@ gamma     contact stiffness ratio kc/k, > 0 (Eq. 34)               2d
 
 from __future__ import annotations
 
+# first, before any kernel module decorates: where numba caches the kernels
+from . import _cache  # noqa: F401  (isort: skip)
+
 import math
 from collections.abc import Collection, Mapping
 

@@ -1,0 +1,106 @@
+"""Where numba keeps the compiled kernels: a per-user cache folder, never the package.
+
+Every kernel in :mod:`sprag_atlas.models` is ``@njit(cache=True)``.  By default numba
+writes that cache beside the source, in ``sprag_atlas/models/__pycache__``: inside an
+installed package.  pip does not know those files, so ``pip uninstall`` (and the
+uninstall that ``pip install -e`` does first) leaves the folder behind, and
+``sprag_atlas`` then imports as an empty namespace package; a read-only or system-wide
+install cannot be written at all.  So the kernels of this package are cached in
+
+1. ``$SPRAG_ATLAS_CACHE_DIR``, if set;
+2. else ``$NUMBA_CACHE_DIR`` (numba's own setting, honoured as numba would);
+3. else ``$XDG_CACHE_HOME/sprag-atlas/numba``, or ``~/.cache/sprag-atlas/numba``;
+
+each source folder in a sub-folder of its own (numba's naming: the folder's name and a
+hash of its path), so two installs never share entries.  Where that folder cannot be
+created or written, the kernels are cached in a private temporary folder of this
+process, removed at exit: the run works and compiles its kernels once, as with no cache.
+
+How: numba finds a cache folder by asking the locator classes in
+``CacheImpl._locator_classes`` in turn.  We put one class first that answers only for
+functions whose source file is inside this package and declines (returns None) for
+every other function, so a user's own ``cache=True`` functions are cached exactly as
+before.  Setting ``numba.config.CACHE_DIR`` instead would be simpler but would move
+every numba cache of the process, the user's too; that is why it is not done.
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from numba.core import caching
+
+ENV_VAR = "SPRAG_ATLAS_CACHE_DIR"
+#: the folder whose kernels this locator places: the sprag_atlas package
+PACKAGE_DIR = Path(__file__).resolve().parent.parent
+
+# numba >= 0.62 dropped the leading underscore of these names
+_CacheImpl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+_private_dir: str | None = None
+
+
+def cache_root() -> Path:
+    """The folder the kernels are cached in (see the module docstring for the order)."""
+    for var in (ENV_VAR, "NUMBA_CACHE_DIR"):
+        value = os.environ.get(var)
+        if value:
+            return Path(value).expanduser()
+    if xdg := os.environ.get("XDG_CACHE_HOME"):
+        base = Path(xdg).expanduser()
+    else:
+        base = Path.home() / ".cache"
+    return base / "sprag-atlas" / "numba"
+
+
+def _process_private_dir() -> str:
+    """A temporary folder for this process, removed at exit (the unwritable-cache case)."""
+    global _private_dir
+    if _private_dir is None or not os.path.isdir(_private_dir):
+        _private_dir = tempfile.mkdtemp(prefix="sprag-atlas-numba-")
+        atexit.register(shutil.rmtree, _private_dir, True)
+    return _private_dir
+
+
+def _in_package(py_file: str) -> bool:
+    try:
+        return Path(py_file).resolve().is_relative_to(PACKAGE_DIR)
+    except (OSError, ValueError):
+        return False
+
+
+class PackageCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+    """numba cache locator for this package's kernels: :func:`cache_root`, never the package."""
+
+    def __init__(self, py_func, py_file, root: str | os.PathLike):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = os.path.join(os.fspath(root), self.get_suitable_cache_subpath(py_file))
+
+    def get_cache_path(self):
+        return self._cache_path
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if not _in_package(py_file) or not os.path.exists(py_file):
+            return None  # not ours: numba's own locators decide, as without this module
+        self = cls(py_func, py_file, cache_root())
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            self = cls(py_func, py_file, _process_private_dir())
+            self.ensure_cache_path()
+        return self
+
+
+def install() -> None:
+    """Put :class:`PackageCacheLocator` first in numba's list (idempotent)."""
+    classes = _CacheImpl._locator_classes
+    if PackageCacheLocator not in classes:
+        classes.insert(0, PackageCacheLocator)
+
+
+install()

@@ -1,0 +1,122 @@
+"""Installing the package: numba's kernel cache lives in a per-user folder, never inside it.
+
+The README's quick start runs ``pip install .`` and a sweep, then ``pip install -e``
+in the same clone.  With numba's default cache (``sprag_atlas/models/__pycache__``),
+the second install's uninstall left that folder behind and ``sprag_atlas`` imported
+as an empty namespace package (``cannot import name '__version__' from 'sprag_atlas'
+(unknown location)``).  :mod:`sprag_atlas.models._cache` moves the cache out.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from sprag_atlas.models import _cache
+
+REPO = Path(__file__).resolve().parent.parent
+PACKAGE = REPO / "sprag_atlas"
+
+# compiles one small kernel of the package (and so writes its cache entry)
+KERNEL_CALL = textwrap.dedent(
+    """
+    import sprag_atlas, sprag_atlas.models.criteria as c
+    assert c.certain_sign(1.0, 0.1) == 1
+    print(sprag_atlas.__file__)
+    print(c.certain_sign.stats.cache_path)
+    """
+)
+
+
+def _files(folder: Path) -> set[Path]:
+    return {p for p in folder.rglob("*") if p.is_file()}
+
+
+def _numba_files(folder: Path) -> set[Path]:
+    return {p for p in folder.rglob("*") if p.suffix in (".nbi", ".nbc")}
+
+
+def _env(**extra: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in (_cache.ENV_VAR, "NUMBA_CACHE_DIR")}
+    env.update(extra)
+    return env
+
+
+def _run(code: str, env: dict[str, str], cwd: Path) -> list[str]:
+    proc = subprocess.run([sys.executable, "-c", code], env=env, cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.splitlines()
+
+
+def test_kernels_are_cached_in_the_cache_folder_not_the_package(tmp_path):
+    before = _numba_files(PACKAGE)
+    cache = tmp_path / "cache"
+    out = _run(KERNEL_CALL, _env(SPRAG_ATLAS_CACHE_DIR=str(cache)), tmp_path)
+    assert Path(out[1]).is_relative_to(cache)
+    assert any(p.suffix == ".nbi" for p in _numba_files(cache))
+    assert _numba_files(PACKAGE) == before
+
+
+def test_an_unwritable_cache_folder_still_runs_and_writes_nothing_in_the_package(tmp_path):
+    # a regular file as the parent: no one, root included, can create the folder
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    before = _numba_files(PACKAGE)
+    out = _run(KERNEL_CALL, _env(SPRAG_ATLAS_CACHE_DIR=str(blocker / "cache"), TMPDIR=str(tmp_path)),
+               tmp_path)
+    private = Path(out[1])
+    assert private.is_relative_to(tmp_path) and private.name.startswith("models_")
+    assert not private.exists(), "the process's private cache folder is removed at exit"
+    assert _numba_files(PACKAGE) == before
+
+
+def test_cache_root_order(monkeypatch, tmp_path):
+    for var in (_cache.ENV_VAR, "NUMBA_CACHE_DIR", "XDG_CACHE_HOME"):
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert _cache.cache_root() == tmp_path / "home" / ".cache" / "sprag-atlas" / "numba"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert _cache.cache_root() == tmp_path / "xdg" / "sprag-atlas" / "numba"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))
+    assert _cache.cache_root() == tmp_path / "numba"
+    monkeypatch.setenv(_cache.ENV_VAR, str(tmp_path / "ours"))
+    assert _cache.cache_root() == tmp_path / "ours"
+
+
+def test_functions_outside_the_package_keep_numbas_own_locators(tmp_path):
+    source = tmp_path / "user_module.py"
+    source.write_text("def f(x):\n    return x\n")
+    namespace: dict = {}
+    exec(compile(source.read_text(), str(source), "exec"), namespace)
+    assert _cache.PackageCacheLocator.from_function(namespace["f"], str(source)) is None
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    assert impl._locator_classes[0] is _cache.PackageCacheLocator
+    assert impl._locator_classes.count(_cache.PackageCacheLocator) == 1
+
+
+@pytest.mark.timeout(600)
+def test_a_non_editable_install_stays_unchanged_by_a_run(tmp_path):
+    """``pip install .`` (into a folder), a kernel call: no file added inside the installed package."""
+    target = tmp_path / "site"
+    pip = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-compile",
+         "--target", str(target), str(REPO)],
+        capture_output=True, text=True, timeout=540, cwd=tmp_path,
+    )
+    assert pip.returncode == 0, pip.stderr
+    installed = target / "sprag_atlas"
+    before = _files(installed)
+    cache = tmp_path / "cache"
+    out = _run(KERNEL_CALL, _env(SPRAG_ATLAS_CACHE_DIR=str(cache), PYTHONPATH=str(target),
+                                 PYTHONDONTWRITEBYTECODE="1"), tmp_path)
+    assert Path(out[0]).is_relative_to(installed), out
+    assert Path(out[1]).is_relative_to(cache), out
+    assert _files(installed) == before
