@@ -36,11 +36,11 @@ def test_writes_the_time_series(app, tmp_path):
               "--perturbation", 0.5, "-o", out)
     assert res.exit_code == 0, res.output
     assert "limit cycle: period" in res.output
-    with xr.open_dataset(out) as ds:
+    with xr.open_dataset(out, decode_times=False) as ds:
         for name, units in [("displacement", "m"), ("velocity", "m s-1"), ("relative_velocity", "m s-1"),
                             ("friction_coefficient", "1"), ("normal_force_ratio", "1")]:
             assert ds[name].dims == ("time",) and ds[name].attrs["units"] == units
-        assert ds["time"].attrs["units"] == "s"
+        assert ds["time"].attrs["units"] == "s since 1970-01-01 00:00:00"  # CF: a reference time (store.TIME_UNITS)
         a = ds.attrs
         assert a["method"] == "event-driven" and a["rtol"] == 1e-6
         assert a["mu0"] == 0.7 and a["beta"] == -0.1 and a["eps"] == 0.9 and a["sigma"] == 0.3
@@ -57,7 +57,7 @@ def test_scene_file_with_flag_override_and_json(app, tmp_path):
     report = json.loads(res.output)
     assert report["method"] == "LSODA" and report["status"] == "completed"
     assert report["realisation"]["eps"] == 0.4
-    with xr.open_dataset(out) as ds:
+    with xr.open_dataset(out, decode_times=False) as ds:
         assert ds.attrs["method"] == "LSODA" and ds.attrs["rtol"] == 1e-7
         assert 'name = "fig16"' in ds.attrs["scene"]
         assert ds["time"].values[-1] == pytest.approx(60.0)
@@ -87,7 +87,7 @@ def test_loss_of_contact_is_reported_and_written(app, tmp_path):
     res = run(app, "--eps", 0.5, "--beta", -0.1, "-o", out)
     assert res.exit_code == 0
     assert "loss of contact" in res.output
-    with xr.open_dataset(out) as ds:
+    with xr.open_dataset(out, decode_times=False) as ds:
         assert ds.attrs["status"] == "loss_of_contact"
         assert "no longer holds" in ds.attrs["status_message"]
         assert ds["time"].values[-1] <= ds.attrs["stop_time"] < 300

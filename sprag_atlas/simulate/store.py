@@ -2,7 +2,8 @@
 
 Schema (a contract other tools read):
 
-* dimension and coordinate ``time`` [s];
+* dimension and coordinate ``time`` [s since the run's start, CF units
+  ``s since 1970-01-01 00:00:00``: the nominal reference date stands for t = 0];
 * ``displacement`` x [m], ``velocity`` dx/dt [m s-1], ``relative_velocity`` V - dx/dt
   [m s-1], ``friction_coefficient`` mu [1], ``normal_force_ratio`` N/L [1],
   ``sticking`` (int8 flag, 1 while the mass sticks to the belt), and for the 2-DOF
@@ -36,6 +37,8 @@ from sprag_atlas.store import history_line, publish
 from sprag_atlas.simulate.integrate import SimulationResult
 
 CONVENTIONS = "CF-1.10"
+#: units of the ``time`` coordinate: seconds since the run's start (see :func:`to_dataset`)
+TIME_UNITS = "s since 1970-01-01 00:00:00"
 
 
 def check_target(path: str | Path, overwrite: bool) -> Path:
@@ -67,7 +70,16 @@ def to_dataset(result: SimulationResult, *, scene_text: str | None = None, histo
     from sprag_atlas import __version__
 
     real = result.realisation
-    time = xr.Variable(("time",), result.time, {"units": "s", "long_name": "time", "standard_name": "time"})
+    # CF (Sec. 4.4) wants a time coordinate's units as "<unit> since <reference>" and no
+    # _FillValue on a coordinate; the run has no calendar date, so the reference is
+    # the Unix epoch standing for the run's start (tools that decode CF times, xarray
+    # included, show it as 1970-01-01T00:00:00 plus the elapsed time).
+    time = xr.Variable(("time",), result.time, {
+        "units": TIME_UNITS, "calendar": "proleptic_gregorian", "standard_name": "time",
+        "long_name": "time since the start of the run", "axis": "T",
+        "comment": "elapsed time t in seconds; the reference date is nominal and stands for t = 0",
+    })
+    time.encoding["_FillValue"] = None
     data = {
         "displacement": (result.displacement, "m", "displacement x of the mass along the belt"),
         "velocity": (result.velocity, "m s-1", "velocity dx/dt of the mass"),
@@ -88,8 +100,10 @@ def to_dataset(result: SimulationResult, *, scene_text: str | None = None, histo
         {"long_name": "mass sticks to the belt", "flag_values": np.array([0, 1], np.int8),
          "flag_meanings": "slipping sticking"},
     )
-    variables["stick_start"] = xr.Variable(("stick_interval",), result.stick_intervals[:, 0], {"units": "s"})
-    variables["stick_end"] = xr.Variable(("stick_interval",), result.stick_intervals[:, 1], {"units": "s"})
+    variables["stick_start"] = xr.Variable(("stick_interval",), result.stick_intervals[:, 0],
+                                           {"units": "s", "long_name": "time a stick interval starts"})
+    variables["stick_end"] = xr.Variable(("stick_interval",), result.stick_intervals[:, 1],
+                                         {"units": "s", "long_name": "time a stick interval ends"})
     variables["section_time"] = xr.Variable(
         ("section_crossing",), result.section_times,
         {"units": "s", "long_name": "upward crossings of the Poincare section x = x0"},
@@ -149,6 +163,9 @@ def write_simulation(result: SimulationResult, path: str | Path, *, overwrite: b
 
 
 def open_simulation(path: str | Path) -> xr.Dataset:
-    """Open a simulation file written by :func:`write_simulation` (loaded into memory)."""
-    with xr.open_dataset(path, engine="netcdf4") as ds:
+    """Open a simulation file written by :func:`write_simulation` (loaded into memory).
+
+    ``time`` stays in seconds from the run's start (not decoded to dates).
+    """
+    with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
         return ds.load()
