@@ -10,6 +10,7 @@ as an empty namespace package (``cannot import name '__version__' from 'sprag_at
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -105,10 +106,16 @@ def test_functions_outside_the_package_keep_numbas_own_locators(tmp_path):
 @pytest.mark.timeout(600)
 def test_a_non_editable_install_stays_unchanged_by_a_run(tmp_path):
     """``pip install .`` (into a folder), a kernel call: no file added inside the installed package."""
+    # from a copy of the sources: building in place would leave build/ in the checkout
+    source = tmp_path / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md"):
+        shutil.copy(REPO / name, source / name)
+    shutil.copytree(PACKAGE, source / "sprag_atlas", ignore=shutil.ignore_patterns("__pycache__", "*.nb[ic]"))
     target = tmp_path / "site"
     pip = subprocess.run(
         [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-compile",
-         "--target", str(target), str(REPO)],
+         "--target", str(target), str(source)],
         capture_output=True, text=True, timeout=540, cwd=tmp_path,
     )
     assert pip.returncode == 0, pip.stderr
