@@ -87,10 +87,10 @@ class PackageCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheL
     def from_function(cls, py_func, py_file):
         if not _in_package(py_file) or not os.path.exists(py_file):
             return None  # not ours: numba's own locators decide, as without this module
-        self = cls(py_func, py_file, cache_root())
         try:
+            self = cls(py_func, py_file, cache_root())
             self.ensure_cache_path()
-        except OSError:
+        except (OSError, RuntimeError):  # RuntimeError: Path.home() without a home
             self = cls(py_func, py_file, _process_private_dir())
             self.ensure_cache_path()
         return self
