@@ -13,6 +13,7 @@ from typing import Optional
 import typer
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.progress import Progress
 from sprag_atlas.simulate import integrate
 from sprag_atlas.simulate.realise import SimulationScene, load_simulation_scene
 from sprag_atlas.simulate.store import check_target, history_line, write_simulation
@@ -28,6 +29,11 @@ system with the friction law of Eq. 53 (mu(V) = mu0, slope giving beta); the
 realisation, the method and the tolerance are stored as attributes, with the limit
 cycle's period, amplitude and stick_fraction once one is found. Loss of contact
 (N <= 0) stops the run there, with a message.
+
+Runs are bounded: sigma, gamma and |beta| (or beta = 0) must lie in [1e-8, 1e8];
+t_end/output_step + 1 samples at most --max-samples; at most --max-steps integrator
+steps (refused up front when the step cap shows it cannot fit, else stopped with one
+line, exit 2). On a terminal, runs longer than 2 s show a progress bar on stderr.
 
 \b
 Examples:
@@ -46,7 +52,36 @@ def _float_or_none(name: str, value: Optional[float]) -> Optional[float]:
     return float(value)
 
 
-def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict):
+def _count_or_none(name: str, value: Optional[str]) -> Optional[int]:
+    """An integer >= 1 from the command line ("200000", "2e5"; exact for long integers)."""
+    if value is None:
+        return None
+    text = value.strip().replace("_", "")
+    try:
+        number = int(text)
+    except ValueError:
+        try:
+            number = float(text)
+        except ValueError:
+            raise InputError(name, f"must be an integer >= 1, got {value!r}") from None
+        if not (math.isfinite(number) and number.is_integer()):
+            raise InputError(name, f"must be an integer >= 1, got {value!r}")
+        number = int(number)
+    if number < 1:
+        raise InputError(name, f"must be an integer >= 1, got {value!r}")
+    return number
+
+
+#: Seconds before the progress bar appears (on a terminal): short runs print nothing.
+PROGRESS_DELAY = 2.0
+
+
+def _progress_bar(t_end: float) -> Progress:
+    return Progress(t_end, delay=PROGRESS_DELAY,
+                    describe=lambda done, total, elapsed: f"t = {done:.4g} / {total:.4g} tau  {elapsed:.0f} s")
+
+
+def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, progress: bool = False):
     """Realise and integrate one point: the scene's values with ``point``/``law``/``run`` on top."""
     geometry = {"eps": "theta", "theta": "eps"}
     for key in point:  # a flag replaces the scene's value, or its axis, or the other geometry
@@ -64,7 +99,15 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict):
         raise InputError("eps", "give the geometry: --eps or --theta")
     real = scene.realise()
     opts = dict(scene.run)
-    result = integrate.simulate(real, **opts)
+    bar = _progress_bar(float(opts.get("t_end", integrate.DEFAULT_T_END))) if progress else None
+    try:
+        result = integrate.simulate(real, **opts, progress=None if bar is None else bar.set)
+    except BaseException:
+        if bar is not None:
+            bar.clear()  # the error is then the only line
+        raise
+    if bar is not None:
+        bar.close()
     return real, result
 
 
@@ -89,6 +132,14 @@ def register(app: typer.Typer) -> None:
         rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default {integrate.DEFAULT_RTOL:g}]."),
         perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
         output_step: Optional[float] = typer.Option(None, "--output-step", help="Sampling step in tau [default 0.05]."),
+        max_steps: Optional[str] = typer.Option(
+            None, "--max-steps", help=f"Step budget: a run that needs more ends with an error (exit 2) "
+            f"[default {integrate.DEFAULT_MAX_STEPS}]."
+        ),
+        max_samples: Optional[str] = typer.Option(
+            None, "--max-samples", help=f"Limit on t_end/output_step + 1, checked before the run "
+            f"[default {integrate.DEFAULT_MAX_SAMPLES}]."
+        ),
         alpha: Optional[float] = typer.Option(None, "--alpha", help="Eq. 53's regularisation rate [s/m] [default 100]."),
         decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
         mu_static: Optional[float] = typer.Option(None, "--mu-static", help="mu_s of Eq. 53 (default: scaled to mu0)."),
@@ -105,7 +156,7 @@ def register(app: typer.Typer) -> None:
 
 
 def _simulate(*, scene_path, output, model, eps, theta, mu0, sigma, beta, gamma, t_end, method, rtol, perturbation,
-              output_step, alpha, decay_rate, mu_static, mu_kinetic, belt_speed, overwrite, as_json) -> None:
+              output_step, max_steps, max_samples, alpha, decay_rate, mu_static, mu_kinetic, belt_speed, overwrite, as_json) -> None:
     if True:
         target = check_target(output, overwrite)
         scene = load_simulation_scene(scene_path) if scene_path is not None else SimulationScene()
@@ -126,8 +177,11 @@ def _simulate(*, scene_path, output, model, eps, theta, mu0, sigma, beta, gamma,
         for k in ("t_end", "rtol", "perturbation", "output_step"):
             if k in run:
                 run[k] = _float_or_none(k, run[k])
+        for k, v in (("max_steps", max_steps), ("max_samples", max_samples)):
+            if v is not None:
+                run[k] = _count_or_none(k, v)
         try:
-            real, result = run_simulation(scene, point, law, run)
+            real, result = run_simulation(scene, point, law, run, progress=True)
         except integrate.IntegrationError as exc:
             typer.echo(f"error: integration: {' '.join(str(exc).split())}", err=True)
             raise typer.Exit(EXIT_INTEGRATION_FAILED)

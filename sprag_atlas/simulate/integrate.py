@@ -41,9 +41,11 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Callable, Optional
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK45, Radau, solve_ivp
 
 from sprag_atlas.errors import InputError
 from sprag_atlas.simulate.realise import Realisation, linearised_eigenvalues
@@ -67,6 +69,20 @@ DEFAULT_RTOL = 1e-6
 #: Default run length [units of tau = t sqrt(k2/m)] and output step.
 DEFAULT_T_END = 300.0
 DEFAULT_OUTPUT_STEP = 0.05
+#: Step budget of one run (all methods; the event-driven one counts each closed-form
+#: stick phase as a step too).  Measured on the paper's Case V (bench host, 1 core):
+#: 3,000 steps/s event-driven (DOP853 with event location), 21,000 LSODA, 4,600 DOP853,
+#: 2,300 Radau; so the default ends a run that cannot finish in about 10 s (LSODA) to
+#: 90 s (Radau), while the default run (t_end = 300) takes 1,000 (event-driven) to
+#: 20,000 (Radau, BDF at rtol 1e-8) steps.
+DEFAULT_MAX_STEPS = 200_000
+#: Limit on the number of output samples, t_end/output_step + 1: 10^7 samples are 490 MB
+#: of 1-DOF time series (650 MB for 2-DOF, :func:`sample_bytes`) before the copies made
+#: while integrating and writing.  The default run has 6,001.
+DEFAULT_MAX_SAMPLES = 10_000_000
+#: Float arrays per sample of a result: time, x, x', w, mu, N/L (+ y, y' for 2-DOF),
+#: and one byte for ``sticking``.
+_FLOAT_SERIES = {"1d": 6, "2d": 8}
 #: Limit-cycle test: the last LIMIT_CYCLE_CYCLES periods and amplitudes agree to this.
 LIMIT_CYCLE_TOLERANCE = 1e-3
 LIMIT_CYCLE_CYCLES = 3
@@ -78,6 +94,99 @@ STATUS_STUCK = "stuck"
 
 class IntegrationError(RuntimeError):
     """The integrator failed (step size underflow, too many steps, ...)."""
+
+
+def sample_count(t_end: float, output_step: float) -> int:
+    """Number of output samples, floor(t_end/output_step + 1e-9) + 1, exactly (a Python int).
+
+    The quotient is taken of the floats' exact rational values, so that no size
+    overflows or rounds (t_end = 1e300 at output_step = 1e-300 gives 10^600 + 1).
+    """
+    q = Fraction(t_end) / Fraction(output_step) + Fraction(1, 10**9)
+    return math.floor(q) + 1
+
+
+def sample_bytes(model: str, samples: int) -> int:
+    """Bytes of the time series of a result with ``samples`` samples (exact)."""
+    return samples * (8 * _FLOAT_SERIES[model] + 1)
+
+
+def _format_bytes(n: int) -> str:
+    if n >= 10**300:
+        return f"about 10^{len(str(n)) - 1} B"
+    for unit, size in (("TB", 10**12), ("GB", 10**9), ("MB", 10**6), ("kB", 10**3)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n} B"
+
+
+def _format_count(n: int) -> str:
+    if n >= 10**300:
+        return f"about 10^{len(str(n)) - 1}"
+    return str(n) if n < 10**15 else f"{n:.3g}".replace("e+", "e")
+
+
+def _round_up(x: Fraction) -> float:
+    """x rounded up to 3 significant digits (a step that is surely large enough)."""
+    digits = math.floor(math.log10(x)) - 2
+    scale = Fraction(10) ** digits
+    return float(math.ceil(x / scale) * scale)
+
+
+def _check_count(name: str, value) -> int:
+    """A positive integer option (an int, or a float with an integral value such as 1e6)."""
+    if isinstance(value, bool):
+        raise InputError(name, f"must be an integer >= 1, got {value!r}")
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        value = int(value)
+    if not isinstance(value, int) or value < 1:
+        raise InputError(name, f"must be an integer >= 1, got {value!r}")
+    return value
+
+
+class _StepBudget:
+    """Counts the integrators' steps of one run, ends it past ``max_steps``, reports progress.
+
+    :meth:`solver` wraps a scipy method in a subclass whose ``step`` counts first: the
+    budget is shared by every ``solve_ivp`` call of a run (the event-driven method makes
+    one per phase).  ``progress(t_tau)`` is called after each counted step.
+    """
+
+    _BASES = {"RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+
+    def __init__(self, max_steps: int, time_scale: float, t_end: float, progress: Optional[Callable] = None):
+        self.max_steps = max_steps
+        self.time_scale = time_scale
+        self.t_end = t_end
+        self.progress = progress
+        self.steps = 0
+        self._classes: dict[str, type] = {}
+
+    def tick(self, t: float) -> None:
+        """One more step, taken from time t [s]."""
+        self.steps += 1
+        if self.steps > self.max_steps:
+            raise InputError(
+                "max_steps",
+                f"the integration took more than {self.max_steps} steps by t = {t / self.time_scale:.6g} "
+                f"(of t_end = {self.t_end:g}); raise --max-steps or shorten --t-end",
+            )
+        if self.progress is not None:
+            self.progress(t / self.time_scale)
+
+    def solver(self, method: str) -> type:
+        cls = self._classes.get(method)
+        if cls is None:
+            budget = self
+
+            class Counted(self._BASES[method]):
+                def step(self):
+                    budget.tick(self.t)
+                    return super().step()
+
+            Counted.__name__ = Counted.__qualname__ = f"Counted{method}"
+            cls = self._classes[method] = Counted
+        return cls
 
 
 @dataclass(frozen=True)
@@ -283,7 +392,8 @@ class _StepConsistentEvent:
 
 
 # ------------------------------------------------------------------------- driver
-def _check_options(real, method, rtol, t_end, perturbation, output_step):
+def _check_options(real, method, rtol, t_end, perturbation, output_step, max_steps, max_samples):
+    """Validate the run options; returns (rtol, samples, max_steps).  Sizes are exact ints."""
     if method not in METHODS:
         raise InputError("method", f"must be one of {', '.join(METHODS)}; got {method!r}")
     try:
@@ -295,11 +405,56 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step):
     for name, val in (("t_end", t_end), ("output_step", output_step)):
         if not (math.isfinite(val) and val > 0):
             raise InputError(name, f"must be a finite number > 0, got {val!r}")
+    if not math.isfinite(t_end * real.time_scale):
+        raise InputError("t_end", f"t_end = {t_end:g} tau is {t_end * real.time_scale:g} s: too long")
     if not (math.isfinite(perturbation) and 0.0 < abs(perturbation) < 1.0):
         raise InputError("perturbation", f"must satisfy 0 < |perturbation| < 1 (a fraction of V), got {perturbation!r}")
     if output_step > t_end:
         raise InputError("output_step", f"must not exceed t_end = {t_end:g}")
-    return rtol
+    max_steps = _check_count("max_steps", max_steps)
+    max_samples = _check_count("max_samples", max_samples)
+    samples = sample_count(t_end, output_step)
+    if samples > max_samples:
+        need = Fraction(t_end) / (max_samples - 1) if max_samples > 1 else None
+        raise InputError(
+            "output_step",
+            f"t_end = {t_end:g} at output_step = {output_step:g} gives {_format_count(samples)} samples "
+            f"({_format_bytes(sample_bytes(real.model, samples))} of time series), more than max_samples = "
+            f"{max_samples}; " + (f"use --output-step {_round_up(need):g} or more, " if need is not None else "")
+            + "shorten --t-end, or raise --max-samples",
+        )
+    return rtol, samples, max_steps
+
+
+def _check_step_bound(real, method, t_stop, max_step, max_steps):
+    """Refuse up front a run whose steps, capped at ``max_step``, cannot fit in ``max_steps``.
+
+    Every phase of every method is stepped at most ``max_step`` apart, except the 1-DOF
+    event-driven stick phases (closed form), so ceil(t_stop/max_step) steps is a lower
+    bound there.  A stiff contact (gamma >> 1) puts a fast vertical mode of frequency
+    about sqrt(gamma k/m) into the 2-DOF model; resolving it is what makes such runs long,
+    whatever the method (measured at gamma = 1e8: LSODA and Radau, even without the
+    cap, took more than 300,000 steps by t = 1).
+    """
+    if real.model == "1d" and method == EVENT_DRIVEN:
+        return
+    if not (max_step > 0.0 and math.isfinite(max_step)):
+        raise InputError("max_step", f"the linearised system has no finite time scale (max step {max_step!r})")
+    needed = math.ceil(Fraction(t_stop) / Fraction(max_step))
+    if needed <= max_steps:
+        return
+    period = 4.0 * max_step / real.time_scale  # the fastest linear period [tau]
+    hint = ""
+    if real.model == "2d" and real.gamma is not None and real.gamma > 1e3:
+        hint = (f"; the contact is stiff (gamma = {real.gamma:g}) and its fast vertical mode sets the step, "
+                "whatever the method: for the rigid-contact limit, which the 2-DOF model approaches as gamma "
+                "grows, run --model 1d")
+    raise InputError(
+        "max_steps",
+        f"t_end = {t_stop / real.time_scale:g} needs at least {_format_count(needed)} steps (a step is at most a "
+        f"quarter of the fastest linear period, {period:.3g}), more than max_steps = {max_steps}; "
+        f"shorten --t-end or raise --max-steps{hint}",
+    )
 
 
 def simulate(
@@ -311,6 +466,9 @@ def simulate(
     perturbation: float = 0.01,
     output_step: float = DEFAULT_OUTPUT_STEP,
     cycle_tolerance: float = LIMIT_CYCLE_TOLERANCE,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    max_samples: int = DEFAULT_MAX_SAMPLES,
+    progress: Optional[Callable[[float], None]] = None,
 ) -> SimulationResult:
     """Integrate the realised model from a small perturbation of steady sliding.
 
@@ -329,6 +487,15 @@ def simulate(
         Initial velocity x'(0) = perturbation * V, at x(0) = x0 (and y(0) = y0).
     cycle_tolerance : float
         Relative agreement of the last periods and amplitudes for a limit cycle.
+    max_steps : int
+        Step budget of the run (:data:`DEFAULT_MAX_STEPS`): a run that would need more
+        is refused up front where a lower bound shows it, else stopped when it takes
+        one step more, with an InputError on ``max_steps``.
+    max_samples : int
+        Limit on the output samples, floor(t_end/output_step) + 1
+        (:data:`DEFAULT_MAX_SAMPLES`), checked before anything is allocated.
+    progress : callable, optional
+        Called as ``progress(t)`` [tau] after each step.
 
     Returns
     -------
@@ -339,16 +506,16 @@ def simulate(
     Raises
     ------
     InputError
-        On bad options.
+        On bad options, on a run past ``max_samples``, and on a run past ``max_steps``
+        (field ``max_steps``).
     IntegrationError
         When the integrator fails.
     """
-    rtol = _check_options(real, method, rtol, float(t_end), float(perturbation), float(output_step))
+    rtol, n_out, max_steps = _check_options(real, method, rtol, float(t_end), float(perturbation), float(output_step),
+                                            max_steps, max_samples)
     ts = real.time_scale
     t_stop = float(t_end) * ts
     dt = float(output_step) * ts
-    n_out = int(math.floor(t_stop / dt + 1e-9)) + 1
-    t_eval = np.arange(n_out) * dt
     sysm = _System(real)
     x_scale = abs(real.steady_displacement)
     v_scale = real.belt_speed
@@ -362,11 +529,14 @@ def simulate(
     lam = linearised_eigenvalues(real)
     omega = max(float(np.max(np.abs(lam))), 1e-3) / ts  # fastest linear rate [1/s]
     max_step = 0.25 * 2 * math.pi / omega  # so that no oscillation is stepped over (events)
+    _check_step_bound(real, method, t_stop, max_step, max_steps)
+    budget = _StepBudget(max_steps, ts, float(t_end), progress)
+    t_eval = np.arange(n_out) * dt
     start = _time.process_time()
     if method == EVENT_DRIVEN:
-        out = _run_event_driven(sysm, z0, t_stop, t_eval, rtol, atol, max_step)
+        out = _run_event_driven(sysm, z0, t_stop, t_eval, rtol, atol, max_step, budget)
     else:
-        out = _run_smooth(sysm, z0, t_stop, t_eval, method, rtol, atol, max_step)
+        out = _run_smooth(sysm, z0, t_stop, t_eval, method, rtol, atol, max_step, budget)
     cpu = _time.process_time() - start
     (t, z, sticking, status, message, stop_time, sections, ext_t, ext_x, sticks, nfev) = out
     x = z[0]
@@ -425,7 +595,7 @@ def _loss_of_contact_message(t: float, real: Realisation) -> str:
     )
 
 
-def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step):
+def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step, budget: _StepBudget):
     real = sysm.real
     x0 = sysm.x0
     V = sysm.V
@@ -440,7 +610,7 @@ def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step)
     band_lo = ev(lambda t, z: (V - z[1]) + band)
     try:
         sol = solve_ivp(
-            sysm.smooth_rhs(), (0.0, t_stop), z0, method=method, rtol=rtol, atol=np.asarray(atol),
+            sysm.smooth_rhs(), (0.0, t_stop), z0, method=budget.solver(method), rtol=rtol, atol=np.asarray(atol),
             t_eval=t_eval, events=(contact, section, extremum, band_hi, band_lo), max_step=max_step,
         )
     except ValueError as exc:  # scipy's event root bracketing on a dense output that jumps at a step
@@ -474,7 +644,7 @@ def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step)
             sol.y_events[2][:, 0] if sol.y_events[2].size else np.zeros(0), sticks, sol.nfev)
 
 
-def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step):
+def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step, budget: _StepBudget):
     real = sysm.real
     V, x0, mu_s = sysm.V, sysm.x0, sysm.mu_s
     atol = np.asarray(atol)
@@ -495,12 +665,18 @@ def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step):
     section = _event(lambda t, z: z[0] - x0, direction=1.0)
     extremum = _event(lambda t, z: z[1])
     switches = 0
+    slip_method = budget.solver("DOP853")
 
     def samples(t_from, t_to):
-        sel = (t_eval >= t_from) & (t_eval <= t_to)
-        if ts_out and ts_out[-1].size:
-            sel &= t_eval > ts_out[-1][-1]
-        return t_eval[sel]
+        """The output times in [t_from, t_to] after the last one kept (by bisection: a run
+        may have many phases and many samples)."""
+        i0 = int(np.searchsorted(t_eval, t_from, side="left"))
+        for kept in reversed(ts_out):
+            if kept.size:
+                i0 = max(i0, int(np.searchsorted(t_eval, kept[-1], side="right")))
+                break
+        i1 = int(np.searchsorted(t_eval, t_to, side="right"))
+        return t_eval[i0:max(i0, i1)]
 
     def keep(sol, sticking):
         ts_out.append(np.asarray(sol.t, float))
@@ -524,7 +700,7 @@ def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step):
             if z[1] == V:
                 # leave the switching surface by one short step without the w = 0 event
                 t1 = min(t + h0, t_stop)
-                sol = solve_ivp(rhs, (t, t1), z, method="DOP853", rtol=rtol, atol=atol, t_eval=samples(t, t1),
+                sol = solve_ivp(rhs, (t, t1), z, method=slip_method, rtol=rtol, atol=atol, t_eval=samples(t, t1),
                                 events=(contact,), dense_output=True)
                 nfev += sol.nfev
                 keep(sol, False)
@@ -549,7 +725,7 @@ def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step):
                     break
             # slip with sgn(w) = sign until w = V - x' reaches 0 from the side of sign
             reach = _event(lambda t, z: V - z[1], terminal=True, direction=-sign)
-            sol = solve_ivp(rhs, (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol, t_eval=samples(t, t_stop),
+            sol = solve_ivp(rhs, (t, t_stop), z, method=slip_method, rtol=rtol, atol=atol, t_eval=samples(t, t_stop),
                             events=(contact, section, extremum, reach), max_step=max_step)
             nfev += sol.nfev
             if sol.status == -1:
@@ -579,6 +755,7 @@ def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step):
         # ---- stick phase: x = x_s + V (t - t_s)
         t_in = t
         if dim == 2:
+            budget.tick(t)  # a closed-form phase counts as one step
             # 1-DOF: exits where K x = +-mu_s (L + P x), linear in x, so in closed form.
             K, P, L = sysm.K, sysm.P, sysm.L
             xs = z[0]
@@ -615,7 +792,7 @@ def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step):
                          direction=1.0)
         exit_lo = _event(lambda t, z: -sysm.required_friction(z) - mu_s * sysm.normal_force(z), terminal=True,
                          direction=1.0)
-        sol = solve_ivp(sysm.stick_rhs(), (t, t_stop), z, method="DOP853", rtol=rtol, atol=atol,
+        sol = solve_ivp(sysm.stick_rhs(), (t, t_stop), z, method=slip_method, rtol=rtol, atol=atol,
                         t_eval=samples(t, t_stop), events=(contact, section, exit_hi, exit_lo), max_step=max_step)
         nfev += sol.nfev
         if sol.status == -1:

@@ -47,15 +47,32 @@ import numpy as np
 from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
-from sprag_atlas.scenes import parse_values
+from sprag_atlas.scenes import check_values, parse_values
 from sprag_atlas.simulate.friction import FrictionLaw
 
 #: Tolerance on the reproduction of mu0 and beta by a realisation (issue #4, Sec. 2).
 REALISATION_TOLERANCE = 1e-10
 
+#: The supported range of sigma, gamma and |beta| (beta = 0 too): what the atlas's tests
+#: cover (issue 10, part 7).  The sweep's parameters are checked by
+#: :func:`sprag_atlas.scenes.check_values`, which :func:`realise` calls first; this is
+#: the same range, applied here as well so that a run never starts outside it (at
+#: beta = -1e300 the realised pre-load is 1e300 N and LSODA crawled for > 10 min).
+SUPPORTED_RANGE = (1e-8, 1e8)
+
 DEFAULT_ALPHA = 100.0  # [s/m]; 100x the decay rate: the rise is 1% of the fall's width
 DEFAULT_DECAY_RATE = 1.0  # [s/m]
 DEFAULT_KINETIC_RATIO = 0.5  # mu_k/mu_s of the default (falling) law
+
+
+def _check_range(name: str, value: float, *, zero: bool = False) -> None:
+    """Refuse a value outside the supported range (:data:`SUPPORTED_RANGE`, on |value|)."""
+    check_values(name, np.array([value]))
+    lo, hi = SUPPORTED_RANGE
+    if (zero and value == 0.0) or lo <= abs(value) <= hi:
+        return
+    what = f"|{name}| must be 0 or in" if zero else "must be in"
+    raise InputError(name, f"{what} the supported range [{lo:g}, {hi:g}], got {value:g}")
 
 
 def _finite(name: str, value, *, positive: bool = False) -> float:
@@ -242,7 +259,7 @@ def realise(
     Raises
     ------
     InputError
-        On bad values, where there is no steady sliding (Case I: 1 + eps delta <= 0,
+        On bad values (sigma, gamma, |beta| outside :data:`SUPPORTED_RANGE`), where there is no steady sliding (Case I: 1 + eps delta <= 0,
         or 1 + eps delta + sin^2/gamma <= 0 for 2-DOF), or where the law cannot give
         mu0 with a slope of beta's sign.
     """
@@ -251,6 +268,8 @@ def realise(
     mu0 = _finite("mu0", mu0, positive=True)
     beta = _finite("beta", beta)
     sigma = _finite("sigma", sigma, positive=True)
+    _check_range("beta", beta, zero=True)
+    _check_range("sigma", sigma)
     mass = _finite("mass", mass, positive=True)
     k2 = _finite("lateral_stiffness", lateral_stiffness, positive=True)
     alpha = _finite("alpha", alpha, positive=True)
@@ -260,6 +279,7 @@ def realise(
         if gamma is None:
             raise InputError("gamma", "the 2-DOF model needs gamma = kc/k > 0")
         gamma = _finite("gamma", gamma, positive=True)
+        _check_range("gamma", gamma)
     elif gamma is not None:
         raise InputError("gamma", "gamma applies to the 2-DOF model only (use --model 2d)")
     if (eps is None) == (theta is None):
@@ -468,7 +488,9 @@ SCENE_TOP_KEYS = ("name", "title", "description", "model", "fixed", "axes", "law
 SCENE_POINT_KEYS = ("mu0", "beta", "sigma", "eps", "theta", "gamma")
 SCENE_LAW_KEYS = ("mu_static", "mu_kinetic", "alpha", "decay_rate", "kinetic_ratio", "belt_speed", "mass",
                   "lateral_stiffness", "preload")
-SCENE_RUN_KEYS = ("method", "rtol", "t_end", "perturbation", "output_step")
+SCENE_RUN_KEYS = ("method", "rtol", "t_end", "perturbation", "output_step", "max_steps", "max_samples")
+#: Run keys whose values are counts (integers >= 1; checked by the integrator).
+SCENE_COUNT_KEYS = ("max_steps", "max_samples")
 #: Values for what a run setup leaves out (the atlas's defaults; the geometry has none).
 SCENE_DEFAULTS = {"mu0": 0.7, "sigma": 0.3, "beta": 0.0}
 
@@ -529,7 +551,7 @@ def load_simulation_scene(path) -> SimulationScene:
     Tables: ``[fixed]`` (mu0, beta, sigma, eps or theta, gamma), optional ``[axes]``
     (one swept parameter), ``[law]`` (the friction law and the realisation's free
     choices, see :func:`realise`), ``[simulate]`` (method, rtol, t_end, perturbation,
-    output_step).
+    output_step, and the limits max_steps, max_samples).
     """
     import tomllib
     from pathlib import Path
@@ -566,6 +588,10 @@ def load_simulation_scene(path) -> SimulationScene:
                 target[k] = v
             elif table == "simulate" and k == "method":
                 target[k] = str(v)
+            elif table == "simulate" and k in SCENE_COUNT_KEYS:
+                if isinstance(v, bool) or not isinstance(v, (int, float)):
+                    raise InputError(k, f"must be an integer >= 1, got {v!r}")
+                target[k] = v
             else:
                 target[k] = _finite(k, v)
     if len(scene.axes) > 1:
