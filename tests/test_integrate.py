@@ -179,3 +179,75 @@ def test_stiction_sprag_sticks_for_good():
     assert res.stick_intervals[-1, 1] == pytest.approx(50.0)
     late = res.time > t_stuck
     assert np.all(res.velocity[late] == r.belt_speed) and np.all(res.sticking[late])
+
+
+# ------------------------------------------------------------- bounded runs (issue 10, part 4)
+def test_sample_count_is_exact():
+    # the old float count, floor(t_end/step + 1e-9) + 1, on ordinary values
+    assert integrate.sample_count(300.0, 0.05) == 6001 and integrate.sample_count(60.0, 0.01) == 6001
+    assert integrate.sample_count(1e12, 0.05) == 2 * 10**13
+    n = integrate.sample_count(1e300, 1e-300)  # float division: inf; int(inf) raised OverflowError
+    assert isinstance(n, int) and 10**599 < n < 10**601
+    assert integrate.sample_bytes("1d", 10) == 490 and integrate.sample_bytes("2d", 10) == 650
+
+
+@pytest.mark.timeout(30)
+@pytest.mark.parametrize("kwargs", [dict(t_end=1e12), dict(output_step=1e-300), dict(t_end=10, max_samples=200)])
+def test_too_many_samples_raise_before_allocating(kwargs):
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9)
+    with pytest.raises(InputError) as err:
+        simulate(r, **kwargs)
+    assert err.value.field == "output_step" and "max_samples" in err.value.message
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("method", integrate.METHODS)
+def test_step_budget_is_exact_for_every_method(method):
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9)
+    done = simulate(r, method=method, t_end=10)
+    assert done.steps > 10
+    assert simulate(r, method=method, t_end=10, max_steps=done.steps).status == STATUS_COMPLETED
+    with pytest.raises(InputError) as err:
+        simulate(r, method=method, t_end=10, max_steps=done.steps - 1)
+    assert err.value.field == "max_steps"
+    assert err.value.message.startswith(f"the integration took more than {done.steps - 1} steps by t = ")
+
+
+@pytest.mark.timeout(60)
+def test_step_budget_counts_the_closed_form_stick_phases():
+    # the stuck sprag of test_stiction_sprag_sticks_for_good ends in one stick phase that
+    # never ends: it is one step (closed form), not a run without steps
+    r = realise(mu0=0.7, beta=-0.5, sigma=0.05, eps=0.0)
+    done = simulate(r, method=EVENT_DRIVEN, t_end=50)
+    assert done.status == integrate.STATUS_STUCK
+    with pytest.raises(InputError):
+        simulate(r, method=EVENT_DRIVEN, t_end=50, max_steps=done.steps - 1)
+
+
+@pytest.mark.timeout(30)
+@pytest.mark.parametrize("method", integrate.METHODS)
+def test_stiff_contact_is_refused_up_front(method):
+    # gamma = 1e8: the vertical mode (1.8e4 rad/tau) caps the step at 8.6e-5, so t_end = 300
+    # needs 3.5e6 steps; before, the default method ran for more than 90 s
+    r = realise(model="2d", mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9, gamma=1e8)
+    with pytest.raises(InputError) as err:
+        simulate(r, method=method)
+    assert err.value.field == "max_steps" and "needs at least 3486911 steps" in err.value.message
+    assert "--model 1d" in err.value.message
+
+
+@pytest.mark.timeout(60)
+def test_progress_is_called_with_the_time_in_tau():
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9, mass=4.0)  # time scale 2 s
+    seen = []
+    res = simulate(r, t_end=20, progress=seen.append)
+    assert len(seen) == res.steps and seen == sorted(seen) and 0 <= seen[0] and 19 < seen[-1] < 20
+
+
+@pytest.mark.parametrize("kwargs,field", [(dict(max_steps=0), "max_steps"), (dict(max_steps=2.5), "max_steps"),
+                                          (dict(max_steps=True), "max_steps"), (dict(max_samples=-1), "max_samples")])
+def test_bad_limits(kwargs, field):
+    r = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9)
+    with pytest.raises(InputError) as err:
+        simulate(r, t_end=1, **kwargs)
+    assert err.value.field == field

@@ -153,3 +153,130 @@ def test_figures_render_at_test_quality(tmp_path):
     # Fig. 15 shows the Case V stick-slip limit cycle, Fig. 16 the Case II one
     assert params["fig15"]["stick_fraction"] > 0 and params["fig15"]["beta"] == -0.1
     assert params["fig16"]["stick_fraction"] > 0 and params["fig16"]["beta"] == -2.0
+
+
+# ------------------------------------------------------------- bounded runs (issue 10, part 4)
+def _one_error_line(res, field):
+    lines = [line for line in res.output.splitlines() if line.strip()]
+    assert res.exit_code == 2, res.output
+    assert len(lines) == 1 and lines[0].startswith(f"error: {field}: "), res.output
+    return lines[0]
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("args", [["--t-end", "1e12"], ["--output-step", "1e-300"],
+                                  ["--t-end", "1e300", "--output-step", "1e-300"]])
+def test_too_many_samples_is_refused_up_front(app, tmp_path, args):
+    # before: numpy allocation tracebacks (146 TiB for --t-end 1e12; "Maximum allowed size
+    # exceeded" for --output-step 1e-300)
+    out = tmp_path / "big.nc"
+    line = _one_error_line(run(app, "--eps", 0.9, "--beta=-0.1", *args, "-o", out), "output_step")
+    assert "samples" in line and "--max-samples" in line and "--output-step" in line
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.timeout(60)
+def test_max_samples_sets_the_limit(app, tmp_path):
+    out = tmp_path / "s.nc"
+    # t_end 10 at output_step 0.05: 201 samples
+    line = _one_error_line(run(app, "--eps", 0.9, "--beta=-0.1", "--t-end", 10, "--max-samples", 200, "-o", out),
+                           "output_step")
+    assert "201 samples" in line and "max_samples = 200" in line and not out.exists()
+    res = run(app, "--eps", 0.9, "--beta=-0.1", "--t-end", 10, "--max-samples", 201, "-o", out)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["time"] == 201
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("args,field", [
+    (["--beta=-1e300", "--method", "LSODA"], "beta"),  # before: > 10 min, 1.7 GB
+    (["--beta=1e-300"], "beta"),
+    (["--sigma", "1e9", "--beta=-0.1"], "sigma"),
+    (["--model", "2d", "--gamma", "1e-9", "--beta=-0.1"], "gamma"),
+    (["--beta=-0.1", "--max-steps", "0"], "max_steps"),
+    (["--beta=-0.1", "--max-steps", "1.5"], "max_steps"),
+    (["--beta=-0.1", "--max-samples", "many"], "max_samples"),
+])
+def test_out_of_range_values_are_refused_up_front(app, tmp_path, args, field):
+    line = _one_error_line(run(app, "--eps", 0.9, *args, "-o", tmp_path / "r.nc"), field)
+    if field in ("beta", "sigma", "gamma"):
+        assert "supported range [1e-08, 1e+08]" in line
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.timeout(60)
+def test_stiff_contact_is_refused_up_front(app, tmp_path):
+    # before: > 90 s (the fast vertical mode of a gamma = 1e8 contact needs 3.5e6 steps)
+    line = _one_error_line(run(app, "--model", "2d", "--gamma", "1e8", "--eps", 0.9, "--beta=-0.1",
+                               "-o", tmp_path / "g.nc"), "max_steps")
+    assert "needs at least 3486911 steps" in line and "--model 1d" in line and "--max-steps" in line
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("method", ["event-driven", "RK45", "DOP853", "Radau", "BDF", "LSODA"])
+def test_step_budget_ends_the_run_with_one_line(app, tmp_path, method):
+    out = tmp_path / "b.nc"
+    # within the up-front bound (t_end/step cap: 51 steps for 40 tau), beyond what the run takes
+    t_end, budget = (100, 40) if method == "event-driven" else (40, 55)
+    line = _one_error_line(run(app, "--eps", 0.9, "--beta=-0.1", "--method", method, "--t-end", t_end,
+                               "--max-steps", budget, "-o", out), "max_steps")
+    assert line.startswith(f"error: max_steps: the integration took more than {budget} steps by t = ")
+    assert line.endswith("; raise --max-steps or shorten --t-end")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.timeout(60)
+def test_step_budget_from_the_scene(app, tmp_path):
+    scene = tmp_path / "s.toml"
+    scene.write_text('name = "s"\n[fixed]\neps = 0.9\nbeta = -0.1\n[simulate]\nt_end = 20.0\nmax_steps = 5\n')
+    out = tmp_path / "o.nc"
+    _one_error_line(run(app, scene, "-o", out), "max_steps")
+    assert not out.exists()
+    res = run(app, scene, "--max-steps", "2e5", "-o", out)  # the flag replaces the scene's value
+    assert res.exit_code == 0, res.output
+    scene.write_text('name = "s"\n[fixed]\neps = 0.9\nbeta = -0.1\n[simulate]\nmax_steps = "many"\n')
+    _one_error_line(run(app, scene, "-o", tmp_path / "p.nc"), "max_steps")
+
+
+class _Terminal:
+    """A stderr that says it is a terminal, recording what is written."""
+
+    def __init__(self):
+        self.text = ""
+
+    def isatty(self):
+        return True
+
+    def write(self, s):
+        self.text += s
+
+    def flush(self):
+        pass
+
+
+@pytest.mark.timeout(60)
+def test_progress_bar_on_a_terminal(monkeypatch):
+    import sys
+
+    from sprag_atlas.simulate import commands
+    from sprag_atlas.simulate.realise import SimulationScene
+
+    tty = _Terminal()
+    monkeypatch.setattr(sys, "stderr", tty)
+    monkeypatch.setattr(commands, "PROGRESS_DELAY", 0.0)
+    point = {"eps": 0.9, "beta": -0.1}
+    commands.run_simulation(SimulationScene(), point, {}, {"t_end": 40.0}, progress=True)
+    assert "\r[" in tty.text and "t = 40 / 40 tau" in tty.text and tty.text.endswith("\n")
+    assert "100.0%" in tty.text
+    # a failure erases the bar: the error is then the only line
+    tty.text = ""
+    with pytest.raises(commands.InputError):
+        commands.run_simulation(SimulationScene(), point, {}, {"t_end": 40.0, "max_steps": 30}, progress=True)
+    assert tty.text.endswith("\r\033[K")
+    # short runs (under PROGRESS_DELAY) and non-terminals print nothing
+    monkeypatch.setattr(commands, "PROGRESS_DELAY", 60.0)
+    tty.text = ""
+    commands.run_simulation(SimulationScene(), point, {}, {"t_end": 10.0}, progress=True)
+    assert tty.text == ""

@@ -107,6 +107,7 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, pr
             bar.clear()  # the error is then the only line
         raise
     if bar is not None:
+        bar.set(result.stop_time / real.time_scale)  # where the run ended (t_end, or loss of contact)
         bar.close()
     return real, result
 

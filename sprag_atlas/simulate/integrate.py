@@ -240,6 +240,7 @@ class SimulationResult:
     rhs_evaluations: int
     cpu_time: float
     linear_eigenvalues: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
+    steps: int = 0  # integrator steps counted against max_steps
 
     @property
     def stick_fraction_total(self) -> float:
@@ -585,6 +586,7 @@ def simulate(
         rhs_evaluations=int(nfev),
         cpu_time=cpu,
         linear_eigenvalues=lam,
+        steps=budget.steps,
     )
 
 
@@ -613,6 +615,8 @@ def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step,
             sysm.smooth_rhs(), (0.0, t_stop), z0, method=budget.solver(method), rtol=rtol, atol=np.asarray(atol),
             t_eval=t_eval, events=(contact, section, extremum, band_hi, band_lo), max_step=max_step,
         )
+    except InputError:  # the step budget (an InputError is a ValueError too)
+        raise
     except ValueError as exc:  # scipy's event root bracketing on a dense output that jumps at a step
         raise IntegrationError(
             f"{method} at rtol = {rtol:g}: locating an event failed ({exc}); scipy's dense output of {method} "
