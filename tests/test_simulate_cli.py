@@ -280,3 +280,17 @@ def test_progress_bar_on_a_terminal(monkeypatch):
     tty.text = ""
     commands.run_simulation(SimulationScene(), point, {}, {"t_end": 10.0}, progress=True)
     assert tty.text == ""
+
+
+@pytest.mark.timeout(90)
+def test_stiff_decay_runs_with_an_implicit_method_and_explicit_ones_get_a_hint(app, tmp_path):
+    # beta = 1e8: eigenvalues about -1e8 and -1e-8 per tau (over-damped). Before, the step cap
+    # came from |lambda| (2e10 steps for any method); now only oscillations cap the step
+    out = tmp_path / "stiff.nc"
+    res = run(app, "--eps", 0.9, "--beta=1e8", "--method", "LSODA", "--t-end", 50, "-o", out)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["status"] == "completed" and ds.sizes["time"] == 1001
+    line = _one_error_line(run(app, "--eps", 0.9, "--beta=1e8", "--max-steps", 1000, "-o", tmp_path / "e.nc"),
+                           "max_steps")
+    assert "the linearised system is stiff" in line and "--method LSODA" in line

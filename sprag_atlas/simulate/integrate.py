@@ -154,8 +154,10 @@ class _StepBudget:
 
     _BASES = {"RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
 
-    def __init__(self, max_steps: int, time_scale: float, t_end: float, progress: Optional[Callable] = None):
+    def __init__(self, max_steps: int, time_scale: float, t_end: float, progress: Optional[Callable] = None,
+                 hint: str = ""):
         self.max_steps = max_steps
+        self.hint = hint
         self.time_scale = time_scale
         self.t_end = t_end
         self.progress = progress
@@ -169,7 +171,7 @@ class _StepBudget:
             raise InputError(
                 "max_steps",
                 f"the integration took more than {self.max_steps} steps by t = {t / self.time_scale:.6g} "
-                f"(of t_end = {self.t_end:g}); raise --max-steps or shorten --t-end",
+                f"(of t_end = {self.t_end:g}); raise --max-steps or shorten --t-end{self.hint}",
             )
         if self.progress is not None:
             self.progress(t / self.time_scale)
@@ -427,6 +429,17 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
     return rtol, samples, max_steps
 
 
+def _stiffness_hint(method: str, lam: np.ndarray) -> str:
+    """For an explicit method on a linearisation with a fast decaying or growing mode: a hint."""
+    if method not in (EVENT_DRIVEN, "RK45", "DOP853"):
+        return ""
+    fast = float(np.max(np.abs(lam)))
+    if fast <= 1e3 * max(float(np.max(np.abs(lam.imag))), 1.0):
+        return ""
+    return (f"; the linearised system is stiff (an eigenvalue of {fast:.3g} per tau): an implicit method "
+            "(--method LSODA, Radau or BDF, on the smooth law) steps over it")
+
+
 def _check_step_bound(real, method, t_stop, max_step, max_steps):
     """Refuse up front a run whose steps, capped at ``max_step``, cannot fit in ``max_steps``.
 
@@ -444,7 +457,7 @@ def _check_step_bound(real, method, t_stop, max_step, max_steps):
     needed = math.ceil(Fraction(t_stop) / Fraction(max_step))
     if needed <= max_steps:
         return
-    period = 4.0 * max_step / real.time_scale  # the fastest linear period [tau]
+    period = 4.0 * max_step / real.time_scale  # the fastest linear oscillation's period [tau]
     hint = ""
     if real.model == "2d" and real.gamma is not None and real.gamma > 1e3:
         hint = (f"; the contact is stiff (gamma = {real.gamma:g}) and its fast vertical mode sets the step, "
@@ -453,7 +466,7 @@ def _check_step_bound(real, method, t_stop, max_step, max_steps):
     raise InputError(
         "max_steps",
         f"t_end = {t_stop / real.time_scale:g} needs at least {_format_count(needed)} steps (a step is at most a "
-        f"quarter of the fastest linear period, {period:.3g}), more than max_steps = {max_steps}; "
+        f"quarter of the fastest linear oscillation's period, {period:.3g}), more than max_steps = {max_steps}; "
         f"shorten --t-end or raise --max-steps{hint}",
     )
 
@@ -528,10 +541,13 @@ def simulate(
         atol = (rtol * x_scale, rtol * v_scale)
         z0 = np.array([real.steady_displacement, perturbation * real.belt_speed])
     lam = linearised_eigenvalues(real)
-    omega = max(float(np.max(np.abs(lam))), 1e-3) / ts  # fastest linear rate [1/s]
+    # fastest linear oscillation [rad/s]: a non-oscillating mode (real eigenvalue) is
+    # left to the error control, so that an implicit method can step over a fast decay
+    # (beta = 1e8: eigenvalues -1e8 and -1e-8, 2e10 steps with a cap from |lambda|)
+    omega = max(float(np.max(np.abs(lam.imag))), 1e-3) / ts
     max_step = 0.25 * 2 * math.pi / omega  # so that no oscillation is stepped over (events)
     _check_step_bound(real, method, t_stop, max_step, max_steps)
-    budget = _StepBudget(max_steps, ts, float(t_end), progress)
+    budget = _StepBudget(max_steps, ts, float(t_end), progress, _stiffness_hint(method, lam))
     t_eval = np.arange(n_out) * dt
     start = _time.process_time()
     if method == EVENT_DRIVEN:
