@@ -170,3 +170,17 @@ def test_the_range_ends_are_supported(kwargs):
     params = {**dict(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9), **kwargs}
     r = realise(**params)
     assert abs(r.beta_error) <= 1e-10 and abs(r.friction_error) <= 1e-10
+
+
+@pytest.mark.timeout(30)
+def test_a_scene_axis_is_bounded_before_it_is_built(tmp_path):
+    # before: numpy tried to allocate 7.28 TiB for eps = "0:1:1000000000000"
+    from sprag_atlas.simulate.realise import MAX_AXIS_VALUES, load_simulation_scene
+
+    scene = tmp_path / "s.toml"
+    scene.write_text('name = "s"\n[fixed]\nbeta = -0.1\n[axes]\neps = "0:1:1000000000000"\n')
+    with pytest.raises(InputError) as err:
+        load_simulation_scene(scene)
+    assert err.value.field == "eps" and f"at most {MAX_AXIS_VALUES} values" in err.value.message
+    scene.write_text(f'name = "s"\n[fixed]\nbeta = -0.1\n[axes]\neps = "0:1:{MAX_AXIS_VALUES}"\n')
+    assert load_simulation_scene(scene).axes == {"eps": f"0:1:{MAX_AXIS_VALUES}"}

@@ -536,9 +536,19 @@ class SimulationScene:
         return "\n".join(lines) + "\n"
 
 
+#: Most values a simulation scene's axis may have: each is a run of its own (Fig. 17 has 25).
+MAX_AXIS_VALUES = 10_000
+
+
 def parse_axis(name: str, value) -> np.ndarray:
     """Values of one swept parameter, in the scenes' axis syntax (a number, a list or
-    "a,b,c", "start:stop:num", "log:start:stop:num"; :func:`sprag_atlas.scenes.parse_values`)."""
+    "a,b,c", "start:stop:num", "log:start:stop:num"; :func:`sprag_atlas.scenes.parse_values`),
+    at most :data:`MAX_AXIS_VALUES` of them (a range's count is checked before it is built)."""
+    if isinstance(value, str) and ":" in value:
+        count = value.rsplit(":", 1)[1].strip().replace("_", "")
+        if count.isdigit() and int(count) > MAX_AXIS_VALUES:
+            raise InputError(name, f"a simulation scene's axis has at most {MAX_AXIS_VALUES} values (each is a run); "
+                             f"got {count} in {value!r}")
     values, _ = parse_values(name, value)
     if not np.all(np.isfinite(values)):
         raise InputError(name, "must be finite (got NaN or infinity)")
