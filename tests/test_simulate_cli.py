@@ -234,8 +234,9 @@ def test_step_budget_from_the_scene(app, tmp_path):
     out = tmp_path / "o.nc"
     _one_error_line(run(app, scene, "-o", out), "max_steps")
     assert not out.exists()
-    res = run(app, scene, "--max-steps", "2e5", "-o", out)  # the flag replaces the scene's value
+    res = run(app, scene, "--max-steps", "2e5", "--json", "-o", out)  # the flag replaces the scene's value
     assert res.exit_code == 0, res.output
+    assert 5 < json.loads(res.output)["steps"] <= 200_000
     scene.write_text('name = "s"\n[fixed]\neps = 0.9\nbeta = -0.1\n[simulate]\nmax_steps = "many"\n')
     _one_error_line(run(app, scene, "-o", tmp_path / "p.nc"), "max_steps")
 

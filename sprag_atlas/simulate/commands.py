@@ -134,12 +134,12 @@ def register(app: typer.Typer) -> None:
         perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
         output_step: Optional[float] = typer.Option(None, "--output-step", help="Sampling step in tau [default 0.05]."),
         max_steps: Optional[str] = typer.Option(
-            None, "--max-steps", help=f"Step budget: a run that needs more ends with an error (exit 2) "
-            f"[default {integrate.DEFAULT_MAX_STEPS}]."
+            None, "--max-steps", help=f"Step budget (scene key max_steps): a run that needs more ends with "
+            f"one error line, exit 2 [default {integrate.DEFAULT_MAX_STEPS}]."
         ),
         max_samples: Optional[str] = typer.Option(
-            None, "--max-samples", help=f"Limit on t_end/output_step + 1, checked before the run "
-            f"[default {integrate.DEFAULT_MAX_SAMPLES}]."
+            None, "--max-samples", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
+            f"(scene key max_samples) [default {integrate.DEFAULT_MAX_SAMPLES}]."
         ),
         alpha: Optional[float] = typer.Option(None, "--alpha", help="Eq. 53's regularisation rate [s/m] [default 100]."),
         decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
@@ -157,7 +157,8 @@ def register(app: typer.Typer) -> None:
 
 
 def _simulate(*, scene_path, output, model, eps, theta, mu0, sigma, beta, gamma, t_end, method, rtol, perturbation,
-              output_step, max_steps, max_samples, alpha, decay_rate, mu_static, mu_kinetic, belt_speed, overwrite, as_json) -> None:
+              output_step, max_steps, max_samples, alpha, decay_rate, mu_static, mu_kinetic, belt_speed, overwrite,
+              as_json) -> None:
     if True:
         target = check_target(output, overwrite)
         scene = load_simulation_scene(scene_path) if scene_path is not None else SimulationScene()
@@ -202,6 +203,7 @@ def _simulate(*, scene_path, output, model, eps, theta, mu0, sigma, beta, gamma,
             "limit_cycle": None if cycle is None else cycle.to_attrs(),
             "stick_fraction_total": result.stick_fraction_total,
             "cpu_time": result.cpu_time,
+            "steps": result.steps,
         }
         if as_json:
             typer.echo(json.dumps(report, indent=2, default=float))
