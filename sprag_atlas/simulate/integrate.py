@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Callable, Optional
 
@@ -72,10 +72,10 @@ DEFAULT_OUTPUT_STEP = 0.05
 #: Step budget of one run (all methods; the event-driven one counts each closed-form
 #: stick phase as a step too).  Measured on the paper's Case V (bench host, 1 core):
 #: 3,000 steps/s event-driven (DOP853 with event location), 21,000 LSODA, 4,600 DOP853,
-#: 2,300 Radau; so the default ends a run that cannot finish in about 10 s (LSODA) to
-#: 90 s (Radau), while the default run (t_end = 300) takes 1,000 (event-driven) to
-#: 20,000 (Radau, BDF at rtol 1e-8) steps.
-DEFAULT_MAX_STEPS = 200_000
+#: 2,300 Radau (fewer on a loaded host); so the default ends a run that cannot finish
+#: after about 5 s (LSODA) to 45 s (Radau), while the default run (t_end = 300) takes
+#: 1,000 (event-driven) to 20,000 (Radau, BDF at rtol 1e-8) steps.
+DEFAULT_MAX_STEPS = 100_000
 #: Limit on the number of output samples, t_end/output_step + 1: 10^7 samples are 490 MB
 #: of 1-DOF time series (650 MB for 2-DOF, :func:`sample_bytes`) before the copies made
 #: while integrating and writing.  The default run has 6,001.
@@ -541,10 +541,13 @@ def simulate(
         atol = (rtol * x_scale, rtol * v_scale)
         z0 = np.array([real.steady_displacement, perturbation * real.belt_speed])
     lam = linearised_eigenvalues(real)
-    # fastest linear oscillation [rad/s]: a non-oscillating mode (real eigenvalue) is
-    # left to the error control, so that an implicit method can step over a fast decay
-    # (beta = 1e8: eigenvalues -1e8 and -1e-8, 2e10 steps with a cap from |lambda|)
-    omega = max(float(np.max(np.abs(lam.imag))), 1e-3) / ts
+    # fastest oscillation [rad/s]: of the linearisation, or of the undamped system (slope
+    # C_mu = 0), whose frequencies the nonlinear cycles keep; a fast non-oscillating mode
+    # (a large real eigenvalue) is left to the error control, so that an implicit method
+    # can step over it (beta = 1e8: eigenvalues -1e8 and -1e-8 per tau; a cap from
+    # |lambda| asked 2e10 steps of every method)
+    undamped = linearised_eigenvalues(replace(real, friction_slope=0.0))
+    omega = max(float(np.max(np.abs(lam.imag))), float(np.max(np.abs(undamped))), 1e-3) / ts
     max_step = 0.25 * 2 * math.pi / omega  # so that no oscillation is stepped over (events)
     _check_step_bound(real, method, t_stop, max_step, max_steps)
     budget = _StepBudget(max_steps, ts, float(t_end), progress, _stiffness_hint(method, lam))
