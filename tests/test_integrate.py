@@ -225,7 +225,7 @@ def test_step_budget_counts_the_closed_form_stick_phases():
 
 
 @pytest.mark.timeout(30)
-@pytest.mark.parametrize("method", integrate.METHODS)
+@pytest.mark.parametrize("method", [m for m in integrate.METHODS if m != "Radau"])
 def test_stiff_contact_is_refused_up_front(method):
     # gamma = 1e8: the vertical mode (1.8e4 rad/tau) caps the step at 8.6e-5, so t_end = 300
     # needs 3.5e6 steps; before, the default method ran for more than 90 s
@@ -233,7 +233,19 @@ def test_stiff_contact_is_refused_up_front(method):
     with pytest.raises(InputError) as err:
         simulate(r, method=method)
     assert err.value.field == "max_steps" and "needs at least 3486911 steps" in err.value.message
-    assert "--model 1d" in err.value.message
+    assert "--model 1d" in err.value.message and "--method Radau" in err.value.message
+
+
+@pytest.mark.timeout(120)
+def test_radau_steps_over_a_stiff_contact_to_the_rigid_limit():
+    # Radau (L-stable) is let step over the gamma = 1e8 contact mode (1.8e4 rad/tau, 9200x the
+    # sliding mode): 29,000 steps instead of > 3.5e6, and the limit cycle is the rigid-contact
+    # limit, the 1-DOF model's (measured: 1e-9 in period, 5e-8 in amplitude)
+    stiff = simulate(realise(model="2d", mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9, gamma=1e8), method="Radau")
+    rigid = simulate(realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9), method="Radau")
+    assert stiff.status == STATUS_COMPLETED and stiff.steps < 50_000
+    assert stiff.limit_cycle.period == pytest.approx(rigid.limit_cycle.period, rel=1e-7)
+    assert stiff.limit_cycle.amplitude == pytest.approx(rigid.limit_cycle.amplitude, rel=1e-6)
 
 
 @pytest.mark.timeout(60)

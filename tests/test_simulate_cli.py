@@ -211,6 +211,7 @@ def test_stiff_contact_is_refused_up_front(app, tmp_path):
     line = _one_error_line(run(app, "--model", "2d", "--gamma", "1e8", "--eps", 0.9, "--beta=-0.1",
                                "-o", tmp_path / "g.nc"), "max_steps")
     assert "needs at least 3486911 steps" in line and "--model 1d" in line and "--max-steps" in line
+    assert "--method Radau" in line
     assert list(tmp_path.iterdir()) == []
 
 
