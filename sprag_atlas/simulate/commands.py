@@ -134,11 +134,11 @@ def register(app: typer.Typer) -> None:
         perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
         output_step: Optional[float] = typer.Option(None, "--output-step", help="Sampling step in tau [default 0.05]."),
         max_steps: Optional[str] = typer.Option(
-            None, "--max-steps", help=f"Step budget (scene key max_steps): a run that needs more ends with "
+            None, "--max-steps", metavar="N", help=f"Step budget (scene key max_steps): a run that needs more ends with "
             f"one error line, exit 2 [default {integrate.DEFAULT_MAX_STEPS}]."
         ),
         max_samples: Optional[str] = typer.Option(
-            None, "--max-samples", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
+            None, "--max-samples", metavar="N", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
             f"(scene key max_samples) [default {integrate.DEFAULT_MAX_SAMPLES}]."
         ),
         alpha: Optional[float] = typer.Option(None, "--alpha", help="Eq. 53's regularisation rate [s/m] [default 100]."),
