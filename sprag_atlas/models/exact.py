@@ -139,18 +139,48 @@ def regime_2d(kind: int, g: float, mu0: float, sigma: float, beta: float, gamma:
 
 
 def leading_root_is_real(coef) -> bool:
-    """Is the rightmost root of l^4 + a3 l^3 + a2 l^2 + a1 l + a0 real? (60 digits).
+    """Is the rightmost root of l^4 + a3 l^3 + a2 l^2 + a1 l + a0 real? (60+ digits).
 
     A tie in real part between a real root and a complex pair counts as complex.
+    The polynomial is first scaled exactly (l = 2^k y, so that its root moduli are
+    near 1: ``polyroots`` does not converge on coefficients spanning 10^600, as at
+    sigma = 1e-300); the roots then come from ``polyroots`` at rising precision and
+    step counts, and, should it still not converge, from the eigenvalues of the
+    companion matrix (QR iteration, which always returns) -- never an exception.
     """
-    a0, a1, a2, a3 = coef
     with mpmath.workdps(_ROOT_DPS):
-        roots = mpmath.polyroots(
-            [_mpf(a0), _mpf(a1), _mpf(a2), _mpf(a3), 1], maxsteps=400, extraprec=400, asc=True
-        )
+        c = [_mpf(a) for a in coef]  # a0, a1, a2, a3
+    roots = None
+    for dps, steps in ((_ROOT_DPS, 400), (2 * _ROOT_DPS, 2000), (4 * _ROOT_DPS, 6000)):
+        with mpmath.workdps(dps):
+            scaled = _scaled([_mpf(a) for a in coef])
+            try:
+                roots = mpmath.polyroots(scaled + [1], maxsteps=steps, extraprec=2 * dps + 200,
+                                         asc=True)
+                break
+            except mpmath.NoConvergence:
+                continue
+    if roots is None:
+        with mpmath.workdps(2 * _ROOT_DPS):
+            scaled = _scaled(c)
+            comp = mpmath.matrix(4, 4)
+            for i in range(3):
+                comp[i + 1, i] = 1
+            for i in range(4):
+                comp[i, 3] = -scaled[i]
+            roots = mpmath.eig(comp, left=False, right=False)
+    with mpmath.workdps(_ROOT_DPS):
         roots = [mpmath.mpc(r) for r in roots]
         scale = max(abs(r) for r in roots)
         tiny = mpmath.mpf(10) ** -(_ROOT_DPS - 15) * scale
         lead = max(r.real for r in roots)
         top = [r for r in roots if abs(r.real - lead) <= tiny]
         return all(abs(r.imag) <= tiny for r in top)
+
+
+def _scaled(c):
+    """a_j / 2^(k (4 - j)) for the power 2^k nearest the root-modulus bound
+    max |a_j|^(1/(4-j)) (exact in binary arithmetic; the roots scale by 2^-k)."""
+    logs = [mpmath.log(abs(a), 2) / (4 - j) for j, a in enumerate(c) if a != 0]
+    k = int(mpmath.nint(max(logs))) if logs else 0
+    return [mpmath.ldexp(a, -k * (4 - j)) for j, a in enumerate(c)]

@@ -205,20 +205,20 @@ def grid_2d(kind, gv, mv, sv, bv, cv, dims, shape, inner, regime, roots_re, root
     while base < n:
         count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_ALL)
         _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
-                 want_roots, want_nl)
+                 want_roots, want_nl, kind)
         base += count
 
 
 @njit(**_OPTS)
 def _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
-             want_roots, want_nl):
+             want_roots, want_nl, kind):
     """The 2-DOF model, point by point, over one tile of input rows (the roots
     arrays are empty when the roots are not asked for)."""
     eigs = roots_re.shape[0] > 0
     for j in range(count):
         code, ratio, bad, has_roots, z = point_2d_geometry(
             rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j], rows[5, j],
-            rows[6, j], rows[7, j], rows[8, j], rows[9, j], want_roots,
+            rows[6, j], rows[7, j], rows[8, j], rows[9, j], want_roots, kind,
         )
         i = base + j
         regime[i] = code

@@ -55,7 +55,8 @@ from . import regimes as R
 from .criteria import EXACT_ZERO, U, add, certain_sign, mul, scale
 from .geometry import GEOMETRY_ERROR_ULPS
 from .one_dof import ILL_CONDITIONED_KAPPA
-from .roots import quartic_roots, refine_factors, roots_from_factors
+from .geometry import GEOMETRY_EPS
+from .roots import quartic_factor, refine_factors, roots_from_factors
 
 NAN = np.nan
 _GERR = GEOMETRY_ERROR_ULPS * U
@@ -294,7 +295,7 @@ def _leading_is_real(rr, ri, err):
 
 @njit(nogil=True, cache=True, inline="always")
 def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, beta, gamma,
-                      want_roots):
+                      want_roots, kind):
     """(regime, normal_force_ratio, ill, has_roots, roots) at one point.
 
     The labels come from the exact-sign criteria here; only where they leave the
@@ -349,43 +350,42 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
                 code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
     if not (want_roots or (code == R.UNDECIDED and sg == 1)):
         return code, nl, 0, False, none
-    code, ill, roots = roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg)
+    code, ill, roots = roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code,
+                                sg, kind)
     return code, nl, ill, want_roots, roots
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg):
+def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg, kind):
     """(code, ill, roots): the four sorted roots, and the label completed from them.
 
-    Roots from Eq. 49 at beta = 0, else from :func:`structured_roots`.  First-order
-    error bounds (coefficient conditioning plus the solver's backward error) give the
-    ill-conditioning flag and certify the type of the rightmost root where the
+    Roots from Eq. 49 at beta = 0, else from :func:`structured_factors` polished by
+    :func:`modal_refine`.  ``ill`` is the inputs' condition (:func:`input_condition`)
+    above ILL_CONDITIONED_KAPPA.  First-order error bounds (coefficient conditioning
+    plus the solver's backward error) certify the type of the rightmost root where the
     criteria left it open; what they cannot certify stays UNDECIDED, for exact
     arbitration.
     """
     b, a2, a1, a0, k22 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
+    k11 = (sigma + c2) / sigma
+    # C = K12 K21, from the inputs (not as K11 K22 - a0, which cancels where C is small)
+    cc = (sc + mu0 * gamma) * sc / (sigma * sigma)
     if beta == 0.0:
         r0, i0, r1, i1, r2, i2, r3, i3 = _roots_beta0(sigma, gamma, c2, epsc2, s2v, code)
     else:
-        k11 = (sigma + c2) / sigma
-        r0, i0, r1, i1, r2, i2, r3, i3 = structured_roots(b, a2, a1, a0, k11, k22)
+        al1, be1, al2, be2 = structured_factors(b, a2, a1, a0, k11, k22, cc)
+        al1, be1, al2, be2 = modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2)
+        r0, i0, r1, i1, r2, i2, r3, i3 = roots_from_factors(al1, be1, al2, be2)
     rr = (r0, r1, r2, r3)
     ri = (i0, i1, i2, i3)
-    coef = (a0, a1, a2, b)
-    # relative perturbations of the coefficients: their conditioning with respect to
-    # the inputs plus the solver's backward error, with a margin of 4
-    e1 = 4.0 * U * (kappa_a0 + 20.0)
-    eta = (4.0 * U * (kappa_a0 + 16.0), e1, 4.0 * U * 20.0, e1)
-    err = (_root_error_bound(0, coef, eta, rr, ri), _root_error_bound(1, coef, eta, rr, ri),
-           _root_error_bound(2, coef, eta, rr, ri), _root_error_bound(3, coef, eta, rr, ri))
-    kappa = 0.0
-    for i in range(4):
-        m = math.sqrt(rr[i] * rr[i] + ri[i] * ri[i])
-        if m > 0.0:
-            kappa = max(kappa, err[i] / (4.0 * U * m))
-        else:
-            kappa = math.inf
     if code == R.UNDECIDED and sg == 1 and beta != 0.0:
+        coef = (a0, a1, a2, b)
+        # relative perturbations of the coefficients: their conditioning with respect
+        # to the inputs plus the solver's backward error, with a margin of 4
+        e1 = 4.0 * U * (kappa_a0 + 20.0)
+        eta = (4.0 * U * (kappa_a0 + 16.0), e1, 4.0 * U * 20.0, e1)
+        err = (_root_error_bound(0, coef, eta, rr, ri), _root_error_bound(1, coef, eta, rr, ri),
+               _root_error_bound(2, coef, eta, rr, ri), _root_error_bound(3, coef, eta, rr, ri))
         lr = _leading_is_real(rr, ri, err)
         if lr != 0:
             unstable = beta < 0.0
@@ -393,30 +393,106 @@ def roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg):
                 code = R.SOURCE if unstable else R.SINK
             else:
                 code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
+    kappa = input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k11, k22,
+                            cc, rr, ri)
     ill = 1 if (kappa > ILL_CONDITIONED_KAPPA or code == R.UNDECIDED) else 0
     return code, ill, (r0, i0, r1, i1, r2, i2, r3, i3)
 
 
-_STRUCTURED_RANGE = 1e150
+@njit(nogil=True, cache=True, inline="always")
+def geometry_sensitivity(kind, c2, sc, s2, epsc2, mu0):
+    """Bounds on sum_p |d q / d ln p| over the inputs p = (eps or theta, mu0) for
+    q = c2 (= that of s2 = 1 - c2), sc and epsc2 -- their absolute change per unit
+    relative perturbation of the inputs (ours, from the formulas of :mod:`.geometry`).
+
+    From eps (h^2 = mu0^2 + (1 - eps)^2): d ln c2/d ln mu0 = 2 s2 and
+    d ln c2/d ln eps = 2 eps (1 - eps)/h^2, at most 1 + 1/(2 mu0) in modulus;
+    d sc/d ln mu0 = sc (s2 - c2), d sc/d ln eps = (epsc2/mu0)(s2 - c2).
+    From theta [rad, <= pi; <= (pi/2) sin(theta) below 90 deg]: d c2 = -2 sc d theta,
+    d sc = (c2 - s2) d theta, epsc2 = c2 - mu0 sc.
+    """
+    if kind == GEOMETRY_EPS:
+        r = 1.0 + 0.5 / mu0
+        sens_c2 = c2 * (2.0 * s2 + 2.0 * r)
+        sens_sc = abs(s2 - c2) * (abs(sc) + abs(epsc2) / mu0)
+        sens_e = abs(epsc2) * (1.0 + 2.0 * s2 + 2.0 * r)
+        return sens_c2, sens_sc, sens_e
+    t = 0.5 * math.pi * math.sqrt(s2) if sc >= 0.0 else math.pi
+    sens_c2 = 2.0 * abs(sc) * t
+    sens_sc = abs(c2 - s2) * t
+    sens_e = sens_c2 + mu0 * (sens_sc + abs(sc))
+    return sens_c2, sens_sc, sens_e
 
 
 @njit(nogil=True, cache=True, inline="always")
-def structured_roots(b, a2, a1, a0, k11, k22):
-    """Roots of p = (l^2 + b l + K11)(l^2 + K22) - C from a factorisation started at the
-    model's own modes, Newton-refined; the general solver where that does not converge.
+def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k11, k22, cc, rr, ri):
+    """Largest relative condition number of the four roots with respect to relative
+    perturbations of the inputs (eps or theta, mu0, sigma, beta, gamma).
+
+    The roots solve P(l) = (l^2 + b l + K11)(l^2 + K22) - C = 0, so a change of
+    q in (b, K11, K22, C) moves root l by -(dP/dq) dq / P'(l), with dP/db = l (l^2 + K22),
+    dP/dK11 = l^2 + K22, dP/dK22 = l^2 + b l + K11, dP/dC = -1.  Each S(q) below bounds
+    sum_p |dq/d ln p| (first-order propagation, triangle inequality), so the result is
+    an upper bound of the true condition number, within a small factor:
+
+        kappa(l) = [S(b)|l||l^2 + K22| + S(K11)|l^2 + K22| + S(K22)|l^2 + b l + K11| + S(C)]
+                   / (|l| |P'(l)|).
+
+    Near a double root P'(l) -> 0 and kappa -> inf: merging modes are ill-conditioned
+    in the inputs themselves; a weakly coupled pair of equal frequencies is not (there
+    |l^2 + K22| and |l^2 + b l + K11| are both small where P' is).
+    """
+    sens_c2, sens_sc, sens_e = geometry_sensitivity(kind, c2, sc, s2, epsc2, mu0)
+    s_k11 = (sens_c2 + c2) / sigma
+    s_k22 = (sens_c2 + gamma) / sigma + k22
+    w = sc + mu0 * gamma
+    s_c = (abs(w) * sens_sc + abs(sc) * (sens_sc + 2.0 * mu0 * gamma)) / (sigma * sigma) + 2.0 * abs(cc)
+    s_s2v = 2.0 * sigma * gamma + gamma * (abs(epsc2) + sens_e) + sigma * (s2 + sens_c2)
+    s_b = abs(b) * (2.0 + (sigma + sens_c2) / (sigma + c2) + s_s2v / s2v)
+    kappa = 0.0
+    for i in range(4):
+        lam = complex(rr[i], ri[i])
+        m = abs(lam)
+        l2 = lam * lam
+        f = l2 + k22
+        g = l2 + b * lam + k11
+        dp = (2.0 * lam + b) * f + 2.0 * lam * g
+        num = s_b * m * abs(f) + s_k11 * abs(f) + s_k22 * abs(g) + s_c
+        den = m * abs(dp)
+        if den > 0.0:
+            kappa = max(kappa, num / den)
+        elif num > 0.0 or m == 0.0:
+            kappa = math.inf
+    return kappa
+
+
+_STRUCTURED_RANGE = 1e150
+#: Newton steps of modal_refine: one or two at most points; from the decoupled start
+#: near a double root (K11 ~ K22, C ~ -(K11 - K22)^2/4) it can take ~30
+_MODAL_NEWTON = 60
+_MODAL_DONE = 4.0 * U
+
+
+@njit(nogil=True, cache=True, inline="always")
+def structured_factors(b, a2, a1, a0, k11, k22, cc):
+    """A real factorisation (alpha1, beta1, alpha2, beta2) of
+    p = (l^2 + b l + K11)(l^2 + K22) - C, started at the model's own modes and
+    Newton-refined on the quartic's coefficients; the general solver where that does
+    not converge.
 
     Two starting factorisations: the decoupled one (b, K11, 0, K22), exact at C = 0,
     and the undamped modes (Eq. 49) with the damping split between them to first
     order, alpha_i = b (K22 - kappa_j)/(kappa_i - kappa_j), exact at b = 0.  The one
     with the smaller backward error is refined by Newton on the four coefficient
-    equations (:func:`.roots.refine_factors`); a factorisation that satisfies them
-    to 8 ulps is backward stable however it was started.  This skips the resolvent
-    cubic (a cube root or an arccosine and a cosine) at most points; near-coupled
-    or strongly overdamped points fall back to :func:`.roots.quartic_roots`.
+    equations (:func:`.roots.refine_factors`).  This skips the resolvent cubic at most
+    points; near-coupled or strongly overdamped points fall back to
+    :func:`.roots.quartic_factor`.
     """
+    if cc == 0.0:
+        return b, k11, 0.0, k22  # decoupled exactly (C = 0: theta = 0 or 90 deg)
     big = max(abs(b), a2, abs(a1), a0)
     if not big < _STRUCTURED_RANGE:
-        return quartic_roots(b, a2, a1, a0)
+        return quartic_factor(b, a2, a1, a0)
     c = k11 * k22 - a0
     al1, be1, al2, be2 = b, k11, 0.0, k22
     dd = (k11 - k22) ** 2 + 4.0 * c
@@ -433,8 +509,134 @@ def structured_roots(b, a2, a1, a0, k11, k22):
                 al1, be1, al2, be2 = m1, kb, m2, ks
     ok, al1, be1, al2, be2 = refine_factors(b, a2, a1, a0, al1, be1, al2, be2)
     if ok:
-        return roots_from_factors(al1, be1, al2, be2)
-    return quartic_roots(b, a2, a1, a0)
+        return al1, be1, al2, be2
+    return quartic_factor(b, a2, a1, a0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _solve3(a00, a01, a02, a10, a11, a12, a20, a21, a22, r0, r1, r2):
+    """(ok, x) solving the 3x3 system A x = r by Gaussian elimination with partial
+    pivoting (rows scaled by their largest entry first)."""
+    m0 = max(abs(a00), abs(a01), abs(a02))
+    m1 = max(abs(a10), abs(a11), abs(a12))
+    m2 = max(abs(a20), abs(a21), abs(a22))
+    if not (m0 > 0.0 and m1 > 0.0 and m2 > 0.0):
+        return False, 0.0, 0.0, 0.0
+    a00, a01, a02, r0 = a00 / m0, a01 / m0, a02 / m0, r0 / m0
+    a10, a11, a12, r1 = a10 / m1, a11 / m1, a12 / m1, r1 / m1
+    a20, a21, a22, r2 = a20 / m2, a21 / m2, a22 / m2, r2 / m2
+    # pivot for column 0
+    if abs(a10) > abs(a00) and abs(a10) >= abs(a20):
+        a00, a01, a02, r0, a10, a11, a12, r1 = a10, a11, a12, r1, a00, a01, a02, r0
+    elif abs(a20) > abs(a00):
+        a00, a01, a02, r0, a20, a21, a22, r2 = a20, a21, a22, r2, a00, a01, a02, r0
+    if a00 == 0.0:
+        return False, 0.0, 0.0, 0.0
+    f1 = a10 / a00
+    f2 = a20 / a00
+    a11 -= f1 * a01
+    a12 -= f1 * a02
+    r1 -= f1 * r0
+    a21 -= f2 * a01
+    a22 -= f2 * a02
+    r2 -= f2 * r0
+    if abs(a21) > abs(a11):
+        a11, a12, r1, a21, a22, r2 = a21, a22, r2, a11, a12, r1
+    if a11 == 0.0:
+        return False, 0.0, 0.0, 0.0
+    f = a21 / a11
+    a22 -= f * a12
+    r2 -= f * r1
+    if a22 == 0.0:
+        return False, 0.0, 0.0, 0.0
+    x2 = r2 / a22
+    x1 = (r1 - a12 * x2) / a11
+    x0 = (r0 - a01 * x1 - a02 * x2) / a00
+    return True, x0, x1, x2
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
+    """Polish a factorisation of p in the model's own variables (a modal perturbation form).
+
+    The quartic's coefficients a2 = K11 + K22, a1 = b K22, a0 = K11 K22 - C round away
+    what a weakly coupled mode keeps: its damping alpha ~ b C/(K11 - K22)^2 and its
+    stiffness shift ~ C/(K11 - K22) sit below the rounding of a2 and a0.  Here the
+    normal mode's factor is l^2 + alpha2 l + (K22 + d2), the belt-wise one
+    l^2 + alpha1 l + beta1 with alpha1 = b - alpha2 (so the l^3 equation holds by
+    construction and alpha2 can lie far below the rounding of b), and beta1 = K11 + d1
+    where |d1| <= K11/2.  The residuals of the other three coefficient equations are
+    then (ours)
+
+        s2 = -(d1 + d2 + alpha1 alpha2),
+        s1 = -(alpha2 (K11 - K22) + alpha1 d2 + alpha2 d1),
+        s0 = -C - (K11 d2 + K22 d1 + d1 d2),
+
+    sums of small terms only, so Newton (a 3x3 solve with partial pivoting: the
+    resultant form of :func:`.roots.newton_correction` cancels when one factor is
+    strongly overdamped) fixes alpha2, d1, d2 to relative accuracy however small
+    they are.  Where beta1 is far from K11 (near the sprag
+    boundary, a0 -> 0) beta1 itself is the unknown, with s2 = (K11 - beta1) - d2 -
+    alpha1 alpha2, s1 = -(alpha1 d2 + alpha2 (beta1 - K22)), s0 = a0 - beta1 (K22 + d2)
+    (a0 from S2, Eq. 35, accurate there).  Kept only where Newton converged with
+    |d2| <= K22/2 (the factor is the normal mode, perturbed); elsewhere the given
+    factorisation stands.
+    """
+    # which factor is the normal mode (l^2 + K22 perturbed)?
+    w = math.sqrt(k22)
+    if abs(al1) * w + abs(be1 - k22) < abs(al2) * w + abs(be2 - k22):
+        al1, be1, al2, be2 = al2, be2, al1, be1
+    d2 = be2 - k22
+    if not abs(d2) <= 0.5 * k22:
+        return al1, be1, al2, be2
+    o1, p1, o2, p2 = al1, be1, al2, be2
+    offset = abs(be1 - k11) <= 0.5 * k11
+    d1 = be1 - k11 if offset else be1  # d1 holds beta1 itself in the absolute form
+    dk = k11 - k22
+    done = False
+    for _ in range(_MODAL_NEWTON):
+        al1 = b - al2
+        p = al1 * al2
+        if offset:
+            s2 = -(d1 + d2 + p)
+            m2 = abs(d1) + abs(d2) + abs(p)
+            t1 = al2 * (dk + d1)
+            t2 = al1 * d2
+            s1 = -(t1 + t2)
+            m1 = abs(al2) * (abs(dk) + abs(d1)) + abs(t2)
+            u1 = k11 * d2
+            u2 = k22 * d1
+            u3 = d1 * d2
+            s0 = -cc - (u1 + u2 + u3)
+            m0 = abs(cc) + abs(u1) + abs(u2) + abs(u3)
+            beta1 = k11 + d1
+        else:
+            s2 = (k11 - d1) - d2 - p
+            m2 = k11 + abs(d1) + abs(d2) + abs(p)
+            t1 = al2 * (d1 - k22)
+            t2 = al1 * d2
+            s1 = -(t1 + t2)
+            m1 = abs(al2) * (abs(d1) + k22) + abs(t2)
+            u1 = d1 * k22
+            u3 = d1 * d2
+            s0 = a0 - u1 - u3
+            m0 = a0 + abs(u1) + abs(u3)
+            beta1 = d1
+        if abs(s2) <= _MODAL_DONE * m2 and abs(s1) <= _MODAL_DONE * m1 and abs(s0) <= _MODAL_DONE * m0:
+            done = True
+            break
+        # Newton on (alpha2, beta1 or d1, d2): the Jacobian of (l^2, l, 1) coefficients
+        be2 = k22 + d2
+        ok, x0, x1, x2 = _solve3(al1 - al2, 1.0, 1.0, beta1 - be2, al2, al1, 0.0, be2, beta1,
+                                 s2, s1, s0)
+        if not ok:
+            break
+        al2 += x0
+        d1 += x1
+        d2 += x2
+    if not (done and abs(d2) <= 0.5 * k22):
+        return o1, p1, o2, p2
+    return b - al2, (k11 + d1 if offset else d1), al2, k22 + d2
 
 
 @njit(nogil=True, cache=True, inline="always")
