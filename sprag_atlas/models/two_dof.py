@@ -470,7 +470,10 @@ _STRUCTURED_RANGE = 1e150
 #: Newton steps of modal_refine: one or two at most points; from the decoupled start
 #: near a double root (K11 ~ K22, C ~ -(K11 - K22)^2/4) it can take ~30
 _MODAL_NEWTON = 60
+#: relative residuals (per equation, against the sum of its terms' moduli) at which
+#: modal_refine stops: done, or stalled at rounding level
 _MODAL_DONE = 4.0 * U
+_MODAL_STALL = 64.0 * U
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -513,48 +516,6 @@ def structured_factors(b, a2, a1, a0, k11, k22, cc):
     return quartic_factor(b, a2, a1, a0)
 
 
-@njit(nogil=True, cache=True, inline="always")
-def _solve3(a00, a01, a02, a10, a11, a12, a20, a21, a22, r0, r1, r2):
-    """(ok, x) solving the 3x3 system A x = r by Gaussian elimination with partial
-    pivoting (rows scaled by their largest entry first)."""
-    m0 = max(abs(a00), abs(a01), abs(a02))
-    m1 = max(abs(a10), abs(a11), abs(a12))
-    m2 = max(abs(a20), abs(a21), abs(a22))
-    if not (m0 > 0.0 and m1 > 0.0 and m2 > 0.0):
-        return False, 0.0, 0.0, 0.0
-    a00, a01, a02, r0 = a00 / m0, a01 / m0, a02 / m0, r0 / m0
-    a10, a11, a12, r1 = a10 / m1, a11 / m1, a12 / m1, r1 / m1
-    a20, a21, a22, r2 = a20 / m2, a21 / m2, a22 / m2, r2 / m2
-    # pivot for column 0
-    if abs(a10) > abs(a00) and abs(a10) >= abs(a20):
-        a00, a01, a02, r0, a10, a11, a12, r1 = a10, a11, a12, r1, a00, a01, a02, r0
-    elif abs(a20) > abs(a00):
-        a00, a01, a02, r0, a20, a21, a22, r2 = a20, a21, a22, r2, a00, a01, a02, r0
-    if a00 == 0.0:
-        return False, 0.0, 0.0, 0.0
-    f1 = a10 / a00
-    f2 = a20 / a00
-    a11 -= f1 * a01
-    a12 -= f1 * a02
-    r1 -= f1 * r0
-    a21 -= f2 * a01
-    a22 -= f2 * a02
-    r2 -= f2 * r0
-    if abs(a21) > abs(a11):
-        a11, a12, r1, a21, a22, r2 = a21, a22, r2, a11, a12, r1
-    if a11 == 0.0:
-        return False, 0.0, 0.0, 0.0
-    f = a21 / a11
-    a22 -= f * a12
-    r2 -= f * r1
-    if a22 == 0.0:
-        return False, 0.0, 0.0, 0.0
-    x2 = r2 / a22
-    x1 = (r1 - a12 * x2) / a11
-    x0 = (r0 - a01 * x1 - a02 * x2) / a00
-    return True, x0, x1, x2
-
-
 @njit(nogil=True, cache=True, error_model="numpy")
 def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
     """Polish a factorisation of p in the model's own variables (a modal perturbation form).
@@ -570,12 +531,11 @@ def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
 
         s2 = -(d1 + d2 + alpha1 alpha2),
         s1 = -(alpha2 (K11 - K22) + alpha1 d2 + alpha2 d1),
-        s0 = -C - (K11 d2 + K22 d1 + d1 d2),
+        s0 = -(C + (K11 - K22) d2 + d1 d2 - K22 alpha1 alpha2)   (l^0 minus K22 l^2),
 
-    sums of small terms only, so Newton (a 3x3 solve with partial pivoting: the
-    resultant form of :func:`.roots.newton_correction` cancels when one factor is
-    strongly overdamped) fixes alpha2, d1, d2 to relative accuracy however small
-    they are.  Where beta1 is far from K11 (near the sprag
+    sums of small terms only, so Newton fixes alpha2, d1, d2 to relative accuracy
+    however small they are (the resultant form of :func:`.roots.newton_correction`
+    cancels when one factor is strongly overdamped, so the step is solved here).  Where beta1 is far from K11 (near the sprag
     boundary, a0 -> 0) beta1 itself is the unknown, with s2 = (K11 - beta1) - d2 -
     alpha1 alpha2, s1 = -(alpha1 d2 + alpha2 (beta1 - K22)), s0 = a0 - beta1 (K22 + d2)
     (a0 from S2, Eq. 35, accurate there).  Kept only where Newton converged with
@@ -594,6 +554,7 @@ def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
     d1 = be1 - k11 if offset else be1  # d1 holds beta1 itself in the absolute form
     dk = k11 - k22
     done = False
+    last, q0, q1, q2 = math.inf, al2, d1, d2
     for _ in range(_MODAL_NEWTON):
         al1 = b - al2
         p = al1 * al2
@@ -604,12 +565,14 @@ def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
             t2 = al1 * d2
             s1 = -(t1 + t2)
             m1 = abs(al2) * (abs(dk) + abs(d1)) + abs(t2)
-            u1 = k11 * d2
-            u2 = k22 * d1
+            # the l^0 equation minus K22 times the l^2 one: K11 d2 + K22 d1 cancels
+            # to (K11 - K22) d2 where the modes are close, and must not be formed
+            u1 = dk * d2
             u3 = d1 * d2
-            s0 = -cc - (u1 + u2 + u3)
-            m0 = abs(cc) + abs(u1) + abs(u2) + abs(u3)
-            beta1 = k11 + d1
+            u4 = k22 * p
+            s0 = -(cc + u1 + u3 - u4)
+            m0 = abs(cc) + abs(u1) + abs(u3) + abs(u4)
+            j20, j21, j22 = -k22 * (al1 - al2), d2, dk + d1
         else:
             s2 = (k11 - d1) - d2 - p
             m2 = k11 + abs(d1) + abs(d2) + abs(p)
@@ -621,18 +584,40 @@ def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
             u3 = d1 * d2
             s0 = a0 - u1 - u3
             m0 = a0 + abs(u1) + abs(u3)
-            beta1 = d1
+            j20, j21, j22 = 0.0, k22 + d2, d1
         if abs(s2) <= _MODAL_DONE * m2 and abs(s1) <= _MODAL_DONE * m1 and abs(s0) <= _MODAL_DONE * m0:
             done = True
             break
-        # Newton on (alpha2, beta1 or d1, d2): the Jacobian of (l^2, l, 1) coefficients
-        be2 = k22 + d2
-        ok, x0, x1, x2 = _solve3(al1 - al2, 1.0, 1.0, beta1 - be2, al2, al1, 0.0, be2, beta1,
-                                 s2, s1, s0)
-        if not ok:
+        rel = max(abs(s2) / max(m2, 1e-300), abs(s1) / max(m1, 1e-300), abs(s0) / max(m0, 1e-300))
+        if rel >= last and last <= _MODAL_STALL:
+            # stalled at rounding level: the previous iterate was as good as it gets
+            al2, d1, d2 = q0, q1, q2
+            done = True
             break
+        last, q0, q1, q2 = rel, al2, d1, d2
+        # Newton on (alpha2, beta1 or d1, d2): the Jacobian of (l^2, l, 1) coefficients
+        # Newton on (alpha2, d1 or beta1, d2).  The Jacobian rows (l^2, l, 1 equations)
+        # are [g, 1, 1], [h, alpha2, alpha1], [j20, j21, j22] with g = alpha1 - alpha2,
+        # h = beta1 - beta2; d1 enters the first with coefficient 1, so it is
+        # eliminated by hand, leaving a 2x2 system whose determinant is a sum of
+        # like-signed terms where the modes are weakly coupled (h^2 + K22 g^2): no
+        # pivoting would do better than that, and Gaussian elimination on the 3x3
+        # swamps the small entries.
+        g = al1 - al2
+        h = (dk + d1 if offset else d1 - k22) - d2
+        ma = h - al2 * g
+        mb = g
+        mc = j20 - j21 * g
+        md = j22 - j21
+        ra = s1 - al2 * s2
+        rb = s0 - j21 * s2
+        det = ma * md - mb * mc
+        if not (det != 0.0 and math.isfinite(det)):
+            break
+        x0 = (ra * md - mb * rb) / det
+        x2 = (ma * rb - mc * ra) / det
         al2 += x0
-        d1 += x1
+        d1 += s2 - g * x0 - x2
         d2 += x2
     if not (done and abs(d2) <= 0.5 * k22):
         return o1, p1, o2, p2
