@@ -203,3 +203,149 @@ def test_deflated_cubic_test_for_the_rightmost_root():
         assert (lr == 1) == real, (b, a2, k, a0)
         decided[lr] += 1
     assert decided[1] > 20 and decided[-1] > 20, decided
+
+
+# ----------------------------------------------------------------------------------
+# Accuracy where two modes nearly coincide and are weakly coupled (issue 10, part 7)
+
+
+def mp_dimensional_roots(theta_deg, mu0, sigma, beta, gamma, dps=50):
+    """Eigenvalues [per unit tau] of the linearised dimensional 2-DOF equations
+    (Eqs. 22-25: m = k = L = 1, k2 = sigma, kc = gamma, C_mu = beta sqrt(m k2)/L),
+    in ``dps``-digit arithmetic: equilibrium from the static equations, Jacobian of
+    the dimensional field written out, eigenvalues by mpmath's QR.  Independent of
+    the package's dimensionless coefficients (the reference of the accuracy tests)."""
+    import mpmath
+
+    with mpmath.workdps(dps):
+        th = mpmath.mpf(theta_deg) * mpmath.pi / 180
+        c, s = mpmath.cos(th), mpmath.sin(th)
+        k2, kc, mu = mpmath.mpf(sigma), mpmath.mpf(gamma), mpmath.mpf(mu0)
+        c_mu = mpmath.mpf(beta) * mpmath.sqrt(k2)
+        stiff = mpmath.matrix([[c * c + k2, s * c + mu * kc], [s * c, s * s + kc]])
+        _, y0 = mpmath.lu_solve(stiff, mpmath.matrix([0, -1]))
+        jac = mpmath.matrix(4, 4)
+        jac[0, 2] = jac[1, 3] = 1
+        # m xdd = mu(V - xd) N - (k c^2 + k2) x - k s c y, N = -kc y, mu = mu0 - C_mu xd
+        jac[2, 0], jac[2, 1], jac[2, 2] = -(c * c + k2), -(mu * kc + s * c), c_mu * kc * y0
+        jac[3, 0], jac[3, 1] = -s * c, -(s * s + kc)
+        ev = mpmath.eig(jac, left=False, right=False)
+        return [complex(z / mpmath.sqrt(k2)) for z in ev]
+
+
+def _errors_against_mpmath(theta, mu0, sigma, beta, gamma):
+    """Per point: worst relative root error, relative growth-rate error, flag."""
+    r = evaluate_points("2d", FULL, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma)
+    out = []
+    for i in range(theta.size):
+        ref = mp_dimensional_roots(theta[i], mu0[i], sigma[i], beta[i], gamma[i])
+        got = r["eig_real"][i] + 1j * r["eig_imag"][i]
+        lead = max(z.real for z in ref)
+        out.append((root_set_distance(ref, got), abs(r["growth_rate"][i] - lead) / abs(lead),
+                    r["ill_conditioned"][i], np.sign(r["growth_rate"][i]) == np.sign(lead)))
+    return np.array(out)
+
+
+def _near_degenerate(region, n, rng):
+    """Two modes of nearly equal frequency, weakly coupled, with damping."""
+    sign = lambda: rng.choice([-1.0, 1.0], n)  # noqa: E731
+    mu0 = rng.uniform(0.2, 1.5, n)
+    if region == "theta_near_90":
+        # K11 = 1 + c2/sigma ~ 1 and K22 = (s2 + gamma)/sigma ~ 1 at sigma ~ 1 + gamma;
+        # coupling C ~ cos(theta) mu0 gamma / sigma^2 small
+        gamma = 10 ** rng.uniform(-8, -3, n)
+        theta = 90 + sign() * 10 ** rng.uniform(-8, -2, n)
+        sigma = (1 + gamma) * (1 + sign() * 10 ** rng.uniform(-12, -4, n))
+        beta = sign() * 10 ** rng.uniform(-8, -1, n)
+    else:
+        # K22 ~ gamma/sigma ~ K11 ~ 1 at gamma ~ sigma >> 1; C ~ sin cos mu0/sigma small
+        sigma = 10 ** rng.uniform(3, 8, n)
+        gamma = sigma * (1 + sign() * 10 ** rng.uniform(-12, -3, n))
+        theta = rng.uniform(5, 175, n)
+        beta = sign() * 10 ** rng.uniform(-8, -3, n)
+    return theta, mu0, sigma, beta, gamma
+
+
+@pytest.mark.parametrize("region", ["theta_near_90", "stiff_and_equal"])
+def test_near_degenerate_weakly_coupled_roots_to_1e12(region):
+    # The quartic's coefficients round away a weakly coupled mode's damping (before:
+    # roots off by up to 3e-8 relative, growth rates by a factor of 100, every point
+    # flagged); the problem itself is well-conditioned in the inputs there.
+    rng = np.random.default_rng(2026 if region == "theta_near_90" else 2027)
+    err = _errors_against_mpmath(*_near_degenerate(region, 150, rng))
+    good = err[:, 2] == 0
+    assert good.mean() >= 0.95  # the inputs' condition, not the method's, sets the flag
+    assert err[good, 0].max() <= 1e-12, err[good, 0].max()
+    # the growth rate, a small real part next to |Im| ~ 1, to 1e-6 relative and of the right sign
+    assert err[good, 1].max() <= 1e-6, err[good, 1].max()
+    assert err[:, 3].all()
+
+
+def test_random_roots_to_1e12_against_mpmath():
+    rng = np.random.default_rng(31)
+    n = 200
+    theta = rng.uniform(0.5, 179.5, n)
+    mu0 = 10 ** rng.uniform(-1.3, 0.3, n)
+    sigma, gamma = 10 ** rng.uniform(-3, 3, (2, n))
+    beta = rng.choice([-1.0, 1.0, 0.0], n) * 10 ** rng.uniform(-4, 1, n)
+    err = _errors_against_mpmath(theta, mu0, sigma, beta, gamma)
+    exists = np.isfinite(err[:, 0])
+    good = exists & (err[:, 2] == 0)
+    assert good.sum() >= 0.8 * exists.sum()
+    assert err[good, 0].max() <= 1e-12
+
+
+def test_ill_conditioned_is_the_inputs_condition():
+    # unflagged: perturbing each input by a relative 1e-9 moves no root by more than
+    # 1e3 * 1e-9 relative (references at 50 digits); and the flag does fire where the
+    # inputs make the roots sensitive (merging modes at beta = 0, Disc -> 0)
+    rng = np.random.default_rng(8)
+    n = 40
+    theta = rng.uniform(1, 179, n)
+    mu0 = rng.uniform(0.2, 1.5, n)
+    sigma, gamma = 10 ** rng.uniform(-2, 2, (2, n))
+    beta = rng.choice([-1.0, 1.0], n) * 10 ** rng.uniform(-3, 0.5, n)
+    r = evaluate_points("2d", FULL, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma)
+    checked = 0
+    for i in np.flatnonzero((r["ill_conditioned"] == 0) & (r["regime"] != R.NO_STEADY_SLIDING)):
+        p = [theta[i], mu0[i], sigma[i], beta[i], gamma[i]]
+        base = mp_dimensional_roots(*p)
+        for k in range(5):
+            q = list(p)
+            q[k] = q[k] * (1 + 1e-9)
+            assert root_set_distance(base, mp_dimensional_roots(*q)) <= 1e3 * 1e-9 * 2
+        checked += 1
+    assert checked >= 20
+    # at the mode-coupling boundary (Disc = 0 at beta = 0): sqrt-sensitivity -> flagged
+    def at(sigma):
+        return evaluate_points("2d", FULL, eps=1.2, mu0=0.7, sigma=sigma, beta=0.0, gamma=1.0)
+
+    lo, hi = 0.01, 3.0  # spiral_out (mode coupling) at lo, marginal at hi
+    assert at(lo)["regime"][()] == R.SPIRAL_OUT and at(hi)["regime"][()] == R.MARGINAL
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if at(mid)["regime"][()] == R.SPIRAL_OUT else (lo, mid)
+    assert at(lo)["ill_conditioned"][()] == 1 and at(hi)["ill_conditioned"][()] == 1
+    assert at(0.5 * lo)["ill_conditioned"][()] == 0  # well away from it: not flagged
+
+
+# ----------------------------------------------------------------------------------
+# Exact arbitration never raises (issue 10, part 1: mpmath NoConvergence)
+
+
+def test_exact_label_at_coefficients_spanning_600_decades():
+    # sigma = 1e-300: a2, a0 ~ 1e300; polyroots did not converge (NoConvergence)
+    assert exact.regime_2d(GEOMETRY_EPS, 0.0, 0.7, 1e-300, -1.0, 1.0) == R.SOURCE
+    assert exact.regime_2d(GEOMETRY_EPS, 0.0, 0.7, 1e-300, 1.0, 1.0) == R.SINK
+
+
+def test_exact_label_falls_back_to_companion_eigenvalues(monkeypatch):
+    import mpmath
+
+    def no_convergence(*args, **kwargs):
+        raise mpmath.mp.NoConvergence("forced")
+
+    want = exact.regime_2d(GEOMETRY_EPS, 0.3, 0.7, 0.5, -0.2, 2.0)
+    monkeypatch.setattr(mpmath, "polyroots", no_convergence)
+    assert exact.regime_2d(GEOMETRY_EPS, 0.3, 0.7, 0.5, -0.2, 2.0) == want
+    assert exact.regime_2d(GEOMETRY_EPS, 0.0, 0.7, 1e-300, -1.0, 1.0) == R.SOURCE

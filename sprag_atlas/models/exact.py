@@ -158,7 +158,7 @@ def leading_root_is_real(coef) -> bool:
                 roots = mpmath.polyroots(scaled + [1], maxsteps=steps, extraprec=2 * dps + 200,
                                          asc=True)
                 break
-            except mpmath.NoConvergence:
+            except mpmath.mp.NoConvergence:
                 continue
     if roots is None:
         with mpmath.workdps(2 * _ROOT_DPS):

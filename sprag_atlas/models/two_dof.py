@@ -374,7 +374,10 @@ def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg
         r0, i0, r1, i1, r2, i2, r3, i3 = _roots_beta0(sigma, gamma, c2, epsc2, s2v, code)
     else:
         al1, be1, al2, be2 = structured_factors(b, a2, a1, a0, k11, k22, cc)
-        al1, be1, al2, be2 = modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2)
+        # K11 - K22 from the inputs: the difference of the rounded K11 and K22 loses
+        # digits where the modes are close
+        dk = ((sigma - s2) + (c2 - gamma)) / sigma
+        al1, be1, al2, be2 = modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2)
         r0, i0, r1, i1, r2, i2, r3, i3 = roots_from_factors(al1, be1, al2, be2)
     rr = (r0, r1, r2, r3)
     ri = (i0, i1, i2, i3)
@@ -517,7 +520,7 @@ def structured_factors(b, a2, a1, a0, k11, k22, cc):
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
+def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
     """Polish a factorisation of p in the model's own variables (a modal perturbation form).
 
     The quartic's coefficients a2 = K11 + K22, a1 = b K22, a0 = K11 K22 - C round away
@@ -552,7 +555,6 @@ def modal_refine(b, k11, k22, cc, a0, al1, be1, al2, be2):
     o1, p1, o2, p2 = al1, be1, al2, be2
     offset = abs(be1 - k11) <= 0.5 * k11
     d1 = be1 - k11 if offset else be1  # d1 holds beta1 itself in the absolute form
-    dk = k11 - k22
     done = False
     last, q0, q1, q2 = math.inf, al2, d1, d2
     for _ in range(_MODAL_NEWTON):
