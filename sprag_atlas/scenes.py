@@ -47,6 +47,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from .errors import InputError
+from .models.ranges import check_range
 
 #: Every parameter, in the fixed dimension order used when axes come from flags alone.
 PARAMETERS: tuple[str, ...] = ("eps", "theta", "mu0", "sigma", "beta", "gamma")
@@ -191,6 +192,9 @@ def check_values(name: str, values: np.ndarray) -> None:
     elif name == "theta":
         ok &= (arr > 0) & (arr < 180)
     if ok.all():
+        # finite and of the right sign: then within the supported range
+        # (sprag_atlas.models.ranges says where it ends and why)
+        check_range(name, arr)
         return
     for v in arr[~ok][:1]:
         v = float(v)

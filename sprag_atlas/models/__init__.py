@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import InputError
 from . import exact
 from . import regimes as R
+from .ranges import check_range
 from .geometry import (
     GEOMETRY_EPS,
     GEOMETRY_THETA,
@@ -73,6 +74,7 @@ def _check_values(name: str, v: np.ndarray) -> None:
     if name == "theta" and not np.all((v > 0) & (v < 180)):
         bad = float(v[~((v > 0) & (v < 180))][0])
         raise InputError(name, f"must be in (0, 180) degrees, got {bad!r}")
+    check_range(name, v)
 
 
 def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
@@ -247,17 +249,42 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
     if "regime" in outputs or not outputs:
         result["regime"] = regime
     if want_nl:
-        result["normal_force_ratio"] = nl.astype(dtype, copy=False)
+        result["normal_force_ratio"] = _stored(nl, dtype)
     if want_roots:
         if "growth_rate" in outputs:
-            result["growth_rate"] = growth.astype(dtype, copy=False)
+            result["growth_rate"] = _stored(growth, dtype)
         if "frequency" in outputs:
-            result["frequency"] = freq.astype(dtype, copy=False)
+            result["frequency"] = _stored(freq, dtype)
         if "eigenvalues" in outputs:
-            result["eig_real"] = rre.astype(dtype, copy=False)
-            result["eig_imag"] = rim.astype(dtype, copy=False)
+            result["eig_real"] = _stored(rre, dtype)
+            result["eig_imag"] = _stored(rim, dtype)
         result["ill_conditioned"] = ill
     return result
+
+
+_F32 = np.finfo(np.float32)
+_F32_TINY = np.float32(np.nextafter(np.float32(0), np.float32(1)))  # 1.4e-45
+
+
+def _stored(values: np.ndarray, dtype) -> np.ndarray:
+    """``values`` as ``dtype``.  float32 keeps what the labels rely on: a nonzero
+    value too small for float32 (|v| < 7e-46; a weakly coupled mode's growth rate can
+    be ~1e-70 in the supported range) is stored as the smallest float32 of its sign,
+    +-1.4e-45, not as 0, so the growth rate's sign still agrees with the label; a value
+    beyond float32's largest (3.4e38, reachable only within rounding of the
+    no-steady-sliding boundary, where N/L and the damping ~ 1/S2 blow up) is stored
+    as +-3.4e38, not as infinity.  NaN (no steady sliding) stays NaN."""
+    if dtype == np.float64:
+        return values
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = values.astype(np.float32)
+        lost = (out == 0) & (values != 0)
+        over = np.isinf(out) & np.isfinite(values)
+    if lost.any():
+        out[lost] = np.copysign(_F32_TINY, values[lost]).astype(np.float32)
+    if over.any():
+        out[over] = np.copysign(_F32.max, values[over]).astype(np.float32)
+    return out
 
 
 def point(model: str = "1d", **params) -> dict:
