@@ -7,14 +7,20 @@ of 0, 90 and 180 deg, near critical damping and near-merging mode pairs.
 
 from __future__ import annotations
 
+import math
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from sprag_atlas.models import evaluate_points
+from sprag_atlas.errors import InputError
+from sprag_atlas.models import evaluate_points, exact
 from sprag_atlas.models import regimes as R
+from sprag_atlas.models.geometry import GEOMETRY_EPS, GEOMETRY_THETA
+from sprag_atlas.models.ranges import SUPPORTED
 
 REF = Path(__file__).parent / "reference"
 FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
@@ -161,3 +167,132 @@ def test_textbook_formulas_fail_where_the_kernels_do_not():
     lam = np.linalg.eigvals(a)
     # eigvals' real parts are rounding noise of size ~1e-16 |lambda|, not the 1e-17 growth
     assert abs(lam.real.max() - r["growth_rate"][()]) > r["growth_rate"][()]
+
+
+# ----------------------------------------------------------------------------------
+# The supported box (sprag_atlas.models.ranges), corners included: finite outputs
+# consistent with the exact label, for both models, regime-only and full, float64 and
+# float32 (issue 10, part 7).  Property-based, with a fixed seed and bounded examples.
+
+BOX = settings(max_examples=500, derandomize=True, deadline=None, database=None,
+               suppress_health_check=[HealthCheck.too_slow])
+
+
+def _log_uniform(lo, hi):
+    """lo, hi themselves (the corners) or log-uniform in between."""
+    inner = st.floats(math.log10(lo), math.log10(hi)).map(lambda x: min(max(10.0**x, lo), hi))
+    return st.one_of(st.sampled_from([lo, hi]), inner)
+
+
+def _signed(strategy):
+    return st.tuples(st.sampled_from([-1.0, 1.0]), strategy).map(lambda t: t[0] * t[1])
+
+
+_EPS = st.one_of(
+    st.sampled_from([0.0, 1.0, -SUPPORTED["eps"][1], SUPPORTED["eps"][1], 1.0 - 2.0**-52, 1.0 + 2.0**-52]),
+    _signed(_log_uniform(1e-16, SUPPORTED["eps"][1])),
+    st.floats(-3.0, 3.0),
+)
+_THETA = st.one_of(
+    st.sampled_from([SUPPORTED["theta"][0], SUPPORTED["theta"][1], 90.0]),
+    _log_uniform(SUPPORTED["theta"][0], 90.0),
+    _log_uniform(SUPPORTED["theta"][0], 90.0).map(lambda d: 180.0 - d),
+    _signed(_log_uniform(1e-13, 1.0)).map(lambda d: 90.0 + d),
+)
+_BETA = st.one_of(st.just(0.0), _signed(_log_uniform(*SUPPORTED["beta"])))
+
+
+@st.composite
+def box_points(draw, model):
+    geometry = draw(st.sampled_from(["eps", "theta"]))
+    p = {geometry: draw(_EPS if geometry == "eps" else _THETA),
+         "mu0": draw(_log_uniform(*SUPPORTED["mu0"])),
+         "sigma": draw(_log_uniform(*SUPPORTED["sigma"])),
+         "beta": draw(_BETA)}
+    if model == "2d":
+        p["gamma"] = draw(_log_uniform(*SUPPORTED["gamma"]))
+    return p
+
+
+def _exact_label(model, p):
+    kind, g = (GEOMETRY_EPS, p["eps"]) if "eps" in p else (GEOMETRY_THETA, p["theta"])
+    if model == "1d":
+        return exact.regime_1d(kind, g, p["mu0"], p["sigma"], p["beta"])
+    return exact.regime_2d(kind, g, p["mu0"], p["sigma"], p["beta"], p["gamma"])
+
+
+def _check_consistent(model, p, dtype):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning anywhere
+        full = evaluate_points(model, FULL, dtype=dtype, **p)
+        only = evaluate_points(model, ["regime"], dtype=dtype, **p)
+    code = int(full["regime"][()])
+    assert code == int(only["regime"][()]) == _exact_label(model, p), p
+    g, f = full["growth_rate"][()], full["frequency"][()]
+    values = [full[k] for k in ("growth_rate", "frequency", "eig_real", "eig_imag", "normal_force_ratio")]
+    assert all(v.dtype == dtype for v in values)
+    if code == R.NO_STEADY_SLIDING:
+        assert all(np.isnan(v).all() for v in values), p
+        return
+    assert all(np.isfinite(v).all() for v in values), (p, values)
+    assert f >= 0, p
+    if code in (R.SINK, R.SPIRAL_IN):
+        assert g < 0, (p, R.regime_name(code), g)
+    elif code in (R.SOURCE, R.SPIRAL_OUT):
+        assert g > 0, (p, R.regime_name(code), g)
+    else:
+        assert g == 0, (p, R.regime_name(code), g)
+    # the growth rate is the largest real part of the stored roots
+    assert g == np.max(full["eig_real"]), p
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@BOX
+@given(p=box_points("1d"))
+def test_supported_box_1d(dtype, p):
+    _check_consistent("1d", p, np.dtype(dtype))
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+@BOX
+@given(p=box_points("2d"))
+def test_supported_box_2d(dtype, p):
+    _check_consistent("2d", p, np.dtype(dtype))
+
+
+@pytest.mark.parametrize("name, value", [
+    ("sigma", 1e308), ("sigma", 1e-320), ("sigma", 1e-300), ("sigma", 1.01e12), ("sigma", 0.99e-12),
+    ("gamma", 1e308), ("gamma", 1e-13), ("beta", -1e300), ("beta", 1e-320), ("beta", 2e12),
+    ("mu0", 1e-5), ("mu0", 1e5), ("eps", -1e17), ("eps", 1e300), ("theta", 1e-13),
+    ("theta", 179.9999999999999),
+])
+def test_outside_the_supported_box_is_refused(name, value):
+    p = {"eps": 0.3, "mu0": 0.7, "sigma": 0.5, "beta": -0.2, "gamma": 2.0}
+    if name == "theta":
+        del p["eps"]
+    p[name] = value
+    with pytest.raises(InputError) as info:
+        evaluate_points("2d", FULL, **p)
+    assert info.value.field == name and "supported range" in str(info.value)
+
+
+@pytest.mark.parametrize("p, label", [
+    # weakly coupled normal modes: the quartic's coefficients had rounded their damping
+    # away (growth rate -0.0 or +-1e-29 against the exact label); found by the box test
+    (dict(eps=-1e10, mu0=0.08456820200902881, sigma=1e-8, beta=1.699309813753672e-08,
+          gamma=13204.657232763526), R.SPIRAL_IN),
+    (dict(eps=10000000000.0, mu0=0.19493191726737077, sigma=1e8, beta=0.3523847752807504,
+          gamma=1384.2273192398943), R.SPIRAL_OUT),
+    (dict(theta=1e-12, mu0=0.01, sigma=0.010096265411258878, beta=2.1572867323690006e-05,
+          gamma=1e-08), R.SPIRAL_IN),
+    (dict(theta=179.99999999999866, mu0=0.03411573192302457, sigma=7.041731217580544,
+          beta=91934.86030226205, gamma=3704.448214470258), R.SPIRAL_OUT),
+    # theta = 90 deg exactly: C = 0, a mode with Re = 0 (was -1.9e-29)
+    (dict(theta=90.0, mu0=0.2829044836792287, sigma=568.6920157397186, beta=7.798284970738525e-14,
+          gamma=323.2428077422578), R.MARGINAL),
+])
+def test_growth_rate_sign_follows_the_label_where_modes_barely_couple(p, label):
+    r = evaluate_points("2d", FULL, **p)
+    assert r["regime"][()] == label
+    g = r["growth_rate"][()]
+    assert (g < 0) if label == R.SPIRAL_IN else ((g > 0) if label == R.SPIRAL_OUT else g == 0), g

@@ -24,7 +24,7 @@ from collections.abc import Collection, Mapping
 import numpy as np
 
 from ..errors import InputError
-from . import exact
+from . import exact, one_dof, two_dof
 from . import regimes as R
 from .ranges import check_range
 from .geometry import (
@@ -244,6 +244,11 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                     growth[flat] = freq[flat] = np.nan
                 if me:
                     rre[flat] = rim[flat] = np.nan
+            elif model != "static" and (want_roots or want_nl):
+                # the kernel's roots were formed before the label was known: form them
+                # again knowing it, so that they agree with it
+                _after_arbitration(model, kind, p, int(regime[flat]), flat, nl, growth, freq,
+                                   rre, rim, ill, want_nl, want_roots, me)
 
     result: dict[str, np.ndarray] = {}
     if "regime" in outputs or not outputs:
@@ -260,6 +265,25 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
             result["eig_imag"] = _stored(rim, dtype)
         result["ill_conditioned"] = ill
     return result
+
+
+def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill, want_nl,
+                       want_roots, me):
+    """Outputs at point ``i`` from the exactly arbitrated label ``code``."""
+    if model == "1d":
+        ratio, re0, re1, im0, bad = one_dof.roots_after_arbitration(kind, *p, code)
+        z = (re0, im0, re1, -im0)
+    else:
+        ratio, z, bad = two_dof.roots_after_arbitration(kind, *p, code)
+    if want_nl:
+        nl[i] = ratio
+    if want_roots:
+        growth[i] = z[0]
+        freq[i] = abs(z[1])
+        ill[i] = bad
+    if me:
+        rre[i] = z[0::2]
+        rim[i] = z[1::2]
 
 
 _F32 = np.finfo(np.float32)

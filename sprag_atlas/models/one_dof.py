@@ -138,6 +138,13 @@ def _roots_1d(c2, epsc2, err, scale, sigma, beta):
     divisions and two square roots a point: the kernel's cost on this hardware.
     """
     code, s1, a = criteria_1d(c2, epsc2, err, sigma, beta)
+    return roots_1d_given(code, s1, a, scale, sigma, beta)
+
+
+@njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def roots_1d_given(code, s1, a, scale, sigma, beta):
+    """:func:`_roots_1d` for a given label ``code``, S1 and sigma + c2 (also used after
+    exact arbitration, with the final label)."""
     exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
     inv = 1.0 / s1
     ratio = a * inv  # N/L = (1 + delta)/(1 + eps delta), Eq. 17
@@ -211,3 +218,17 @@ def row_1d_roots(rows, nlt, n, base, regime, growth, freq, ill, roots_re, roots_
         roots_im[two * i] = im0
         roots_im[two * i + one] = 0.0 - im0
         nlt[j] = ratio
+
+
+def roots_after_arbitration(kind, g, mu0, sigma, beta, code):
+    """(N/L, re0, re1, im0, ill) at one point whose label ``code`` came from exact
+    arbitration.  Where S1 is within rounding of 0 but exactly positive, S1 is taken
+    as its rounding-error bound (the smallest value consistent with the exact sign), so
+    the outputs are finite, agree with the label, and are flagged ill-conditioned."""
+    from .geometry import geometry
+
+    c2, _sc, _s2, epsc2, err, scale = geometry(kind, g, mu0)
+    s1 = sigma + epsc2
+    s1 = max(s1, err + U * abs(s1), 1e-300)
+    code, ratio, re0, re1, im0, _flag = roots_1d_given(code, s1, sigma + c2, scale, sigma, beta)
+    return ratio, re0, re1, im0, 1

@@ -648,3 +648,22 @@ def _roots_beta0(sigma, gamma, c2, epsc2, s2v, code):
     t = math.sqrt(0.5 * (math.hypot(x, y) - x))
     p = y / (2.0 * t)
     return p, t, p, -t, -p, t, -p, -t
+
+
+def roots_after_arbitration(kind, g, mu0, sigma, beta, gamma, code):
+    """(N/L, roots (8-tuple), ill) at one point whose label ``code`` came from exact
+    arbitration: the roots computed knowing the label (at beta = 0 it selects Eq. 49's
+    branch).  Where S2 is within rounding of 0 but exactly positive, S2 is taken as its
+    rounding-error bound (the smallest value consistent with the exact sign), so the
+    outputs are finite and agree with the label; such points are flagged."""
+    from .geometry import geometry
+
+    c2, sc, s2, epsc2, err, scale = geometry(kind, g, mu0)
+    s2v, s2e = sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, err)
+    near = not s2v > s2e
+    s2v = max(s2v, s2e, 1e-300)
+    kappa_a0 = (sigma * gamma + gamma * scale + sigma * s2) / s2v + 2.0
+    _code, ill, roots = roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0,
+                                 code, 1, kind)
+    nl = gamma * (sigma + c2) / s2v
+    return nl, roots, 1 if near else ill
