@@ -296,3 +296,31 @@ def test_growth_rate_sign_follows_the_label_where_modes_barely_couple(p, label):
     assert r["regime"][()] == label
     g = r["growth_rate"][()]
     assert (g < 0) if label == R.SPIRAL_IN else ((g > 0) if label == R.SPIRAL_OUT else g == 0), g
+
+
+@pytest.mark.parametrize("args, field", [
+    (["point", "--model", "2d", "--eps", "0", "--sigma", "1e-300", "--beta=-1"], "sigma"),
+    (["sweep", "--model", "2d", "--eps=0,0.5", "--sigma", "1e-300", "--beta=-1"], "sigma"),
+    (["point", "--model", "2d", "--eps", "0", "--gamma", "1e308"], "gamma"),
+    (["sweep", "--model", "1d", "--eps=0,0.5", "--sigma", "1e-320"], "sigma"),
+])
+def test_cli_refuses_outside_the_box_with_one_line(tmp_path, args, field):
+    # before: mpmath NoConvergence traceback (sigma = 1e-300), NaN/inf growth rates
+    from typer.testing import CliRunner
+
+    from sprag_atlas.cli import app
+
+    if args[0] == "sweep":
+        args = args + ["-o", str(tmp_path / "a.nc")]
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 2, r.output
+    assert r.stderr.startswith(f"error: {field}: outside the supported range") and r.stderr.count("\n") == 1
+    assert not (tmp_path / "a.nc").exists()
+
+
+def test_api_point_refuses_outside_the_box():
+    import sprag_atlas
+
+    with pytest.raises(InputError, match="sigma: outside the supported range"):
+        sprag_atlas.point("2d", eps=0, sigma=1e-300, beta=-1)
+    assert sprag_atlas.point("2d", eps=0, sigma=1e-12, beta=-1)["regime"] in R.REGIME_NAMES
