@@ -403,55 +403,65 @@ def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg
 
 
 @njit(nogil=True, cache=True, inline="always")
-def geometry_sensitivity(kind, c2, sc, s2, epsc2, mu0):
-    """Bounds on sum_p |d q / d ln p| over the inputs p = (eps or theta, mu0) for
-    q = c2 (= that of s2 = 1 - c2), sc and epsc2 -- their absolute change per unit
-    relative perturbation of the inputs (ours, from the formulas of :mod:`.geometry`).
+def geometry_derivatives(kind, c2, sc, s2, epsc2, mu0):
+    """d/d ln g and d/d ln mu0 of (c2, sc, epsc2) for the geometry g (eps or theta):
+    their change per unit relative perturbation of the inputs (ours, from the formulas
+    of :mod:`.geometry`; s2 = 1 - c2 changes by minus c2's change).
 
-    From eps (h^2 = mu0^2 + (1 - eps)^2): d ln c2/d ln mu0 = 2 s2 and
-    d ln c2/d ln eps = 2 eps (1 - eps)/h^2, at most 1 + 1/(2 mu0) in modulus;
-    d sc/d ln mu0 = sc (s2 - c2), d sc/d ln eps = (epsc2/mu0)(s2 - c2).
-    From theta [rad, <= pi; <= (pi/2) sin(theta) below 90 deg]: d c2 = -2 sc d theta,
-    d sc = (c2 - s2) d theta, epsc2 = c2 - mu0 sc.
+    From eps, with h^2 = mu0^2 + (1 - eps)^2 and eps (1 - eps)/h^2 = eps sc/mu0:
+    d ln c2/d ln mu0 = 2 s2, d ln c2/d ln eps = 2 eps sc/mu0, d sc/d ln mu0 = sc (s2 - c2),
+    d sc/d ln eps = (epsc2/mu0)(s2 - c2), epsc2 = eps c2.  From theta (t in rad):
+    d c2 = -2 sc dt, d sc = (c2 - s2) dt, epsc2 = c2 - mu0 sc.
+    Returns (dc2_g, dsc_g, de_g, dc2_m, dsc_m, de_m).
     """
     if kind == GEOMETRY_EPS:
-        r = 1.0 + 0.5 / mu0
-        sens_c2 = c2 * (2.0 * s2 + 2.0 * r)
-        sens_sc = abs(s2 - c2) * (abs(sc) + abs(epsc2) / mu0)
-        sens_e = abs(epsc2) * (1.0 + 2.0 * s2 + 2.0 * r)
-        return sens_c2, sens_sc, sens_e
-    t = 0.5 * math.pi * math.sqrt(s2) if sc >= 0.0 else math.pi
-    sens_c2 = 2.0 * abs(sc) * t
-    sens_sc = abs(c2 - s2) * t
-    sens_e = sens_c2 + mu0 * (sens_sc + abs(sc))
-    return sens_c2, sens_sc, sens_e
+        eps = epsc2 / c2  # c2 > 0 from eps (c2 >= 1e-40 in the supported range)
+        dc2_g = 2.0 * c2 * eps * sc / mu0
+        dsc_g = epsc2 / mu0 * (s2 - c2)
+        de_g = epsc2 + eps * dc2_g
+        dc2_m = 2.0 * c2 * s2
+        dsc_m = sc * (s2 - c2)
+        de_m = eps * dc2_m
+        return dc2_g, dsc_g, de_g, dc2_m, dsc_m, de_m
+    t = math.atan2(math.sqrt(s2), math.copysign(math.sqrt(c2), sc))  # theta in (0, pi)
+    dc2_g = -2.0 * sc * t
+    dsc_g = (c2 - s2) * t
+    return dc2_g, dsc_g, dc2_g - mu0 * dsc_g, 0.0, 0.0, -mu0 * sc
 
 
 @njit(nogil=True, cache=True, inline="always")
 def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k11, k22, cc, rr, ri):
     """Largest relative condition number of the four roots with respect to relative
-    perturbations of the inputs (eps or theta, mu0, sigma, beta, gamma).
+    perturbations of the inputs (eps or theta, mu0, sigma, beta, gamma):
+    max over roots l of sum_p |d l/d ln p| / |l|.
 
-    The roots solve P(l) = (l^2 + b l + K11)(l^2 + K22) - C = 0, so a change of
-    q in (b, K11, K22, C) moves root l by -(dP/dq) dq / P'(l), with dP/db = l (l^2 + K22),
-    dP/dK11 = l^2 + K22, dP/dK22 = l^2 + b l + K11, dP/dC = -1.  Each S(q) below bounds
-    sum_p |dq/d ln p| (first-order propagation, triangle inequality), so the result is
-    an upper bound of the true condition number, within a small factor:
+    The roots solve P(l) = (l^2 + b l + K11)(l^2 + K22) - C = 0, so for each input p
+    (forward-mode chain rule, signed, so that K11 K22 - C keeps its cancellation near
+    the sprag boundary)
 
-        kappa(l) = [S(b)|l||l^2 + K22| + S(K11)|l^2 + K22| + S(K22)|l^2 + b l + K11| + S(C)]
-                   / (|l| |P'(l)|).
+        d l/d ln p = -[l (l^2 + K22) b_p + (l^2 + K22) K11_p + (l^2 + b l + K11) K22_p - C_p] / P'(l),
 
-    Near a double root P'(l) -> 0 and kappa -> inf: merging modes are ill-conditioned
-    in the inputs themselves; a weakly coupled pair of equal frequencies is not (there
-    |l^2 + K22| and |l^2 + b l + K11| are both small where P' is).
+    with q_p = d q/d ln p for q = b, K11, K22, C from the model's formulas.  Near a
+    double root P'(l) -> 0 and kappa -> inf: merging modes are ill-conditioned in the
+    inputs themselves; a weakly coupled pair of equal frequencies is not (there
+    l^2 + K22 and l^2 + b l + K11 are both small where P' is).
     """
-    sens_c2, sens_sc, sens_e = geometry_sensitivity(kind, c2, sc, s2, epsc2, mu0)
-    s_k11 = (sens_c2 + c2) / sigma
-    s_k22 = (sens_c2 + gamma) / sigma + k22
+    dc2_g, dsc_g, de_g, dc2_m, dsc_m, de_m = geometry_derivatives(kind, c2, sc, s2, epsc2, mu0)
+    inv_s = 1.0 / sigma
+    inv_s2 = inv_s * inv_s
     w = sc + mu0 * gamma
-    s_c = (abs(w) * sens_sc + abs(sc) * (sens_sc + 2.0 * mu0 * gamma)) / (sigma * sigma) + 2.0 * abs(cc)
-    s_s2v = 2.0 * sigma * gamma + gamma * (abs(epsc2) + sens_e) + sigma * (s2 + sens_c2)
-    s_b = abs(b) * (2.0 + (sigma + sens_c2) / (sigma + c2) + s_s2v / s2v)
+    sc_c = sigma + c2
+    # derivatives of (K11, K22, C, ln b) per input: g, mu0, sigma, beta, gamma
+    k11_p = (dc2_g * inv_s, dc2_m * inv_s, -c2 * inv_s, 0.0, 0.0)
+    k22_p = (-dc2_g * inv_s, -dc2_m * inv_s, -k22, 0.0, gamma * inv_s)
+    c_p = (dsc_g * (w + sc) * inv_s2, (dsc_m * (w + sc) + sc * mu0 * gamma) * inv_s2,
+           -2.0 * cc, 0.0, sc * mu0 * gamma * inv_s2)
+    inv_v = 1.0 / s2v
+    lb_p = (dc2_g / sc_c - (gamma * de_g - sigma * dc2_g) * inv_v,
+            dc2_m / sc_c - (gamma * de_m - sigma * dc2_m) * inv_v,
+            sigma / sc_c - (sigma * gamma + sigma * s2) * inv_v,
+            1.0,
+            1.0 - (sigma * gamma + gamma * epsc2) * inv_v)
     kappa = 0.0
     for i in range(4):
         lam = complex(rr[i], ri[i])
@@ -459,9 +469,10 @@ def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k1
         l2 = lam * lam
         f = l2 + k22
         g = l2 + b * lam + k11
-        dp = (2.0 * lam + b) * f + 2.0 * lam * g
-        num = s_b * m * abs(f) + s_k11 * abs(f) + s_k22 * abs(g) + s_c
-        den = m * abs(dp)
+        den = m * abs((2.0 * lam + b) * f + 2.0 * lam * g)
+        num = 0.0
+        for k in range(5):
+            num += abs(lam * f * (b * lb_p[k]) + f * k11_p[k] + g * k22_p[k] - c_p[k])
         if den > 0.0:
             kappa = max(kappa, num / den)
         elif num > 0.0 or m == 0.0:
