@@ -462,20 +462,30 @@ def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k1
             sigma / sc_c - (sigma * gamma + sigma * s2) * inv_v,
             1.0,
             1.0 - (sigma * gamma + gamma * epsc2) * inv_v)
+    # real arithmetic, 1-norms in the numerator (an overestimate by at most sqrt 2),
+    # one root of each conjugate pair (the other has the same condition)
     kappa = 0.0
     for i in range(4):
-        lam = complex(rr[i], ri[i])
-        m = abs(lam)
-        l2 = lam * lam
-        f = l2 + k22
-        g = l2 + b * lam + k11
-        den = m * abs((2.0 * lam + b) * f + 2.0 * lam * g)
+        x = rr[i]
+        y = ri[i]
+        if y < 0.0:
+            continue
+        fr = x * x - y * y + k22
+        fi = 2.0 * x * y
+        gr = fr - k22 + b * x + k11
+        gi = fi + b * y
+        ur = (x * fr - y * fi) * b  # b l (l^2 + K22)
+        ui = (x * fi + y * fr) * b
+        pr = (2.0 * x + b) * fr - 2.0 * y * fi + 2.0 * (x * gr - y * gi)
+        pi = (2.0 * x + b) * fi + 2.0 * y * fr + 2.0 * (x * gi + y * gr)
         num = 0.0
         for k in range(5):
-            num += abs(lam * f * (b * lb_p[k]) + f * k11_p[k] + g * k22_p[k] - c_p[k])
-        if den > 0.0:
-            kappa = max(kappa, num / den)
-        elif num > 0.0 or m == 0.0:
+            num += (abs(ur * lb_p[k] + fr * k11_p[k] + gr * k22_p[k] - c_p[k])
+                    + abs(ui * lb_p[k] + fi * k11_p[k] + gi * k22_p[k]))
+        den2 = (x * x + y * y) * (pr * pr + pi * pi)
+        if den2 > 0.0:
+            kappa = max(kappa, num / math.sqrt(den2))
+        elif num > 0.0 or x * x + y * y == 0.0:
             kappa = math.inf
     return kappa
 
