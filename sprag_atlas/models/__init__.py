@@ -59,8 +59,8 @@ METHOD = {
     "2d": "2-DOF dynamic sprag model (Eqs. 31-36): regime from exact-sign criteria "
     "(Eqs. 47-52, Routh-Hurwitz; rightmost-root type from a certified real-root count, "
     "a deflated-cubic Hurwitz test or certified roots; exact arbitration); roots from "
-    "Eq. 49 (beta = 0) or a Newton-refined real factorisation of the characteristic "
-    "quartic (beta != 0)",
+    "Eq. 49 (beta = 0) or a real factorisation of the characteristic quartic refined "
+    "in the modes' own variables (beta != 0)",
 }
 
 
@@ -117,7 +117,9 @@ def evaluate_grid(
     ``growth_rate`` (largest Re lambda), ``frequency`` (|Im| of that eigenvalue),
     ``eig_real``/``eig_imag`` (trailing dimension ``root``, sorted by descending
     real, then imaginary part), ``ill_conditioned`` (int8: 1 where a root's
-    relative condition number exceeds 1e3, so its last ~3 digits are not assured),
+    relative condition number with respect to relative perturbations of the inputs
+    exceeds 1e3, so its last ~3 digits are not assured; a property of the problem, not
+    of the method), values outside the supported ranges of :mod:`.ranges` refused,
     and ``normal_force_ratio`` (N/L).  Eigen values and N/L are NaN where there is no
     steady sliding.  A regime-only evaluation computes no eigenvalues for 1d, and for
     2d only where the exact criteria leave the rightmost root's type open.
