@@ -287,6 +287,9 @@ def test_outside_the_supported_box_is_refused(name, value):
           gamma=1e-08), R.SPIRAL_IN),
     (dict(theta=179.99999999999866, mu0=0.03411573192302457, sigma=7.041731217580544,
           beta=91934.86030226205, gamma=3704.448214470258), R.SPIRAL_OUT),
+    # coupling beyond the detuning (C < -(K11 - K22)^2/4, |C| ~ 1e-16 K^2): the quartic
+    # saw a double pair; growth rate 7.45e-3 (50-digit dimensional eigenvalues), was -0.0
+    (dict(eps=1.0000000000000002, mu0=1e-4, sigma=1e-12, beta=1e-20, gamma=1.0), R.SPIRAL_OUT),
     # theta = 90 deg exactly: C = 0, a mode with Re = 0 (was -1.9e-29)
     (dict(theta=90.0, mu0=0.2829044836792287, sigma=568.6920157397186, beta=7.798284970738525e-14,
           gamma=323.2428077422578), R.MARGINAL),

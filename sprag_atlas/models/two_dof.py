@@ -573,9 +573,35 @@ def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
     d2 = be2 - k22
     if not abs(d2) <= 0.5 * k22:
         return al1, be1, al2, be2
-    o1, p1, o2, p2 = al1, be1, al2, be2
     offset = abs(be1 - k11) <= 0.5 * k11
     d1 = be1 - k11 if offset else be1  # d1 holds beta1 itself in the absolute form
+    done, a2n, d1n, d2n = _modal_newton(b, k11, k22, dk, cc, a0, al2, d1, d2, offset)
+    if not done:
+        # from the undamped modes (b = 0) of the model's own variables instead: where
+        # the coupling beats the detuning (C ~ -(K11 - K22)^2/4 or beyond) the quartic
+        # cannot see the split at all, and the given factorisation is no start
+        offset = True
+        q = 0.25 * dk * dk + cc
+        if q >= 0.0:
+            r = math.copysign(math.sqrt(q), dk)
+            d2 = -cc / (0.5 * dk + r) if 0.5 * dk + r != 0.0 else 0.0
+            d1 = -d2
+            a2 = b - b * (-d2) / (2.0 * r) if r != 0.0 else 0.5 * b
+        else:
+            m = 0.5 * (k11 + k22)
+            t = -q / (math.hypot(m, math.sqrt(-q)) + m)  # |kappa| - m, no cancellation
+            d1 = t - 0.5 * dk
+            d2 = t + 0.5 * dk
+            a2 = 0.5 * b - math.sqrt(2.0 * t)
+        done, a2n, d1n, d2n = _modal_newton(b, k11, k22, dk, cc, a0, a2, d1, d2, offset)
+    if not (done and abs(d2n) <= 0.5 * k22):
+        return al1, be1, al2, be2
+    return b - a2n, (k11 + d1n if offset else d1n), a2n, k22 + d2n
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _modal_newton(b, k11, k22, dk, cc, a0, al2, d1, d2, offset):
+    """Newton in (alpha2, d1 or beta1, d2) for :func:`modal_refine`; (done, alpha2, d1, d2)."""
     done = False
     last, q0, q1, q2 = math.inf, al2, d1, d2
     for _ in range(_MODAL_NEWTON):
@@ -618,7 +644,6 @@ def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
             done = True
             break
         last, q0, q1, q2 = rel, al2, d1, d2
-        # Newton on (alpha2, beta1 or d1, d2): the Jacobian of (l^2, l, 1) coefficients
         # Newton on (alpha2, d1 or beta1, d2).  The Jacobian rows (l^2, l, 1 equations)
         # are [g, 1, 1], [h, alpha2, alpha1], [j20, j21, j22] with g = alpha1 - alpha2,
         # h = beta1 - beta2; d1 enters the first with coefficient 1, so it is
@@ -642,9 +667,7 @@ def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
         al2 += x0
         d1 += s2 - g * x0 - x2
         d2 += x2
-    if not (done and abs(d2) <= 0.5 * k22):
-        return o1, p1, o2, p2
-    return b - al2, (k11 + d1 if offset else d1), al2, k22 + d2
+    return done, al2, d1, d2
 
 
 @njit(nogil=True, cache=True, inline="always")
