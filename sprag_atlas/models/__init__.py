@@ -280,7 +280,7 @@ def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill,
     if want_nl:
         nl[i] = ratio
     if want_roots:
-        growth[i] = z[0]
+        growth[i] = z[0] + 0.0
         freq[i] = abs(z[1])
         ill[i] = bad
     if me:

@@ -230,7 +230,7 @@ def _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, il
                     for k in range(4):
                         roots_re[i, k] = z[2 * k]
                         roots_im[i, k] = z[2 * k + 1]
-                growth[i] = z[0]
+                growth[i] = z[0] + 0.0  # +0.0, not -0.0, for a marginal mode
                 freq[i] = abs(z[1])
             else:
                 if eigs:
