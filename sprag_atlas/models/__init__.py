@@ -27,8 +27,9 @@ from collections.abc import Collection, Mapping
 import numpy as np
 
 from ..errors import InputError
-from . import exact
+from . import exact, one_dof, two_dof
 from . import regimes as R
+from .ranges import check_range
 from .geometry import (
     GEOMETRY_EPS,
     GEOMETRY_THETA,
@@ -61,8 +62,8 @@ METHOD = {
     "2d": "2-DOF dynamic sprag model (Eqs. 31-36): regime from exact-sign criteria "
     "(Eqs. 47-52, Routh-Hurwitz; rightmost-root type from a certified real-root count, "
     "a deflated-cubic Hurwitz test or certified roots; exact arbitration); roots from "
-    "Eq. 49 (beta = 0) or a Newton-refined real factorisation of the characteristic "
-    "quartic (beta != 0)",
+    "Eq. 49 (beta = 0) or a real factorisation of the characteristic quartic refined "
+    "in the modes' own variables (beta != 0)",
 }
 
 
@@ -76,6 +77,7 @@ def _check_values(name: str, v: np.ndarray) -> None:
     if name == "theta" and not np.all((v > 0) & (v < 180)):
         bad = float(v[~((v > 0) & (v < 180))][0])
         raise InputError(name, f"must be in (0, 180) degrees, got {bad!r}")
+    check_range(name, v)
 
 
 def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
@@ -118,7 +120,9 @@ def evaluate_grid(
     ``growth_rate`` (largest Re lambda), ``frequency`` (|Im| of that eigenvalue),
     ``eig_real``/``eig_imag`` (trailing dimension ``root``, sorted by descending
     real, then imaginary part), ``ill_conditioned`` (int8: 1 where a root's
-    relative condition number exceeds 1e3, so its last ~3 digits are not assured),
+    relative condition number with respect to relative perturbations of the inputs
+    exceeds 1e3, so its last ~3 digits are not assured; a property of the problem, not
+    of the method), values outside the supported ranges of :mod:`.ranges` refused,
     and ``normal_force_ratio`` (N/L).  Eigen values and N/L are NaN where there is no
     steady sliding.  A regime-only evaluation computes no eigenvalues for 1d, and for
     2d only where the exact criteria leave the rightmost root's type open.
@@ -245,22 +249,71 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                     growth[flat] = freq[flat] = np.nan
                 if me:
                     rre[flat] = rim[flat] = np.nan
+            elif model != "static" and (want_roots or want_nl):
+                # the kernel's roots were formed before the label was known: form them
+                # again knowing it, so that they agree with it
+                _after_arbitration(model, kind, p, int(regime[flat]), flat, nl, growth, freq,
+                                   rre, rim, ill, want_nl, want_roots, me)
 
     result: dict[str, np.ndarray] = {}
     if "regime" in outputs or not outputs:
         result["regime"] = regime
     if want_nl:
-        result["normal_force_ratio"] = nl.astype(dtype, copy=False)
+        result["normal_force_ratio"] = _stored(nl, dtype)
     if want_roots:
         if "growth_rate" in outputs:
-            result["growth_rate"] = growth.astype(dtype, copy=False)
+            result["growth_rate"] = _stored(growth, dtype)
         if "frequency" in outputs:
-            result["frequency"] = freq.astype(dtype, copy=False)
+            result["frequency"] = _stored(freq, dtype)
         if "eigenvalues" in outputs:
-            result["eig_real"] = rre.astype(dtype, copy=False)
-            result["eig_imag"] = rim.astype(dtype, copy=False)
+            result["eig_real"] = _stored(rre, dtype)
+            result["eig_imag"] = _stored(rim, dtype)
         result["ill_conditioned"] = ill
     return result
+
+
+def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill, want_nl,
+                       want_roots, me):
+    """Outputs at point ``i`` from the exactly arbitrated label ``code``."""
+    if model == "1d":
+        ratio, re0, re1, im0, bad = one_dof.roots_after_arbitration(kind, *p, code)
+        z = (re0, im0, re1, -im0)
+    else:
+        ratio, z, bad = two_dof.roots_after_arbitration(kind, *p, code)
+    if want_nl:
+        nl[i] = ratio
+    if want_roots:
+        growth[i] = z[0] + 0.0
+        freq[i] = abs(z[1])
+        ill[i] = bad
+    if me:
+        rre[i] = z[0::2]
+        rim[i] = z[1::2]
+
+
+_F32 = np.finfo(np.float32)
+_F32_TINY = np.float32(np.nextafter(np.float32(0), np.float32(1)))  # 1.4e-45
+
+
+def _stored(values: np.ndarray, dtype) -> np.ndarray:
+    """``values`` as ``dtype``.  float32 keeps what the labels rely on: a nonzero
+    value too small for float32 (|v| < 7e-46; a weakly coupled mode's growth rate can
+    be ~1e-70 in the supported range) is stored as the smallest float32 of its sign,
+    +-1.4e-45, not as 0, so the growth rate's sign still agrees with the label; a value
+    beyond float32's largest (3.4e38, reachable only within rounding of the
+    no-steady-sliding boundary, where N/L and the damping ~ 1/S2 blow up) is stored
+    as +-3.4e38, not as infinity.  NaN (no steady sliding) stays NaN."""
+    if dtype == np.float64:
+        return values
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = values.astype(np.float32)
+        lost = (out == 0) & (values != 0)
+        over = np.isinf(out) & np.isfinite(values)
+    if lost.any():
+        out[lost] = np.copysign(_F32_TINY, values[lost]).astype(np.float32)
+    if over.any():
+        out[over] = np.copysign(_F32.max, values[over]).astype(np.float32)
+    return out
 
 
 def point(model: str = "1d", **params) -> dict:

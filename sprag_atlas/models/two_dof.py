@@ -55,7 +55,8 @@ from . import regimes as R
 from .criteria import EXACT_ZERO, U, add, certain_sign, mul, scale
 from .geometry import GEOMETRY_ERROR_ULPS
 from .one_dof import ILL_CONDITIONED_KAPPA
-from .roots import quartic_roots, refine_factors, roots_from_factors
+from .geometry import GEOMETRY_EPS
+from .roots import quartic_factor, refine_factors, roots_from_factors
 
 NAN = np.nan
 _GERR = GEOMETRY_ERROR_ULPS * U
@@ -294,7 +295,7 @@ def _leading_is_real(rr, ri, err):
 
 @njit(nogil=True, cache=True, inline="always")
 def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, beta, gamma,
-                      want_roots):
+                      want_roots, kind):
     """(regime, normal_force_ratio, ill, has_roots, roots) at one point.
 
     The labels come from the exact-sign criteria here; only where they leave the
@@ -349,43 +350,45 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
                 code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
     if not (want_roots or (code == R.UNDECIDED and sg == 1)):
         return code, nl, 0, False, none
-    code, ill, roots = roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg)
+    code, ill, roots = roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code,
+                                sg, kind)
     return code, nl, ill, want_roots, roots
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg):
+def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg, kind):
     """(code, ill, roots): the four sorted roots, and the label completed from them.
 
-    Roots from Eq. 49 at beta = 0, else from :func:`structured_roots`.  First-order
-    error bounds (coefficient conditioning plus the solver's backward error) give the
-    ill-conditioning flag and certify the type of the rightmost root where the
+    Roots from Eq. 49 at beta = 0, else from :func:`structured_factors` polished by
+    :func:`modal_refine`.  ``ill`` is the inputs' condition (:func:`input_condition`)
+    above ILL_CONDITIONED_KAPPA.  First-order error bounds (coefficient conditioning
+    plus the solver's backward error) certify the type of the rightmost root where the
     criteria left it open; what they cannot certify stays UNDECIDED, for exact
     arbitration.
     """
     b, a2, a1, a0, k22 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
+    k11 = (sigma + c2) / sigma
+    # C = K12 K21, from the inputs (not as K11 K22 - a0, which cancels where C is small)
+    cc = (sc + mu0 * gamma) * sc / (sigma * sigma)
     if beta == 0.0:
         r0, i0, r1, i1, r2, i2, r3, i3 = _roots_beta0(sigma, gamma, c2, epsc2, s2v, code)
     else:
-        k11 = (sigma + c2) / sigma
-        r0, i0, r1, i1, r2, i2, r3, i3 = structured_roots(b, a2, a1, a0, k11, k22)
+        al1, be1, al2, be2 = structured_factors(b, a2, a1, a0, k11, k22, cc)
+        # K11 - K22 from the inputs: the difference of the rounded K11 and K22 loses
+        # digits where the modes are close
+        dk = ((sigma - s2) + (c2 - gamma)) / sigma
+        al1, be1, al2, be2 = modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+        r0, i0, r1, i1, r2, i2, r3, i3 = roots_from_factors(al1, be1, al2, be2)
     rr = (r0, r1, r2, r3)
     ri = (i0, i1, i2, i3)
-    coef = (a0, a1, a2, b)
-    # relative perturbations of the coefficients: their conditioning with respect to
-    # the inputs plus the solver's backward error, with a margin of 4
-    e1 = 4.0 * U * (kappa_a0 + 20.0)
-    eta = (4.0 * U * (kappa_a0 + 16.0), e1, 4.0 * U * 20.0, e1)
-    err = (_root_error_bound(0, coef, eta, rr, ri), _root_error_bound(1, coef, eta, rr, ri),
-           _root_error_bound(2, coef, eta, rr, ri), _root_error_bound(3, coef, eta, rr, ri))
-    kappa = 0.0
-    for i in range(4):
-        m = math.sqrt(rr[i] * rr[i] + ri[i] * ri[i])
-        if m > 0.0:
-            kappa = max(kappa, err[i] / (4.0 * U * m))
-        else:
-            kappa = math.inf
     if code == R.UNDECIDED and sg == 1 and beta != 0.0:
+        coef = (a0, a1, a2, b)
+        # relative perturbations of the coefficients: their conditioning with respect
+        # to the inputs plus the solver's backward error, with a margin of 4
+        e1 = 4.0 * U * (kappa_a0 + 20.0)
+        eta = (4.0 * U * (kappa_a0 + 16.0), e1, 4.0 * U * 20.0, e1)
+        err = (_root_error_bound(0, coef, eta, rr, ri), _root_error_bound(1, coef, eta, rr, ri),
+               _root_error_bound(2, coef, eta, rr, ri), _root_error_bound(3, coef, eta, rr, ri))
         lr = _leading_is_real(rr, ri, err)
         if lr != 0:
             unstable = beta < 0.0
@@ -393,30 +396,130 @@ def roots_2d(c2, s2, epsc2, sigma, beta, gamma, s2v, kappa_a0, code, sg):
                 code = R.SOURCE if unstable else R.SINK
             else:
                 code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
+    kappa = input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k11, k22,
+                            cc, rr, ri)
     ill = 1 if (kappa > ILL_CONDITIONED_KAPPA or code == R.UNDECIDED) else 0
     return code, ill, (r0, i0, r1, i1, r2, i2, r3, i3)
 
 
-_STRUCTURED_RANGE = 1e150
+@njit(nogil=True, cache=True, inline="always")
+def geometry_derivatives(kind, c2, sc, s2, epsc2, mu0):
+    """d/d ln g and d/d ln mu0 of (c2, sc, epsc2) for the geometry g (eps or theta):
+    their change per unit relative perturbation of the inputs (ours, from the formulas
+    of :mod:`.geometry`; s2 = 1 - c2 changes by minus c2's change).
+
+    From eps, with h^2 = mu0^2 + (1 - eps)^2 and eps (1 - eps)/h^2 = eps sc/mu0:
+    d ln c2/d ln mu0 = 2 s2, d ln c2/d ln eps = 2 eps sc/mu0, d sc/d ln mu0 = sc (s2 - c2),
+    d sc/d ln eps = (epsc2/mu0)(s2 - c2), epsc2 = eps c2.  From theta (t in rad):
+    d c2 = -2 sc dt, d sc = (c2 - s2) dt, epsc2 = c2 - mu0 sc.
+    Returns (dc2_g, dsc_g, de_g, dc2_m, dsc_m, de_m).
+    """
+    if kind == GEOMETRY_EPS:
+        eps = epsc2 / c2  # c2 > 0 from eps (c2 >= 1e-40 in the supported range)
+        dc2_g = 2.0 * c2 * eps * sc / mu0
+        dsc_g = epsc2 / mu0 * (s2 - c2)
+        de_g = epsc2 + eps * dc2_g
+        dc2_m = 2.0 * c2 * s2
+        dsc_m = sc * (s2 - c2)
+        de_m = eps * dc2_m
+        return dc2_g, dsc_g, de_g, dc2_m, dsc_m, de_m
+    t = math.atan2(math.sqrt(s2), math.copysign(math.sqrt(c2), sc))  # theta in (0, pi)
+    dc2_g = -2.0 * sc * t
+    dsc_g = (c2 - s2) * t
+    return dc2_g, dsc_g, dc2_g - mu0 * dsc_g, 0.0, 0.0, -mu0 * sc
 
 
 @njit(nogil=True, cache=True, inline="always")
-def structured_roots(b, a2, a1, a0, k11, k22):
-    """Roots of p = (l^2 + b l + K11)(l^2 + K22) - C from a factorisation started at the
-    model's own modes, Newton-refined; the general solver where that does not converge.
+def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k11, k22, cc, rr, ri):
+    """Largest relative condition number of the four roots with respect to relative
+    perturbations of the inputs (eps or theta, mu0, sigma, beta, gamma):
+    max over roots l of sum_p |d l/d ln p| / |l|.
+
+    The roots solve P(l) = (l^2 + b l + K11)(l^2 + K22) - C = 0, so for each input p
+    (forward-mode chain rule, signed, so that K11 K22 - C keeps its cancellation near
+    the sprag boundary)
+
+        d l/d ln p = -[l (l^2 + K22) b_p + (l^2 + K22) K11_p + (l^2 + b l + K11) K22_p - C_p] / P'(l),
+
+    with q_p = d q/d ln p for q = b, K11, K22, C from the model's formulas.  Near a
+    double root P'(l) -> 0 and kappa -> inf: merging modes are ill-conditioned in the
+    inputs themselves; a weakly coupled pair of equal frequencies is not (there
+    l^2 + K22 and l^2 + b l + K11 are both small where P' is).
+    """
+    dc2_g, dsc_g, de_g, dc2_m, dsc_m, de_m = geometry_derivatives(kind, c2, sc, s2, epsc2, mu0)
+    inv_s = 1.0 / sigma
+    inv_s2 = inv_s * inv_s
+    w = sc + mu0 * gamma
+    sc_c = sigma + c2
+    # derivatives of (K11, K22, C, ln b) per input: g, mu0, sigma, beta, gamma
+    k11_p = (dc2_g * inv_s, dc2_m * inv_s, -c2 * inv_s, 0.0, 0.0)
+    k22_p = (-dc2_g * inv_s, -dc2_m * inv_s, -k22, 0.0, gamma * inv_s)
+    c_p = (dsc_g * (w + sc) * inv_s2, (dsc_m * (w + sc) + sc * mu0 * gamma) * inv_s2,
+           -2.0 * cc, 0.0, sc * mu0 * gamma * inv_s2)
+    inv_v = 1.0 / s2v
+    lb_p = (dc2_g / sc_c - (gamma * de_g - sigma * dc2_g) * inv_v,
+            dc2_m / sc_c - (gamma * de_m - sigma * dc2_m) * inv_v,
+            sigma / sc_c - (sigma * gamma + sigma * s2) * inv_v,
+            1.0,
+            1.0 - (sigma * gamma + gamma * epsc2) * inv_v)
+    # real arithmetic, 1-norms in the numerator (an overestimate by at most sqrt 2),
+    # one root of each conjugate pair (the other has the same condition)
+    kappa = 0.0
+    for i in range(4):
+        x = rr[i]
+        y = ri[i]
+        if y < 0.0:
+            continue
+        fr = x * x - y * y + k22
+        fi = 2.0 * x * y
+        gr = fr - k22 + b * x + k11
+        gi = fi + b * y
+        ur = (x * fr - y * fi) * b  # b l (l^2 + K22)
+        ui = (x * fi + y * fr) * b
+        pr = (2.0 * x + b) * fr - 2.0 * y * fi + 2.0 * (x * gr - y * gi)
+        pi = (2.0 * x + b) * fi + 2.0 * y * fr + 2.0 * (x * gi + y * gr)
+        num = 0.0
+        for k in range(5):
+            num += (abs(ur * lb_p[k] + fr * k11_p[k] + gr * k22_p[k] - c_p[k])
+                    + abs(ui * lb_p[k] + fi * k11_p[k] + gi * k22_p[k]))
+        den2 = (x * x + y * y) * (pr * pr + pi * pi)
+        if den2 > 0.0:
+            kappa = max(kappa, num / math.sqrt(den2))
+        elif num > 0.0 or x * x + y * y == 0.0:
+            kappa = math.inf
+    return kappa
+
+
+_STRUCTURED_RANGE = 1e150
+#: Newton steps of modal_refine: one or two at most points; from the decoupled start
+#: near a double root (K11 ~ K22, C ~ -(K11 - K22)^2/4) it can take ~30
+_MODAL_NEWTON = 60
+#: relative residuals (per equation, against the sum of its terms' moduli) at which
+#: modal_refine stops: done, or stalled at rounding level
+_MODAL_DONE = 4.0 * U
+_MODAL_STALL = 64.0 * U
+
+
+@njit(nogil=True, cache=True, inline="always")
+def structured_factors(b, a2, a1, a0, k11, k22, cc):
+    """A real factorisation (alpha1, beta1, alpha2, beta2) of
+    p = (l^2 + b l + K11)(l^2 + K22) - C, started at the model's own modes and
+    Newton-refined on the quartic's coefficients; the general solver where that does
+    not converge.
 
     Two starting factorisations: the decoupled one (b, K11, 0, K22), exact at C = 0,
     and the undamped modes (Eq. 49) with the damping split between them to first
     order, alpha_i = b (K22 - kappa_j)/(kappa_i - kappa_j), exact at b = 0.  The one
     with the smaller backward error is refined by Newton on the four coefficient
-    equations (:func:`.roots.refine_factors`); a factorisation that satisfies them
-    to 8 ulps is backward stable however it was started.  This skips the resolvent
-    cubic (a cube root or an arccosine and a cosine) at most points; near-coupled
-    or strongly overdamped points fall back to :func:`.roots.quartic_roots`.
+    equations (:func:`.roots.refine_factors`).  This skips the resolvent cubic at most
+    points; near-coupled or strongly overdamped points fall back to
+    :func:`.roots.quartic_factor`.
     """
+    if cc == 0.0:
+        return b, k11, 0.0, k22  # decoupled exactly (C = 0: theta = 0 or 90 deg)
     big = max(abs(b), a2, abs(a1), a0)
     if not big < _STRUCTURED_RANGE:
-        return quartic_roots(b, a2, a1, a0)
+        return quartic_factor(b, a2, a1, a0)
     c = k11 * k22 - a0
     al1, be1, al2, be2 = b, k11, 0.0, k22
     dd = (k11 - k22) ** 2 + 4.0 * c
@@ -433,8 +536,138 @@ def structured_roots(b, a2, a1, a0, k11, k22):
                 al1, be1, al2, be2 = m1, kb, m2, ks
     ok, al1, be1, al2, be2 = refine_factors(b, a2, a1, a0, al1, be1, al2, be2)
     if ok:
-        return roots_from_factors(al1, be1, al2, be2)
-    return quartic_roots(b, a2, a1, a0)
+        return al1, be1, al2, be2
+    return quartic_factor(b, a2, a1, a0)
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
+    """Polish a factorisation of p in the model's own variables (a modal perturbation form).
+
+    The quartic's coefficients a2 = K11 + K22, a1 = b K22, a0 = K11 K22 - C round away
+    what a weakly coupled mode keeps: its damping alpha ~ b C/(K11 - K22)^2 and its
+    stiffness shift ~ C/(K11 - K22) sit below the rounding of a2 and a0.  Here the
+    normal mode's factor is l^2 + alpha2 l + (K22 + d2), the belt-wise one
+    l^2 + alpha1 l + beta1 with alpha1 = b - alpha2 (so the l^3 equation holds by
+    construction and alpha2 can lie far below the rounding of b), and beta1 = K11 + d1
+    where |d1| <= K11/2.  The residuals of the other three coefficient equations are
+    then (ours)
+
+        s2 = -(d1 + d2 + alpha1 alpha2),
+        s1 = -(alpha2 (K11 - K22) + alpha1 d2 + alpha2 d1),
+        s0 = -(C + (K11 - K22) d2 + d1 d2 - K22 alpha1 alpha2)   (l^0 minus K22 l^2),
+
+    sums of small terms only, so Newton fixes alpha2, d1, d2 to relative accuracy
+    however small they are (the resultant form of :func:`.roots.newton_correction`
+    cancels when one factor is strongly overdamped, so the step is solved here).  Where beta1 is far from K11 (near the sprag
+    boundary, a0 -> 0) beta1 itself is the unknown, with s2 = (K11 - beta1) - d2 -
+    alpha1 alpha2, s1 = -(alpha1 d2 + alpha2 (beta1 - K22)), s0 = a0 - beta1 (K22 + d2)
+    (a0 from S2, Eq. 35, accurate there).  Kept only where Newton converged with
+    |d2| <= K22/2 (the factor is the normal mode, perturbed); elsewhere the given
+    factorisation stands.
+    """
+    # which factor is the normal mode (l^2 + K22 perturbed)?
+    w = math.sqrt(k22)
+    if abs(al1) * w + abs(be1 - k22) < abs(al2) * w + abs(be2 - k22):
+        al1, be1, al2, be2 = al2, be2, al1, be1
+    d2 = be2 - k22
+    if not abs(d2) <= 0.5 * k22:
+        return al1, be1, al2, be2
+    offset = abs(be1 - k11) <= 0.5 * k11
+    d1 = be1 - k11 if offset else be1  # d1 holds beta1 itself in the absolute form
+    done, a2n, d1n, d2n = _modal_newton(b, k11, k22, dk, cc, a0, al2, d1, d2, offset)
+    if not done:
+        # from the undamped modes (b = 0) of the model's own variables instead: where
+        # the coupling beats the detuning (C ~ -(K11 - K22)^2/4 or beyond) the quartic
+        # cannot see the split at all, and the given factorisation is no start
+        offset = True
+        q = 0.25 * dk * dk + cc
+        if q >= 0.0:
+            r = math.copysign(math.sqrt(q), dk)
+            d2 = -cc / (0.5 * dk + r) if 0.5 * dk + r != 0.0 else 0.0
+            d1 = -d2
+            a2 = b - b * (-d2) / (2.0 * r) if r != 0.0 else 0.5 * b
+        else:
+            m = 0.5 * (k11 + k22)
+            t = -q / (math.hypot(m, math.sqrt(-q)) + m)  # |kappa| - m, no cancellation
+            d1 = t - 0.5 * dk
+            d2 = t + 0.5 * dk
+            a2 = 0.5 * b - math.sqrt(2.0 * t)
+        done, a2n, d1n, d2n = _modal_newton(b, k11, k22, dk, cc, a0, a2, d1, d2, offset)
+    if not (done and abs(d2n) <= 0.5 * k22):
+        return al1, be1, al2, be2
+    return b - a2n, (k11 + d1n if offset else d1n), a2n, k22 + d2n
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _modal_newton(b, k11, k22, dk, cc, a0, al2, d1, d2, offset):
+    """Newton in (alpha2, d1 or beta1, d2) for :func:`modal_refine`; (done, alpha2, d1, d2)."""
+    done = False
+    last, q0, q1, q2 = math.inf, al2, d1, d2
+    for _ in range(_MODAL_NEWTON):
+        al1 = b - al2
+        p = al1 * al2
+        if offset:
+            s2 = -(d1 + d2 + p)
+            m2 = abs(d1) + abs(d2) + abs(p)
+            t1 = al2 * (dk + d1)
+            t2 = al1 * d2
+            s1 = -(t1 + t2)
+            m1 = abs(al2) * (abs(dk) + abs(d1)) + abs(t2)
+            # the l^0 equation minus K22 times the l^2 one: K11 d2 + K22 d1 cancels
+            # to (K11 - K22) d2 where the modes are close, and must not be formed
+            u1 = dk * d2
+            u3 = d1 * d2
+            u4 = k22 * p
+            s0 = -(cc + u1 + u3 - u4)
+            m0 = abs(cc) + abs(u1) + abs(u3) + abs(u4)
+            j20, j21, j22 = -k22 * (al1 - al2), d2, dk + d1
+        else:
+            s2 = (k11 - d1) - d2 - p
+            m2 = k11 + abs(d1) + abs(d2) + abs(p)
+            t1 = al2 * (d1 - k22)
+            t2 = al1 * d2
+            s1 = -(t1 + t2)
+            m1 = abs(al2) * (abs(d1) + k22) + abs(t2)
+            u1 = d1 * k22
+            u3 = d1 * d2
+            s0 = a0 - u1 - u3
+            m0 = a0 + abs(u1) + abs(u3)
+            j20, j21, j22 = 0.0, k22 + d2, d1
+        if abs(s2) <= _MODAL_DONE * m2 and abs(s1) <= _MODAL_DONE * m1 and abs(s0) <= _MODAL_DONE * m0:
+            done = True
+            break
+        rel = max(abs(s2) / max(m2, 1e-300), abs(s1) / max(m1, 1e-300), abs(s0) / max(m0, 1e-300))
+        if rel >= last and last <= _MODAL_STALL:
+            # stalled at rounding level: the previous iterate was as good as it gets
+            al2, d1, d2 = q0, q1, q2
+            done = True
+            break
+        last, q0, q1, q2 = rel, al2, d1, d2
+        # Newton on (alpha2, d1 or beta1, d2).  The Jacobian rows (l^2, l, 1 equations)
+        # are [g, 1, 1], [h, alpha2, alpha1], [j20, j21, j22] with g = alpha1 - alpha2,
+        # h = beta1 - beta2; d1 enters the first with coefficient 1, so it is
+        # eliminated by hand, leaving a 2x2 system whose determinant is a sum of
+        # like-signed terms where the modes are weakly coupled (h^2 + K22 g^2): no
+        # pivoting would do better than that, and Gaussian elimination on the 3x3
+        # swamps the small entries.
+        g = al1 - al2
+        h = (dk + d1 if offset else d1 - k22) - d2
+        ma = h - al2 * g
+        mb = g
+        mc = j20 - j21 * g
+        md = j22 - j21
+        ra = s1 - al2 * s2
+        rb = s0 - j21 * s2
+        det = ma * md - mb * mc
+        if not (det != 0.0 and math.isfinite(det)):
+            break
+        x0 = (ra * md - mb * rb) / det
+        x2 = (ma * rb - mc * ra) / det
+        al2 += x0
+        d1 += s2 - g * x0 - x2
+        d2 += x2
+    return done, al2, d1, d2
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -459,3 +692,22 @@ def _roots_beta0(sigma, gamma, c2, epsc2, s2v, code):
     t = math.sqrt(0.5 * (math.hypot(x, y) - x))
     p = y / (2.0 * t)
     return p, t, p, -t, -p, t, -p, -t
+
+
+def roots_after_arbitration(kind, g, mu0, sigma, beta, gamma, code):
+    """(N/L, roots (8-tuple), ill) at one point whose label ``code`` came from exact
+    arbitration: the roots computed knowing the label (at beta = 0 it selects Eq. 49's
+    branch).  Where S2 is within rounding of 0 but exactly positive, S2 is taken as its
+    rounding-error bound (the smallest value consistent with the exact sign), so the
+    outputs are finite and agree with the label; such points are flagged."""
+    from .geometry import geometry
+
+    c2, sc, s2, epsc2, err, scale = geometry(kind, g, mu0)
+    s2v, s2e = sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, err)
+    near = not s2v > s2e
+    s2v = max(s2v, s2e, 1e-300)
+    kappa_a0 = (sigma * gamma + gamma * scale + sigma * s2) / s2v + 2.0
+    _code, ill, roots = roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0,
+                                 code, 1, kind)
+    nl = gamma * (sigma + c2) / s2v
+    return nl, roots, 1 if near else ill
