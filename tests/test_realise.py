@@ -151,16 +151,17 @@ def test_scene_files(tmp_path):
 
 # -------------------------------------------------------- supported range (issue 10, part 4)
 @pytest.mark.parametrize("kwargs,field", [
-    (dict(beta=-1e300), "beta"), (dict(beta=1e-300), "beta"), (dict(beta=1.01e8), "beta"),
-    (dict(sigma=1e9), "sigma"), (dict(sigma=1e-9), "sigma"),
-    (dict(model="2d", gamma=1e-9), "gamma"), (dict(model="2d", gamma=2e8), "gamma"),
+    (dict(beta=-1e300), "beta"), (dict(beta=1e-300), "beta"), (dict(beta=1.01e12), "beta"),
+    (dict(sigma=1e13), "sigma"), (dict(sigma=1e-13), "sigma"),
+    (dict(model="2d", gamma=1e-13), "gamma"), (dict(model="2d", gamma=2e12), "gamma"),
 ])
 def test_outside_the_supported_range_is_refused(kwargs, field):
     # before: beta = -1e300 was realised (pre-load 1e300 N) and LSODA ran > 10 min on it
     params = {**dict(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9), **kwargs}
     with pytest.raises(InputError) as err:
         realise(**params)
-    assert err.value.field == field and "supported range [1e-08, 1e+08]" in err.value.message
+    # the models' supported range (sprag_atlas.models.ranges), the one check for both layers
+    assert err.value.field == field and "outside the supported range" in err.value.message
 
 
 @pytest.mark.parametrize("kwargs", [dict(beta=-1e8), dict(beta=-1e-8), dict(beta=1e8), dict(beta=0.0),

@@ -192,8 +192,8 @@ def test_max_samples_sets_the_limit(app, tmp_path):
 @pytest.mark.parametrize("args,field", [
     (["--beta=-1e300", "--method", "LSODA"], "beta"),  # before: > 10 min, 1.7 GB
     (["--beta=1e-300"], "beta"),
-    (["--sigma", "1e9", "--beta=-0.1"], "sigma"),
-    (["--model", "2d", "--gamma", "1e-9", "--beta=-0.1"], "gamma"),
+    (["--sigma", "1e13", "--beta=-0.1"], "sigma"),
+    (["--model", "2d", "--gamma", "1e-13", "--beta=-0.1"], "gamma"),
     (["--beta=-0.1", "--max-steps", "0"], "max_steps"),
     (["--beta=-0.1", "--max-steps", "1.5"], "max_steps"),
     (["--beta=-0.1", "--max-samples", "many"], "max_samples"),
@@ -201,7 +201,7 @@ def test_max_samples_sets_the_limit(app, tmp_path):
 def test_out_of_range_values_are_refused_up_front(app, tmp_path, args, field):
     line = _one_error_line(run(app, "--eps", 0.9, *args, "-o", tmp_path / "r.nc"), field)
     if field in ("beta", "sigma", "gamma"):
-        assert "supported range [1e-08, 1e+08]" in line
+        assert "outside the supported range" in line
     assert list(tmp_path.iterdir()) == []
 
 

@@ -53,26 +53,17 @@ from sprag_atlas.simulate.friction import FrictionLaw
 #: Tolerance on the reproduction of mu0 and beta by a realisation (issue #4, Sec. 2).
 REALISATION_TOLERANCE = 1e-10
 
-#: The supported range of sigma, gamma and |beta| (beta = 0 too): what the atlas's tests
-#: cover (issue 10, part 7).  The sweep's parameters are checked by
-#: :func:`sprag_atlas.scenes.check_values`, which :func:`realise` calls first; this is
-#: the same range, applied here as well so that a run never starts outside it (at
-#: beta = -1e300 the realised pre-load is 1e300 N and LSODA crawled for > 10 min).
-SUPPORTED_RANGE = (1e-8, 1e8)
-
 DEFAULT_ALPHA = 100.0  # [s/m]; 100x the decay rate: the rise is 1% of the fall's width
 DEFAULT_DECAY_RATE = 1.0  # [s/m]
 DEFAULT_KINETIC_RATIO = 0.5  # mu_k/mu_s of the default (falling) law
 
 
-def _check_range(name: str, value: float, *, zero: bool = False) -> None:
-    """Refuse a value outside the supported range (:data:`SUPPORTED_RANGE`, on |value|)."""
+def _check_range(name: str, value: float) -> None:
+    """Refuse a value outside the models' supported range
+    (:mod:`sprag_atlas.models.ranges`, through :func:`sprag_atlas.scenes.check_values`):
+    a run never starts outside it (at beta = -1e300 the realised pre-load is 1e300 N and
+    LSODA crawled for > 10 min)."""
     check_values(name, np.array([value]))
-    lo, hi = SUPPORTED_RANGE
-    if (zero and value == 0.0) or lo <= abs(value) <= hi:
-        return
-    what = f"|{name}| must be 0 or in" if zero else "must be in"
-    raise InputError(name, f"{what} the supported range [{lo:g}, {hi:g}], got {value:g}")
 
 
 def _finite(name: str, value, *, positive: bool = False) -> float:
@@ -259,7 +250,7 @@ def realise(
     Raises
     ------
     InputError
-        On bad values (sigma, gamma, |beta| outside :data:`SUPPORTED_RANGE`), where there is no steady sliding (Case I: 1 + eps delta <= 0,
+        On bad values (sigma, gamma, beta outside :mod:`sprag_atlas.models.ranges`), where there is no steady sliding (Case I: 1 + eps delta <= 0,
         or 1 + eps delta + sin^2/gamma <= 0 for 2-DOF), or where the law cannot give
         mu0 with a slope of beta's sign.
     """
@@ -268,7 +259,7 @@ def realise(
     mu0 = _finite("mu0", mu0, positive=True)
     beta = _finite("beta", beta)
     sigma = _finite("sigma", sigma, positive=True)
-    _check_range("beta", beta, zero=True)
+    _check_range("beta", beta)
     _check_range("sigma", sigma)
     mass = _finite("mass", mass, positive=True)
     k2 = _finite("lateral_stiffness", lateral_stiffness, positive=True)
