@@ -10,11 +10,16 @@ Other modules add commands with a ``register(app)`` function, one line each belo
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import shlex
+import signal
 import sys
+import threading
 import time
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Optional
 
@@ -28,7 +33,7 @@ except ImportError:  # pragma: no cover - older typer on top of click
 
 from . import __version__
 from .engine import DEFAULT_CHUNK_POINTS
-from .errors import InputError
+from .errors import InputError, Terminated
 
 EXIT_BAD_INPUT = 2
 
@@ -44,29 +49,101 @@ def _error(field: str, message: str) -> None:
     typer.echo(f"error: {field}: {_one_line(message)}", err=True)
 
 
+#: signals that end a run like Ctrl-C: temporary files removed, exit 128 + signum
+_TERMINATING = ("SIGTERM", "SIGHUP")
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated(signum)
+
+
+@contextmanager
+def _terminate_like_ctrl_c():
+    """In the main thread, SIGTERM/SIGHUP raise :class:`Terminated` (unless ignored, e.g. nohup)."""
+    installed = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in _TERMINATING:
+            signum = getattr(signal, name, None)
+            if signum is None or signal.getsignal(signum) is signal.SIG_IGN:
+                continue
+            installed[signum] = signal.signal(signum, _raise_terminated)
+    try:
+        yield
+    finally:
+        for signum, previous in installed.items():
+            signal.signal(signum, previous)
+
+
+class _Stopped(Exception):
+    """A KeyboardInterrupt or :class:`Terminated` carried past click's handler."""
+
+    def __init__(self, interrupt: KeyboardInterrupt):
+        self.interrupt = interrupt
+        super().__init__(repr(interrupt))
+
+
+def _interrupted(exc: KeyboardInterrupt) -> int:
+    if isinstance(exc, Terminated):
+        typer.echo(f"error: terminated ({signal.Signals(exc.signum).name})", err=True)
+        return 128 + exc.signum
+    typer.echo("error: interrupted", err=True)
+    return 128 + signal.SIGINT
+
+
+def _flush_warnings(caught: list) -> None:
+    """Warnings of a successful run, each as one line after the work (none before an error)."""
+    seen = set()
+    for w in caught:
+        text = _one_line(f"{w.category.__name__}: {w.message}")
+        if text not in seen:
+            seen.add(text)
+            typer.echo(f"warning: {text}", err=True)
+
+
 class _OneLineErrors(TyperGroup):
-    """Every bad-input error as one line on stderr, exit code 2, no traceback."""
+    """Every failure as one line on stderr, no traceback, no warnings before it.
+
+    Exit codes: 0 success; 2 bad input, an unwritable target or a full disk (nothing
+    written); 130 Ctrl-C, 128 + N for SIGTERM (143) and SIGHUP (129), temporary
+    files removed.
+    """
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt as exc:  # past click's own handler, which prints a blank line
+            raise _Stopped(exc) from None
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         global _INVOCATION
         _INVOCATION = list(sys.argv[1:] if args is None else args)
+        caught: list = []
         try:
-            rv = super().main(
-                args=args,
-                prog_name=prog_name,
-                complete_var=complete_var,
-                standalone_mode=False,
-                **extra,
-            )
+            with _terminate_like_ctrl_c(), warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("default")
+                rv = super().main(
+                    args=args,
+                    prog_name=prog_name,
+                    complete_var=complete_var,
+                    standalone_mode=False,
+                    **extra,
+                )
+            _flush_warnings(caught)
         except InputError as exc:
             _error(exc.field, exc.message)
             rv = EXIT_BAD_INPUT
         except OSError as exc:  # the environment (disk full, permissions), not a bug
-            _error("io", str(exc))
-            rv = 1
-        except typer.Abort:
-            typer.echo("error: aborted", err=True)
-            rv = 1
+            field = "output" if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS) else "io"
+            where = f": {exc.filename!r}" if exc.filename else ""
+            _error(field, f"{exc.strerror or exc}{where}")
+            rv = EXIT_BAD_INPUT
+        except _Stopped as exc:
+            rv = _interrupted(exc.interrupt)
+        except KeyboardInterrupt as exc:  # outside a command (while parsing)
+            rv = _interrupted(exc)
+        except typer.Abort:  # click's own Ctrl-C (at a prompt)
+            typer.echo("error: interrupted", err=True)
+            rv = 128 + signal.SIGINT
         except _click_exc.NoArgsIsHelpError as exc:
             typer.echo(exc.ctx.get_help())
             rv = 0
@@ -165,8 +242,9 @@ def sweep(
     """
     from .engine import sweep_to_file
     from .scenes import build_scene
-    from .store import history_line
+    from .store import check_target, history_line
 
+    check_target(output, overwrite, inputs=(scene,))  # also: never the scene file itself
     sc = build_scene(
         scene,
         model=model,

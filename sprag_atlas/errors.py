@@ -15,3 +15,15 @@ class InputError(ValueError):
         self.field = field
         self.message = message
         super().__init__(f"{field}: {message}")
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP turned into an exception in the main thread (see ``cli``).
+
+    A KeyboardInterrupt, so everything that cleans up after Ctrl-C (the writers'
+    temporary files) cleans up after these too. ``signum`` is the signal's number.
+    """
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        super().__init__(signum)

@@ -32,9 +32,7 @@ of their write time; ``zstd`` (level 1) needs a netCDF4 build with zstd support;
 from __future__ import annotations
 
 import datetime as _dt
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -42,6 +40,7 @@ import numpy as np
 
 from .errors import InputError
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
+from .outputs import check_target, discard, new_temp, publish, write_error
 from .scenes import Scene
 
 COMPRESSIONS = ("none", "zlib", "zstd")
@@ -145,21 +144,6 @@ def check_dtype(dtype: Any) -> type:
     return DTYPES[key]
 
 
-def check_target(path: str | Path, overwrite: bool) -> Path:
-    """The output path, or InputError("output", ...) -- call before any computation."""
-    p = Path(path)
-    if p.is_dir():
-        raise InputError("output", f"{str(p)!r} is a directory")
-    if p.exists() and not overwrite:
-        raise InputError("output", f"{str(p)!r} exists; pass --overwrite to replace it")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError("output", f"the directory {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise InputError("output", f"the directory {str(parent)!r} is not writable")
-    return p
-
-
 def history_line(command: str | None = None) -> str:
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     cmd = command if command is not None else " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])
@@ -212,8 +196,9 @@ class AtlasWriter:
         with AtlasWriter(path, scene, chunk_shape=...) as w:
             w.write(index, results)      # index: tuple of slices over scene.dims
 
-    Leaving the block normally publishes the file (fsync + os.replace); an exception
-    removes the temporary file and leaves any existing target untouched.
+    Leaving the block normally publishes the file (:func:`sprag_atlas.outputs.publish`:
+    fsync, then ``os.link`` -- exclusive -- or, with ``overwrite``, ``os.replace``); an
+    exception removes the temporary file and leaves any existing target untouched.
     """
 
     def __init__(
@@ -253,10 +238,7 @@ class AtlasWriter:
     def open(self) -> None:
         import netCDF4
 
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or "."
-        )
-        os.close(fd)
+        tmp = new_temp(self.path)
         self._tmp = tmp
         # Blocks are whole chunks, each written once: a chunk cache would only hold
         # written data until the file is closed (netCDF's default is 64 MB per
@@ -268,6 +250,9 @@ class AtlasWriter:
         try:
             self._ds = netCDF4.Dataset(tmp, "w", format="NETCDF4", clobber=True)
             self._define()
+        except (OSError, RuntimeError) as exc:
+            self.abort()
+            raise self._write_error(exc) from None
         except BaseException:
             self.abort()
             raise
@@ -323,12 +308,22 @@ class AtlasWriter:
             if arr.dtype != vtype:
                 arr = arr.astype(vtype)
             key = tuple(index) + ((slice(None),) if name in ("eig_real", "eig_imag") else ())
-            self._ds.variables[name][key] = arr
+            try:
+                self._ds.variables[name][key] = arr
+            except (OSError, RuntimeError) as exc:
+                raise self._write_error(exc) from None
+
+    def _write_error(self, exc: Exception) -> Exception:
+        return write_error(exc, self.path)
 
     def commit(self) -> None:
         """Close, fsync and rename the temporary file into place."""
         try:
-            self._ds.close()
+            try:
+                self._ds.close()
+            except (OSError, RuntimeError) as exc:
+                self._ds = None
+                raise self._write_error(exc) from None
             self._ds = None
             publish(self._tmp, self.path, self.overwrite)
             self._tmp = None
@@ -344,46 +339,8 @@ class AtlasWriter:
             except Exception:
                 pass
             self._ds = None
-        if self._tmp is not None:
-            try:
-                os.unlink(self._tmp)
-            except FileNotFoundError:
-                pass
-            self._tmp = None
-
-
-def publish(tmp: str | Path, target: Path, overwrite: bool) -> None:
-    """Move a finished temporary file into place atomically.
-
-    fsync the file, give it the permissions a new file would have (mkstemp makes it
-    0600), refuse a target that appeared meanwhile unless ``overwrite``, rename
-    (atomic on POSIX), fsync the directory.
-    """
-    fd = os.open(tmp, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    if target.exists() and not overwrite:  # appeared while we computed
-        raise InputError("output", f"{str(target)!r} exists; pass --overwrite to replace it")
-    os.replace(tmp, target)
-    _fsync_dir(target.parent)
-
-
-def _fsync_dir(directory: Path) -> None:
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
+        discard(self._tmp)
+        self._tmp = None
 
 
 class MemoryStore:

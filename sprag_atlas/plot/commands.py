@@ -15,6 +15,10 @@ import typer
 
 from ..errors import InputError
 
+#: an existing image (a regular file) is replaced, as matplotlib's savefig does;
+#: anything else at the path is refused (:func:`sprag_atlas.outputs.check_target`)
+IMAGES_REPLACED = True
+
 
 def _check_suffix(path: Path) -> None:
     from .maps import SUFFIXES
@@ -47,16 +51,19 @@ def plot(
       sprag-atlas plot atlas_1d.nc --var normal_force_ratio --sel beta=-1 -o nl.svg
       sprag-atlas plot atlas_1d.nc --var frequency --sel beta=-1 --sel sigma=0.3 -o f.pdf
     """
+    from ..outputs import atomic_output, check_target
     from ..store import open_atlas
     from .maps import parse_selections, plot_dataset, save_figure
 
     out = output if output is not None else file.with_suffix(".png")
     _check_suffix(out)
+    check_target(out, IMAGES_REPLACED, inputs=(file,))
     selections = parse_selections(sel)
     ds = open_atlas(file)
     try:
         fig = plot_dataset(ds, var=var, sel=selections, x=x, y=y, facet=facet)
-        save_figure(fig, out)
+        with atomic_output(out, IMAGES_REPLACED, keep_suffix=True) as tmp:
+            save_figure(fig, tmp)
     finally:
         ds.close()
     typer.echo(str(out))
@@ -74,14 +81,17 @@ def figure(
       sprag-atlas figure fig07 -o fig07.png
       sprag-atlas figure fig10 --quality fine -o fig10.pdf
     """
+    from ..outputs import atomic_output, check_target
     from .gallery import get_figure
 
     _check_quality(quality)
     spec = get_figure(name)
     out = output if output is not None else Path(f"{name}.png")
     _check_suffix(out)
+    check_target(out, IMAGES_REPLACED)
     start = time.perf_counter()
-    spec.render(out, quality)
+    with atomic_output(out, IMAGES_REPLACED, keep_suffix=True) as tmp:
+        spec.render(tmp, quality)
     typer.echo(f"{out} ({time.perf_counter() - start:.1f} s)")
 
 

@@ -10,13 +10,16 @@ from __future__ import annotations
 import html
 import importlib
 import json
+import shutil
 import time
+from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
 
 from .. import __version__
 from ..errors import InputError
+from ..outputs import atomic_output, check_folder, check_target, output_error
 from .spec import FigureSpec
 
 FIGURE_MODULES = ("sprag_atlas.plot.figures", "sprag_atlas.simulate.figures")
@@ -60,28 +63,67 @@ def render_atlas(
     suffix: str = ".png",
     report: Callable[[str], None] | None = None,
 ) -> list[Entry]:
-    """Render figures into ``out_dir`` and write ``index.html``; returns the entries."""
+    """Render figures into ``out_dir`` and write ``index.html``; returns the entries.
+
+    The folder and every file in it are checked before any rendering; each image is
+    rendered to a temporary file beside its target and all are published together at
+    the end (:func:`sprag_atlas.outputs.atomic_output`), so a failure leaves no
+    temporary or partial file, and removes the folder if this run created it.
+    """
     out_dir = Path(out_dir)
     figures = all_figures()
     chosen = list(names) if names else list(figures)
     for n in chosen:
         if n not in figures:
             raise InputError("--only", f"unknown figure {n!r}; available: {', '.join(figures)}")
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError("--output", f"{str(out_dir)!r} exists and is not a folder")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    created = _prepare_folder(out_dir, [f"{n}{suffix}" for n in chosen] + ["index.html"])
     entries = []
-    for n in chosen:
-        spec = figures[n]
-        image = f"{n}{suffix}"
-        start = time.perf_counter()
-        params = spec.render(out_dir / image, quality) or {}
-        seconds = time.perf_counter() - start
-        entries.append(Entry(spec, image, params, seconds))
-        if report:
-            report(f"{n}: {out_dir / image} ({seconds:.1f} s)")
-    (out_dir / "index.html").write_text(index_html(entries, quality), encoding="utf-8")
+    try:
+        with ExitStack() as publications:  # every file published at the end (index last), or none
+            index = publications.enter_context(atomic_output(out_dir / "index.html"))
+            for n in chosen:
+                spec = figures[n]
+                image = f"{n}{suffix}"
+                tmp = publications.enter_context(atomic_output(out_dir / image, keep_suffix=True))
+                start = time.perf_counter()
+                params = spec.render(tmp, quality) or {}
+                seconds = time.perf_counter() - start
+                entries.append(Entry(spec, image, params, seconds))
+                if report:
+                    report(f"{n}: {out_dir / image} ({seconds:.1f} s)")
+            index.write_text(index_html(entries, quality), encoding="utf-8")
+    except BaseException:
+        if created is not None:
+            shutil.rmtree(created, ignore_errors=True)
+        raise
     return entries
+
+
+def _prepare_folder(out_dir: Path, names: list[str]) -> Path | None:
+    """Check the atlas folder and the files to write in it; create it if needed.
+
+    Returns the topmost folder created (removed again if the run fails), or None.
+    """
+    if out_dir.is_symlink() and not out_dir.is_dir():
+        raise InputError("output", f"{str(out_dir)!r} is a dangling symbolic link")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("output", f"{str(out_dir)!r} exists and is not a folder")
+    created = None
+    if not out_dir.exists():
+        ancestor = out_dir.parent
+        while not ancestor.exists() and ancestor != ancestor.parent:
+            ancestor = ancestor.parent
+        check_folder(ancestor)
+        created = out_dir
+        while created.parent != ancestor:
+            created = created.parent
+        try:
+            out_dir.mkdir(parents=True)
+        except OSError as exc:
+            raise output_error(exc, out_dir) from None
+    for name in names:  # no FIFO, symlink, device or folder at any of them
+        check_target(out_dir / name, True)
+    return created
 
 
 def _format_value(v) -> str:

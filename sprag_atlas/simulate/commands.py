@@ -107,7 +107,7 @@ def register(app: typer.Typer) -> None:
 def _simulate(*, scene_path, output, model, eps, theta, mu0, sigma, beta, gamma, t_end, method, rtol, perturbation,
               output_step, alpha, decay_rate, mu_static, mu_kinetic, belt_speed, overwrite, as_json) -> None:
     if True:
-        target = check_target(output, overwrite)
+        target = check_target(output, overwrite, inputs=(scene_path,))
         scene = load_simulation_scene(scene_path) if scene_path is not None else SimulationScene()
         if model is not None:
             if model not in ("1d", "2d"):

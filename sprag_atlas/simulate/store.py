@@ -23,8 +23,6 @@ into place, so there is never a partial file at the target.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -32,13 +30,14 @@ import xarray as xr
 
 from sprag_atlas.errors import InputError
 from sprag_atlas.store import check_target as _check_atlas_target
-from sprag_atlas.store import history_line, publish
+from sprag_atlas.store import history_line
+from sprag_atlas.outputs import atomic_output
 from sprag_atlas.simulate.integrate import SimulationResult
 
 CONVENTIONS = "CF-1.10"
 
 
-def check_target(path: str | Path, overwrite: bool) -> Path:
+def check_target(path: str | Path, overwrite: bool, inputs=()) -> Path:
     """The output path, or InputError("output", ...): call before any computation.
 
     The atlas store's checks (:func:`sprag_atlas.store.check_target`), and a NetCDF suffix.
@@ -46,7 +45,7 @@ def check_target(path: str | Path, overwrite: bool) -> Path:
     p = Path(path)
     if p.suffix.lower() not in (".nc", ".nc4", ".netcdf"):
         raise InputError("output", f"{str(p)!r} must end in .nc")
-    return _check_atlas_target(p, overwrite)
+    return _check_atlas_target(p, overwrite, inputs=inputs)
 
 
 def _clean_attrs(attrs: dict) -> dict:
@@ -134,17 +133,9 @@ def write_simulation(result: SimulationResult, path: str | Path, *, overwrite: b
     """Write ``result`` to ``path`` atomically (temporary file, fsync, rename)."""
     target = check_target(path, overwrite)
     ds = to_dataset(result, scene_text=scene_text, history=history)
-    parent = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=parent)
-    os.close(fd)
-    try:
-        encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
+    encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
+    with atomic_output(target, overwrite) as tmp:
         ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4", encoding=encoding)
-        publish(tmp, target, overwrite)
-        tmp = None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
     return target
 
 
