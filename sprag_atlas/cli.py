@@ -327,28 +327,24 @@ def point(
 
 
 def summarize(path: Path) -> dict[str, Any]:
-    """What ``info`` reports about an atlas file, as a dict."""
-    import numpy as np
-
-    from .models.regimes import REGIME_NAMES
-    from .store import open_atlas
+    """What ``info`` reports about an atlas file, as a dict (``InputError`` for a bad file)."""
+    from .models.regimes import FLAG_VALUES, REGIME_NAMES
+    from .store import open_atlas, read_values, regime_counts
 
     ds = open_atlas(path)
     try:
-        if "model" not in ds.attrs:
-            raise InputError("file", f"{str(path)!r} is not a sprag-atlas file (no 'model' attribute)")
         axes = {}
         for name in ds.dims:
             if name == "root" or name not in ds.coords:
                 continue
-            v = ds[name].values
+            v = read_values(ds[name], path)
             axes[name] = {
                 "size": int(v.size),
-                "min": float(np.min(v)),
-                "max": float(np.max(v)),
+                "min": float(v.min()),
+                "max": float(v.max()),
                 "units": ds[name].attrs.get("units", ""),
             }
-        fixed = {k: float(ds[k].values) for k in ds.coords if ds[k].ndim == 0}
+        fixed = {k: float(read_values(ds[k], path)) for k in ds.coords if ds[k].ndim == 0}
         out: dict[str, Any] = {
             "file": str(path),
             "model": ds.attrs.get("model"),
@@ -360,16 +356,7 @@ def summarize(path: Path) -> dict[str, Any]:
             "variables": list(ds.data_vars),
         }
         if "regime" in ds:
-            counts = np.zeros(len(REGIME_NAMES), dtype=np.int64)
-            reg = ds["regime"]
-            lead = reg.dims[0]
-            row = int(np.prod(reg.shape[1:], dtype=np.int64)) or 1
-            step = max(1, 2**22 // row)  # bounded memory whatever the file size
-            for start in range(0, reg.shape[0], step):
-                block = np.asarray(reg.isel({lead: slice(start, start + step)}).values)
-                counts += np.bincount(block.ravel().astype(np.int64), minlength=len(REGIME_NAMES))[
-                    : len(REGIME_NAMES)
-                ]
+            counts = regime_counts(ds, path)[list(FLAG_VALUES)]
             total = int(counts.sum())
             out["points"] = total
             out["regimes"] = {

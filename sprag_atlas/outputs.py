@@ -77,20 +77,22 @@ _FULL_BYTES = 1 << 20
 def write_error(exc: Exception, path: str | Path) -> Exception:
     """The error to raise for ``exc`` met while writing ``path``.
 
-    An OSError is the one-line ``output`` error. netCDF4/HDF5 report a full disk as
-    ``RuntimeError("NetCDF: HDF error")``: if the target's file system is (nearly)
-    full, that is a full disk too; any other error is returned unchanged (a bug).
+    If the target's file system is (nearly) full, a full disk, whatever the error says
+    (netCDF4/HDF5 report it as ``RuntimeError("NetCDF: HDF error")`` or as
+    ``PermissionError``); else an OSError is the one-line ``output`` error and any
+    other error is returned unchanged (a bug).
     """
-    if isinstance(exc, OSError):
-        return output_error(exc, path)
     p = Path(path)
     try:
         vfs = os.statvfs(p.parent if str(p.parent) else ".")
         full = vfs.f_bavail * vfs.f_frsize < _FULL_BYTES
     except OSError:
         full = False
-    if full:
+    if full or (isinstance(exc, OSError) and exc.errno == errno.ENOSPC):
+        # HDF5 may report a full disk as EACCES, or as no errno at all
         return output_error(OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)), path)
+    if isinstance(exc, OSError):
+        return output_error(exc, path)
     return exc
 
 

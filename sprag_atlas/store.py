@@ -386,14 +386,106 @@ class MemoryStore:
         return xr.Dataset(data, coords=coords, attrs=global_attrs(scene, self.history))
 
 
-def open_atlas(path: str | Path):
-    """Open an atlas file with xarray (regime stays int8), or InputError("file", ...)."""
+#: the data variables an atlas may hold (any one makes a file an atlas)
+ATLAS_VARIABLES = tuple(VARIABLE_ATTRS)
+
+
+def open_atlas(path: str | Path, *, check: bool = True):
+    """Open an atlas file with xarray (regime stays int8), or ``InputError("file", ...)``.
+
+    Refused with one line: a missing path, a folder, anything but a regular file (a
+    FIFO would block), a file netCDF cannot open (not NetCDF, truncated), and -- with
+    ``check`` -- a file whose layout is not an atlas's (:func:`check_atlas`).
+    """
+    import stat
+
     import xarray as xr
 
     p = Path(path)
-    if not p.exists():
-        raise InputError("file", f"no such file: {str(p)!r}")
     try:
-        return xr.open_dataset(p, engine="netcdf4")
-    except Exception as exc:  # unreadable, not NetCDF
+        st = p.stat()
+    except FileNotFoundError:
+        raise InputError("file", f"no such file: {str(p)!r}") from None
+    except OSError as exc:
+        raise InputError("file", f"cannot read {str(p)!r}: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError("file", f"{str(p)!r} is a directory, not an atlas file")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError("file", f"{str(p)!r} is not a regular file")
+    try:
+        ds = xr.open_dataset(p, engine="netcdf4")
+    except Exception as exc:  # unreadable, not NetCDF, truncated
         raise InputError("file", f"cannot read {str(p)!r} as NetCDF: {exc}") from None
+    if check:
+        try:
+            check_atlas(ds, p)
+        except BaseException:
+            ds.close()
+            raise
+    return ds
+
+
+def check_atlas(ds, path: str | Path) -> None:
+    """The layout of an atlas (metadata only, no data read), or ``InputError("file", ...)``.
+
+    A ``model`` attribute; at least one atlas variable; every dimension of the data
+    variables but ``root`` a non-empty numeric 1-D coordinate; ``regime`` an integer
+    variable.
+    """
+    where = repr(str(path))
+    if "model" not in ds.attrs:
+        raise InputError("file", f"{where} is not a sprag-atlas file (no 'model' attribute)")
+    present = [v for v in ATLAS_VARIABLES if v in ds.data_vars]
+    if not present:
+        raise InputError(
+            "file", f"{where} holds none of the atlas variables ({', '.join(ATLAS_VARIABLES)})"
+        )
+    for dim in dict.fromkeys(d for v in present for d in ds[v].dims):
+        if dim == "root":
+            continue
+        if dim not in ds.coords:
+            raise InputError("file", f"{where}: axis {dim!r} has no coordinate values")
+        coord = ds[dim]
+        if coord.ndim != 1 or not np.issubdtype(coord.dtype, np.number):
+            raise InputError("file", f"{where}: axis {dim!r} is not numeric (dtype {coord.dtype})")
+        if coord.size == 0:
+            raise InputError("file", f"{where}: axis {dim!r} is empty")
+    if "regime" in ds.data_vars and not np.issubdtype(ds["regime"].dtype, np.integer):
+        raise InputError(
+            "file", f"{where}: 'regime' is {ds['regime'].dtype}, not integer codes (NaN regimes?)"
+        )
+
+
+def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22) -> np.ndarray:
+    """Points of each regime code (index = code), read in bounded blocks.
+
+    ``InputError("file", ...)`` for codes outside ``flag_values`` or a block that
+    cannot be read (a corrupt chunk).
+    """
+    codes = np.asarray(FLAG_VALUES, dtype=np.int64)
+    counts = np.zeros(int(codes.max()) + 1, dtype=np.int64)
+    reg = ds["regime"]
+    lead = reg.dims[0]
+    row = int(np.prod(reg.shape[1:], dtype=np.int64)) or 1
+    step = max(1, block_bytes // row)  # bounded memory whatever the file size
+    for start in range(0, reg.shape[0], step):
+        block = read_values(reg.isel({lead: slice(start, start + step)}), path).ravel()
+        if block.size and (block.min() < 0 or block.max() >= counts.size):  # codes are 0..n-1
+            bad = block[(block < 0) | (block >= counts.size)][0]
+            raise InputError(
+                "file",
+                f"{str(path)!r}: 'regime' holds code {int(bad)}, outside its flag_values "
+                f"{', '.join(map(str, codes))}",
+            )
+        counts += np.bincount(block.astype(np.int64), minlength=counts.size)
+    return counts
+
+
+def read_values(da, path: str | Path) -> np.ndarray:
+    """``da.values``, or ``InputError("file", ...)`` if the file cannot deliver them."""
+    try:
+        return np.asarray(da.values)
+    except (RuntimeError, OSError) as exc:  # netCDF4/HDF5: a corrupt chunk, a truncated file
+        raise InputError(
+            "file", f"cannot read {da.name!r} from {str(path)!r}: {exc} (a corrupt or truncated file?)"
+        ) from None

@@ -52,7 +52,7 @@ def plot(
       sprag-atlas plot atlas_1d.nc --var frequency --sel beta=-1 --sel sigma=0.3 -o f.pdf
     """
     from ..outputs import atomic_output, check_target
-    from ..store import open_atlas
+    from ..store import open_atlas, regime_counts
     from .maps import parse_selections, plot_dataset, save_figure
 
     out = output if output is not None else file.with_suffix(".png")
@@ -61,7 +61,14 @@ def plot(
     selections = parse_selections(sel)
     ds = open_atlas(file)
     try:
-        fig = plot_dataset(ds, var=var, sel=selections, x=x, y=y, facet=facet)
+        if var == "regime" and "regime" in ds:
+            regime_counts(ds, file)  # codes outside the flags, a corrupt chunk: one line
+        try:
+            fig = plot_dataset(ds, var=var, sel=selections, x=x, y=y, facet=facet)
+        except RuntimeError as exc:  # netCDF4 reading a corrupt chunk of another variable
+            if "NetCDF" not in str(exc) and "HDF" not in str(exc):
+                raise
+            raise InputError("file", f"cannot read {str(file)!r}: {exc} (a corrupt or truncated file?)") from None
         with atomic_output(out, IMAGES_REPLACED, keep_suffix=True) as tmp:
             save_figure(fig, tmp)
     finally:
