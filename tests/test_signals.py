@@ -1,0 +1,109 @@
+"""Real ``sprag-atlas sweep`` processes (issue 10 §3, §6): SIGINT, SIGTERM and SIGHUP mid-sweep
+remove the temporary file and end with one line and exit 128 + N; SIGKILL's leftover is
+removed by the next sweep to the same target; two concurrent sweeps to one new file: exactly
+one wins."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import listing
+
+_SCRIPT = Path(sys.executable).with_name("sprag-atlas")
+CLI = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "sprag_atlas.cli"]
+
+#: 16 million 2-DOF points: well over ten seconds, so a signal lands mid-sweep
+BIG = ["sweep", "--model", "2d", "--eps=-2:4:4000", "--sigma", "0.05:1.5:1000", "--gamma", "1,3",
+       "--beta=-0.5,0.5", "--no-progress"]
+SMALL = ["sweep", "--model", "1d", "--eps=-3:1:9", "--sigma", "0.1,0.3", "--beta=-1", "--no-progress"]
+
+pytestmark = pytest.mark.timeout(300)
+
+
+def start(args, out: Path, **kw) -> subprocess.Popen:
+    return subprocess.Popen([*CLI, *args, "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, **kw)
+
+
+def temps(folder: Path, target: str) -> list[str]:
+    return [n for n in listing(folder) if n.startswith(f".{target}.") and ".tmp" in n]
+
+
+def wait_for_temp(proc: subprocess.Popen, folder: Path, target: str, timeout: float = 120) -> str:
+    """Wait until the sweep has its temporary file open (the sweep is under way)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        found = temps(folder, target)
+        if found:
+            time.sleep(0.5)  # into the block loop
+            return found[0]
+        if proc.poll() is not None:
+            pytest.fail(f"the sweep ended before its temporary file appeared: {proc.communicate()}")
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    pytest.fail("no temporary file within the timeout")
+
+
+@pytest.mark.parametrize(
+    "sig,line",
+    [(signal.SIGINT, "error: interrupted"),
+     (signal.SIGTERM, "error: terminated (SIGTERM)"),
+     (signal.SIGHUP, "error: terminated (SIGHUP)")],
+)
+def test_signal_mid_sweep_cleans_up(tmp_path, sig, line):
+    proc = start(BIG, tmp_path / "big.nc")
+    tmp = wait_for_temp(proc, tmp_path, "big.nc")
+    assert str(proc.pid) in tmp  # the writer's PID is in the name
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + sig, (proc.returncode, out, err)
+    assert err.splitlines() == [line], err
+    assert out == ""
+    assert listing(tmp_path) == []  # no temporary file, no target
+
+
+def test_sighup_ignored_under_nohup(tmp_path):
+    """A run started with SIGHUP ignored (nohup) keeps running when the terminal goes."""
+    args = [*BIG[:2], "2d", "--eps=-2:4:1000", *BIG[4:]]
+    proc = start(args, tmp_path / "a.nc", preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    wait_for_temp(proc, tmp_path, "a.nc")
+    proc.send_signal(signal.SIGHUP)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err
+    assert listing(tmp_path) == ["a.nc"]
+
+
+def test_sigkill_leftover_removed_by_the_next_sweep(tmp_path):
+    proc = start(BIG, tmp_path / "big.nc")
+    left = wait_for_temp(proc, tmp_path, "big.nc")
+    proc.kill()
+    proc.wait()
+    assert temps(tmp_path, "big.nc") == [left]  # SIGKILL cannot be cleaned up after...
+    done = subprocess.run([*CLI, *SMALL, "-o", str(tmp_path / "big.nc")], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert listing(tmp_path) == ["big.nc"]  # ...but the next run to the target removes it
+
+
+def test_concurrent_sweeps_to_one_new_file_exactly_one_wins(tmp_path):
+    tries = 5
+    for n in range(tries):
+        out = tmp_path / f"race{n}.nc"
+        procs = [start(SMALL, out) for _ in range(2)]
+        results = [(p.wait(timeout=120), *p.communicate()) for p in procs]
+        codes = sorted(r[0] for r in results)
+        assert codes == [0, 2], results
+        loser = next(r for r in results if r[0] == 2)
+        lines = loser[2].splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: output: "), loser
+        winner = next(r for r in results if r[0] == 0)
+        assert winner[1].startswith(f"wrote {out}")
+        assert listing(tmp_path) == sorted(f"race{i}.nc" for i in range(n + 1))
