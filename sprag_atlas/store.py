@@ -17,8 +17,11 @@ Schema (a contract other tools read):
   ``model`` and ``method``.
 
 :class:`AtlasWriter` creates a temporary file beside the target, writes blocks as
-they arrive, and on success flushes, fsyncs and renames it into place; on any failure
-it removes the temporary file, so the target is never a partial file.
+they arrive, and on success publishes it (:mod:`sprag_atlas.outputs`: fsync, then an
+exclusive hard link, or a rename with ``overwrite``); on any failure -- a full disk,
+Ctrl-C, SIGTERM -- it removes the temporary file, so the target is never a partial
+file. :func:`open_atlas` refuses what is not an atlas with one line
+(:func:`check_atlas`); :func:`regime_counts` reads ``regime`` in bounded blocks.
 :class:`MemoryStore` fills the same variables in memory and returns the same schema
 as an :class:`xarray.Dataset`.
 
