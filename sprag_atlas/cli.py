@@ -10,11 +10,16 @@ Other modules add commands with a ``register(app)`` function, one line each belo
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import shlex
+import signal
 import sys
+import threading
 import time
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Optional
 
@@ -28,8 +33,8 @@ except ImportError:  # pragma: no cover - older typer on top of click
 
 from . import __version__
 from .engine import DEFAULT_CHUNK_POINTS
+from .errors import InputError, Terminated
 from .scenes import DEFAULT_MAX_POINTS
-from .errors import InputError
 
 EXIT_BAD_INPUT = 2
 
@@ -45,29 +50,101 @@ def _error(field: str, message: str) -> None:
     typer.echo(f"error: {field}: {_one_line(message)}", err=True)
 
 
+#: signals that end a run like Ctrl-C: temporary files removed, exit 128 + signum
+_TERMINATING = ("SIGTERM", "SIGHUP")
+
+
+def _raise_terminated(signum, frame) -> None:
+    raise Terminated(signum)
+
+
+@contextmanager
+def _terminate_like_ctrl_c():
+    """In the main thread, SIGTERM/SIGHUP raise :class:`Terminated` (unless ignored, e.g. nohup)."""
+    installed = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in _TERMINATING:
+            signum = getattr(signal, name, None)
+            if signum is None or signal.getsignal(signum) is signal.SIG_IGN:
+                continue
+            installed[signum] = signal.signal(signum, _raise_terminated)
+    try:
+        yield
+    finally:
+        for signum, previous in installed.items():
+            signal.signal(signum, previous)
+
+
+class _Stopped(Exception):
+    """A KeyboardInterrupt or :class:`Terminated` carried past click's handler."""
+
+    def __init__(self, interrupt: KeyboardInterrupt):
+        self.interrupt = interrupt
+        super().__init__(repr(interrupt))
+
+
+def _interrupted(exc: KeyboardInterrupt) -> int:
+    if isinstance(exc, Terminated):
+        typer.echo(f"error: terminated ({signal.Signals(exc.signum).name})", err=True)
+        return 128 + exc.signum
+    typer.echo("error: interrupted", err=True)
+    return 128 + signal.SIGINT
+
+
+def _flush_warnings(caught: list) -> None:
+    """Warnings of a successful run, each as one line after the work (none before an error)."""
+    seen = set()
+    for w in caught:
+        text = _one_line(f"{w.category.__name__}: {w.message}")
+        if text not in seen:
+            seen.add(text)
+            typer.echo(f"warning: {text}", err=True)
+
+
 class _OneLineErrors(TyperGroup):
-    """Every bad-input error as one line on stderr, exit code 2, no traceback."""
+    """Every failure as one line on stderr, no traceback, no warnings before it.
+
+    Exit codes: 0 success; 2 bad input, an unwritable target or a full disk (nothing
+    written); 130 Ctrl-C, 128 + N for SIGTERM (143) and SIGHUP (129), temporary
+    files removed.
+    """
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt as exc:  # past click's own handler, which prints a blank line
+            raise _Stopped(exc) from None
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         global _INVOCATION
         _INVOCATION = list(sys.argv[1:] if args is None else args)
+        caught: list = []
         try:
-            rv = super().main(
-                args=args,
-                prog_name=prog_name,
-                complete_var=complete_var,
-                standalone_mode=False,
-                **extra,
-            )
+            with _terminate_like_ctrl_c(), warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("default")
+                rv = super().main(
+                    args=args,
+                    prog_name=prog_name,
+                    complete_var=complete_var,
+                    standalone_mode=False,
+                    **extra,
+                )
+            _flush_warnings(caught)
         except InputError as exc:
             _error(exc.field, exc.message)
             rv = EXIT_BAD_INPUT
         except OSError as exc:  # the environment (disk full, permissions), not a bug
-            _error("io", str(exc))
-            rv = 1
-        except typer.Abort:
-            typer.echo("error: aborted", err=True)
-            rv = 1
+            field = "output" if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS) else "io"
+            where = f": {exc.filename!r}" if exc.filename else ""
+            _error(field, f"{exc.strerror or exc}{where}")
+            rv = EXIT_BAD_INPUT
+        except _Stopped as exc:
+            rv = _interrupted(exc.interrupt)
+        except KeyboardInterrupt as exc:  # outside a command (while parsing)
+            rv = _interrupted(exc)
+        except typer.Abort:  # click's own Ctrl-C (at a prompt)
+            typer.echo("error: interrupted", err=True)
+            rv = 128 + signal.SIGINT
         except _click_exc.NoArgsIsHelpError as exc:
             typer.echo(exc.ctx.get_help())
             rv = 0
@@ -177,8 +254,10 @@ def sweep(
     """
     from .engine import sweep_to_file
     from .scenes import build_scene
-    from .store import history_line
+    from .store import check_target, history_line
 
+    if output is not None:  # checked first (with --dry-run too); never the scene file itself
+        check_target(output, overwrite, inputs=(scene,))
     sc = build_scene(
         scene,
         model=model,
@@ -193,7 +272,7 @@ def sweep(
         max_points=max_points,
     )
     if dry_run:
-        _print_plan(sc, output, overwrite, workers, chunk_points, scheduler, compression, dtype)
+        _print_plan(sc, output, workers, chunk_points, scheduler, compression, dtype)
         return
     if output is None:
         raise InputError("output", "missing option '-o' / '--output' (needed unless --dry-run)")
@@ -214,18 +293,17 @@ def sweep(
     typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
 
 
-def _print_plan(sc, output, overwrite, workers, chunk_points, scheduler, compression, dtype) -> None:
+def _print_plan(sc, output, workers, chunk_points, scheduler, compression, dtype) -> None:
     """``sweep --dry-run``: the run's options checked as ``sweep_to_file`` checks them
-    (the scheduler not contacted), then its plan; nothing computed or written."""
+    (the scheduler not contacted; the target was checked by the caller), then its
+    plan; nothing computed or written."""
     from .engine import _check_run_options
     from .plan import plan_sweep
-    from .store import check_compression, check_dtype, check_target
+    from .store import check_compression, check_dtype
 
     _check_run_options(workers, chunk_points, scheduler)
     check_compression(compression)
     check_dtype(dtype)
-    if output is not None:
-        check_target(output, overwrite)
     plan = plan_sweep(sc, workers=workers, chunk_points=chunk_points, distributed=scheduler is not None)
     for line in plan.lines():
         typer.echo(line)
@@ -285,28 +363,24 @@ def point(
 
 
 def summarize(path: Path) -> dict[str, Any]:
-    """What ``info`` reports about an atlas file, as a dict."""
-    import numpy as np
-
-    from .models.regimes import REGIME_NAMES
-    from .store import open_atlas
+    """What ``info`` reports about an atlas file, as a dict (``InputError`` for a bad file)."""
+    from .models.regimes import FLAG_VALUES, REGIME_NAMES
+    from .store import open_atlas, read_values, regime_counts
 
     ds = open_atlas(path)
     try:
-        if "model" not in ds.attrs:
-            raise InputError("file", f"{str(path)!r} is not a sprag-atlas file (no 'model' attribute)")
         axes = {}
         for name in ds.dims:
             if name == "root" or name not in ds.coords:
                 continue
-            v = ds[name].values
+            v = read_values(ds[name], path)
             axes[name] = {
                 "size": int(v.size),
-                "min": float(np.min(v)),
-                "max": float(np.max(v)),
+                "min": float(v.min()),
+                "max": float(v.max()),
                 "units": ds[name].attrs.get("units", ""),
             }
-        fixed = {k: float(ds[k].values) for k in ds.coords if ds[k].ndim == 0}
+        fixed = {k: float(read_values(ds[k], path)) for k in ds.coords if ds[k].ndim == 0}
         out: dict[str, Any] = {
             "file": str(path),
             "model": ds.attrs.get("model"),
@@ -318,16 +392,7 @@ def summarize(path: Path) -> dict[str, Any]:
             "variables": list(ds.data_vars),
         }
         if "regime" in ds:
-            counts = np.zeros(len(REGIME_NAMES), dtype=np.int64)
-            reg = ds["regime"]
-            lead = reg.dims[0]
-            row = int(np.prod(reg.shape[1:], dtype=np.int64)) or 1
-            step = max(1, 2**22 // row)  # bounded memory whatever the file size
-            for start in range(0, reg.shape[0], step):
-                block = np.asarray(reg.isel({lead: slice(start, start + step)}).values)
-                counts += np.bincount(block.ravel().astype(np.int64), minlength=len(REGIME_NAMES))[
-                    : len(REGIME_NAMES)
-                ]
+            counts = regime_counts(ds, path)[list(FLAG_VALUES)]
             total = int(counts.sum())
             out["points"] = total
             out["regimes"] = {

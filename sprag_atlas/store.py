@@ -17,8 +17,11 @@ Schema (a contract other tools read):
   ``model`` and ``method``.
 
 :class:`AtlasWriter` creates a temporary file beside the target, writes blocks as
-they arrive, and on success flushes, fsyncs and renames it into place; on any failure
-it removes the temporary file, so the target is never a partial file.
+they arrive, and on success publishes it (:mod:`sprag_atlas.outputs`: fsync, then an
+exclusive hard link, or a rename with ``overwrite``); on any failure -- a full disk,
+Ctrl-C, SIGTERM -- it removes the temporary file, so the target is never a partial
+file. :func:`open_atlas` refuses what is not an atlas with one line
+(:func:`check_atlas`); :func:`regime_counts` reads ``regime`` in bounded blocks.
 :class:`MemoryStore` fills the same variables in memory and returns the same schema
 as an :class:`xarray.Dataset`.
 
@@ -32,9 +35,7 @@ of their write time; ``zstd`` (level 1) needs a netCDF4 build with zstd support;
 from __future__ import annotations
 
 import datetime as _dt
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -42,6 +43,7 @@ import numpy as np
 
 from .errors import InputError
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
+from .outputs import check_target, discard, new_temp, publish, write_error
 from .scenes import Scene
 
 COMPRESSIONS = ("none", "zlib", "zstd")
@@ -145,21 +147,6 @@ def check_dtype(dtype: Any) -> type:
     return DTYPES[key]
 
 
-def check_target(path: str | Path, overwrite: bool) -> Path:
-    """The output path, or InputError("output", ...) -- call before any computation."""
-    p = Path(path)
-    if p.is_dir():
-        raise InputError("output", f"{str(p)!r} is a directory")
-    if p.exists() and not overwrite:
-        raise InputError("output", f"{str(p)!r} exists; pass --overwrite to replace it")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError("output", f"the directory {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise InputError("output", f"the directory {str(parent)!r} is not writable")
-    return p
-
-
 def history_line(command: str | None = None) -> str:
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
     cmd = command if command is not None else " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])
@@ -212,8 +199,9 @@ class AtlasWriter:
         with AtlasWriter(path, scene, chunk_shape=...) as w:
             w.write(index, results)      # index: tuple of slices over scene.dims
 
-    Leaving the block normally publishes the file (fsync + os.replace); an exception
-    removes the temporary file and leaves any existing target untouched.
+    Leaving the block normally publishes the file (:func:`sprag_atlas.outputs.publish`:
+    fsync, then ``os.link`` -- exclusive -- or, with ``overwrite``, ``os.replace``); an
+    exception removes the temporary file and leaves any existing target untouched.
     """
 
     def __init__(
@@ -253,10 +241,7 @@ class AtlasWriter:
     def open(self) -> None:
         import netCDF4
 
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{self.path.name}.", suffix=".tmp", dir=self.path.parent or "."
-        )
-        os.close(fd)
+        tmp = new_temp(self.path)
         self._tmp = tmp
         # Blocks are whole chunks, each written once: a chunk cache would only hold
         # written data until the file is closed (netCDF's default is 64 MB per
@@ -268,6 +253,9 @@ class AtlasWriter:
         try:
             self._ds = netCDF4.Dataset(tmp, "w", format="NETCDF4", clobber=True)
             self._define()
+        except (OSError, RuntimeError) as exc:
+            self.abort()
+            raise self._write_error(exc) from None
         except BaseException:
             self.abort()
             raise
@@ -323,12 +311,22 @@ class AtlasWriter:
             if arr.dtype != vtype:
                 arr = arr.astype(vtype)
             key = tuple(index) + ((slice(None),) if name in ("eig_real", "eig_imag") else ())
-            self._ds.variables[name][key] = arr
+            try:
+                self._ds.variables[name][key] = arr
+            except (OSError, RuntimeError) as exc:
+                raise self._write_error(exc) from None
+
+    def _write_error(self, exc: Exception) -> Exception:
+        return write_error(exc, self.path)
 
     def commit(self) -> None:
         """Close, fsync and rename the temporary file into place."""
         try:
-            self._ds.close()
+            try:
+                self._ds.close()
+            except (OSError, RuntimeError) as exc:
+                self._ds = None
+                raise self._write_error(exc) from None
             self._ds = None
             publish(self._tmp, self.path, self.overwrite)
             self._tmp = None
@@ -344,46 +342,8 @@ class AtlasWriter:
             except Exception:
                 pass
             self._ds = None
-        if self._tmp is not None:
-            try:
-                os.unlink(self._tmp)
-            except FileNotFoundError:
-                pass
-            self._tmp = None
-
-
-def publish(tmp: str | Path, target: Path, overwrite: bool) -> None:
-    """Move a finished temporary file into place atomically.
-
-    fsync the file, give it the permissions a new file would have (mkstemp makes it
-    0600), refuse a target that appeared meanwhile unless ``overwrite``, rename
-    (atomic on POSIX), fsync the directory.
-    """
-    fd = os.open(tmp, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    if target.exists() and not overwrite:  # appeared while we computed
-        raise InputError("output", f"{str(target)!r} exists; pass --overwrite to replace it")
-    os.replace(tmp, target)
-    _fsync_dir(target.parent)
-
-
-def _fsync_dir(directory: Path) -> None:
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
+        discard(self._tmp)
+        self._tmp = None
 
 
 class MemoryStore:
@@ -429,14 +389,106 @@ class MemoryStore:
         return xr.Dataset(data, coords=coords, attrs=global_attrs(scene, self.history))
 
 
-def open_atlas(path: str | Path):
-    """Open an atlas file with xarray (regime stays int8), or InputError("file", ...)."""
+#: the data variables an atlas may hold (any one makes a file an atlas)
+ATLAS_VARIABLES = tuple(VARIABLE_ATTRS)
+
+
+def open_atlas(path: str | Path, *, check: bool = True):
+    """Open an atlas file with xarray (regime stays int8), or ``InputError("file", ...)``.
+
+    Refused with one line: a missing path, a folder, anything but a regular file (a
+    FIFO would block), a file netCDF cannot open (not NetCDF, truncated), and -- with
+    ``check`` -- a file whose layout is not an atlas's (:func:`check_atlas`).
+    """
+    import stat
+
     import xarray as xr
 
     p = Path(path)
-    if not p.exists():
-        raise InputError("file", f"no such file: {str(p)!r}")
     try:
-        return xr.open_dataset(p, engine="netcdf4")
-    except Exception as exc:  # unreadable, not NetCDF
+        st = p.stat()
+    except FileNotFoundError:
+        raise InputError("file", f"no such file: {str(p)!r}") from None
+    except OSError as exc:
+        raise InputError("file", f"cannot read {str(p)!r}: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError("file", f"{str(p)!r} is a directory, not an atlas file")
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError("file", f"{str(p)!r} is not a regular file")
+    try:
+        ds = xr.open_dataset(p, engine="netcdf4")
+    except Exception as exc:  # unreadable, not NetCDF, truncated
         raise InputError("file", f"cannot read {str(p)!r} as NetCDF: {exc}") from None
+    if check:
+        try:
+            check_atlas(ds, p)
+        except BaseException:
+            ds.close()
+            raise
+    return ds
+
+
+def check_atlas(ds, path: str | Path) -> None:
+    """The layout of an atlas (metadata only, no data read), or ``InputError("file", ...)``.
+
+    A ``model`` attribute; at least one atlas variable; every dimension of the data
+    variables but ``root`` a non-empty numeric 1-D coordinate; ``regime`` an integer
+    variable.
+    """
+    where = repr(str(path))
+    if "model" not in ds.attrs:
+        raise InputError("file", f"{where} is not a sprag-atlas file (no 'model' attribute)")
+    present = [v for v in ATLAS_VARIABLES if v in ds.data_vars]
+    if not present:
+        raise InputError(
+            "file", f"{where} holds none of the atlas variables ({', '.join(ATLAS_VARIABLES)})"
+        )
+    for dim in dict.fromkeys(d for v in present for d in ds[v].dims):
+        if dim == "root":
+            continue
+        if dim not in ds.coords:
+            raise InputError("file", f"{where}: axis {dim!r} has no coordinate values")
+        coord = ds[dim]
+        if coord.ndim != 1 or not np.issubdtype(coord.dtype, np.number):
+            raise InputError("file", f"{where}: axis {dim!r} is not numeric (dtype {coord.dtype})")
+        if coord.size == 0:
+            raise InputError("file", f"{where}: axis {dim!r} is empty")
+    if "regime" in ds.data_vars and not np.issubdtype(ds["regime"].dtype, np.integer):
+        raise InputError(
+            "file", f"{where}: 'regime' is {ds['regime'].dtype}, not integer codes (NaN regimes?)"
+        )
+
+
+def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22) -> np.ndarray:
+    """Points of each regime code (index = code), read in bounded blocks.
+
+    ``InputError("file", ...)`` for codes outside ``flag_values`` or a block that
+    cannot be read (a corrupt chunk).
+    """
+    codes = np.asarray(FLAG_VALUES, dtype=np.int64)
+    counts = np.zeros(int(codes.max()) + 1, dtype=np.int64)
+    reg = ds["regime"]
+    lead = reg.dims[0]
+    row = int(np.prod(reg.shape[1:], dtype=np.int64)) or 1
+    step = max(1, block_bytes // row)  # bounded memory whatever the file size
+    for start in range(0, reg.shape[0], step):
+        block = read_values(reg.isel({lead: slice(start, start + step)}), path).ravel()
+        if block.size and (block.min() < 0 or block.max() >= counts.size):  # codes are 0..n-1
+            bad = block[(block < 0) | (block >= counts.size)][0]
+            raise InputError(
+                "file",
+                f"{str(path)!r}: 'regime' holds code {int(bad)}, outside its flag_values "
+                f"{', '.join(map(str, codes))}",
+            )
+        counts += np.bincount(block.astype(np.int64), minlength=counts.size)
+    return counts
+
+
+def read_values(da, path: str | Path) -> np.ndarray:
+    """``da.values``, or ``InputError("file", ...)`` if the file cannot deliver them."""
+    try:
+        return np.asarray(da.values)
+    except (RuntimeError, OSError) as exc:  # netCDF4/HDF5: a corrupt chunk, a truncated file
+        raise InputError(
+            "file", f"cannot read {da.name!r} from {str(path)!r}: {exc} (a corrupt or truncated file?)"
+        ) from None
