@@ -13,11 +13,15 @@ and compared with:
 * for the 1-DOF full case, a numpy fill of the same output arrays the kernel writes
   (regime, both roots, growth rate, frequency, ill-conditioning): into arrays whose
   pages are already touched, one thread (the issue's baseline); and pre-touched with
-  two threads, the memory floor of this machine.  Repeated sweeps write into the
-  arrays the previous one left (the engine keeps them), as the pre-touched fills do;
-  a process's first sweep pays for fresh pages, and is timed too (after
-  ``engine.release_buffers()``) against a fill of freshly allocated arrays (``np.full``);
+  two threads, the memory floor of this machine; and a fill of freshly allocated
+  arrays (``np.full``), against a process's first sweep ("cold": after
+  ``engine.release_buffers()`` where the engine has that cache, which older versions
+  kept between sweeps; the engine now allocates every block's arrays afresh);
 * for the 2-DOF regime-only case, the full 2-DOF case (labels must be identical).
+
+Then the sweeps a user runs by default, in the same interleaved rounds: the atlas's
+sweeps (Figs. 4-13 at draft quality, in memory), each ``sweeps/example_*.toml`` to a
+NetCDF file, and a 10^8-point 1-DOF regime-only sweep (to a null store).
 
 The 2-worker/1-worker scaling is also measured on a 10x larger 1-DOF grid, where
 the pipeline's start-up and its last block weigh less.  Times are medians over
@@ -33,10 +37,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import sys
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
@@ -178,6 +185,33 @@ def run_engine(model, axes, fixed, outputs, workers, store=None):
     return scene
 
 
+def user_sweeps(repeat):
+    """Median seconds of the sweeps a user runs by default, in interleaved rounds."""
+    from sprag_atlas.plot.figures import FIGURES, compute
+
+    sweeps = Path(__file__).resolve().parents[1] / "sweeps"
+    examples = sorted(sweeps.glob("example_*.toml"))
+    axes_r, fixed_r = grid("1d", False, 1e8)
+    with tempfile.TemporaryDirectory(prefix="sprag-bench-") as tmp:
+        def to_file(path):
+            return lambda: engine.sweep_to_file(build_scene(path), os.path.join(tmp, "x.nc"),
+                                                overwrite=True, progress=False)
+
+        cases = {"atlas sweeps (figs 4-13, draft, in memory)":
+                 lambda: [compute(name, "draft") for name in FIGURES]}
+        cases.update({f"{p.name} to NetCDF": to_file(p) for p in examples})
+        cases["1d regime-only 10^8 points (null store)"] = \
+            lambda: run_engine("1d", axes_r, fixed_r, ("regime",), 2)
+        for fn in cases.values():  # warm-up: compilation, imports, the first file
+            fn()
+        times = interleaved_medians(list(cases.values()), max(3, repeat))
+    out = {}
+    for (name, _), t in zip(cases.items(), times):
+        print(f"user sweep: {name:46s} {t * 1e3:9.1f} ms (median)")
+        out[name] = t
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=float, default=1e7)
@@ -207,7 +241,7 @@ def main(argv=None):
                 full_1d = model == "1d" and len(outputs) > 1
 
                 def cold():  # a process's first sweep: no arrays kept from earlier runs
-                    engine.release_buffers()
+                    getattr(engine, "release_buffers", lambda: None)()
                     run_engine(model, axes, fixed, outputs, 2)
 
                 contenders = [lambda: run_engine(model, axes, fixed, outputs, 2),
@@ -271,6 +305,7 @@ def main(argv=None):
     lin = (tl / nl) / (ts / ns)
     print(f"linearity (1d regime-only): time per point at {nl} vs {ns} points: {lin:.2f} (1 = linear)")
     results["linearity_per_point_ratio"] = lin
+    results["user sweeps"] = user_sweeps(args.repeat)
     print("targets: 1d full compute <= 2x fill; 2d beta!=0 full >= 20x eigvals; "
           "2d regime-only >= 5x full; 2 workers >= 1.7x one")
     if args.json:

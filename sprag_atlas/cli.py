@@ -27,7 +27,7 @@ except ImportError:  # pragma: no cover - older typer on top of click
     from click import exceptions as _click_exc
 
 from . import __version__
-from .engine import DEFAULT_CHUNK_POINTS
+from .engine import DEFAULT_CHUNK_POINTS, DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
 from .errors import InputError
 
 EXIT_BAD_INPUT = 2
@@ -136,7 +136,7 @@ def sweep(
         "normal_force_ratio [default: the scene's, else all but eigenvalues].",
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
-    workers: int = typer.Option(2, help="Worker threads (local scheduler)."),
+    workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
     chunk_points: Optional[int] = typer.Option(
         None,
         help="Points per block (and per HDF5 chunk) [default: about 32 MiB of outputs a "
@@ -145,6 +145,10 @@ def sweep(
     ),
     scheduler: Optional[str] = typer.Option(
         None, help="Address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786."
+    ),
+    scheduler_timeout: float = typer.Option(
+        DEFAULT_SCHEDULER_TIMEOUT, help="Seconds to wait for the scheduler to answer, and for "
+        "a worker while the cluster has none; then exit 2 with one line."
     ),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on a terminal."),
     compression: str = typer.Option("zlib", help="none, zlib (level 1 + shuffle) or zstd."),
@@ -187,6 +191,7 @@ def sweep(
         workers=workers,
         chunk_points=chunk_points,
         scheduler=scheduler,
+        scheduler_timeout=scheduler_timeout,
         progress=progress,
         compression=compression,
         dtype=dtype,

@@ -1,22 +1,22 @@
-"""Scene -> grid -> blocks -> Dask tasks -> results streamed to a store.
+"""Scene -> grid -> blocks -> executor -> store.
 
 The grid of a scene is cut into rectangular blocks of about ``chunk_points`` points
 (:func:`block_shape`: whole trailing dimensions first, so a block is contiguous in C
 order); by default about 32 MiB of outputs a block (:func:`default_chunk_points`).
-Each block is one Dask task calling :func:`sprag_atlas.models.evaluate_grid` on the
-block's sub-axes; the main process receives finished blocks and writes them
-to the store. At most a bounded number of blocks is pending at any time (a few per
-worker thread), so memory is bounded by the block size, not by the grid size.
+Each block is one task, :func:`evaluate_block`, the model on the block's sub-axes.
+:func:`run` is the whole pipeline, one loop: keep at most two blocks a worker
+thread submitted, wait for the first to finish, write it to the store, submit the
+next.  Memory is bounded by the block size, not by the grid size.
 
-Schedulers:
+The executor is a :class:`concurrent.futures.Executor` in both cases:
 
-* local (default): Dask's threaded scheduler on a pool of ``workers`` threads (the
-  compiled kernels release the GIL). Blocks go to Dask in windows of ``workers``
-  blocks, two windows in flight on the same pool, so the workers never wait at a
-  window's end; the main thread writes finished windows meanwhile.
-* ``scheduler="tcp://host:port"``: a :class:`dask.distributed.Client` on that
-  scheduler; blocks are submitted as futures, at most ``2 *`` the cluster's thread
-  count at a time, and written in completion order.
+* local (default): a thread pool of ``workers`` threads (the pool Dask's threaded
+  scheduler runs on; the compiled kernels release the GIL);
+* ``scheduler="tcp://host:port"``: the scheduler's :class:`dask.distributed.Client`
+  as an executor (``Client.get_executor``): each block is a ``Client.submit``.
+  Every wait on a cluster is bounded by ``scheduler_timeout`` (connecting, the
+  handshake, a cluster without workers); a lost scheduler, a block that kills its
+  workers, or a timeout is one ``InputError("scheduler", ...)`` that says what to do.
 
 The model functions are point-wise and deterministic, so the values written do not
 depend on the block size, the worker count or the scheduler: bit for bit.
@@ -24,12 +24,13 @@ depend on the block size, the worker count or the scheduler: bit for bit.
 
 from __future__ import annotations
 
-import collections
+import concurrent.futures as cf
 import itertools
+import logging
+import math
+import socket
 import sys
-import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping
@@ -65,6 +66,19 @@ DEFAULT_WORKERS = 2
 #: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB: 2**26 points keep the
 #: largest (2-DOF eigenvalues, 4 float64 roots a point) at 2 GiB.
 MAX_CHUNK_POINTS = 2**26
+
+#: ``--workers``: local threads, 1 ... MAX_WORKERS (a 2-core laptop gains nothing past
+#: its core count; the bound only stops a typo from starting a million threads).
+MAX_WORKERS = 256
+#: At most this many blocks a worker thread are submitted and not yet written: one
+#: computing, one queued so that no thread waits while the main thread writes.
+IN_FLIGHT_PER_THREAD = 2
+#: Seconds to wait for a dask.distributed scheduler: to connect and shake hands, and
+#: for a worker while it has none (at the start, or after losing them all).
+DEFAULT_SCHEDULER_TIMEOUT = 30.0
+MAX_SCHEDULER_TIMEOUT = 24 * 3600.0
+#: How often a wait on a cluster checks that the cluster still has workers [s].
+POLL_SECONDS = 1.0
 
 Block = tuple[slice, ...]
 
@@ -137,23 +151,15 @@ def evaluate_block(
     fixed: dict[str, float],
     outputs: tuple[str, ...],
     dtype: str,
-    recycled: "_BufferPool | None" = None,
 ) -> dict[str, np.ndarray]:
-    """One task: the model on one block's sub-axes (runs on a worker).
-
-    ``recycled``: already written results whose arrays this block may reuse (local
-    runs only)."""
+    """One task: the model on one block's sub-axes (runs on a worker)."""
     from .models import evaluate_grid
 
     # Fresh writable copies: arrays that arrive through dask.distributed may be
     # read-only views of the message buffers, and a mix of read-only and writable
     # axes would give the compiled kernels differently typed arguments.
     axes = [(name, np.array(values, dtype=np.float64)) for name, values in axes]
-    buffers = None
-    if recycled is not None:
-        buffers = recycled.get(int(np.prod([len(v) for _, v in axes])))
-    return evaluate_grid(model, axes, dict(fixed), tuple(outputs), dtype=np.dtype(dtype).type,
-                         buffers=buffers)
+    return evaluate_grid(model, axes, dict(fixed), tuple(outputs), dtype=np.dtype(dtype).type)
 
 
 def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
@@ -161,135 +167,274 @@ def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
     return (scene.model, sub_axes, dict(scene.fixed), tuple(scene.outputs), dtype)
 
 
-# ---------------------------------------------------------------------- schedulers
-def _run_local(
-    scene: Scene, blocks: Iterator[Block], dtype: str, workers: int,
-    recycled: "_BufferPool | None" = None,
-) -> Iterator[tuple[Block, dict]]:
-    """Dask's threaded scheduler on one pool of ``workers`` threads, windows of
-    ``workers`` blocks, two windows in flight.
+# ------------------------------------------------------------------------ the loop
+def run(
+    scene: Scene,
+    store: Any,
+    *,
+    block: tuple[int, ...],
+    dtype: str = "float64",
+    workers: int = DEFAULT_WORKERS,
+    scheduler: Any = None,
+    scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
+    progress: bool = True,
+    on_block: Callable[[Block], None] | None = None,
+) -> None:
+    """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``).
 
-    Each window is one call of Dask's threaded scheduler (``dask.threaded.get``); the
-    next window's tasks are already queued on the shared pool when a window's last
-    block finishes, so no worker idles at the window boundary.  Results are yielded
-    in block order.  Results already written come back through ``recycled`` and their
-    arrays are reused by later blocks (fresh pages cost as much as the kernels' own
-    writes)."""
-    from dask.threaded import get
-
-    window = workers
-    depth = 2
-
-    def compute(batch: list[Block]) -> list:
-        # a plain task graph for the threaded scheduler: one task a block, no
-        # dependencies (dask.delayed + dask.compute costs ~1 ms a window more, all of it
-        # under the GIL); keys need only be unique within one graph
-        keys = [("sprag-block", i) for i in range(len(batch))]
-        graph = {key: (evaluate_block, *_block_args(scene, ix, dtype), recycled)
-                 for key, ix in zip(keys, batch)}
-        return get(graph, keys, pool=pool)
-
-    pool = _pool("sprag-worker", workers)
-    driver = _pool("sprag-driver", depth)
-    pending: collections.deque = collections.deque()
-    try:
-        def submit_next() -> None:
-            batch = list(itertools.islice(blocks, window))
-            if batch:
-                pending.append((batch, driver.submit(compute, batch)))
-
-        for _ in range(depth):
-            submit_next()
-        while pending:
-            batch, fut = pending.popleft()
-            results = fut.result()
-            submit_next()
-            for ix, res in zip(batch, results):
-                yield ix, res
-            del results, batch
-    finally:
-        # a run stopped early (an error while writing): wait for what is in flight, so
-        # no block of this run is still computing when the caller goes on
-        for _, fut in pending:
-            fut.cancel()
-        for _, fut in pending:
-            if not fut.cancelled():
-                fut.exception()
-
-
-_POOLS: dict[tuple[str, int], ThreadPoolExecutor] = {}
-_POOLS_LOCK = threading.Lock()
-
-
-def _pool(name: str, threads: int) -> ThreadPoolExecutor:
-    """A thread pool kept for the life of the process (as Dask keeps its default
-    pool): starting and joining threads for every sweep costs about 2 ms a run.
-    Idle threads cost nothing and end with the interpreter."""
-    with _POOLS_LOCK:
-        pool = _POOLS.get((name, threads))
-        if pool is None:
-            pool = _POOLS[(name, threads)] = ThreadPoolExecutor(
-                threads, thread_name_prefix=f"{name}-{threads}")
-        return pool
-
-
-#: how long to wait for a dask.distributed scheduler to answer
-CONNECT_TIMEOUT = "10s"
+    ``scheduler``: None (``workers`` local threads), an address, or a
+    dask.distributed Client.  Blocks are written in the order they finish; at most
+    ``IN_FLIGHT_PER_THREAD`` blocks a thread are submitted and not yet written.
+    """
+    bar = _Progress(n_blocks(scene.shape, block), scene.n_points, progress)
+    todo = iter_blocks(scene.shape, block)
+    with connect(scheduler, scheduler_timeout) as client, \
+            _executor(client, workers, scheduler_timeout) as ex:
+        pending: dict[cf.Future, Block] = {}
+        try:
+            while True:
+                for ix in itertools.islice(todo, ex.in_flight - len(pending)):
+                    pending[ex.submit(evaluate_block, *_block_args(scene, ix, dtype))] = ix
+                if not pending:
+                    break
+                for fut in ex.first_done(pending):
+                    ix = pending.pop(fut)
+                    store.write(ix, ex.result(fut, ix))
+                    if on_block is not None:
+                        on_block(ix)
+                    bar.update()
+        finally:
+            for fut in pending:
+                fut.cancel()
+            bar.close()
 
 
 @contextmanager
-def connect(scheduler: Any) -> Iterator[Any]:
+def _executor(client: Any, workers: int, timeout: float) -> Iterator["_Threads | _Cluster"]:
+    ex = _Threads(workers) if client is None else _Cluster(client, timeout)
+    try:
+        yield ex
+    finally:
+        ex.close()
+
+
+class _Threads:
+    """Local threads: a :class:`concurrent.futures.ThreadPoolExecutor` of ``workers``."""
+
+    def __init__(self, workers: int) -> None:
+        self.pool = cf.ThreadPoolExecutor(int(workers), thread_name_prefix="sprag-worker")
+        self.in_flight = IN_FLIGHT_PER_THREAD * int(workers)
+
+    def submit(self, fn: Callable, *args: Any) -> cf.Future:
+        return self.pool.submit(fn, *args)
+
+    def first_done(self, pending: Mapping[cf.Future, Block]) -> set[cf.Future]:
+        return cf.wait(pending, return_when=cf.FIRST_COMPLETED).done
+
+    def result(self, fut: cf.Future, ix: Block) -> dict:
+        return fut.result()
+
+    def close(self) -> None:
+        # a run stopped early (an error while writing): the queued blocks are dropped
+        # and the running ones awaited, so no block of this run computes after it
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _Cluster:
+    """A dask.distributed cluster: its Client as an executor, with every wait bounded.
+
+    The cluster must have a worker within ``timeout`` seconds, at the start and
+    whenever it has lost them all; a block that kills its workers (out of memory,
+    usually) or a lost scheduler ends the run with InputError("scheduler", ...)."""
+
+    def __init__(self, client: Any, timeout: float) -> None:
+        self.client, self.timeout = client, float(timeout)
+        self.address = client.scheduler.address
+        self.had_workers = False
+        self.no_workers_since: float | None = None
+        while not self._threads():
+            time.sleep(min(POLL_SECONDS, self.timeout / 10))
+        self.in_flight = max(2, IN_FLIGHT_PER_THREAD * self._threads())
+        self.pool = client.get_executor(pure=False)
+
+    def submit(self, fn: Callable, *args: Any) -> cf.Future:
+        try:
+            return self.pool.submit(fn, *args)
+        except Exception as exc:  # the client closed under us: the scheduler is gone
+            raise self._lost(exc) from None
+
+    def first_done(self, pending: Mapping[cf.Future, Block]) -> set[cf.Future]:
+        while True:
+            done = cf.wait(pending, timeout=min(POLL_SECONDS, self.timeout),
+                           return_when=cf.FIRST_COMPLETED).done
+            if done:
+                return done
+            self._threads()  # InputError if no worker came for too long
+
+    def result(self, fut: cf.Future, ix: Block) -> dict:
+        from distributed.scheduler import KilledWorker
+
+        try:
+            return fut.result()
+        except cf.CancelledError:
+            raise self._lost(None) from None
+        except KilledWorker:
+            points = math.prod(s.stop - s.start for s in ix)
+            raise InputError(
+                "scheduler",
+                f"a block of {points} points killed the workers that ran it (most often: "
+                "out of memory); use a smaller --chunk-points or give the workers more "
+                "memory (dask worker --memory-limit)",
+            ) from None
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=False)
+
+    def _threads(self) -> int:
+        """The cluster's worker threads now; InputError once it has had no worker for
+        ``timeout`` seconds, or when the scheduler does not answer."""
+        if self.client.status != "running":  # disconnected: its futures are cancelled
+            raise self._lost(None)
+        try:
+            n = sum(self.client.nthreads(callback_timeout=self.timeout).values())
+        except Exception as exc:
+            raise self._lost(exc) from None
+        now = time.monotonic()
+        if n:
+            self.had_workers, self.no_workers_since = True, None
+            return n
+        if self.no_workers_since is None:
+            self.no_workers_since = now
+        if now - self.no_workers_since >= self.timeout:
+            what = "lost all its workers" if self.had_workers else "has no workers"
+            raise InputError(
+                "scheduler",
+                f"the scheduler at {self.address} {what} (none for {self.timeout:g} s): "
+                f"start workers (dask worker {self.address}) or raise --scheduler-timeout",
+            )
+        return 0
+
+    def _lost(self, exc: BaseException | None) -> InputError:
+        why = f" ({_one_line(exc)})" if exc is not None and str(exc) else ""
+        return InputError(
+            "scheduler",
+            f"lost the scheduler at {self.address} during the sweep{why}; nothing was "
+            "written: check the scheduler and run the sweep again",
+        )
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())[:200]
+
+
+# -------------------------------------------------------------------- connecting
+@contextmanager
+def connect(scheduler: Any, timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> Iterator[Any]:
     """A dask.distributed Client for ``scheduler`` (an address, or a Client, or None).
 
-    An address is connected here (InputError("scheduler", ...) if nobody answers) and
-    closed on exit; a Client is passed through; None gives None (local scheduler).
+    An address is checked (:func:`check_scheduler_address`), probed and connected
+    here within ``timeout`` seconds, and the client closed on exit; anything wrong
+    is InputError("scheduler", ...).  A Client is passed through; None gives None
+    (local threads).  distributed's own log messages are silenced meanwhile: what
+    goes wrong is the one error raised.
     """
     if scheduler is None or not isinstance(scheduler, str):
         yield scheduler
         return
-    from distributed import Client
+    scheme, host, port = check_scheduler_address(scheduler)
+    with _quiet_distributed():
+        if host is not None:
+            _probe(scheduler, scheme, host, port, timeout)
+        from distributed import Client
 
+        try:
+            client = Client(scheduler, timeout=timeout, set_as_default=False)
+        except Exception as exc:
+            raise InputError(
+                "scheduler", f"cannot connect to {scheduler}: {_one_line(exc)}"
+            ) from None
+        try:
+            yield client
+        finally:
+            client.close(timeout=min(timeout, 5.0))
+
+
+def check_scheduler_address(address: Any) -> tuple[str, str | None, int | None]:
+    """(scheme, host, port) of a scheduler address, or InputError("scheduler", ...).
+
+    tcp, tls, ws and wss addresses need a host and a port in 1..65535; other schemes
+    that dask.distributed knows (inproc, ucx) are passed on as they are."""
+    example = "expected an address like tcp://127.0.0.1:8786"
+    if not isinstance(address, str) or "://" not in address:
+        raise InputError("scheduler", f"{example}, got {address!r}")
+    scheme, _, location = address.partition("://")
+    from distributed.comm.registry import backends
+
+    if scheme not in backends:
+        raise InputError(
+            "scheduler", f"unknown scheme {scheme!r} in {address!r}; allowed: "
+            f"{', '.join(sorted(backends))} ({example})"
+        )
+    if scheme not in ("tcp", "tls", "ws", "wss"):
+        return scheme, None, None
+    host, sep, port = location.rpartition(":")
+    host = host.strip("[]")
+    if not sep or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise InputError(
+            "scheduler", f"{address!r} needs a host and a port in 1..65535 ({example})"
+        )
+    return scheme, host, int(port)
+
+
+def _probe(address: str, scheme: str, host: str, port: int, timeout: float) -> None:
+    """Refuse at once what cannot be a scheduler: a name that does not resolve, a port
+    nobody listens on, an unreachable network; and, over plain tcp, a server that
+    does not greet within ``timeout`` (a dask scheduler writes its handshake as soon as
+    it accepts, and distributed itself would wait for it forever)."""
     try:
-        client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
-    except Exception as exc:
-        raise InputError("scheduler", f"cannot connect to {scheduler!r}: {exc}") from None
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except socket.gaierror as exc:
+        raise InputError("scheduler", f"cannot resolve the host {host!r} of {address}: "
+                         f"{exc.strerror or exc}") from None
+    except TimeoutError:
+        raise InputError("scheduler", f"no answer from {address} within {timeout:g} s "
+                         "(--scheduler-timeout): is the address right?") from None
+    except OSError as exc:
+        raise InputError("scheduler", f"cannot connect to {address}: "
+                         f"{exc.strerror or exc}; start a scheduler there "
+                         f"(dask scheduler --port {port}) or check the address") from None
+    with sock:
+        if scheme != "tcp":
+            return
+        try:
+            greeting = sock.recv(1)
+        except TimeoutError:
+            greeting = None
+        except OSError:
+            greeting = b""
+    if not greeting:
+        what = "is not a dask scheduler: it sent no handshake within " \
+            f"{timeout:g} s (--scheduler-timeout)" if greeting is None \
+            else "closed the connection at once: it is not a dask scheduler"
+        raise InputError("scheduler", f"{address} {what}")
+
+
+@contextmanager
+def _quiet_distributed() -> Iterator[None]:
+    """distributed's loggers (and tornado's, asyncio's) disabled meanwhile, restored on
+    exit: a lost connection or a failed handshake is reported as one error, not as
+    pages of log records from the client's event loop."""
+    names = [n for n in list(logging.root.manager.loggerDict)
+             if n.split(".")[0] in ("distributed", "tornado", "asyncio")]
+    loggers = [logging.getLogger(n) for n in {"distributed", "tornado", "asyncio", *names}]
+    before = [lg.disabled for lg in loggers]
+    for lg in loggers:
+        lg.disabled = True
     try:
-        yield client
+        yield
     finally:
-        client.close()
-
-
-def _run_distributed(
-    scene: Scene, blocks: Iterator[Block], dtype: str, client: Any
-) -> Iterator[tuple[Block, dict]]:
-    """Futures on a dask.distributed cluster, a bounded number in flight."""
-    from distributed import as_completed
-
-    nthreads = sum(client.nthreads().values()) or 1
-    window = max(2, 2 * nthreads)
-    index_of: dict[str, Block] = {}
-
-    def submit(ix: Block):
-        fut = client.submit(evaluate_block, *_block_args(scene, ix, dtype), pure=False)
-        index_of[fut.key] = ix
-        return fut
-
-    pending = [submit(ix) for ix in itertools.islice(blocks, window)]
-    ac = as_completed(pending, loop=client.loop)
-    del pending
-    try:
-        for fut in ac:
-            res = fut.result()
-            ix = index_of.pop(fut.key)
-            fut.release()
-            nxt = next(blocks, None)
-            if nxt is not None:
-                ac.add(submit(nxt))
-            yield ix, res
-            del res
-    finally:
-        for fut in list(ac.futures):
-            fut.cancel()
+        for lg, was in zip(loggers, before):
+            lg.disabled = was
 
 
 class _Progress:
@@ -325,161 +470,31 @@ class _Progress:
             self.stream.flush()
 
 
-def run(
-    scene: Scene,
-    store: Any,
-    *,
-    block: tuple[int, ...],
-    dtype: str = "float64",
-    workers: int = DEFAULT_WORKERS,
-    scheduler: Any = None,
-    progress: bool = True,
-    on_block: Callable[[Block], None] | None = None,
-) -> None:
-    """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``).
-
-    ``store.write`` must copy what it keeps: in local runs the arrays of a written
-    block are reused by later blocks, and by later runs (:class:`_BufferCache`).
-
-    ``scheduler``: None (local threads), an address, or a dask.distributed Client.
-    """
-    blocks = iter_blocks(scene.shape, block)
-    bar = _Progress(n_blocks(scene.shape, block), scene.n_points, progress)
-    # written results, for reuse by later local blocks (the stores copy what they
-    # write), seeded with those a previous run of the same kind left behind
-    key = (scene.model, tuple(scene.outputs), np.dtype(dtype).str)
-    with connect(scheduler) as client:
-        recycled = None
-        if client is not None:
-            stream = _run_distributed(scene, blocks, dtype, client)
-        else:
-            recycled = _BufferPool(2 * int(workers) + 2, _BUFFERS.take(key))
-            stream = _run_local(scene, blocks, dtype, workers, recycled)
-        try:
-            for ix, res in stream:
-                store.write(ix, res)
-                if recycled is not None:
-                    recycled.put(res)
-                del res
-                if on_block is not None:
-                    on_block(ix)
-                bar.update()
-        finally:
-            stream.close()
-            bar.close()
-            if recycled is not None:
-                _BUFFERS.keep(key, recycled.drain())
-
-
-class _BufferPool:
-    """Written results of one local run, by point count, whose arrays later blocks
-    of that size overwrite: a sweep does not pay for fresh pages block after block.
-    At most ``limit`` results are held (a run has about ``2 * workers + 2`` in
-    circulation).  Thread-safe."""
-
-    def __init__(self, limit: int, results: list | None = None) -> None:
-        self.limit = limit
-        self._lock = threading.Lock()
-        self._free: list[dict] = list(results or [])[:limit]
-
-    def get(self, points: int) -> dict | None:
-        with self._lock:
-            for i, res in enumerate(self._free):
-                if res["regime"].size == points:
-                    return self._free.pop(i)
-        return None
-
-    def put(self, res: dict) -> None:
-        with self._lock:
-            if len(self._free) < self.limit:
-                self._free.append(res)
-
-    def drain(self) -> list[dict]:
-        with self._lock:
-            out, self._free = self._free, []
-            return out
-
-
-#: Bytes of written blocks' arrays kept between local runs (see :class:`_BufferCache`).
-BUFFER_CACHE_BYTES = 256 * 2**20
-
-
-class _BufferCache:
-    """The result arrays local runs leave behind, for the next run of the same model,
-    outputs and dtype (for example the rounds of a benchmark, or the scenes of an
-    atlas that share a grid).
-
-    Fresh pages cost this machine about as much again as the kernels' own writes:
-    a first touch runs at 2-3 GB/s, a second at 5-6 GB/s.  Up to
-    :data:`BUFFER_CACHE_BYTES` are kept in all, the most recent run's first;
-    :func:`release_buffers` gives them back.  Thread-safe: a run takes the arrays it
-    uses out of the cache, so two concurrent runs never share one."""
-
-    def __init__(self) -> None:
-        self._lock = threading.Lock()
-        self._sets: collections.OrderedDict = collections.OrderedDict()
-
-    def take(self, key) -> list:
-        with self._lock:
-            return self._sets.pop(key, [])
-
-    def keep(self, key, results: list) -> None:
-        if not results:
-            return
-        with self._lock:
-            self._sets[key] = results
-            self._sets.move_to_end(key, last=False)
-            total = 0
-            for k in list(self._sets):
-                kept = []
-                for res in self._sets[k]:
-                    size = sum(a.nbytes for a in res.values())
-                    if total + size <= BUFFER_CACHE_BYTES:
-                        kept.append(res)
-                        total += size
-                if kept:
-                    self._sets[k] = kept
-                else:
-                    del self._sets[k]
-
-    def nbytes(self) -> int:
-        with self._lock:
-            return sum(a.nbytes for sets in self._sets.values() for res in sets
-                       for a in res.values())
-
-    def clear(self) -> None:
-        with self._lock:
-            self._sets.clear()
-
-
-_BUFFERS = _BufferCache()
-
-
-def release_buffers() -> None:
-    """Free the block arrays kept from earlier local runs (see :class:`_BufferCache`)."""
-    _BUFFERS.clear()
-
-
 def _blocks_of(scene: Scene, chunk_points: int | None, workers: int) -> tuple[int, ...]:
     """The block shape for ``chunk_points`` points, or the default for the scene."""
     return block_shape(scene.shape, int(chunk_points or default_chunk_points(scene, workers)))
 
 
-def _check_run_options(workers: int, chunk_points: int | None, scheduler: str | None) -> None:
-    if not isinstance(workers, (int, np.integer)) or isinstance(workers, bool) or workers < 1:
-        raise InputError("workers", f"must be an integer >= 1, got {workers!r}")
-    if chunk_points is None:
-        pass
-    elif (not isinstance(chunk_points, (int, np.integer)) or isinstance(chunk_points, bool)
-          or not 1 <= chunk_points <= MAX_CHUNK_POINTS):
+def _is_int(v: Any) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+
+def _check_run_options(workers: int, chunk_points: int | None, scheduler: str | None,
+                       scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> None:
+    """InputError for a bad option, before anything is computed or connected."""
+    if not _is_int(workers) or not 1 <= workers <= MAX_WORKERS:
+        raise InputError("workers", f"must be an integer in 1..{MAX_WORKERS}, got {workers!r}")
+    if chunk_points is not None and (not _is_int(chunk_points)
+                                     or not 1 <= chunk_points <= MAX_CHUNK_POINTS):
         raise InputError(
             "chunk_points", f"must be an integer in 1..{MAX_CHUNK_POINTS}, got {chunk_points!r}"
         )
+    if (isinstance(scheduler_timeout, bool) or not isinstance(scheduler_timeout, (int, float, np.number))
+            or not 0 < scheduler_timeout <= MAX_SCHEDULER_TIMEOUT):
+        raise InputError("scheduler_timeout", f"must be a number of seconds in "
+                         f"(0, {MAX_SCHEDULER_TIMEOUT:g}], got {scheduler_timeout!r}")
     if scheduler is not None:
-        if not isinstance(scheduler, str) or "://" not in scheduler:
-            raise InputError(
-                "scheduler", f"expected an address like tcp://host:8786, got {scheduler!r}"
-            )
+        check_scheduler_address(scheduler)
 
 
 def sweep_to_file(
@@ -490,6 +505,7 @@ def sweep_to_file(
     workers: int = DEFAULT_WORKERS,
     chunk_points: int | None = None,
     scheduler: str | None = None,
+    scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
     progress: bool = True,
     compression: str = DEFAULT_COMPRESSION,
     complevel: int | None = None,
@@ -499,14 +515,16 @@ def sweep_to_file(
     """Sweep ``scene`` into the NetCDF file ``output``, atomically; returns its path.
 
     Every option is checked (and the target is refused if it exists and not
-    ``overwrite``) before any computation.
+    ``overwrite``) before any computation; a scheduler is connected before the file
+    is created, and nothing is left behind when the sweep fails.
+    ``scheduler_timeout`` [s] bounds every wait on a scheduler (see :func:`run`).
     """
-    _check_run_options(workers, chunk_points, scheduler)
+    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
     path = check_target(output, overwrite)
     block = _blocks_of(scene, chunk_points, workers)
-    with connect(scheduler) as client:  # an unreachable scheduler fails before any file
+    with connect(scheduler, scheduler_timeout) as client:  # fails before any file
         with AtlasWriter(
             path,
             scene,
@@ -517,7 +535,8 @@ def sweep_to_file(
             dtype=dt,
             history=history,
         ) as writer:
-            run(scene, writer, block=block, dtype=dt, workers=int(workers), scheduler=client, progress=progress)
+            run(scene, writer, block=block, dtype=dt, workers=int(workers), scheduler=client,
+                scheduler_timeout=scheduler_timeout, progress=progress)
     return path
 
 
@@ -527,6 +546,7 @@ def sweep(
     workers: int = DEFAULT_WORKERS,
     chunk_points: int | None = None,
     scheduler: str | None = None,
+    scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
     progress: bool = False,
     dtype: str = "float64",
     output: str | Path | None = None,
@@ -542,6 +562,9 @@ def sweep(
     ``gamma``: a string in the axis syntax, a number, or a sequence). Without
     ``output`` the result is computed in memory (same schema as the file); with it,
     the file is written as by the ``sweep`` command and opened lazily.
+    ``workers``: local threads (1 ... MAX_WORKERS); ``scheduler``: the address of a
+    dask.distributed scheduler instead, with every wait on it bounded by
+    ``scheduler_timeout`` seconds.
 
     Example::
 
@@ -565,15 +588,17 @@ def sweep(
             workers=workers,
             chunk_points=chunk_points,
             scheduler=scheduler,
+            scheduler_timeout=scheduler_timeout,
             progress=progress,
             compression=compression,
             dtype=dtype,
             history=history,
         )
         return open_atlas(output)
-    _check_run_options(workers, chunk_points, scheduler)
+    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     dt = np.dtype(check_dtype(dtype)).name
     store = MemoryStore(scene, dtype=dt, history=history)
     block = _blocks_of(scene, chunk_points, workers)
-    run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler, progress=progress)
+    run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler,
+        scheduler_timeout=scheduler_timeout, progress=progress)
     return store.dataset()

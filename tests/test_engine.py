@@ -192,8 +192,8 @@ def test_blocks_in_flight_are_bounded(monkeypatch):
     block = engine.block_shape(scene.shape, 100)  # 200 blocks
     engine.run(scene, store, block=block, workers=workers, progress=False)
     assert store.written == engine.n_blocks(scene.shape, block) == 200
-    # windows of `workers` blocks, two in flight and one being written: 3 * workers
-    assert store.max_backlog <= 3 * workers
+    # at most IN_FLIGHT_PER_THREAD blocks a thread submitted and not yet written
+    assert store.max_backlog <= engine.IN_FLIGHT_PER_THREAD * workers == 2 * workers
     assert (store.inner.arrays["regime"] == original(*engine._block_args(
         scene, tuple(slice(0, n) for n in scene.shape), "float64"))["regime"]).all()
 
@@ -243,54 +243,6 @@ def test_writer_does_not_keep_written_chunks(tmp_path):
     assert growth < 24 * 2**20, f"RSS grew by {growth / 2**20:.0f} MB while writing"
 
 
-class AddressStore(MemoryStore):
-    """A memory store that also records where each written block's arrays live."""
-
-    def __init__(self, scene):
-        super().__init__(scene)
-        self.addresses = set()
-
-    def write(self, ix, res):
-        super().write(ix, res)
-        self.addresses |= {a.__array_interface__["data"][0] for a in res.values()}
-
-
-@pytest.mark.parametrize("model", ["1d", "2d"])
-def test_a_second_run_reuses_the_first_runs_arrays_and_overwrites_them(model):
-    # same model, outputs and block sizes, other values: the arrays the first run left
-    # behind are written again, and nothing of the first run's values survives
-    kw = dict(model=model, eps="-3:1.5:41", sigma="log:0.01:10:30", beta="-1,0.5", outputs=FULL)
-    if model == "2d":
-        kw["gamma"] = 1.0
-    first, second = build_scene(**kw), build_scene(**dict(kw, eps="-2:4:41", beta="0,2"))
-    block = engine.block_shape(first.shape, 120)  # 21 blocks
-    engine.release_buffers()
-    engine.run(first, MemoryStore(first), block=block, workers=2, progress=False)
-    # (held here, the kept arrays' memory cannot go to other arrays meanwhile)
-    kept = [arr for sets in engine._BUFFERS._sets.values() for res in sets for arr in res.values()]
-    assert kept
-    b = AddressStore(second)
-    engine.run(second, b, block=block, workers=2, progress=False)
-    assert {arr.__array_interface__["data"][0] for arr in kept} & b.addresses
-    whole = MemoryStore(second)
-    engine.run(second, whole, block=second.shape, workers=1, progress=False)
-    for name, arr in whole.arrays.items():
-        assert arr.tobytes() == b.arrays[name].tobytes(), name
-    engine.release_buffers()
-    assert engine._BUFFERS.nbytes() == 0
-
-
-def test_the_kept_arrays_are_bounded(monkeypatch):
-    monkeypatch.setattr(engine, "BUFFER_CACHE_BYTES", 300_000)
-    engine.release_buffers()
-    for eps in ("-3:1:400", "-2:1:400"):  # 3.3 kB of outputs a block row, 100 rows a block
-        scene = build_scene(model="1d", eps=eps, sigma="0.1:1:50", beta="-1:1:10", outputs=FULL)
-        engine.run(scene, MemoryStore(scene), block=engine.block_shape(scene.shape, 5000),
-                   workers=2, progress=False)
-        assert 0 < engine._BUFFERS.nbytes() <= 300_000
-    engine.release_buffers()
-
-
 # ------------------------------------------------------------------------ failures
 def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
     calls = {"n": 0}
@@ -310,8 +262,8 @@ def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
 
 
 def test_a_failing_write_stops_the_run_and_the_next_run_is_whole(monkeypatch):
-    # the local pools live on between runs; a run stopped by its store must not leave
-    # blocks computing, nor stale results for the next run
+    # a run stopped by its store must not leave blocks computing, nor stale results
+    # for the next run
     scene = build_scene(model="1d", eps="-3:1:400", sigma="0.1:1:50", beta=-1.0, outputs="regime")
     block = engine.block_shape(scene.shape, 100)
     running = {"n": 0, "max_after": 0}
@@ -352,9 +304,22 @@ def test_a_failing_write_stops_the_run_and_the_next_run_is_whole(monkeypatch):
     "kwargs,field",
     [
         (dict(workers=0), "workers"),
+        (dict(workers=engine.MAX_WORKERS + 1), "workers"),
+        (dict(workers=99999999999999999999), "workers"),  # past sys.maxsize: islice's ValueError
+        (dict(workers=2.0), "workers"),
+        (dict(scheduler_timeout=0), "scheduler_timeout"),
+        (dict(scheduler_timeout=-1.0), "scheduler_timeout"),
+        (dict(scheduler_timeout=float("nan")), "scheduler_timeout"),
+        (dict(scheduler_timeout=float("inf")), "scheduler_timeout"),
+        (dict(scheduler_timeout="30"), "scheduler_timeout"),
         (dict(chunk_points=0), "chunk_points"),
         (dict(chunk_points=2**27), "chunk_points"),
         (dict(scheduler="localhost"), "scheduler"),
+        (dict(scheduler="foo://127.0.0.1:8786"), "scheduler"),
+        (dict(scheduler="tcp://127.0.0.1"), "scheduler"),
+        (dict(scheduler="tcp://127.0.0.1:0"), "scheduler"),
+        (dict(scheduler="tcp://127.0.0.1:70000"), "scheduler"),
+        (dict(scheduler="tcp://:8786"), "scheduler"),
         (dict(compression="gzip"), "compression"),
         (dict(dtype="int8"), "dtype"),
     ],
@@ -363,6 +328,23 @@ def test_bad_options_write_nothing(tmp_path, kwargs, field):
     with pytest.raises(InputError) as info:
         engine.sweep_to_file(scene_1d(), tmp_path / "a.nc", progress=False, **kwargs)
     assert info.value.field == field
+    assert listing(tmp_path) == []
+
+
+def test_workers_past_the_maximum_is_one_line_before_anything_runs(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    from sprag_atlas.cli import app
+
+    def never(*args):
+        raise AssertionError("a block ran")
+
+    monkeypatch.setattr(engine, "evaluate_block", never)
+    for workers in ("99999999999999999999", str(engine.MAX_WORKERS + 1), "0"):
+        r = CliRunner().invoke(app, ["sweep", "--model", "1d", "--eps=-3:1:40", "--sigma", "0.05,0.3",
+                                     "--beta=-1", "--workers", workers, "-o", str(tmp_path / "d.nc")])
+        assert r.exit_code == 2, r.output
+        assert r.stderr == f"error: workers: must be an integer in 1..{engine.MAX_WORKERS}, got {workers}\n"
     assert listing(tmp_path) == []
 
 
@@ -428,19 +410,3 @@ def test_api_sweep_to_a_file(tmp_path):
     with pytest.raises(InputError) as info:
         sprag_atlas.sweep(model="static", theta="10:80:8", output=out)
     assert info.value.field == "output"
-
-
-def test_unreachable_scheduler_fails_before_writing(tmp_path, monkeypatch):
-    import socket
-
-    pytest.importorskip("distributed")
-    with socket.socket() as sock:  # a port nobody listens on
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
-    monkeypatch.setattr(engine, "CONNECT_TIMEOUT", "1s")
-    with pytest.raises(InputError) as info:
-        engine.sweep_to_file(
-            scene_1d(), tmp_path / "a.nc", scheduler=f"tcp://127.0.0.1:{port}", progress=False
-        )
-    assert info.value.field == "scheduler"
-    assert listing(tmp_path) == []

@@ -53,21 +53,6 @@ def test_fixed_mu0_as_an_axis_and_theta_geometry():
 
 
 @pytest.mark.parametrize("model", ["1d", "2d"])
-def test_reused_buffers_give_the_same_values(model):
-    # the engine hands a written block's arrays back to evaluate_grid
-    names = ["eps", "sigma", "beta"] + (["gamma"] if model == "2d" else [])
-    axes = [(n, AXES[n]) for n in names]
-    fresh = evaluate_grid(model, axes, {"mu0": 0.7}, FULL)
-    other = [(n, v[::-1] * 1.01) for n, v in axes]  # same shapes, other values
-    buffers = evaluate_grid(model, other, {"mu0": 0.7}, FULL)
-    addresses = {k: v.__array_interface__["data"][0] for k, v in buffers.items()}
-    reused = evaluate_grid(model, axes, {"mu0": 0.7}, FULL, buffers=buffers)
-    for k, v in fresh.items():
-        assert np.array_equal(v, reused[k], equal_nan=True), k
-        assert reused[k].__array_interface__["data"][0] == addresses[k], k  # really reused
-
-
-@pytest.mark.parametrize("model", ["1d", "2d"])
 def test_output_subsets_agree_with_the_full_evaluation(model):
     # without "eigenvalues" the roots are not stored at all; what is returned must be
     # the same values, and a long row split across tiles must not shift anything
