@@ -158,6 +158,12 @@ def test_a_bad_address_is_refused_at_once_in_one_line(tmp_path, address, says):
     assert listing(tmp_path) == []
 
 
+def test_the_schemes_are_those_distributed_knows():
+    from distributed.comm.registry import backends
+
+    assert sorted(engine.SCHEDULER_SCHEMES) == sorted(backends)
+
+
 def test_a_bad_address_on_the_command_line_is_one_line_and_no_noise(tmp_path):
     for address in ("foo://127.0.0.1:8786", "tcp://127.0.0.1", f"tcp://127.0.0.1:{free_port()}"):
         r, _ = cli(*SMALL, "--scheduler", address, "-o", tmp_path / "a.nc")

@@ -243,6 +243,36 @@ def test_writer_does_not_keep_written_chunks(tmp_path):
     assert growth < 24 * 2**20, f"RSS grew by {growth / 2**20:.0f} MB while writing"
 
 
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_later_blocks_overwrite_the_arrays_of_written_ones(model, monkeypatch):
+    # within one local run only (nothing is kept between runs), and without changing a bit
+    kw = dict(model=model, eps="-3:1.5:41", sigma="log:0.01:10:30", beta="-1,0.5", outputs=FULL)
+    if model == "2d":
+        kw["gamma"] = 1.0
+    scene = build_scene(**kw)
+    block = engine.block_shape(scene.shape, 120)  # 21 blocks, the last one of 60 points
+    reused = []
+    original = engine.evaluate_block
+
+    def spy(*args):
+        res = original(*args)
+        out = args[5]
+        reused.append(out is not None and all(np.shares_memory(res[k], out[k]) for k in res))
+        return res
+
+    monkeypatch.setattr(engine, "evaluate_block", spy)
+    store = MemoryStore(scene)
+    engine.run(scene, store, block=block, workers=2, progress=False)
+    assert len(reused) == 21
+    # all but the first blocks in flight (2 a worker) and the short last one
+    assert sum(reused) >= 21 - engine.IN_FLIGHT_PER_THREAD * 2 - 1
+    monkeypatch.undo()
+    whole = MemoryStore(scene)
+    engine.run(scene, whole, block=scene.shape, workers=1, progress=False)
+    for name, arr in whole.arrays.items():
+        assert arr.tobytes() == store.arrays[name].tobytes(), name
+
+
 # ------------------------------------------------------------------------ failures
 def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
     calls = {"n": 0}
@@ -258,6 +288,17 @@ def test_a_failing_task_leaves_no_file(tmp_path, monkeypatch):
     scene = scene_1d()
     with pytest.raises(RuntimeError, match="kernel failure"):
         engine.sweep_to_file(scene, tmp_path / "a.nc", chunk_points=40, progress=False)
+    assert listing(tmp_path) == []
+
+
+def test_a_failing_one_block_sweep_leaves_no_file(tmp_path, monkeypatch):
+    # one block runs in the calling thread (no pool): its failure is the sweep's failure
+    def failing(*args):
+        raise RuntimeError("kernel failure")
+
+    monkeypatch.setattr(engine, "evaluate_block", failing)
+    with pytest.raises(RuntimeError, match="kernel failure"):
+        engine.sweep_to_file(scene_1d(), tmp_path / "a.nc", chunk_points=10**6, progress=False)
     assert listing(tmp_path) == []
 
 

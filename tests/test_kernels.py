@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sprag_atlas.models import evaluate_grid, evaluate_points
+from sprag_atlas.models import evaluate_grid, evaluate_grid_into, evaluate_points
 
 FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
 AXES = {
@@ -50,6 +50,21 @@ def test_fixed_mu0_as_an_axis_and_theta_geometry():
         b = evaluate_grid("1d", [("theta", theta)], {"mu0": m, "sigma": 0.3, "beta": -0.5}, FULL)
         for k, v in b.items():
             assert np.array_equal(v, a[k][i], equal_nan=True), k
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+def test_reused_buffers_give_the_same_values(model):
+    # the engine hands a written block's arrays back to evaluate_grid
+    names = ["eps", "sigma", "beta"] + (["gamma"] if model == "2d" else [])
+    axes = [(n, AXES[n]) for n in names]
+    fresh = evaluate_grid(model, axes, {"mu0": 0.7}, FULL)
+    other = [(n, v[::-1] * 1.01) for n, v in axes]  # same shapes, other values
+    buffers = evaluate_grid(model, other, {"mu0": 0.7}, FULL)
+    addresses = {k: v.__array_interface__["data"][0] for k, v in buffers.items()}
+    reused = evaluate_grid_into(buffers, model, axes, {"mu0": 0.7}, FULL)
+    for k, v in fresh.items():
+        assert np.array_equal(v, reused[k], equal_nan=True), k
+        assert reused[k].__array_interface__["data"][0] == addresses[k], k  # really reused
 
 
 @pytest.mark.parametrize("model", ["1d", "2d"])

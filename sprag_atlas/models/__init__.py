@@ -120,6 +120,21 @@ def evaluate_grid(
     2d only where the exact criteria leave the rightmost root's type open.
     Time is the paper's dimensionless tau = t sqrt(k2/m).
     """
+    return evaluate_grid_into(None, model, axes, fixed, outputs, dtype)
+
+
+def evaluate_grid_into(
+    out: Mapping[str, np.ndarray] | None,
+    model: str,
+    axes: list[tuple[str, np.ndarray]] | Mapping[str, np.ndarray],
+    fixed: Mapping[str, float] | None = None,
+    outputs: Collection[str] = ("regime",),
+    dtype=np.float64,
+) -> dict[str, np.ndarray]:
+    """:func:`evaluate_grid`, writing into the arrays of ``out`` (numpy-style): each
+    array of ``out`` that fits (same name, dtype and size) is overwritten and
+    returned; the others are allocated.  The engine passes a block it has written,
+    so that a sweep does not pay for fresh memory pages block after block."""
     axes = list(axes.items()) if isinstance(axes, Mapping) else list(axes)
     fixed = dict(fixed or {})
     outputs = set(outputs)
@@ -157,7 +172,7 @@ def evaluate_grid(
     # not change the memory layout)
     inner = max([d for d in range(len(axes)) if shape[d] > 1], default=0)
     flat = _run(model, kind, [values[n] for n in wanted], [dims[n] for n in wanted], shape,
-                inner, outputs, dtype)
+                inner, outputs, dtype, out)
     return {k: v.reshape(out_shape + v.shape[1:]) for k, v in flat.items()}
 
 
@@ -182,7 +197,17 @@ def evaluate_points(model: str, outputs: Collection[str] = ("regime",), dtype=np
 _EXACT = {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regime_2d}
 
 
-def _run(model, kind, vals, dims, shape, inner, outputs, dtype) -> dict[str, np.ndarray]:
+def _take(buffers, name, shape, dtype):
+    """An output array: the buffer of that name if it fits exactly, else a new one."""
+    if buffers is not None:
+        buf = buffers.get(name)
+        if (buf is not None and buf.dtype == dtype and buf.size == math.prod(shape)
+                and buf.flags.c_contiguous and buf.flags.writeable):
+            return buf.reshape(shape)
+    return np.empty(shape, dtype)
+
+
+def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) -> dict[str, np.ndarray]:
     """Call the kernel of ``model`` and arbitrate the undecided labels exactly (flat arrays)."""
     # one array type for the compiled kernels: C-contiguous, writable float64 (arrays
     # arriving through dask.distributed can be read-only views of message buffers)
@@ -194,16 +219,16 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype) -> dict[str, np.
     want_roots = bool(outputs & {"growth_rate", "frequency", "eigenvalues"}) and model != "static"
     nroot = NROOTS.get(model, 1)
     m = npts if want_roots else 0
-    regime = np.empty(npts, np.int8)
-    nl = np.empty(npts if want_nl else 0, np.float64)
+    regime = _take(buffers, "regime", (npts,), np.int8)
+    nl = _take(buffers, "normal_force_ratio", (npts if want_nl else 0,), np.float64)
     # the roots themselves are stored only when asked for: growth rate and frequency
     # alone are 16 bytes a point instead of 16 + 8 * 2 * nroot
     me = m if "eigenvalues" in outputs else 0
-    rre = np.empty((me, nroot), np.float64)
-    rim = np.empty((me, nroot), np.float64)
-    growth = np.empty(m, np.float64)
-    freq = np.empty(m, np.float64)
-    ill = np.empty(m, np.int8)
+    rre = _take(buffers, "eig_real", (me, nroot), np.float64)
+    rim = _take(buffers, "eig_imag", (me, nroot), np.float64)
+    growth = _take(buffers, "growth_rate", (m,), np.float64)
+    freq = _take(buffers, "frequency", (m,), np.float64)
+    ill = _take(buffers, "ill_conditioned", (m,), np.int8)
     if model == "static":
         grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, inner, regime, nl, want_nl)
     elif model == "1d":
