@@ -3,8 +3,8 @@
     python benchmarks/bench_kernels.py [--points 1e7] [--repeat 5] [--json OUT.json]
 
 For each case (1-DOF and 2-DOF; beta = 0 and beta != 0; regime-only and full) the
-grid of about ``--points`` points is evaluated through the engine (Dask threads,
-the default blocks, results discarded by a null store) with 2 workers and with 1,
+grid of about ``--points`` points is evaluated through the engine (local worker
+threads, the default blocks, results discarded by a null store) with 2 workers and with 1,
 and compared with:
 
 * ``np.linalg.eigvals`` on the stacked state matrices of the same grid (2x2 for 1-DOF,
@@ -220,8 +220,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     n_target = int(args.points)
     rows = []
-    # warm up the compiled kernels, and the engine (its first run imports Dask's
-    # scheduler and starts the thread pools: ~0.1 s once per process)
+    # warm up the compiled kernels, and the engine's imports (~0.1 s once per process)
     for model in ("1d", "2d"):
         axes, fixed = grid(model, False, 1000)
         evaluate_grid(model, axes, fixed, FULL)

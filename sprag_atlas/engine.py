@@ -11,7 +11,10 @@ next.  Memory is bounded by the block size, not by the grid size.
 The executor is a :class:`concurrent.futures.Executor` in both cases:
 
 * local (default): a thread pool of ``workers`` threads (the pool Dask's threaded
-  scheduler runs on; the compiled kernels release the GIL);
+  scheduler runs on; the compiled kernels release the GIL), or none for a one-block
+  sweep (computed in the calling thread).  A written block's arrays are handed to a
+  later block to overwrite (:func:`sprag_atlas.models.evaluate_grid_into`): fresh
+  memory pages cost about as much as the kernels' own writes;
 * ``scheduler="tcp://host:port"``: the scheduler's :class:`dask.distributed.Client`
   as an executor (``Client.get_executor``): each block is a ``Client.submit``.
   Every wait on a cluster is bounded by ``scheduler_timeout`` (connecting, the
@@ -194,10 +197,11 @@ def run(
     overwritten by a later block (fresh memory pages cost this machine about as much
     as the kernels' own writes: measured, 1.4-2x on a 1-DOF sweep of all outputs).
     """
-    bar = _Progress(n_blocks(scene.shape, block), scene.n_points, progress)
+    total = n_blocks(scene.shape, block)
+    bar = _Progress(total, scene.n_points, progress)
     todo = iter_blocks(scene.shape, block)
     with connect(scheduler, scheduler_timeout) as client, \
-            _executor(client, workers, scheduler_timeout, n_blocks(scene.shape, block)) as ex:
+            _executor(client, workers, scheduler_timeout, total) as ex:
         pending: dict[cf.Future, Block] = {}
         written: list[dict] = []  # written blocks, whose arrays the next blocks overwrite
         try:
@@ -259,7 +263,8 @@ class _Threads:
 
 class _Inline(_Threads):
     """A one-block run: the block computed in the calling thread, no thread started
-    (measured: a quarter of the time of the atlas's small sweeps on a loaded machine)."""
+    (measured on the atlas's small sweeps, paired rounds: 1.56x the time of the old
+    engine's kept pools with a pool started for every sweep, 1.18x so)."""
 
     def __init__(self) -> None:
         self.in_flight, self.reuses_arrays = 1, False
