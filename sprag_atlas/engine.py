@@ -337,12 +337,7 @@ class _Cluster:
     def _threads(self) -> int:
         """The cluster's worker threads now; InputError once it has had no worker for
         ``timeout`` seconds, or when the scheduler does not answer."""
-        if self.client.status != "running":  # disconnected: its futures are cancelled
-            raise self._lost(None)
-        try:
-            n = sum(self.client.nthreads(callback_timeout=self.timeout).values())
-        except Exception as exc:
-            raise self._lost(exc) from None
+        n = self._ask_threads()
         now = time.monotonic()
         if n:
             self.had_workers, self.no_workers_since = True, None
@@ -357,6 +352,22 @@ class _Cluster:
                 f"start workers (dask worker {self.address}) or raise --scheduler-timeout",
             )
         return 0
+
+    def _ask_threads(self) -> int:
+        """The scheduler's count of worker threads, asked in short tries (a dead
+        scheduler is seen at the next try, not after a connection timeout)."""
+        deadline = time.monotonic() + self.timeout
+        while True:
+            if self.client.status != "running":  # disconnected: its futures are cancelled
+                raise self._lost(None)
+            try:
+                return sum(self.client.nthreads(callback_timeout=POLL_SECONDS).values())
+            except TimeoutError:
+                if time.monotonic() > deadline:
+                    raise InputError("scheduler", f"the scheduler at {self.address} did not "
+                                     f"answer for {self.timeout:g} s (--scheduler-timeout)") from None
+            except Exception as exc:
+                raise self._lost(exc) from None
 
     def _lost(self, exc: BaseException | None) -> InputError:
         why = f" ({_one_line(exc)})" if exc is not None and str(exc) else ""
@@ -386,11 +397,11 @@ def connect(scheduler: Any, timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> Itera
         yield scheduler
         return
     scheme, host, port = check_scheduler_address(scheduler)
-    with _quiet_distributed():
-        if host is not None:
-            _probe(scheduler, scheme, host, port, timeout)
-        from distributed import Client
+    if host is not None:
+        _probe(scheduler, scheme, host, port, timeout)
+    from distributed import Client  # (before silencing: importing creates its loggers)
 
+    with _quiet_distributed():
         try:
             client = Client(scheduler, timeout=timeout, set_as_default=False)
         except Exception as exc:
