@@ -214,6 +214,28 @@ def test_losing_every_worker_mid_sweep_fails_within_the_timeout(tmp_path):
     assert took < 20, took
 
 
+def test_a_scheduler_that_stops_answering_fails_within_the_timeout(tmp_path):
+    scene = slow_scene()
+    with scheduler() as (address, sched), workers(address, 1, nthreads=2):
+        def freeze_scheduler(ix, n=[0]):
+            n[0] += 1
+            if n[0] == 2:
+                os.kill(sched.pid, signal.SIGSTOP)  # alive, connected, silent
+
+        t0 = time.monotonic()
+        try:
+            with pytest.raises(InputError) as info:
+                engine.run(scene, MemoryStore(scene), block=engine.block_shape(scene.shape, 4000),
+                           scheduler=address, scheduler_timeout=3.0, progress=False,
+                           on_block=freeze_scheduler)
+        finally:
+            os.kill(sched.pid, signal.SIGCONT)
+        took = time.monotonic() - t0
+    assert info.value.field == "scheduler"
+    assert f"the scheduler at {address} did not answer for 3 s" in info.value.message
+    assert took < 30, took
+
+
 # ------------------------------------------------------------- lost scheduler, killed worker
 def cli_sweep_killing(tmp_path, address, victim, *args):
     """``sprag-atlas sweep`` on ``address``; ``victim`` (a process) is killed once the
