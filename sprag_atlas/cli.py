@@ -32,7 +32,7 @@ except ImportError:  # pragma: no cover - older typer on top of click
     from click import exceptions as _click_exc
 
 from . import __version__
-from .engine import DEFAULT_CHUNK_POINTS
+from .engine import DEFAULT_CHUNK_POINTS, DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
 from .errors import InputError, Terminated
 from .scenes import DEFAULT_MAX_POINTS
 
@@ -216,7 +216,7 @@ def sweep(
         "normal_force_ratio [default: the scene's, else all but eigenvalues].",
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
-    workers: int = typer.Option(2, help="Worker threads (local scheduler)."),
+    workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
     chunk_points: Optional[int] = typer.Option(
         None,
         help="Points per block (and per HDF5 chunk) [default: about 32 MiB of outputs a "
@@ -225,6 +225,10 @@ def sweep(
     ),
     scheduler: Optional[str] = typer.Option(
         None, help="Address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786."
+    ),
+    scheduler_timeout: float = typer.Option(
+        DEFAULT_SCHEDULER_TIMEOUT, help="Seconds to wait for the scheduler to answer, and for "
+        "a worker while the cluster has none; then exit 2 with one line."
     ),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on a terminal."),
     compression: str = typer.Option("zlib", help="none, zlib (level 1 + shuffle) or zstd."),
@@ -272,7 +276,7 @@ def sweep(
         max_points=max_points,
     )
     if dry_run:
-        _print_plan(sc, output, workers, chunk_points, scheduler, compression, dtype)
+        _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype)
         return
     if output is None:
         raise InputError("output", "missing option '-o' / '--output' (needed unless --dry-run)")
@@ -284,6 +288,7 @@ def sweep(
         workers=workers,
         chunk_points=chunk_points,
         scheduler=scheduler,
+        scheduler_timeout=scheduler_timeout,
         progress=progress,
         compression=compression,
         dtype=dtype,
@@ -293,7 +298,7 @@ def sweep(
     typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
 
 
-def _print_plan(sc, output, workers, chunk_points, scheduler, compression, dtype) -> None:
+def _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype) -> None:
     """``sweep --dry-run``: the run's options checked as ``sweep_to_file`` checks them
     (the scheduler not contacted; the target was checked by the caller), then its
     plan; nothing computed or written."""
@@ -301,7 +306,7 @@ def _print_plan(sc, output, workers, chunk_points, scheduler, compression, dtype
     from .plan import plan_sweep
     from .store import check_compression, check_dtype
 
-    _check_run_options(workers, chunk_points, scheduler)
+    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression)
     check_dtype(dtype)
     plan = plan_sweep(sc, workers=workers, chunk_points=chunk_points, distributed=scheduler is not None)

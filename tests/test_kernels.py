@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sprag_atlas.models import evaluate_grid, evaluate_points
+from sprag_atlas.models import evaluate_grid, evaluate_grid_into, evaluate_points
 
 FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
 AXES = {
@@ -61,7 +61,7 @@ def test_reused_buffers_give_the_same_values(model):
     other = [(n, v[::-1] * 1.01) for n, v in axes]  # same shapes, other values
     buffers = evaluate_grid(model, other, {"mu0": 0.7}, FULL)
     addresses = {k: v.__array_interface__["data"][0] for k, v in buffers.items()}
-    reused = evaluate_grid(model, axes, {"mu0": 0.7}, FULL, buffers=buffers)
+    reused = evaluate_grid_into(buffers, model, axes, {"mu0": 0.7}, FULL)
     for k, v in fresh.items():
         assert np.array_equal(v, reused[k], equal_nan=True), k
         assert reused[k].__array_interface__["data"][0] == addresses[k], k  # really reused

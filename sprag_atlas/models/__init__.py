@@ -112,7 +112,6 @@ def evaluate_grid(
     fixed: Mapping[str, float] | None = None,
     outputs: Collection[str] = ("regime",),
     dtype=np.float64,
-    buffers: Mapping[str, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     """Evaluate ``model`` on the outer product of ``axes`` (in order), ``fixed`` held.
 
@@ -127,11 +126,22 @@ def evaluate_grid(
     steady sliding.  A regime-only evaluation computes no eigenvalues for 1d, and for
     2d only where the exact criteria leave the rightmost root's type open.
     Time is the paper's dimensionless tau = t sqrt(k2/m).
-
-    ``buffers`` (optional): a previous result of the same shapes whose arrays may be
-    overwritten and returned again -- the engine recycles written blocks this way, so
-    a sweep does not pay for fresh pages block after block.
     """
+    return evaluate_grid_into(None, model, axes, fixed, outputs, dtype)
+
+
+def evaluate_grid_into(
+    out: Mapping[str, np.ndarray] | None,
+    model: str,
+    axes: list[tuple[str, np.ndarray]] | Mapping[str, np.ndarray],
+    fixed: Mapping[str, float] | None = None,
+    outputs: Collection[str] = ("regime",),
+    dtype=np.float64,
+) -> dict[str, np.ndarray]:
+    """:func:`evaluate_grid`, writing into the arrays of ``out`` (numpy-style): each
+    array of ``out`` that fits (same name, dtype and size) is overwritten and
+    returned; the others are allocated.  The engine passes a block it has written,
+    so that a sweep does not pay for fresh memory pages block after block."""
     axes = list(axes.items()) if isinstance(axes, Mapping) else list(axes)
     fixed = dict(fixed or {})
     outputs = set(outputs)
@@ -169,7 +179,7 @@ def evaluate_grid(
     # not change the memory layout)
     inner = max([d for d in range(len(axes)) if shape[d] > 1], default=0)
     flat = _run(model, kind, [values[n] for n in wanted], [dims[n] for n in wanted], shape,
-                inner, outputs, dtype, buffers)
+                inner, outputs, dtype, out)
     return {k: v.reshape(out_shape + v.shape[1:]) for k, v in flat.items()}
 
 
