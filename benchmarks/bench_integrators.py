@@ -159,7 +159,7 @@ def main(argv=None):
         import matplotlib as mpl
 
         from sprag_atlas.plot import maps
-        from sprag_atlas.simulate.figures import plot_work_precision
+        from sprag_atlas.plot.nonlinear import plot_work_precision
 
         with mpl.rc_context(maps.STYLE):
             fig = maps.new_figure(10.0, 7.0)

@@ -138,7 +138,7 @@ def test_bad_scene(app, tmp_path):
 
 def test_figures_render_at_test_quality(tmp_path):
     # the nonlinear figures (Figs. 14-17) at quality "test": written, and deterministic
-    from sprag_atlas.simulate.figures import FIGURES
+    from sprag_atlas.plot.nonlinear import FIGURES
 
     assert sorted(FIGURES) == ["fig14", "fig15", "fig16", "fig17"]
     params = {}

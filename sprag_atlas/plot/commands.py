@@ -14,6 +14,7 @@ from typing import List, Optional
 import typer
 
 from ..errors import InputError
+from .spec import check_quality
 
 #: an existing image (a regular file) is replaced, as matplotlib's savefig does;
 #: anything else at the path is refused (:func:`sprag_atlas.outputs.check_target`)
@@ -25,13 +26,6 @@ def _check_suffix(path: Path) -> None:
 
     if path.suffix.lower() not in SUFFIXES:
         raise InputError("--output", f"unsupported image type {path.suffix!r}; use .png, .svg or .pdf")
-
-
-def _check_quality(quality: str) -> None:
-    from .figures import QUALITIES
-
-    if quality not in QUALITIES:
-        raise InputError("--quality", f"{quality!r}; allowed: {', '.join(QUALITIES)}")
 
 
 def plot(
@@ -91,7 +85,7 @@ def figure(
     from ..outputs import atomic_output, check_target
     from .gallery import get_figure
 
-    _check_quality(quality)
+    check_quality(quality)
     spec = get_figure(name)
     out = output if output is not None else Path(f"{name}.png")
     _check_suffix(out)
@@ -118,7 +112,7 @@ def atlas(
     """
     from .gallery import render_atlas
 
-    _check_quality(quality)
+    check_quality(quality)
     suffix = "." + image_format.lower().lstrip(".")
     _check_suffix(Path("x" + suffix))
     start = time.perf_counter()

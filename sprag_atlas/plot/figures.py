@@ -22,10 +22,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import matplotlib
-
-matplotlib.use("Agg")  # noqa: E402 - deterministic, display-free rendering
-
 import matplotlib as mpl
 import matplotlib.colors as mcolors
 import matplotlib.patheffects as patheffects
@@ -36,10 +32,7 @@ from matplotlib.figure import Figure
 from ..errors import InputError
 from ..models import boundaries as bd
 from . import maps
-from .spec import FigureSpec
-
-QUALITIES = ("test", "draft", "fine")
-MU0 = 0.7  # the paper's example friction coefficient, Figs. 5-12
+from .spec import FigureSpec, check_quality
 
 
 def sweeps_dir() -> Path:
@@ -79,8 +72,7 @@ def scene_for(name: str, quality: str = "draft"):
     """The validated scene of figure ``name`` at ``quality``."""
     from ..scenes import build_scene, load_scene
 
-    if quality not in QUALITIES:
-        raise InputError("--quality", f"{quality!r}; allowed: {', '.join(QUALITIES)}")
+    check_quality(quality)
     recipe = RECIPES[name]
     path = sweeps_dir() / f"{name}.toml"
     if not path.is_file():

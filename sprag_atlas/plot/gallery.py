@@ -1,14 +1,13 @@
 """The atlas: every paper figure rendered into one folder with an HTML index page.
 
-Figures come from :mod:`sprag_atlas.plot.figures` (Figs. 4-13) and, when that module
-exists, :mod:`sprag_atlas.simulate.figures` (Figs. 14-17); both expose
+Figures come from :mod:`sprag_atlas.plot.figures` (Figs. 4-13) and
+:mod:`sprag_atlas.plot.nonlinear` (Figs. 14-17); both expose
 ``FIGURES: dict[str, FigureSpec]``.
 """
 
 from __future__ import annotations
 
 import html
-import importlib
 import json
 import shutil
 import time
@@ -20,23 +19,13 @@ from typing import Callable, Iterable
 from .. import __version__
 from ..errors import InputError
 from ..outputs import atomic_output, check_folder, check_target, output_error
+from . import figures, nonlinear
 from .spec import FigureSpec
-
-FIGURE_MODULES = ("sprag_atlas.plot.figures", "sprag_atlas.simulate.figures")
 
 
 def all_figures() -> dict[str, FigureSpec]:
     """Every figure the package knows, sorted by name (fig04 ... fig17)."""
-    found: dict[str, FigureSpec] = {}
-    for module_name in FIGURE_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name != module_name:  # the module exists but something it needs does not
-                raise
-            continue
-        found.update(getattr(module, "FIGURES", {}))
-    return dict(sorted(found.items()))
+    return dict(sorted({**figures.FIGURES, **nonlinear.FIGURES}.items()))
 
 
 def get_figure(name: str) -> FigureSpec:

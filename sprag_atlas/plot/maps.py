@@ -21,6 +21,7 @@ import matplotlib.ticker as mticker
 import numpy as np
 import xarray as xr
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..errors import InputError
@@ -159,13 +160,6 @@ def regime_handles(codes: Iterable[int], model: str) -> list[mpatches.Patch]:
     ]
 
 
-def regime_legend(ax: Axes, codes: Iterable[int], model: str, **kwargs):
-    """A legend of the given regime codes with the paper's case labels; returns it."""
-    kwargs.setdefault("fontsize", "small")
-    kwargs.setdefault("framealpha", 0.9)
-    return ax.legend(handles=regime_handles(codes, model), **kwargs)
-
-
 def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str, str]:
     """Colour normalisation, colormap name and colour-bar extension for a variable.
 
@@ -279,9 +273,16 @@ SUFFIXES = tuple(_METADATA)
 
 
 def new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
-    """A figure with the fixed style and constrained layout (not tied to pyplot)."""
+    """A figure with the fixed style and constrained layout on its own Agg canvas.
+
+    Not tied to pyplot: no global figure list, and the process's backend (a notebook's
+    inline or a GUI backend) is neither used nor changed.  ``savefig`` to .svg or .pdf
+    switches to that format's canvas for the call, as matplotlib does.
+    """
     with mpl.rc_context(STYLE):
-        return Figure(figsize=(width, height), layout="constrained", dpi=STYLE["figure.dpi"])
+        fig = Figure(figsize=(width, height), layout="constrained", dpi=STYLE["figure.dpi"])
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def save_figure(fig: Figure, path, dpi: float | None = None) -> None:

@@ -1,7 +1,7 @@
 """What every paper figure provides to the ``figure`` and ``atlas`` commands.
 
 Figure recipes live in :mod:`sprag_atlas.plot.figures` (Figs. 4-13, linear atlas)
-and :mod:`sprag_atlas.simulate.figures` (Figs. 14-17, nonlinear response); each
+and :mod:`sprag_atlas.plot.nonlinear` (Figs. 14-17, nonlinear response); each
 module exposes ``FIGURES: dict[str, FigureSpec]`` keyed by name (``"fig04"`` ...).
 """
 
@@ -10,6 +10,18 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
+
+from ..errors import InputError
+
+#: How finely a figure is computed: tiny deterministic grids and short runs for the
+#: regression tests, the default atlas, publication grids.
+QUALITIES = ("test", "draft", "fine")
+
+
+def check_quality(quality: str) -> None:
+    """Refuse a quality other than :data:`QUALITIES` (one line, field ``--quality``)."""
+    if quality not in QUALITIES:
+        raise InputError("--quality", f"{quality!r}; allowed: {', '.join(QUALITIES)}")
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,10 @@
 
 ``realise(...)`` turns an atlas point into a dimensional system, ``simulate(real, ...)``
 integrates it (smooth law or event-driven stick-slip), ``write_simulation`` stores the
-time series.  Figures 14-17 are in :mod:`sprag_atlas.simulate.figures` (imports
-matplotlib), the ``simulate`` command in :mod:`sprag_atlas.simulate.commands`.
+time series.  This layer imports neither matplotlib nor the plot or CLI layers:
+Figures 14-17 are drawn by :mod:`sprag_atlas.plot.nonlinear`, and the ``simulate``
+command (CLI glue, registered by :mod:`sprag_atlas.cli`) is in
+:mod:`sprag_atlas.simulate.commands`.
 """
 
 from sprag_atlas.simulate.friction import FrictionLaw

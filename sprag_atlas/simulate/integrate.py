@@ -64,7 +64,6 @@ METHODS = SMOOTH_METHODS + (EVENT_DRIVEN,)
 #: regularisation is stiff) at rtol 1e-8 gives <= 1e-7 in 0.3-0.4 s.
 DEFAULT_METHOD = EVENT_DRIVEN
 DEFAULT_SMOOTH_METHOD = "LSODA"
-DEFAULT_SMOOTH_RTOL = 1e-8
 DEFAULT_RTOL = 1e-6
 #: Default run length [units of tau = t sqrt(k2/m)] and output step.
 DEFAULT_T_END = 300.0

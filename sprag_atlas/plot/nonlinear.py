@@ -20,35 +20,19 @@ longer runs, more eps values).  Plot functions take a matplotlib Axes and return
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
-
-import matplotlib
-
-matplotlib.use("Agg")  # noqa: E402 - deterministic, display-free rendering
 
 import matplotlib as mpl
 import numpy as np
 
-from sprag_atlas.plot import maps
-from sprag_atlas.plot.spec import FigureSpec
-from sprag_atlas.simulate.friction import FrictionLaw
-from sprag_atlas.simulate.integrate import DEFAULT_SMOOTH_METHOD, EVENT_DRIVEN, IntegrationError, simulate
-from sprag_atlas.simulate.realise import linear_eigenvalues_1d, load_simulation_scene, parse_axis
-
-QUALITIES = ("test", "draft", "fine")
-
-
-def sweeps_dir() -> Path:
-    from sprag_atlas.plot.figures import sweeps_dir as _sweeps_dir
-
-    return _sweeps_dir()
-
-
-def _check_quality(quality: str) -> None:
-    if quality not in QUALITIES:
-        from sprag_atlas.errors import InputError
-
-        raise InputError("quality", f"must be one of {', '.join(QUALITIES)}; got {quality!r}")
+from ..simulate.friction import FrictionLaw
+from ..simulate.integrate import DEFAULT_SMOOTH_METHOD, EVENT_DRIVEN, IntegrationError, SimulationResult, simulate
+from ..simulate.realise import (Realisation, SimulationScene, linear_eigenvalues_1d, load_simulation_scene,
+                                parse_axis)
+from . import maps
+from .figures import sweeps_dir
+from .spec import FigureSpec, check_quality
 
 
 # ------------------------------------------------------------------ plot functions
@@ -167,8 +151,9 @@ def _run_options(scene, quality):
     return opts
 
 
+# ---------------------------------------------------------------- Fig. 14
 def _render_fig14(out: Path, quality: str) -> dict:
-    _check_quality(quality)
+    check_quality(quality)
     scene = _scene("fig14")
     real = scene.realise()
     num = {"test": 401, "draft": 2001, "fine": 8001}[quality]
@@ -184,50 +169,91 @@ def _render_fig14(out: Path, quality: str) -> dict:
             "decay_rate": real.law.decay_rate, "belt_speed": real.belt_speed, "mu0": real.mu0, "quality": quality}
 
 
+# ---------------------------------------------------------------- Figs. 15 and 16
+@dataclass(frozen=True)
+class TimeHistories:
+    """What Figs. 15 and 16 draw: the event-driven run and (except at "test") the smooth law's."""
+
+    realisation: Realisation
+    options: dict
+    event_driven: SimulationResult
+    smooth: SimulationResult | None  # the smooth law at the scene's alpha
+
+
+def _time_histories(name: str, quality: str) -> TimeHistories:
+    check_quality(quality)
+    scene = _scene(name)
+    real = scene.realise()
+    opts = _run_options(scene, quality)
+    opts["method"] = EVENT_DRIVEN
+    ev = simulate(real, **opts)
+    sm = None
+    if quality != "test":
+        try:
+            sm = simulate(real, **{**opts, "method": DEFAULT_SMOOTH_METHOD})
+        except IntegrationError:  # scipy's LSODA event location can fail; Radau is the robust fallback
+            sm = simulate(real, **{**opts, "method": "Radau"})
+    return TimeHistories(real, opts, ev, sm)
+
+
+def _draw_time_histories(runs: TimeHistories, case: str):
+    real, ev, sm = runs.realisation, runs.event_driven, runs.smooth
+    with mpl.rc_context(maps.STYLE):
+        fig = maps.new_figure(9.0, 3.8)
+        a, b = fig.subplots(1, 2, width_ratios=(1.0, 1.6))
+        plot_phase_plane(a, ev, label="event-driven (alpha -> inf)")
+        plot_velocity_history(b, ev, label="event-driven (alpha -> inf)")
+        if sm is not None:
+            label = f"Eq. 53, alpha = {real.law.alpha:g} ({sm.method})"
+            plot_phase_plane(a, sm, label=label, color="C1", lw=0.6)
+            plot_velocity_history(b, sm, label=label, color="C1", lw=0.6)
+        a.set_title("(a) phase plane")
+        cyc = ev.limit_cycle
+        text = (f"limit cycle: T = {cyc.period:.4g} s, stick {cyc.stick_fraction:.0%}" if cyc is not None
+                else ev.message if ev.status != "completed" else "no limit cycle yet")
+        b.set_title(f"(b) velocity; {text}")
+        b.legend(loc="lower right", fontsize="small")
+        fig.suptitle(f"Case {case}: (mu0, beta, sigma) = ({real.mu0:g}, {real.beta:g}, {real.sigma:g}), "
+                     f"eps = {real.eps:g} (theta = {real.theta_deg:.1f} deg)", fontsize="medium")
+    return fig
+
+
+def _time_history_parameters(runs: TimeHistories, quality: str) -> dict:
+    real, ev, opts = runs.realisation, runs.event_driven, runs.options
+    out_params = {"mu0": real.mu0, "beta": real.beta, "sigma": real.sigma, "eps": real.eps,
+                  "method": EVENT_DRIVEN, "rtol": opts.get("rtol"), "t_end": opts.get("t_end"),
+                  "status": ev.status, "quality": quality}
+    cyc = ev.limit_cycle
+    if cyc is not None:
+        out_params.update(period=cyc.period, amplitude=cyc.amplitude, stick_fraction=cyc.stick_fraction)
+    return out_params
+
+
 def _render_time_history(name: str, case: str):
     def render(out: Path, quality: str) -> dict:
-        _check_quality(quality)
-        scene = _scene(name)
-        real = scene.realise()
-        opts = _run_options(scene, quality)
-        opts["method"] = EVENT_DRIVEN
-        ev = simulate(real, **opts)
-        sm = None
-        if quality != "test":
-            try:
-                sm = simulate(real, **{**opts, "method": DEFAULT_SMOOTH_METHOD})
-            except IntegrationError:  # scipy's LSODA event location can fail; Radau is the robust fallback
-                sm = simulate(real, **{**opts, "method": "Radau"})
-        with mpl.rc_context(maps.STYLE):
-            fig = maps.new_figure(9.0, 3.8)
-            a, b = fig.subplots(1, 2, width_ratios=(1.0, 1.6))
-            plot_phase_plane(a, ev, label="event-driven (alpha -> inf)")
-            plot_velocity_history(b, ev, label="event-driven (alpha -> inf)")
-            if sm is not None:
-                label = f"Eq. 53, alpha = {real.law.alpha:g} ({sm.method})"
-                plot_phase_plane(a, sm, label=label, color="C1", lw=0.6)
-                plot_velocity_history(b, sm, label=label, color="C1", lw=0.6)
-            a.set_title("(a) phase plane")
-            cyc = ev.limit_cycle
-            text = (f"limit cycle: T = {cyc.period:.4g} s, stick {cyc.stick_fraction:.0%}" if cyc is not None
-                    else ev.message if ev.status != "completed" else "no limit cycle yet")
-            b.set_title(f"(b) velocity; {text}")
-            b.legend(loc="lower right", fontsize="small")
-            fig.suptitle(f"Case {case}: (mu0, beta, sigma) = ({real.mu0:g}, {real.beta:g}, {real.sigma:g}), "
-                         f"eps = {real.eps:g} (theta = {real.theta_deg:.1f} deg)", fontsize="medium")
-        maps.save_figure(fig, out)
-        out_params = {"mu0": real.mu0, "beta": real.beta, "sigma": real.sigma, "eps": real.eps,
-                      "method": EVENT_DRIVEN, "rtol": opts.get("rtol"), "t_end": opts.get("t_end"),
-                      "status": ev.status, "quality": quality}
-        if cyc is not None:
-            out_params.update(period=cyc.period, amplitude=cyc.amplitude, stick_fraction=cyc.stick_fraction)
-        return out_params
+        runs = _time_histories(name, quality)
+        maps.save_figure(_draw_time_histories(runs, case), out)
+        return _time_history_parameters(runs, quality)
 
     return render
 
 
-def _render_fig17(out: Path, quality: str) -> dict:
-    _check_quality(quality)
+# ---------------------------------------------------------------- Fig. 17
+@dataclass(frozen=True)
+class Spectrogram:
+    """What Fig. 17 draws: one velocity power spectrum per eps (rows NaN where a run failed)."""
+
+    scene: SimulationScene
+    eps_values: np.ndarray
+    frequency: np.ndarray  # [Hz]
+    power_db: np.ndarray  # (eps, frequency)
+    fundamentals: list  # the limit cycle's 1/period per eps [Hz], NaN without one
+    options: dict
+    t_end: float
+
+
+def _fig17_runs(quality: str) -> Spectrogram:
+    check_quality(quality)
     scene = _scene("fig17")
     (axis, spec), = scene.axes.items()
     eps_values = parse_axis(axis, spec)
@@ -257,6 +283,11 @@ def _render_fig17(out: Path, quality: str) -> dict:
     if freq is None:
         raise RuntimeError("fig17: no run of the eps set reached a limit cycle")
     power = np.vstack([c if c is not None else np.full(freq.size, np.nan) for c in columns])
+    return Spectrogram(scene, eps_values, freq, power, fundamentals, opts, t_end)
+
+
+def _draw_fig17(runs: Spectrogram):
+    eps_values, freq, power, scene = runs.eps_values, runs.frequency, runs.power_db, runs.scene
     fmax = 1.2
     keep = freq <= fmax
     with mpl.rc_context(maps.STYLE):
@@ -264,7 +295,7 @@ def _render_fig17(out: Path, quality: str) -> dict:
         ax = fig.add_subplot()
         (mesh,) = plot_spectrogram(ax, eps_values, freq[keep], power[:, keep])
         fig.colorbar(mesh, ax=ax, label="velocity power [dB, per run]")
-        ax.plot(eps_values, fundamentals, "o", color="C2", ms=3, label="limit cycle 1/T")
+        ax.plot(eps_values, runs.fundamentals, "o", color="C2", ms=3, label="limit cycle 1/T")
         real0 = scene.realise(eps=float(eps_values[0]))
         ax.set_ylim(0.0, fmax)
         # the Case II / V boundary: where Im(lambda) leaves 0 (sign change of the discriminant of Eq. 38)
@@ -278,10 +309,17 @@ def _render_fig17(out: Path, quality: str) -> dict:
         ax.set_title(f"(mu0, beta, sigma) = ({real0.mu0:g}, {real0.beta:g}, {real0.sigma:g}); "
                      f"Case II | V boundary: {where or 'none in range'}", fontsize="medium")
         ax.legend(loc="upper left", fontsize="small")
+    return fig, real0
+
+
+def _render_fig17(out: Path, quality: str) -> dict:
+    runs = _fig17_runs(quality)
+    fig, real0 = _draw_fig17(runs)
     maps.save_figure(fig, out)
+    eps_values = runs.eps_values
     return {"mu0": real0.mu0, "beta": real0.beta, "sigma": real0.sigma,
-            "eps": f"{eps_values[0]:.4g} to {eps_values[-1]:.4g}, {eps_values.size} runs", "method": opts.get("method"),
-            "t_end": t_end, "quality": quality}
+            "eps": f"{eps_values[0]:.4g} to {eps_values[-1]:.4g}, {eps_values.size} runs",
+            "method": runs.options.get("method"), "t_end": runs.t_end, "quality": quality}
 
 
 FIGURES: dict[str, FigureSpec] = {

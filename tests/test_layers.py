@@ -1,0 +1,144 @@
+"""The package's layers: imports point one way, and no module sets process-wide state.
+
+    models <- scenes <- engine / simulate <- store <- plot <- cli
+
+Read from the sources (every ``import``, at module level or inside a function), so a
+lazy import cannot hide an upward dependency; and checked again at run time in a fresh
+interpreter, where importing a lower layer must not load a higher one or matplotlib.
+"""
+
+import ast
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import sprag_atlas
+
+PACKAGE = Path(sprag_atlas.__file__).resolve().parent
+
+#: CLI glue that lives beside its layer (typer, registered by sprag_atlas.cli)
+COMMANDS = {"sprag_atlas.simulate.commands", "sprag_atlas.plot.commands"}
+ABOVE_PLOT = ("sprag_atlas.cli", *sorted(COMMANDS))
+#: what the physics layers may not import, beyond the package's upper layers
+DRAWING_AND_CLI = ("matplotlib", "typer", "click")
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every module ``path`` imports, absolute (relative imports resolved), with the
+    names of ``from X import name`` as ``X.name`` too (it may be a submodule)."""
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module
+            found.add(module)
+            found.update(f"{module}.{alias.name}" for alias in node.names)
+    return found
+
+
+SOURCES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _under(module: str, *prefixes: str) -> bool:
+    return any(module == p or module.startswith(p + ".") for p in prefixes)
+
+
+def _offending(modules, forbidden):
+    return {m: sorted(i for i in _imports(SOURCES[m]) if _under(i, *forbidden)) for m in modules
+            if any(_under(i, *forbidden) for i in _imports(SOURCES[m]))}
+
+
+def test_the_sources_were_found():
+    assert {"sprag_atlas.cli", "sprag_atlas.engine", "sprag_atlas.models", "sprag_atlas.plot.maps",
+            "sprag_atlas.plot.nonlinear", "sprag_atlas.simulate.integrate", "sprag_atlas.store"} <= set(SOURCES)
+    # the resolution of relative imports, on a module known to use them
+    assert {"sprag_atlas.plot.maps", "sprag_atlas.simulate.integrate"} <= _imports(SOURCES["sprag_atlas.plot.nonlinear"])
+
+
+def test_lower_layers_import_neither_plot_nor_cli():
+    lower = [m for m in SOURCES if not _under(m, "sprag_atlas.plot", "sprag_atlas.cli") and m not in COMMANDS
+             and m != "sprag_atlas"]
+    assert "sprag_atlas.simulate.realise" in lower and "sprag_atlas.store" in lower
+    assert _offending(lower, ("sprag_atlas.plot", *ABOVE_PLOT)) == {}
+
+
+def test_plot_never_imports_the_cli():
+    plot = [m for m in SOURCES if _under(m, "sprag_atlas.plot") and m not in COMMANDS]
+    assert "sprag_atlas.plot.nonlinear" in plot and "sprag_atlas.plot.gallery" in plot
+    assert _offending(plot, ABOVE_PLOT) == {}
+
+
+def test_physics_layers_draw_nothing_and_parse_no_command_line():
+    physics = [m for m in SOURCES if _under(m, "sprag_atlas.models", "sprag_atlas.simulate") and m not in COMMANDS]
+    assert {"sprag_atlas.simulate.friction", "sprag_atlas.simulate.realise", "sprag_atlas.simulate.integrate",
+            "sprag_atlas.models.one_dof"} <= set(physics)
+    assert _offending(physics, DRAWING_AND_CLI) == {}
+    # the paper's models: no engine, store, scenes, simulations or files above them
+    models = [m for m in SOURCES if _under(m, "sprag_atlas.models")]
+    assert _offending(models, ("sprag_atlas.scenes", "sprag_atlas.engine", "sprag_atlas.store", "sprag_atlas.plan",
+                               "sprag_atlas.api", "sprag_atlas.simulate", "sprag_atlas.outputs", "dask", "xarray",
+                               "netCDF4")) == {}
+
+
+def _python(code: str, **env) -> dict:
+    """Run ``code`` in a fresh interpreter; it prints one JSON object as its last line."""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, **env}, cwd=str(PACKAGE.parent))
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.timeout(300)
+def test_importing_a_lower_layer_loads_no_higher_one():
+    out = _python(
+        "import json, sys\n"
+        "import sprag_atlas.models, sprag_atlas.scenes, sprag_atlas.engine, sprag_atlas.store\n"
+        "import sprag_atlas.simulate, sprag_atlas.simulate.integrate, sprag_atlas.api\n"
+        "print(json.dumps(sorted(m for m in sys.modules if m.split('.')[0] in ('matplotlib', 'typer')\n"
+        "                        or m.startswith(('sprag_atlas.plot', 'sprag_atlas.cli', 'sprag_atlas.simulate.commands')))))\n"
+    )
+    assert out == []
+
+
+@pytest.mark.timeout(300)
+def test_importing_and_rendering_leave_the_users_backend_alone(tmp_path):
+    # A notebook or GUI user's backend: "svg" stands in for it (headless, not Agg). Before,
+    # importing plot/figures.py or simulate/figures.py ran matplotlib.use("Agg").
+    out = _python(
+        "import json, sys\n"
+        "import matplotlib\n"
+        "calls = []\n"
+        "matplotlib.use = lambda *a, **k: calls.append(a)\n"
+        "import sprag_atlas.plot, sprag_atlas.plot.maps, sprag_atlas.plot.figures, sprag_atlas.plot.nonlinear\n"
+        "import sprag_atlas.plot.gallery, sprag_atlas.plot.commands, sprag_atlas.cli\n"
+        "after_import = matplotlib.get_backend()\n"
+        "from sprag_atlas.plot.nonlinear import FIGURES\n"
+        f"FIGURES['fig14'].render({str(tmp_path / 'fig14.png')!r}, 'test')\n"
+        "print(json.dumps({'calls': calls, 'after_import': after_import, 'after_render': matplotlib.get_backend(),\n"
+        "                  'pyplot': 'matplotlib.pyplot' in sys.modules}))\n",
+        MPLBACKEND="svg",
+    )
+    assert out == {"calls": [], "after_import": "svg", "after_render": "svg", "pyplot": False}
+    # and the image is the one drawn under any other backend (here, this process's)
+    from sprag_atlas.plot.nonlinear import FIGURES
+
+    FIGURES["fig14"].render(tmp_path / "here.png", "test")
+    assert (tmp_path / "fig14.png").read_bytes() == (tmp_path / "here.png").read_bytes()
