@@ -142,3 +142,28 @@ def test_importing_and_rendering_leave_the_users_backend_alone(tmp_path):
 
     FIGURES["fig14"].render(tmp_path / "here.png", "test")
     assert (tmp_path / "fig14.png").read_bytes() == (tmp_path / "here.png").read_bytes()
+
+
+def test_the_simulate_command_leaves_bad_input_to_the_package_handler(tmp_path):
+    # registered on a bare Typer app, the command raises InputError (as plot/figure/atlas
+    # do); the one line and exit code 2 come from sprag_atlas.cli's handler alone
+    import typer
+    from typer.testing import CliRunner
+
+    from sprag_atlas.cli import app as package_app
+    from sprag_atlas.errors import InputError
+    from sprag_atlas.simulate.commands import register
+
+    bare = typer.Typer()
+    register(bare)
+
+    @bare.callback()
+    def _root():
+        pass
+
+    args = ["simulate", "--eps", "0.5", "--model", "3d", "-o", str(tmp_path / "bad.nc")]
+    res = CliRunner().invoke(bare, args)
+    assert isinstance(res.exception, InputError) and res.exception.field == "model"
+    res = CliRunner().invoke(package_app, args)
+    assert res.exit_code == 2 and res.output == "error: model: must be 1d or 2d, got '3d'\n"
+    assert list(tmp_path.iterdir()) == []

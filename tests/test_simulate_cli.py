@@ -5,23 +5,16 @@ import pathlib
 
 import numpy as np
 import pytest
-import typer
 import xarray as xr
 from typer.testing import CliRunner
-
-from sprag_atlas.simulate.commands import register
 
 SWEEPS = pathlib.Path(__file__).resolve().parents[1] / "sweeps"
 
 
 @pytest.fixture(scope="module")
 def app():
-    app = typer.Typer()
-    register(app)
-
-    @app.callback()
-    def _root():  # keep "simulate" a subcommand, as in the package's app
-        pass
+    # the package's app: "simulate" as registered by sprag_atlas.cli, with its one-line errors
+    from sprag_atlas.cli import app
 
     return app
 

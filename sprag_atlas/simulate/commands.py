@@ -1,6 +1,10 @@
 """The ``simulate`` command: parse, call, report. No physics here.
 
-``register(app)`` adds it to a Typer app (the package's ``sprag-atlas``).
+CLI glue (it is the one module of ``simulate/`` that imports typer): ``register(app)``
+adds the command to a Typer app, and :mod:`sprag_atlas.cli` registers it on the
+package's ``sprag-atlas``.  Bad input raises :class:`~sprag_atlas.errors.InputError`,
+which the package's app turns into one line ``error: <field>: <message>`` and exit 2;
+a failed integration is reported here as ``error: integration: ...``, exit 1.
 """
 
 from __future__ import annotations
@@ -19,7 +23,6 @@ from sprag_atlas.simulate.realise import SimulationScene, load_simulation_scene
 from sprag_atlas.simulate.store import check_target, history_line, write_simulation
 
 EXIT_INTEGRATION_FAILED = 1
-EXIT_BAD_INPUT = 2
 
 _HELP = """Integrate the nonlinear 1-DOF (Eq. 5) or 2-DOF (Eqs. 24-25) model from a small
 perturbation of steady sliding, and write the time series to NetCDF.
@@ -112,115 +115,121 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, pr
     return real, result
 
 
+def simulate(
+    scene_path: Optional[Path] = typer.Argument(None, metavar="[SCENE]", help="A simulation scene (TOML)."),
+    output: Path = typer.Option(..., "-o", "--output", help="The NetCDF file to write."),
+    model: Optional[str] = typer.Option(None, "--model", help="1d (Eq. 5) or 2d (Eqs. 24-25)."),
+    eps: Optional[float] = typer.Option(None, "--eps", help="Sprag parameter eps = 1 - mu0 tan(theta)."),
+    theta: Optional[float] = typer.Option(None, "--theta", help="Inclination angle [deg], 0 < theta < 180."),
+    mu0: Optional[float] = typer.Option(None, "--mu0", help="Friction coefficient at steady sliding."),
+    sigma: Optional[float] = typer.Option(None, "--sigma", help="Stiffness ratio k2/k > 0."),
+    beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
+    gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help="Run length in tau = t sqrt(k2/m) [default 300]."),
+    method: Optional[str] = typer.Option(
+        None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default {integrate.DEFAULT_METHOD}]."
+    ),
+    rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default {integrate.DEFAULT_RTOL:g}]."),
+    perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
+    output_step: Optional[float] = typer.Option(None, "--output-step", help="Sampling step in tau [default 0.05]."),
+    max_steps: Optional[str] = typer.Option(
+        None, "--max-steps", metavar="N", help=f"Step budget (scene key max_steps): a run that needs more ends with "
+        f"one error line, exit 2 [default {integrate.DEFAULT_MAX_STEPS}]."
+    ),
+    max_samples: Optional[str] = typer.Option(
+        None, "--max-samples", metavar="N", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
+        f"(scene key max_samples) [default {integrate.DEFAULT_MAX_SAMPLES}]."
+    ),
+    alpha: Optional[float] = typer.Option(None, "--alpha", help="Eq. 53's regularisation rate [s/m] [default 100]."),
+    decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
+    mu_static: Optional[float] = typer.Option(None, "--mu-static", help="mu_s of Eq. 53 (default: scaled to mu0)."),
+    mu_kinetic: Optional[float] = typer.Option(None, "--mu-kinetic", help="mu_k of Eq. 53 (default: scaled to mu0)."),
+    belt_speed: Optional[float] = typer.Option(None, "--belt-speed", help="V [m/s] (default 1/decay_rate)."),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
+    as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
+) -> None:
+    target = check_target(output, overwrite, inputs=(scene_path,))
+    scene = _scene(scene_path, model)
+    if eps is not None and theta is not None:
+        raise InputError("eps", "give exactly one of --eps and --theta")
+    point = _floats(eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma)
+    law = _floats(alpha=alpha, decay_rate=decay_rate, mu_static=mu_static, mu_kinetic=mu_kinetic,
+                  belt_speed=belt_speed)
+    run = {**_floats(t_end=t_end), **({} if method is None else {"method": method}),
+           **_floats(rtol=rtol, perturbation=perturbation, output_step=output_step),
+           **{k: _count_or_none(k, v) for k, v in (("max_steps", max_steps), ("max_samples", max_samples))
+              if v is not None}}
+    try:
+        real, result = run_simulation(scene, point, law, run, progress=True)
+    except integrate.IntegrationError as exc:
+        typer.echo(f"error: integration: {' '.join(str(exc).split())}", err=True)
+        raise typer.Exit(EXIT_INTEGRATION_FAILED)
+    write_simulation(result, target, overwrite=overwrite, scene_text=scene.text or scene.to_toml(),
+                     history=history_line())
+    report = _report(target, real, result)
+    if as_json:
+        typer.echo(json.dumps(report, indent=2, default=float))
+        return
+    _print_report(target, real, result, report)
+    if result.status != integrate.STATUS_COMPLETED:
+        typer.echo(f"warning: {result.message}", err=True)
+
+
+def _scene(scene_path: Optional[Path], model: Optional[str]) -> SimulationScene:
+    """The scene file's scene (or the defaults), with ``--model`` on top."""
+    scene = load_simulation_scene(scene_path) if scene_path is not None else SimulationScene()
+    if model is not None:
+        if model not in ("1d", "2d"):
+            raise InputError("model", f"must be 1d or 2d, got {model!r}")
+        scene.model = model
+    return scene
+
+
+def _floats(**values: Optional[float]) -> dict[str, float]:
+    """The given flags (those not None) as finite floats, checked in order."""
+    return {k: _float_or_none(k, v) for k, v in values.items() if v is not None}
+
+
+def _report(target: Path, real, result) -> dict:
+    """What ``--json`` prints: the run, its realisation and its limit cycle."""
+    cycle = result.limit_cycle
+    return {
+        "output": str(target),
+        "status": result.status,
+        "message": result.message,
+        "method": result.method,
+        "rtol": result.rtol,
+        "stop_time": result.stop_time,
+        "linear_growth_rate": float(result.linear_eigenvalues[0].real),
+        "linear_frequency": float(abs(result.linear_eigenvalues[0].imag)),
+        "realisation": {k.removeprefix("realisation_"): v for k, v in real.to_attrs().items()},
+        "limit_cycle": None if cycle is None else cycle.to_attrs(),
+        "stick_fraction_total": result.stick_fraction_total,
+        "cpu_time": result.cpu_time,
+        "steps": result.steps,
+    }
+
+
+def _print_report(target: Path, real, result, report: dict) -> None:
+    typer.echo(f"wrote {target}: {result.time.size} samples to t = {result.stop_time:.6g} s, "
+               f"method {result.method}, rtol {result.rtol:g}")
+    typer.echo(f"  realisation: m = {real.mass:g} kg, k = {real.inclined_stiffness:.6g} N/m, k2 = "
+               f"{real.lateral_stiffness:g} N/m, L = {real.preload:.6g} N, V = {real.belt_speed:.6g} m/s, "
+               f"mu_s = {real.law.mu_static:.6g}, mu_k = {real.law.mu_kinetic:.6g}, alpha = {real.law.alpha:g} s/m, "
+               f"decay_rate = {real.law.decay_rate:g} s/m ({real.branch} branch); "
+               f"mu(V) - mu0 = {real.friction_error:.2g}, beta error = {real.beta_error:.2g}")
+    typer.echo(f"  linear growth rate {report['linear_growth_rate']:.6g} /tau, frequency "
+               f"{report['linear_frequency']:.6g} rad/tau")
+    cycle = result.limit_cycle
+    if cycle is not None:
+        typer.echo(f"  limit cycle: period {cycle.period:.6g} s, amplitude {cycle.amplitude:.6g} m, "
+                   f"stick fraction {cycle.stick_fraction:.4g}")
+    else:
+        typer.echo("  no limit cycle detected")
+
+
 def register(app: typer.Typer) -> None:
-    """Add the ``simulate`` command to ``app``."""
-
-    @app.command(help=_HELP, short_help="Integrate the nonlinear model at one point: stick-slip, limit cycles.")
-    def simulate(
-        scene_path: Optional[Path] = typer.Argument(None, metavar="[SCENE]", help="A simulation scene (TOML)."),
-        output: Path = typer.Option(..., "-o", "--output", help="The NetCDF file to write."),
-        model: Optional[str] = typer.Option(None, "--model", help="1d (Eq. 5) or 2d (Eqs. 24-25)."),
-        eps: Optional[float] = typer.Option(None, "--eps", help="Sprag parameter eps = 1 - mu0 tan(theta)."),
-        theta: Optional[float] = typer.Option(None, "--theta", help="Inclination angle [deg], 0 < theta < 180."),
-        mu0: Optional[float] = typer.Option(None, "--mu0", help="Friction coefficient at steady sliding."),
-        sigma: Optional[float] = typer.Option(None, "--sigma", help="Stiffness ratio k2/k > 0."),
-        beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
-        gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
-        t_end: Optional[float] = typer.Option(None, "--t-end", help="Run length in tau = t sqrt(k2/m) [default 300]."),
-        method: Optional[str] = typer.Option(
-            None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default {integrate.DEFAULT_METHOD}]."
-        ),
-        rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default {integrate.DEFAULT_RTOL:g}]."),
-        perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
-        output_step: Optional[float] = typer.Option(None, "--output-step", help="Sampling step in tau [default 0.05]."),
-        max_steps: Optional[str] = typer.Option(
-            None, "--max-steps", metavar="N", help=f"Step budget (scene key max_steps): a run that needs more ends with "
-            f"one error line, exit 2 [default {integrate.DEFAULT_MAX_STEPS}]."
-        ),
-        max_samples: Optional[str] = typer.Option(
-            None, "--max-samples", metavar="N", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
-            f"(scene key max_samples) [default {integrate.DEFAULT_MAX_SAMPLES}]."
-        ),
-        alpha: Optional[float] = typer.Option(None, "--alpha", help="Eq. 53's regularisation rate [s/m] [default 100]."),
-        decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
-        mu_static: Optional[float] = typer.Option(None, "--mu-static", help="mu_s of Eq. 53 (default: scaled to mu0)."),
-        mu_kinetic: Optional[float] = typer.Option(None, "--mu-kinetic", help="mu_k of Eq. 53 (default: scaled to mu0)."),
-        belt_speed: Optional[float] = typer.Option(None, "--belt-speed", help="V [m/s] (default 1/decay_rate)."),
-        overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
-        as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
-    ) -> None:
-        try:
-            _simulate(**locals())
-        except InputError as exc:  # one line, exit 2, nothing written (also outside the package's app)
-            typer.echo(f"error: {exc.field}: {' '.join(exc.message.split())}", err=True)
-            raise typer.Exit(EXIT_BAD_INPUT)
-
-
-def _simulate(*, scene_path, output, model, eps, theta, mu0, sigma, beta, gamma, t_end, method, rtol, perturbation,
-              output_step, max_steps, max_samples, alpha, decay_rate, mu_static, mu_kinetic, belt_speed, overwrite,
-              as_json) -> None:
-    if True:
-        target = check_target(output, overwrite, inputs=(scene_path,))
-        scene = load_simulation_scene(scene_path) if scene_path is not None else SimulationScene()
-        if model is not None:
-            if model not in ("1d", "2d"):
-                raise InputError("model", f"must be 1d or 2d, got {model!r}")
-            scene.model = model
-        if eps is not None and theta is not None:
-            raise InputError("eps", "give exactly one of --eps and --theta")
-        point = {k: _float_or_none(k, v) for k, v in
-                 (("eps", eps), ("theta", theta), ("mu0", mu0), ("sigma", sigma), ("beta", beta), ("gamma", gamma))
-                 if v is not None}
-        law = {k: _float_or_none(k, v) for k, v in
-               (("alpha", alpha), ("decay_rate", decay_rate), ("mu_static", mu_static), ("mu_kinetic", mu_kinetic),
-                ("belt_speed", belt_speed)) if v is not None}
-        run = {k: v for k, v in (("t_end", t_end), ("method", method), ("rtol", rtol),
-                                 ("perturbation", perturbation), ("output_step", output_step)) if v is not None}
-        for k in ("t_end", "rtol", "perturbation", "output_step"):
-            if k in run:
-                run[k] = _float_or_none(k, run[k])
-        for k, v in (("max_steps", max_steps), ("max_samples", max_samples)):
-            if v is not None:
-                run[k] = _count_or_none(k, v)
-        try:
-            real, result = run_simulation(scene, point, law, run, progress=True)
-        except integrate.IntegrationError as exc:
-            typer.echo(f"error: integration: {' '.join(str(exc).split())}", err=True)
-            raise typer.Exit(EXIT_INTEGRATION_FAILED)
-        write_simulation(result, target, overwrite=overwrite, scene_text=scene.text or scene.to_toml(),
-                         history=history_line())
-        cycle = result.limit_cycle
-        report = {
-            "output": str(target),
-            "status": result.status,
-            "message": result.message,
-            "method": result.method,
-            "rtol": result.rtol,
-            "stop_time": result.stop_time,
-            "linear_growth_rate": float(result.linear_eigenvalues[0].real),
-            "linear_frequency": float(abs(result.linear_eigenvalues[0].imag)),
-            "realisation": {k.removeprefix("realisation_"): v for k, v in real.to_attrs().items()},
-            "limit_cycle": None if cycle is None else cycle.to_attrs(),
-            "stick_fraction_total": result.stick_fraction_total,
-            "cpu_time": result.cpu_time,
-            "steps": result.steps,
-        }
-        if as_json:
-            typer.echo(json.dumps(report, indent=2, default=float))
-            return
-        typer.echo(f"wrote {target}: {result.time.size} samples to t = {result.stop_time:.6g} s, "
-                   f"method {result.method}, rtol {result.rtol:g}")
-        typer.echo(f"  realisation: m = {real.mass:g} kg, k = {real.inclined_stiffness:.6g} N/m, k2 = "
-                   f"{real.lateral_stiffness:g} N/m, L = {real.preload:.6g} N, V = {real.belt_speed:.6g} m/s, "
-                   f"mu_s = {real.law.mu_static:.6g}, mu_k = {real.law.mu_kinetic:.6g}, alpha = {real.law.alpha:g} s/m, "
-                   f"decay_rate = {real.law.decay_rate:g} s/m ({real.branch} branch); "
-                   f"mu(V) - mu0 = {real.friction_error:.2g}, beta error = {real.beta_error:.2g}")
-        typer.echo(f"  linear growth rate {report['linear_growth_rate']:.6g} /tau, frequency "
-                   f"{report['linear_frequency']:.6g} rad/tau")
-        if cycle is not None:
-            typer.echo(f"  limit cycle: period {cycle.period:.6g} s, amplitude {cycle.amplitude:.6g} m, "
-                       f"stick fraction {cycle.stick_fraction:.4g}")
-        else:
-            typer.echo("  no limit cycle detected")
-        if result.status != integrate.STATUS_COMPLETED:
-            typer.echo(f"warning: {result.message}", err=True)
+    """Add the ``simulate`` command to ``app`` (its bad input raises InputError: give ``app``
+    the package's one-line handler, as :mod:`sprag_atlas.cli` does)."""
+    app.command("simulate", help=_HELP,
+                short_help="Integrate the nonlinear model at one point: stick-slip, limit cycles.")(simulate)
