@@ -107,6 +107,14 @@ def _python(code: str, **env) -> dict:
 
 
 @pytest.mark.timeout(300)
+def test_every_module_imports():
+    # every source file, in a fresh interpreter (none still names the old simulate.figures)
+    code = ("import importlib, json\n"
+            f"print(json.dumps([importlib.import_module(n).__name__ for n in {sorted(SOURCES)!r}]))\n")
+    assert _python(code) == sorted(SOURCES)
+
+
+@pytest.mark.timeout(300)
 def test_importing_a_lower_layer_loads_no_higher_one():
     out = _python(
         "import json, sys\n"
