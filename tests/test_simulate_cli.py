@@ -5,23 +5,16 @@ import pathlib
 
 import numpy as np
 import pytest
-import typer
 import xarray as xr
 from typer.testing import CliRunner
-
-from sprag_atlas.simulate.commands import register
 
 SWEEPS = pathlib.Path(__file__).resolve().parents[1] / "sweeps"
 
 
 @pytest.fixture(scope="module")
 def app():
-    app = typer.Typer()
-    register(app)
-
-    @app.callback()
-    def _root():  # keep "simulate" a subcommand, as in the package's app
-        pass
+    # the package's app: "simulate" as registered by sprag_atlas.cli, with its one-line errors
+    from sprag_atlas.cli import app
 
     return app
 
@@ -138,7 +131,7 @@ def test_bad_scene(app, tmp_path):
 
 def test_figures_render_at_test_quality(tmp_path):
     # the nonlinear figures (Figs. 14-17) at quality "test": written, and deterministic
-    from sprag_atlas.simulate.figures import FIGURES
+    from sprag_atlas.plot.nonlinear import FIGURES
 
     assert sorted(FIGURES) == ["fig14", "fig15", "fig16", "fig17"]
     params = {}
