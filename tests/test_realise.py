@@ -185,3 +185,61 @@ def test_a_scene_axis_is_bounded_before_it_is_built(tmp_path):
     assert err.value.field == "eps" and f"at most {MAX_AXIS_VALUES} values" in err.value.message
     scene.write_text(f'name = "s"\n[fixed]\nbeta = -0.1\n[axes]\neps = "0:1:{MAX_AXIS_VALUES}"\n')
     assert load_simulation_scene(scene).axes == {"eps": f"0:1:{MAX_AXIS_VALUES}"}
+
+
+# ------------------------------------------------------------ issue 11: one eps <-> theta conversion
+def test_theta_near_90_degrees_keeps_full_accuracy():
+    # before: cos(radians(theta)) at theta = 90 - 2^-30 deg had a relative error of 1.9e-6
+    # (radians(theta) is rounded near pi/2); now the angle is reduced exactly first
+    # (sprag_atlas.models.geometry.trig_from_theta).  Reference: cos(90 - d) = sin(d) and
+    # tan(90 - d) = 1/tan(d), for the exactly representable d = 2^-30 deg, where sin and tan
+    # of the small radian value are accurate to an ulp or two.
+    d = 2.0**-30
+    theta = 90.0 - d
+    assert 90.0 - theta == d  # exact
+    r = realise(mu0=0.7, beta=-0.5, sigma=0.3, theta=theta)
+    assert math.isclose(r.cos_theta, math.sin(math.radians(d)), rel_tol=1e-14)
+    assert math.isclose(r.delta, math.sin(math.radians(d)) ** 2 / 0.3, rel_tol=1e-14)
+    assert math.isclose(r.eps, 1.0 - 0.7 / math.tan(math.radians(d)), rel_tol=1e-14)
+
+
+@pytest.mark.parametrize("eps", [0.9, 0.4, 2.0, -2.0, 0.99, 1.7, 0.8, 1.2])
+def test_eps_and_theta_go_through_the_atlas_geometry(eps):
+    # the realisation's angle is the one the atlas's kernels use at the same point
+    from sprag_atlas.models.geometry import eps_from_theta, theta_from_eps, trig_from_eps, trig_from_theta
+
+    r = realise(mu0=0.7, beta=-0.5, sigma=0.3, eps=eps)
+    c, s = trig_from_eps(eps, 0.7)
+    assert (r.cos_theta, r.sin_theta) in ((c, s), (-c, -s)) and r.sin_theta >= 0.0
+    assert r.theta_deg == theta_from_eps(eps, 0.7)
+    t = realise(mu0=0.7, beta=-0.5, sigma=0.3, theta=r.theta_deg)
+    c, s = trig_from_theta(r.theta_deg)
+    assert (t.cos_theta, t.sin_theta) in ((c, s), (-c, -s)) and t.sin_theta >= 0.0
+    assert t.eps == eps_from_theta(r.theta_deg, 0.7)
+
+
+# ---------------------------------------------------- issue 11: the scene written back is valid TOML
+@pytest.mark.parametrize("text", ['say "hi"', "back\\slash \\n not a newline", "two\nlines\r\n", "'single' \"\"\" ''' #",
+                                  "tab\tand unicode θ ε µ", "\\"])
+def test_to_toml_round_trips_any_string(tmp_path, text):
+    # before: name = "{name}" with no escaping: a quote or backslash gave invalid TOML or
+    # another string, a newline broke the line
+    from sprag_atlas.simulate.realise import SimulationScene
+
+    scene = SimulationScene(name=text, title=text + " title", description=text + " description", model="2d",
+                            point={"mu0": 0.7, "eps": 2.0, "gamma": 1.0}, axes={"beta": "-0.5:-0.1:3"},
+                            law={"alpha": 300.0, "belt_speed": 1.5},
+                            run={"method": "LSODA", "rtol": 1e-8, "max_steps": 1000})
+    path = tmp_path / "scene.toml"
+    path.write_text(scene.to_toml())
+    back = load_simulation_scene(path)
+    assert (back.name, back.title, back.description, back.model) == (scene.name, scene.title, scene.description, "2d")
+    assert (back.point, back.axes, back.law, back.run) == (scene.point, scene.axes, scene.law, scene.run)
+
+
+def test_to_toml_of_a_command_line_run_is_unchanged():
+    # the scene attribute of a run without a scene file (byte for byte what it was)
+    from sprag_atlas.simulate.realise import SimulationScene
+
+    scene = SimulationScene(model="2d", point={"eps": 2.0, "beta": -0.3, "gamma": 1.0})
+    assert scene.to_toml() == 'name = "simulation"\nmodel = "2d"\n\n[fixed]\neps = 2.0\nbeta = -0.3\ngamma = 1.0\n'

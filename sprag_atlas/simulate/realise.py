@@ -44,9 +44,11 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import tomli_w
 from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.models.geometry import eps_from_theta, theta_from_eps, trig_from_eps, trig_from_theta
 from sprag_atlas.scenes import check_values, parse_values
 from sprag_atlas.simulate.friction import FrictionLaw
 
@@ -209,25 +211,240 @@ def _solve_on_branch(law: FrictionLaw, mu0: float, beta: float) -> tuple[float, 
     return peak, "peak"
 
 
-def realise(
-    *,
-    mu0: float,
-    beta: float,
-    sigma: float,
-    eps: float | None = None,
-    theta: float | None = None,
-    gamma: float | None = None,
-    model: str = "1d",
-    mass: float = 1.0,
-    lateral_stiffness: float = 1.0,
-    mu_static: float | None = None,
-    mu_kinetic: float | None = None,
-    alpha: float = DEFAULT_ALPHA,
-    decay_rate: float = DEFAULT_DECAY_RATE,
-    kinetic_ratio: float = DEFAULT_KINETIC_RATIO,
-    belt_speed: float | None = None,
-    preload: float = 1.0,
-) -> Realisation:
+# ------------------------------------------------------------ the phases of realise()
+@dataclass(frozen=True)
+class _Inputs:
+    """The checked atlas coordinates and free choices of :func:`realise`."""
+
+    model: str
+    mu0: float
+    beta: float
+    sigma: float
+    gamma: float | None
+    mass: float  # m [kg]
+    lateral_stiffness: float  # k2 [N/m]
+    alpha: float
+    decay_rate: float
+    kinetic_ratio: float
+
+
+def _check_inputs(model, mu0, beta, sigma, gamma, mass, lateral_stiffness, alpha, decay_rate,
+                  kinetic_ratio) -> _Inputs:
+    """Each value checked (finite, of the right sign, in the supported range), in this order."""
+    if model not in ("1d", "2d"):
+        raise InputError("model", f"must be '1d' or '2d', got {model!r}")
+    mu0 = _finite("mu0", mu0, positive=True)
+    beta = _finite("beta", beta)
+    sigma = _finite("sigma", sigma, positive=True)
+    _check_range("beta", beta)
+    _check_range("sigma", sigma)
+    mass = _finite("mass", mass, positive=True)
+    k2 = _finite("lateral_stiffness", lateral_stiffness, positive=True)
+    alpha = _finite("alpha", alpha, positive=True)
+    decay_rate = _finite("decay_rate", decay_rate, positive=True)
+    kinetic_ratio = _finite("kinetic_ratio", kinetic_ratio, positive=True)
+    if model == "2d":
+        if gamma is None:
+            raise InputError("gamma", "the 2-DOF model needs gamma = kc/k > 0")
+        gamma = _finite("gamma", gamma, positive=True)
+        _check_range("gamma", gamma)
+    elif gamma is not None:
+        raise InputError("gamma", "gamma applies to the 2-DOF model only (use --model 2d)")
+    return _Inputs(model, mu0, beta, sigma, gamma, mass, k2, alpha, decay_rate, kinetic_ratio)
+
+
+@dataclass(frozen=True)
+class _Geometry:
+    """The inclination, from eps or theta through :mod:`sprag_atlas.models.geometry`."""
+
+    eps: float
+    theta_deg: float  # in (0, 180)
+    cos_theta: float
+    sin_theta: float  # >= 0
+    mu0: float
+
+    @property
+    def eps_cos2(self) -> float:
+        """eps cos^2 = cos^2 - mu0 sin cos, finite at theta = 90 deg."""
+        c, s = self.cos_theta, self.sin_theta
+        return c * c - self.mu0 * (s * c)
+
+
+def _geometry(mu0: float, eps, theta) -> _Geometry:
+    """eps and theta, one from the other, and (cos, sin) of theta in [0, 180) deg (Eq. 12).
+
+    From theta the angle is reduced exactly before the conversion to radians
+    (:func:`~sprag_atlas.models.geometry.trig_from_theta`), so that cos stays accurate
+    near 90 deg, where ``cos(radians(theta))`` is not.
+    """
+    if (eps is None) == (theta is None):
+        raise InputError("eps", "give exactly one of eps and theta")
+    if eps is not None:
+        eps = _finite("eps", eps)
+        c, s = trig_from_eps(eps, mu0)
+        theta_deg = theta_from_eps(eps, mu0)
+    else:
+        theta_deg = _finite("theta", theta)
+        if not (0.0 < theta_deg < 180.0):
+            raise InputError("theta", f"must be in (0, 180) degrees, got {theta_deg!r}")
+        c, s = trig_from_theta(theta_deg)
+        eps = eps_from_theta(theta_deg, mu0)
+    if s < 0.0:  # the same line (theta mod 180 is what matters), taken with theta in [0, 180)
+        c, s = -c, -s
+    return _Geometry(float(eps), theta_deg, c, s, mu0)
+
+
+def _check_steady_sliding(inputs: _Inputs, geo: _Geometry) -> None:
+    """Refuse Case I: steady sliding exists only where 1 + eps delta > 0 (Eq. 16; for
+    2-DOF 1 + eps delta + sin^2/gamma > 0, Eq. 35), tested here multiplied by sigma > 0."""
+    sigma = inputs.sigma
+    if inputs.model == "1d":
+        margin = sigma + geo.eps_cos2
+        if margin <= 0.0:
+            raise InputError(
+                "eps",
+                f"no steady sliding at this point (Case I): 1 + eps*delta = {margin / sigma:.6g} <= 0, "
+                "so there is no state to perturb",
+            )
+        return
+    margin = sigma + geo.eps_cos2 + sigma * (geo.sin_theta * geo.sin_theta) / inputs.gamma
+    if margin <= 0.0:
+        raise InputError(
+            "eps",
+            f"no steady sliding at this point (Case I_2D): 1 + eps*delta + sin^2/gamma = {margin / sigma:.6g} <= 0",
+        )
+
+
+@dataclass(frozen=True)
+class _OperatingPoint:
+    """The friction law and the belt speed V, with mu(V) = mu0 on the branch beta needs."""
+
+    law: FrictionLaw
+    belt_speed: float  # V [m/s]
+    branch: str  # "falling", "rising" or "peak"
+    notes: tuple[str, ...]
+
+
+def _operating_point(inputs: _Inputs, mu_static, mu_kinetic, belt_speed) -> _OperatingPoint:
+    """The law and V from the levels given (none, one or both; see the module docstring)."""
+    if mu_static is not None:
+        mu_static = _finite("mu_static", mu_static, positive=True)
+    if mu_kinetic is not None:
+        mu_kinetic = _finite("mu_kinetic", mu_kinetic, positive=True)
+    if belt_speed is not None:
+        belt_speed = _finite("belt_speed", belt_speed, positive=True)
+    ratio = inputs.kinetic_ratio if inputs.beta <= 0.0 else 1.0 / inputs.kinetic_ratio
+    if mu_static is None and mu_kinetic is None:
+        return _scaled_law(inputs, ratio, belt_speed)
+    if mu_static is None:
+        mu_static = mu_kinetic / ratio
+    if mu_kinetic is None:
+        mu_kinetic = mu_static * ratio
+    law = FrictionLaw(mu_static, mu_kinetic, inputs.alpha, inputs.decay_rate)
+    if belt_speed is None:
+        v, branch = _solve_on_branch(law, inputs.mu0, inputs.beta)
+        return _OperatingPoint(law, v, branch, ("belt speed solved for mu(V) = mu0",))
+    err = float(law.coefficient(belt_speed)) - inputs.mu0
+    if abs(err) > REALISATION_TOLERANCE:
+        raise InputError(
+            "belt_speed",
+            f"with both the law and the belt speed given, mu(V) = {inputs.mu0 + err:.12g} must equal mu0 = "
+            f"{inputs.mu0:g}",
+        )
+    return _OperatingPoint(law, belt_speed, "falling" if law.slope(belt_speed) < 0 else "rising", ())
+
+
+def _scaled_law(inputs: _Inputs, ratio: float, belt_speed) -> _OperatingPoint:
+    """Neither level given: the law's shape from ``ratio`` = mu_k/mu_s, V placed, and both
+    levels scaled by one factor so that mu(V) = mu0 (Eq. 53 is linear in (mu_k, mu_s))."""
+    beta = inputs.beta
+    shape = FrictionLaw(1.0, ratio, inputs.alpha, inputs.decay_rate)
+    if beta == 0.0:
+        peak = shape.peak_speed()
+        if peak is None:
+            raise InputError("kinetic_ratio", "beta = 0 needs mu_k/mu_s < 1, so that the law has a peak")
+        if belt_speed is not None and belt_speed != peak:
+            raise InputError("belt_speed", f"beta = 0 puts the belt speed at the law's peak, {peak:.12g} m/s")
+        v = peak
+    else:
+        v = belt_speed if belt_speed is not None else 1.0 / inputs.decay_rate
+    slope_sign = float(np.sign(shape.slope(v)))
+    if slope_sign != np.sign(beta) and beta != 0.0:
+        raise InputError(
+            "belt_speed",
+            f"at V = {v:g} m/s the law's slope has the wrong sign for beta = {beta:g} "
+            f"({'falling' if slope_sign < 0 else 'rising'} branch); choose V "
+            + ("past the peak" if beta < 0 else "below the peak"),
+        )
+    scale = inputs.mu0 / float(shape.coefficient(v))
+    law = FrictionLaw(scale, scale * ratio, inputs.alpha, inputs.decay_rate)
+    branch = "peak" if beta == 0.0 else ("falling" if beta < 0.0 else "rising")
+    return _OperatingPoint(law, v, branch, ("levels scaled so that mu(V) = mu0 at the chosen V",))
+
+
+@dataclass(frozen=True)
+class _Loading:
+    """The pre-load of Eq. 14 and what the realisation achieved."""
+
+    preload: float  # L [N]
+    friction_slope: float  # C_mu = dmu/dw at w = V [s/m] (Eq. 9)
+    friction_error: float  # mu(V) - mu0
+    beta_error: float  # C_mu L/sqrt(m k2) - beta
+
+
+def _loading(inputs: _Inputs, op: _OperatingPoint, preload) -> _Loading:
+    """L = beta sqrt(m k2)/C_mu (Eq. 14), or ``preload`` at beta = 0; both errors checked."""
+    beta = inputs.beta
+    c_mu = float(op.law.slope(op.belt_speed))
+    root_mk2 = math.sqrt(inputs.mass * inputs.lateral_stiffness)
+    if beta != 0.0:
+        if c_mu == 0.0 or np.sign(c_mu) != np.sign(beta):
+            raise InputError("beta", f"the law's slope at V is {c_mu:g} s/m, which cannot give beta = {beta:g}")
+        L = beta * root_mk2 / c_mu
+    else:
+        L = _finite("preload", preload, positive=True)
+    friction_error = float(op.law.coefficient(op.belt_speed)) - inputs.mu0
+    beta_error = c_mu * L / root_mk2 - beta
+    for name, err in (("mu0", friction_error), ("beta", beta_error)):
+        if not abs(err) <= REALISATION_TOLERANCE:
+            raise InputError(name, f"could not be realised to {REALISATION_TOLERANCE:g} (error {err:.3g})")
+    return _Loading(L, c_mu, friction_error, beta_error)
+
+
+@dataclass(frozen=True)
+class _SteadySliding:
+    """The state that a run perturbs."""
+
+    contact_stiffness: float | None  # kc [N/m] (2-DOF only)
+    displacement: float  # x0 [m] (Eq. 11 / 26)
+    vertical: float | None  # y0 [m] (Eq. 27, 2-DOF only)
+    normal_force_ratio: float  # N0/L (Eq. 17 / 36)
+
+
+def _steady_sliding(inputs: _Inputs, geo: _Geometry, k: float, L: float) -> _SteadySliding:
+    """x0 (and y0, N0/L) at rest in the frame sliding with the belt (Eqs. 11, 17; 26-27, 36)."""
+    k2, mu0 = inputs.lateral_stiffness, inputs.mu0
+    c, s = geo.cos_theta, geo.sin_theta
+    K = k * (c * c) + k2
+    P = k * (s * c)
+    if inputs.model == "1d":
+        x0 = mu0 * L / (k * geo.eps_cos2 + k2)  # Eq. 11
+        return _SteadySliding(None, x0, None, (L + P * x0) / L)  # Eq. 6
+    kc = inputs.gamma * k
+    # Eqs. 24-25 at rest: [[K, P + mu0 kc], [P, k s^2 + kc]] [x0, y0] = [0, -L]
+    a = np.array([[K, P + mu0 * kc], [P, k * (s * s) + kc]])
+    x0, y0 = (float(z) for z in np.linalg.solve(a, np.array([0.0, -L])))
+    ratio_n = -kc * y0 / L  # Eq. 36
+    if ratio_n <= 0.0:  # guarded by the margin test above; kept for rounding at the edge
+        raise InputError("eps", f"no steady sliding: N/L = {ratio_n:.3g} <= 0")
+    return _SteadySliding(kc, x0, y0, ratio_n)
+
+
+def realise(*, mu0: float, beta: float, sigma: float, eps: float | None = None, theta: float | None = None,
+            gamma: float | None = None, model: str = "1d", mass: float = 1.0, lateral_stiffness: float = 1.0,
+            mu_static: float | None = None, mu_kinetic: float | None = None, alpha: float = DEFAULT_ALPHA,
+            decay_rate: float = DEFAULT_DECAY_RATE, kinetic_ratio: float = DEFAULT_KINETIC_RATIO,
+            belt_speed: float | None = None, preload: float = 1.0) -> Realisation:
     """Build the dimensional system of one atlas point (see the module docstring).
 
     Parameters
@@ -250,175 +467,26 @@ def realise(
     Raises
     ------
     InputError
-        On bad values (sigma, gamma, beta outside :mod:`sprag_atlas.models.ranges`), where there is no steady sliding (Case I: 1 + eps delta <= 0,
-        or 1 + eps delta + sin^2/gamma <= 0 for 2-DOF), or where the law cannot give
-        mu0 with a slope of beta's sign.
+        On bad values (sigma, gamma, beta outside :mod:`sprag_atlas.models.ranges`), where there is no
+        steady sliding (Case I: 1 + eps delta <= 0, or 1 + eps delta + sin^2/gamma <= 0 for 2-DOF), or
+        where the law cannot give mu0 with a slope of beta's sign.
     """
-    if model not in ("1d", "2d"):
-        raise InputError("model", f"must be '1d' or '2d', got {model!r}")
-    mu0 = _finite("mu0", mu0, positive=True)
-    beta = _finite("beta", beta)
-    sigma = _finite("sigma", sigma, positive=True)
-    _check_range("beta", beta)
-    _check_range("sigma", sigma)
-    mass = _finite("mass", mass, positive=True)
-    k2 = _finite("lateral_stiffness", lateral_stiffness, positive=True)
-    alpha = _finite("alpha", alpha, positive=True)
-    decay_rate = _finite("decay_rate", decay_rate, positive=True)
-    kinetic_ratio = _finite("kinetic_ratio", kinetic_ratio, positive=True)
-    if model == "2d":
-        if gamma is None:
-            raise InputError("gamma", "the 2-DOF model needs gamma = kc/k > 0")
-        gamma = _finite("gamma", gamma, positive=True)
-        _check_range("gamma", gamma)
-    elif gamma is not None:
-        raise InputError("gamma", "gamma applies to the 2-DOF model only (use --model 2d)")
-    if (eps is None) == (theta is None):
-        raise InputError("eps", "give exactly one of eps and theta")
-    if eps is not None:
-        eps = _finite("eps", eps)
-        h = math.hypot(mu0, 1.0 - eps)
-        c, s = mu0 / h, (1.0 - eps) / h
-        theta_deg = math.degrees(math.atan2(s, c))
-        if theta_deg < 0.0:
-            theta_deg += 180.0
-            c, s = -c, -s
-    else:
-        theta_deg = _finite("theta", theta)
-        if not (0.0 < theta_deg < 180.0):
-            raise InputError("theta", f"must be in (0, 180) degrees, got {theta_deg!r}")
-        c, s = math.cos(math.radians(theta_deg)), math.sin(math.radians(theta_deg))
-        if theta_deg == 90.0:
-            c = 0.0
-        eps = 1.0 - mu0 * s / c if c != 0.0 else -math.inf
-    c2, sc, s2 = c * c, s * c, s * s
-    epsc2 = c2 - mu0 * sc  # eps cos^2, finite at theta = 90 deg
-    delta = c2 / sigma
-    k = k2 / sigma
-    # Existence of steady sliding (Eqs. 16, 35), multiplied by sigma > 0.
-    if model == "1d":
-        margin = sigma + epsc2
-        if margin <= 0.0:
-            raise InputError(
-                "eps",
-                f"no steady sliding at this point (Case I): 1 + eps*delta = {margin / sigma:.6g} <= 0, "
-                "so there is no state to perturb",
-            )
-    else:
-        margin = sigma + epsc2 + sigma * s2 / gamma
-        if margin <= 0.0:
-            raise InputError(
-                "eps",
-                f"no steady sliding at this point (Case I_2D): 1 + eps*delta + sin^2/gamma = {margin / sigma:.6g} <= 0",
-            )
-
-    # ---- the friction law and the belt speed
-    notes = []
-    if mu_static is not None:
-        mu_static = _finite("mu_static", mu_static, positive=True)
-    if mu_kinetic is not None:
-        mu_kinetic = _finite("mu_kinetic", mu_kinetic, positive=True)
-    if belt_speed is not None:
-        belt_speed = _finite("belt_speed", belt_speed, positive=True)
-    ratio = kinetic_ratio if beta <= 0.0 else 1.0 / kinetic_ratio
-    if mu_static is None and mu_kinetic is None:
-        shape = FrictionLaw(1.0, ratio, alpha, decay_rate)
-        if beta == 0.0:
-            peak = shape.peak_speed()
-            if peak is None:
-                raise InputError("kinetic_ratio", "beta = 0 needs mu_k/mu_s < 1, so that the law has a peak")
-            if belt_speed is not None and belt_speed != peak:
-                raise InputError("belt_speed", f"beta = 0 puts the belt speed at the law's peak, {peak:.12g} m/s")
-            v = peak
-        else:
-            v = belt_speed if belt_speed is not None else 1.0 / decay_rate
-        slope_sign = float(np.sign(shape.slope(v)))
-        if slope_sign != np.sign(beta) and beta != 0.0:
-            raise InputError(
-                "belt_speed",
-                f"at V = {v:g} m/s the law's slope has the wrong sign for beta = {beta:g} "
-                f"({'falling' if slope_sign < 0 else 'rising'} branch); choose V "
-                + ("past the peak" if beta < 0 else "below the peak"),
-            )
-        scale = mu0 / float(shape.coefficient(v))
-        law = FrictionLaw(scale, scale * ratio, alpha, decay_rate)
-        branch = "peak" if beta == 0.0 else ("falling" if beta < 0.0 else "rising")
-        notes.append("levels scaled so that mu(V) = mu0 at the chosen V")
-    else:
-        if mu_static is None:
-            mu_static = mu_kinetic / ratio
-        if mu_kinetic is None:
-            mu_kinetic = mu_static * ratio
-        law = FrictionLaw(mu_static, mu_kinetic, alpha, decay_rate)
-        if belt_speed is not None:
-            v = belt_speed
-            err = float(law.coefficient(v)) - mu0
-            if abs(err) > REALISATION_TOLERANCE:
-                raise InputError(
-                    "belt_speed",
-                    f"with both the law and the belt speed given, mu(V) = {mu0 + err:.12g} must equal mu0 = {mu0:g}",
-                )
-            branch = "falling" if law.slope(v) < 0 else "rising"
-        else:
-            v, branch = _solve_on_branch(law, mu0, beta)
-            notes.append("belt speed solved for mu(V) = mu0")
-
-    c_mu = float(law.slope(v))
-    root_mk2 = math.sqrt(mass * k2)
-    if beta != 0.0:
-        if c_mu == 0.0 or np.sign(c_mu) != np.sign(beta):
-            raise InputError("beta", f"the law's slope at V is {c_mu:g} s/m, which cannot give beta = {beta:g}")
-        L = beta * root_mk2 / c_mu
-    else:
-        L = _finite("preload", preload, positive=True)
-    friction_error = float(law.coefficient(v)) - mu0
-    beta_error = c_mu * L / root_mk2 - beta
-    for name, err in (("mu0", friction_error), ("beta", beta_error)):
-        if not abs(err) <= REALISATION_TOLERANCE:
-            raise InputError(name, f"could not be realised to {REALISATION_TOLERANCE:g} (error {err:.3g})")
-
-    # ---- steady sliding
-    K = k * c2 + k2
-    P = k * sc
-    if model == "1d":
-        x0 = mu0 * L / (k * epsc2 + k2)  # Eq. 11
-        y0 = None
-        ratio_n = (L + P * x0) / L  # Eq. 6
-        kc = None
-    else:
-        kc = gamma * k
-        # Eqs. 24-25 at rest: [[K, P + mu0 kc], [P, k s^2 + kc]] [x0, y0] = [0, -L]
-        a = np.array([[K, P + mu0 * kc], [P, k * s2 + kc]])
-        x0, y0 = (float(z) for z in np.linalg.solve(a, np.array([0.0, -L])))
-        ratio_n = -kc * y0 / L  # Eq. 36
-        if ratio_n <= 0.0:  # guarded by the margin test above; kept for rounding at the edge
-            raise InputError("eps", f"no steady sliding: N/L = {ratio_n:.3g} <= 0")
+    inputs = _check_inputs(model, mu0, beta, sigma, gamma, mass, lateral_stiffness, alpha, decay_rate, kinetic_ratio)
+    geo = _geometry(inputs.mu0, eps, theta)
+    _check_steady_sliding(inputs, geo)
+    op = _operating_point(inputs, mu_static, mu_kinetic, belt_speed)
+    loading = _loading(inputs, op, preload)
+    k = inputs.lateral_stiffness / inputs.sigma
+    steady = _steady_sliding(inputs, geo, k, loading.preload)
     return Realisation(
-        model=model,
-        mu0=mu0,
-        beta=beta,
-        eps=float(eps),
-        theta_deg=theta_deg,
-        sigma=sigma,
-        gamma=gamma,
-        cos_theta=c,
-        sin_theta=s,
-        delta=delta,
-        mass=mass,
-        lateral_stiffness=k2,
-        inclined_stiffness=k,
-        contact_stiffness=kc,
-        preload=L,
-        belt_speed=v,
-        law=law,
-        friction_slope=c_mu,
-        branch=branch,
-        steady_displacement=x0,
-        steady_vertical=y0,
-        normal_force_ratio=ratio_n,
-        friction_error=friction_error,
-        beta_error=beta_error,
-        notes=tuple(notes),
+        model=inputs.model, mu0=inputs.mu0, beta=inputs.beta, eps=geo.eps, theta_deg=geo.theta_deg,
+        sigma=inputs.sigma, gamma=inputs.gamma, cos_theta=geo.cos_theta, sin_theta=geo.sin_theta,
+        delta=(geo.cos_theta * geo.cos_theta) / inputs.sigma, mass=inputs.mass,
+        lateral_stiffness=inputs.lateral_stiffness, inclined_stiffness=k, contact_stiffness=steady.contact_stiffness,
+        preload=loading.preload, belt_speed=op.belt_speed, law=op.law, friction_slope=loading.friction_slope,
+        branch=op.branch, steady_displacement=steady.displacement, steady_vertical=steady.vertical,
+        normal_force_ratio=steady.normal_force_ratio, friction_error=loading.friction_error,
+        beta_error=loading.beta_error, notes=op.notes,
     )
 
 
@@ -515,16 +583,16 @@ class SimulationScene:
         return realise(model=self.model, **params, **self.law)
 
     def to_toml(self) -> str:
-        lines = [f'name = "{self.name}"']
-        if self.title:
-            lines.append(f'title = "{self.title}"')
-        lines.append(f'model = "{self.model}"')
+        """The scene as TOML that :func:`load_simulation_scene` reads back to the same values
+        (written with ``tomli_w``, so any string is escaped)."""
+        data = {"name": self.name}
+        data.update({key: value for key, value in (("title", self.title), ("description", self.description))
+                     if value})
+        data["model"] = self.model
         for table, values in (("fixed", self.point), ("axes", self.axes), ("law", self.law), ("simulate", self.run)):
             if values:
-                lines.append(f"\n[{table}]")
-                for k, v in values.items():
-                    lines.append(f'{k} = "{v}"' if isinstance(v, str) else f"{k} = {v!r}")
-        return "\n".join(lines) + "\n"
+                data[table] = dict(values)
+        return tomli_w.dumps(data)
 
 
 #: Most values a simulation scene's axis may have: each is a run of its own (Fig. 17 has 25).
