@@ -309,6 +309,19 @@ class _System:
             return -f_dot - mu_s * n_dot < 0.0
         return False
 
+    def stick_exit(self, xs: float) -> tuple[float, float]:
+        """1-DOF stick from x = xs: (time to the exit, sgn(w) after it), or (inf, 0) for none.
+
+        The exits are where K x = +-mu_s (L + P x), linear in x, so in closed form.
+        """
+        K, P, L, mu_s, V = self.K, self.P, self.L, self.mu_s, self.V
+        candidates = []
+        if (K - mu_s * P) > 0.0:  # upper: F - mu_s N rises with x
+            candidates.append((max((mu_s * L / (K - mu_s * P) - xs) / V, 0.0), 1.0))
+        if (K + mu_s * P) < 0.0:  # lower: -F - mu_s N rises with x
+            candidates.append((max((-mu_s * L / (K + mu_s * P) - xs) / V, 0.0), -1.0))
+        return min(candidates) if candidates else (math.inf, 0.0)
+
     def smooth_rhs(self):
         m, K, P, L, V, kc, Q = self.m, self.K, self.P, self.L, self.V, self.kc, self.Q
         mu = self.law.coefficient_scalar
@@ -395,8 +408,21 @@ class _StepConsistentEvent:
 
 
 # ------------------------------------------------------------------------- driver
-def _check_options(real, method, rtol, t_end, perturbation, output_step, max_steps, max_samples):
-    """Validate the run options; returns (rtol, samples, max_steps).  Sizes are exact ints."""
+@dataclass(frozen=True)
+class _Options:
+    """The checked run options; ``t_end`` and ``output_step`` in tau, sizes exact ints."""
+
+    method: str
+    rtol: float
+    t_end: float
+    perturbation: float
+    output_step: float
+    samples: int
+    max_steps: int
+
+
+def _check_options(real, method, rtol, t_end, perturbation, output_step, max_steps, max_samples) -> _Options:
+    """Validate the run options (before anything is allocated)."""
     if method not in METHODS:
         raise InputError("method", f"must be one of {', '.join(METHODS)}; got {method!r}")
     try:
@@ -426,7 +452,7 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
             f"{max_samples}; " + (f"use --output-step {_round_up(need):g} or more, " if need is not None else "")
             + "shorten --t-end, or raise --max-samples",
         )
-    return rtol, samples, max_steps
+    return _Options(method, rtol, t_end, perturbation, output_step, samples, max_steps)
 
 
 #: Radau (L-stable) may step over the 2-DOF contact mode when it is this many times faster
@@ -499,19 +525,11 @@ def _check_step_bound(real, method, t_stop, max_step, max_steps):
     )
 
 
-def simulate(
-    real: Realisation,
-    *,
-    method: str = DEFAULT_METHOD,
-    rtol: float = DEFAULT_RTOL,
-    t_end: float = DEFAULT_T_END,
-    perturbation: float = 0.01,
-    output_step: float = DEFAULT_OUTPUT_STEP,
-    cycle_tolerance: float = LIMIT_CYCLE_TOLERANCE,
-    max_steps: int = DEFAULT_MAX_STEPS,
-    max_samples: int = DEFAULT_MAX_SAMPLES,
-    progress: Optional[Callable[[float], None]] = None,
-) -> SimulationResult:
+def simulate(real: Realisation, *, method: str = DEFAULT_METHOD, rtol: float = DEFAULT_RTOL,
+             t_end: float = DEFAULT_T_END, perturbation: float = 0.01, output_step: float = DEFAULT_OUTPUT_STEP,
+             cycle_tolerance: float = LIMIT_CYCLE_TOLERANCE, max_steps: int = DEFAULT_MAX_STEPS,
+             max_samples: int = DEFAULT_MAX_SAMPLES, progress: Optional[Callable[[float], None]] = None,
+             ) -> SimulationResult:
     """Integrate the realised model from a small perturbation of steady sliding.
 
     Parameters
@@ -553,108 +571,159 @@ def simulate(
     IntegrationError
         When the integrator fails.
     """
-    rtol, n_out, max_steps = _check_options(real, method, rtol, float(t_end), float(perturbation), float(output_step),
-                                            max_steps, max_samples)
+    options = _check_options(real, method, rtol, float(t_end), float(perturbation), float(output_step), max_steps,
+                             max_samples)
+    run = _prepare(real, options, progress)
+    start = _time.process_time()
+    trajectory = _run_event_driven(run) if run.method == EVENT_DRIVEN else _run_smooth(run)
+    cpu = _time.process_time() - start
+    return _result(run, trajectory, cpu, cycle_tolerance)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What one integration needs: the system, the options and the limits, in SI units."""
+
+    system: _System
+    method: str
+    rtol: float
+    atol: tuple[float, ...]
+    perturbation: float
+    z0: np.ndarray  # the initial state (x, x'[, y, y'])
+    t_stop: float  # [s]
+    t_eval: np.ndarray  # the output times [s]
+    max_step: float  # [s], so that no oscillation is stepped over (events)
+    budget: _StepBudget
+    eigenvalues: np.ndarray  # of the linearisation at steady sliding [1/tau]
+
+
+def _prepare(real: Realisation, options: _Options, progress) -> _Run:
+    """The tolerances, the initial state, the step cap (refused up front if the steps cannot
+    fit in the budget) and the output times of a run."""
     ts = real.time_scale
-    t_stop = float(t_end) * ts
-    dt = float(output_step) * ts
-    sysm = _System(real)
+    t_stop = options.t_end * ts
+    rtol = options.rtol
     x_scale = abs(real.steady_displacement)
     v_scale = real.belt_speed
-    if sysm.two_dof:
+    start = [real.steady_displacement, options.perturbation * real.belt_speed]
+    if real.model == "2d":
         y_scale = abs(real.steady_vertical)
         atol = (rtol * x_scale, rtol * v_scale, rtol * y_scale, rtol * v_scale * y_scale / x_scale)
-        z0 = np.array([real.steady_displacement, perturbation * real.belt_speed, real.steady_vertical, 0.0])
+        start += [real.steady_vertical, 0.0]
     else:
         atol = (rtol * x_scale, rtol * v_scale)
-        z0 = np.array([real.steady_displacement, perturbation * real.belt_speed])
     lam = linearised_eigenvalues(real)
-    omega = _cap_frequency(real, method, lam) / ts  # [rad/s]
-    max_step = 0.25 * 2 * math.pi / omega  # so that no oscillation is stepped over (events)
-    _check_step_bound(real, method, t_stop, max_step, max_steps)
-    budget = _StepBudget(max_steps, ts, float(t_end), progress, _stiffness_hint(method, lam))
-    t_eval = np.arange(n_out) * dt
-    start = _time.process_time()
-    if method == EVENT_DRIVEN:
-        out = _run_event_driven(sysm, z0, t_stop, t_eval, rtol, atol, max_step, budget)
-    else:
-        out = _run_smooth(sysm, z0, t_stop, t_eval, method, rtol, atol, max_step, budget)
-    cpu = _time.process_time() - start
-    (t, z, sticking, status, message, stop_time, sections, ext_t, ext_x, sticks, nfev) = out
-    x = z[0]
-    v = z[1]
-    w = real.belt_speed - v
-    if sysm.two_dof:
-        n = -sysm.kc * z[2]
-    else:
-        n = sysm.L + sysm.P * x
-    if method == EVENT_DRIVEN:
-        mu = real.law.limit_coefficient(w)
-        # while sticking the friction is what the stick needs (set-valued law)
-        if np.any(sticking):
-            f_req = sysm.K * x + (sysm.P * z[2] if sysm.two_dof else 0.0)
-            mu = np.where(sticking, f_req / np.where(n != 0, n, np.nan), mu)
-            w = np.where(sticking, 0.0, w)
-    else:
-        mu = real.law.coefficient(w)
-    cycle = detect_limit_cycle(
-        sections, ext_t, ext_x, sticks, x_scale=x_scale, stop_time=stop_time, tolerance=cycle_tolerance,
-        time=t, velocity=v,
-    )
-    return SimulationResult(
-        realisation=real,
-        method=method,
-        rtol=rtol,
-        atol=tuple(float(a) for a in atol),
-        perturbation=float(perturbation),
-        time=t,
-        displacement=x,
-        velocity=v,
-        vertical=z[2] if sysm.two_dof else None,
-        vertical_velocity=z[3] if sysm.two_dof else None,
-        relative_velocity=w,
-        friction_coefficient=mu,
-        normal_force_ratio=n / sysm.L,
-        sticking=sticking,
-        status=status,
-        message=message,
-        stop_time=stop_time,
-        section_times=np.asarray(sections, float),
-        extremum_times=np.asarray(ext_t, float),
-        extremum_values=np.asarray(ext_x, float),
-        stick_intervals=np.asarray(sticks, float).reshape(-1, 2),
-        limit_cycle=cycle,
-        rhs_evaluations=int(nfev),
-        cpu_time=cpu,
-        linear_eigenvalues=lam,
-        steps=budget.steps,
-    )
+    omega = _cap_frequency(real, options.method, lam) / ts  # [rad/s]
+    max_step = 0.25 * 2 * math.pi / omega
+    _check_step_bound(real, options.method, t_stop, max_step, options.max_steps)
+    budget = _StepBudget(options.max_steps, ts, options.t_end, progress, _stiffness_hint(options.method, lam))
+    t_eval = np.arange(options.samples) * (options.output_step * ts)
+    return _Run(_System(real), options.method, rtol, atol, options.perturbation, np.array(start), t_stop, t_eval,
+                max_step, budget, lam)
 
 
-def _loss_of_contact_message(t: float, real: Realisation) -> str:
-    return (
+@dataclass(frozen=True)
+class _Stop:
+    """How a run ended: ``status`` (:data:`STATUS_COMPLETED`, ...), a message, the time [s]."""
+
+    status: str
+    message: str
+    time: float
+
+
+def _completed(run: _Run) -> _Stop:
+    return _Stop(STATUS_COMPLETED, "completed", float(run.t_stop))
+
+
+def _loss_of_contact(t: float, real: Realisation) -> _Stop:
+    return _Stop(STATUS_LOSS_OF_CONTACT, (
         f"loss of contact at t = {t:.6g} s: the normal force N fell to 0; the model "
         f"({'Eqs. 5-6' if real.model == '1d' else 'Eqs. 24-25'}) assumes N > 0 and no longer holds, so the run stops here"
+    ), t)
+
+
+@dataclass(frozen=True)
+class _Trajectory:
+    """What an integrator returns: the sampled states and the events of the run."""
+
+    time: np.ndarray  # [s]
+    states: np.ndarray  # (x, x'[, y, y']) by time, shape (2 or 4, n)
+    sticking: np.ndarray  # bool by time
+    stop: _Stop
+    section_times: np.ndarray  # upward crossings of x = x0 [s]
+    extremum_times: np.ndarray  # [s]
+    extremum_values: np.ndarray  # x at the extrema [m]
+    stick_intervals: np.ndarray  # (start, end) [s], shape (n, 2)
+    rhs_evaluations: int
+
+
+def _result(run: _Run, trajectory: _Trajectory, cpu: float, cycle_tolerance: float) -> SimulationResult:
+    """The result of a run: the observables along the trajectory, and the limit cycle."""
+    sysm, real, tr = run.system, run.system.real, trajectory
+    z = tr.states
+    w = real.belt_speed - z[1]
+    n = sysm.normal_force(z)
+    if run.method == EVENT_DRIVEN:
+        mu = real.law.limit_coefficient(w)
+        if np.any(tr.sticking):  # while sticking the friction is what the stick needs (set-valued law)
+            mu = np.where(tr.sticking, sysm.required_friction(z) / np.where(n != 0, n, np.nan), mu)
+            w = np.where(tr.sticking, 0.0, w)
+    else:
+        mu = real.law.coefficient(w)
+    cycle = detect_limit_cycle(tr.section_times, tr.extremum_times, tr.extremum_values, tr.stick_intervals,
+                               x_scale=abs(real.steady_displacement), stop_time=tr.stop.time,
+                               tolerance=cycle_tolerance, time=tr.time, velocity=z[1])
+    return SimulationResult(
+        realisation=real, method=run.method, rtol=run.rtol, atol=tuple(float(a) for a in run.atol),
+        perturbation=run.perturbation, time=tr.time, displacement=z[0], velocity=z[1],
+        vertical=z[2] if sysm.two_dof else None, vertical_velocity=z[3] if sysm.two_dof else None,
+        relative_velocity=w, friction_coefficient=mu, normal_force_ratio=n / sysm.L, sticking=tr.sticking,
+        status=tr.stop.status, message=tr.stop.message, stop_time=tr.stop.time, section_times=tr.section_times,
+        extremum_times=tr.extremum_times, extremum_values=tr.extremum_values, stick_intervals=tr.stick_intervals,
+        limit_cycle=cycle, rhs_evaluations=int(tr.rhs_evaluations), cpu_time=cpu, linear_eigenvalues=run.eigenvalues,
+        steps=run.budget.steps,
     )
 
 
-def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step, budget: _StepBudget):
-    real = sysm.real
-    x0 = sysm.x0
-    V = sysm.V
+def _intervals(pairs) -> np.ndarray:
+    return np.asarray(pairs, float).reshape(-1, 2)
+
+
+# ------------------------------------------------------------------ the smooth law
+def _run_smooth(run: _Run) -> _Trajectory:
+    """One ``solve_ivp`` call on the smooth law (Eq. 53), with its events."""
+    sysm, real = run.system, run.system.real
+    x0, V = sysm.x0, sysm.V
     peak = real.law.peak_speed()
     band = peak if peak is not None else 1.0 / real.law.alpha
-
     ev = _StepConsistentEvent
     contact = ev(lambda t, z: sysm.normal_force(z), terminal=True, direction=-1.0)
     section = ev(lambda t, z: z[0] - x0, direction=1.0)
     extremum = ev(lambda t, z: z[1])
     band_hi = ev(lambda t, z: (V - z[1]) - band)
     band_lo = ev(lambda t, z: (V - z[1]) + band)
+    sol = _solve_smooth(run, (contact, section, extremum, band_hi, band_lo))
+    stop = _completed(run)
+    if sol.status == 1 and sol.t_events[0].size:
+        stop = _loss_of_contact(float(sol.t_events[0][0]), real)
+    # sticking intervals: |w| < band (the regularising branch of the law)
+    crossings = np.sort(np.concatenate([sol.t_events[3], sol.t_events[4]]))
+    sticks = _band_intervals(crossings, abs(V - run.z0[1]) < band, stop.time)
+    return _Trajectory(
+        time=sol.t, states=sol.y, sticking=np.abs(V - sol.y[1]) < band, stop=stop,
+        section_times=np.asarray(sol.t_events[1], float), extremum_times=np.asarray(sol.t_events[2], float),
+        extremum_values=np.asarray(sol.y_events[2][:, 0] if sol.y_events[2].size else np.zeros(0), float),
+        stick_intervals=_intervals(sticks), rhs_evaluations=sol.nfev,
+    )
+
+
+def _solve_smooth(run: _Run, events):
+    """``solve_ivp`` over the whole run, its failures as :class:`IntegrationError`."""
+    method, rtol = run.method, run.rtol
     try:
         sol = solve_ivp(
-            sysm.smooth_rhs(), (0.0, t_stop), z0, method=budget.solver(method), rtol=rtol, atol=np.asarray(atol),
-            t_eval=t_eval, events=(contact, section, extremum, band_hi, band_lo), max_step=max_step,
+            run.system.smooth_rhs(), (0.0, run.t_stop), run.z0, method=run.budget.solver(method), rtol=rtol,
+            atol=np.asarray(run.atol), t_eval=run.t_eval, events=events, max_step=run.max_step,
         )
     except InputError:  # the step budget (an InputError is a ValueError too)
         raise
@@ -665,13 +734,12 @@ def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step,
         ) from None
     if sol.status == -1:
         raise IntegrationError(f"{method} failed at rtol = {rtol:g}: {sol.message}")
-    status, message, stop_time = STATUS_COMPLETED, "completed", float(t_stop)
-    if sol.status == 1 and sol.t_events[0].size:
-        stop_time = float(sol.t_events[0][0])
-        status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
-    # sticking intervals: |w| < band (the regularising branch of the law)
-    crossings = np.sort(np.concatenate([sol.t_events[3], sol.t_events[4]]))
-    inside = abs(V - z0[1]) < band
+    return sol
+
+
+def _band_intervals(crossings: np.ndarray, inside: bool, stop_time: float) -> list:
+    """The intervals between successive crossings of the band's edges, starting ``inside``
+    or not at t = 0."""
     sticks = []
     t_open = 0.0 if inside else None
     for tc in crossings:
@@ -683,186 +751,212 @@ def _run_smooth(sysm: _System, z0, t_stop, t_eval, method, rtol, atol, max_step,
             inside = True
     if inside:
         sticks.append((t_open, stop_time))
-    w = V - sol.y[1]
-    sticking = np.abs(w) < band
-    return (sol.t, sol.y, sticking, status, message, stop_time, sol.t_events[1], sol.t_events[2],
-            sol.y_events[2][:, 0] if sol.y_events[2].size else np.zeros(0), sticks, sol.nfev)
+    return sticks
 
 
-def _run_event_driven(sysm: _System, z0, t_stop, t_eval, rtol, atol, max_step, budget: _StepBudget):
-    real = sysm.real
-    V, x0, mu_s = sysm.V, sysm.x0, sysm.mu_s
-    atol = np.asarray(atol)
-    dim = len(z0)
-    #: length of the first step off the switching surface w = 0, taken without the
-    #: w = 0 event (whose root at the starting point would stop the solver at once);
-    #: a slip excursion shorter than this is treated as none (error O(h0^2)).
-    h0 = 1e-7 * real.time_scale
-    ts_out, zs_out, stick_out = [], [], []
-    sections, ext_t, ext_x, sticks = [], [], [], []
-    nfev = 0
-    t = 0.0
-    z = np.array(z0, float)
-    sign = 1.0 if V - z[1] > 0 else -1.0
-    state = "slip"
-    status, message, stop_time = STATUS_COMPLETED, "completed", t_stop
-    contact = _event(lambda t, z: sysm.normal_force(z), terminal=True, direction=-1.0)
-    section = _event(lambda t, z: z[0] - x0, direction=1.0)
-    extremum = _event(lambda t, z: z[1])
-    switches = 0
-    slip_method = budget.solver("DOP853")
+# ------------------------------------------------------------ the event-driven method
+@dataclass(frozen=True)
+class _Phase:
+    """The state where a phase of the event-driven method starts, or where the run stopped."""
 
-    def samples(t_from, t_to):
+    t: float  # [s]
+    z: np.ndarray
+    state: str  # "slip" or "stick"
+    sign: float  # sgn(w) of a slip phase
+    stop: _Stop | None = None  # the run ends here
+
+
+class _Record:
+    """The samples and events of an event-driven run, added phase by phase."""
+
+    def __init__(self, t_eval: np.ndarray, dim: int):
+        self.t_eval, self.dim = t_eval, dim
+        self.times, self.states, self.sticking = [], [], []
+        self.sections, self.extremum_times, self.extremum_values, self.sticks = [], [], [], []
+        self.rhs_evaluations = 0
+
+    def samples(self, t_from: float, t_to: float) -> np.ndarray:
         """The output times in [t_from, t_to] after the last one kept (by bisection: a run
         may have many phases and many samples)."""
+        t_eval = self.t_eval
         i0 = int(np.searchsorted(t_eval, t_from, side="left"))
-        for kept in reversed(ts_out):
+        for kept in reversed(self.times):
             if kept.size:
                 i0 = max(i0, int(np.searchsorted(t_eval, kept[-1], side="right")))
                 break
         i1 = int(np.searchsorted(t_eval, t_to, side="right"))
         return t_eval[i0:max(i0, i1)]
 
-    def keep(sol, sticking):
-        ts_out.append(np.asarray(sol.t, float))
-        zs_out.append(np.asarray(sol.y, float).reshape(dim, -1))
-        stick_out.append(np.full(ts_out[-1].size, sticking, bool))
+    def add(self, times: np.ndarray, states: np.ndarray, sticking: bool) -> None:
+        self.times.append(times)
+        self.states.append(states)
+        self.sticking.append(np.full(times.size, sticking, bool))
 
-    def on_surface(t, z):
-        """At w = 0: ('stick', 0) or ('slip', sign) or ('lost', 0)."""
-        if sysm.normal_force(z) <= 0.0:
-            return "lost", 0.0
-        if sysm.stick_is_consistent(z, slack=10.0 * rtol):
-            return "stick", 0.0
-        return "slip", (1.0 if sysm.required_friction(z) > 0 else -1.0)
+    def add_solution(self, sol, sticking: bool) -> None:
+        self.rhs_evaluations += sol.nfev
+        self.add(np.asarray(sol.t, float), np.asarray(sol.y, float).reshape(self.dim, -1), sticking)
 
-    while t < t_stop:
+    def trajectory(self, stop: _Stop) -> _Trajectory:
+        return _Trajectory(
+            time=np.concatenate(self.times) if self.times else np.zeros(0),
+            states=np.concatenate(self.states, axis=1) if self.states else np.zeros((self.dim, 0)),
+            sticking=np.concatenate(self.sticking) if self.sticking else np.zeros(0, bool), stop=stop,
+            section_times=np.asarray(self.sections, float),
+            extremum_times=np.asarray(self.extremum_times, float),
+            extremum_values=np.asarray(self.extremum_values, float),
+            stick_intervals=_intervals(self.sticks), rhs_evaluations=self.rhs_evaluations,
+        )
+
+
+#: Most stick/slip switches of one event-driven run.
+MAX_SWITCHES = 1_000_000
+
+
+def _run_event_driven(run: _Run) -> _Trajectory:
+    """Slip phases to the switching surface w = 0, stick phases to the friction cone's edge."""
+    phases = _EventDriven(run)
+    z = np.array(run.z0, float)
+    phase = _Phase(0.0, z, "slip", 1.0 if run.system.V - z[1] > 0 else -1.0)
+    switches = 0
+    while phase.stop is None and phase.t < run.t_stop:
         switches += 1
-        if switches > 1_000_000:
+        if switches > MAX_SWITCHES:
             raise IntegrationError("event-driven integration: more than 1e6 stick/slip switches (Zeno behaviour?)")
-        if state == "slip":
-            rhs = sysm.slip_rhs(sign)
-            if z[1] == V:
-                # leave the switching surface by one short step without the w = 0 event
-                t1 = min(t + h0, t_stop)
-                sol = solve_ivp(rhs, (t, t1), z, method=slip_method, rtol=rtol, atol=atol, t_eval=samples(t, t1),
-                                events=(contact,), dense_output=True)
-                nfev += sol.nfev
-                keep(sol, False)
-                if sol.t_events[0].size:
-                    stop_time = float(sol.t_events[0][0])
-                    status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
-                    break
-                t, z = t1, np.asarray(sol.sol(t1), float)
-                if (V - z[1]) * sign <= 0.0:  # the excursion was shorter than h0: back on the surface
-                    z[1] = V
-                    state, sign_new = on_surface(t, z)
-                    if state == "lost":
-                        stop_time = t
-                        status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(t, real)
-                        break
-                    if state == "slip":
-                        if sign_new == sign:
-                            raise IntegrationError(f"event-driven integration cannot leave w = 0 at t = {t:.9g} s")
-                        sign = sign_new
-                    continue
-                if t >= t_stop:
-                    break
-            # slip with sgn(w) = sign until w = V - x' reaches 0 from the side of sign
-            reach = _event(lambda t, z: V - z[1], terminal=True, direction=-sign)
-            sol = solve_ivp(rhs, (t, t_stop), z, method=slip_method, rtol=rtol, atol=atol, t_eval=samples(t, t_stop),
-                            events=(contact, section, extremum, reach), max_step=max_step)
-            nfev += sol.nfev
-            if sol.status == -1:
-                raise IntegrationError(f"event-driven slip phase failed at rtol = {rtol:g}: {sol.message}")
-            keep(sol, False)
-            sections.extend(sol.t_events[1])
-            ext_t.extend(sol.t_events[2])
-            if sol.y_events[2].size:
-                ext_x.extend(sol.y_events[2][:, 0])
-            if sol.t_events[0].size:
-                stop_time = float(sol.t_events[0][0])
-                status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
-                break
-            if not sol.t_events[3].size:
-                break  # reached t_stop
-            t = float(sol.t_events[3][0])
-            z = np.array(sol.y_events[3][0], float)
-            z[1] = V  # exactly on the switching surface
-            state, sign_new = on_surface(t, z)
-            if state == "lost":
-                stop_time = t
-                status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(t, real)
-                break
-            if state == "slip":
-                sign = sign_new
-            continue
-        # ---- stick phase: x = x_s + V (t - t_s)
-        t_in = t
-        if dim == 2:
-            budget.tick(t)  # a closed-form phase counts as one step
-            # 1-DOF: exits where K x = +-mu_s (L + P x), linear in x, so in closed form.
-            K, P, L = sysm.K, sysm.P, sysm.L
-            xs = z[0]
-            candidates = []
-            if (K - mu_s * P) > 0.0:  # upper: F - mu_s N rises with x
-                candidates.append((max((mu_s * L / (K - mu_s * P) - xs) / V, 0.0), 1.0))
-            if (K + mu_s * P) < 0.0:  # lower: -F - mu_s N rises with x
-                candidates.append((max((-mu_s * L / (K + mu_s * P) - xs) / V, 0.0), -1.0))
-            d_exit, s_exit = min(candidates) if candidates else (math.inf, 0.0)
-            t_end_stick = min(t + d_exit, t_stop)
-            if xs < x0 <= xs + V * (t_end_stick - t):  # Poincare section crossed while sticking
-                sections.append(t + (x0 - xs) / V)
-            te = samples(t, t_end_stick)
-            ts_out.append(te)
-            zs_out.append(np.vstack([xs + V * (te - t), np.full(te.size, V)]))
-            stick_out.append(np.ones(te.size, bool))
-            sticks.append((t_in, t_end_stick))
-            if not math.isfinite(d_exit):
-                status = STATUS_STUCK
-                message = (
-                    f"stuck from t = {t_in:.6g} s on: the static friction mu_s N grows faster than the spring force "
-                    "(k cos^2 (1 - mu_s tan theta) + k2 <= 0), so the stick phase never ends; the run stops at t_end"
-                )
-                break
-            if t + d_exit >= t_stop:
-                break
-            t = t + d_exit
-            z = np.array([xs + V * d_exit, V])
-            sign = s_exit
-            state = "slip"
-            continue
-        # 2-DOF: integrate y with x moving with the belt; exit where |F| = mu_s N
+        if phase.state == "slip":
+            phase = phases.slip(phase)
+        elif run.system.two_dof:
+            phase = phases.stick_two_dof(phase)
+        else:
+            phase = phases.stick_one_dof(phase)
+    return phases.record.trajectory(phase.stop or _completed(run))
+
+
+class _EventDriven:
+    """The phases of an event-driven run; each takes the :class:`_Phase` it starts from,
+    adds its samples and events to :attr:`record` and returns the next one."""
+
+    def __init__(self, run: _Run):
+        self.run = run
+        sysm = self.system = run.system
+        self.record = _Record(run.t_eval, len(run.z0))
+        self.atol = np.asarray(run.atol)
+        self.solver = run.budget.solver("DOP853")  # slip phases are not stiff: no regularisation is left
+        #: length of the first step off the switching surface w = 0, taken without the
+        #: w = 0 event (whose root at the starting point would stop the solver at once);
+        #: a slip excursion shorter than this is treated as none (error O(h0^2)).
+        self.h0 = 1e-7 * sysm.real.time_scale
+        self.contact = _event(lambda t, z: sysm.normal_force(z), terminal=True, direction=-1.0)
+        self.section = _event(lambda t, z: z[0] - sysm.x0, direction=1.0)
+        self.extremum = _event(lambda t, z: z[1])
+
+    def _solve(self, rhs, t_span, z, events, **options):
+        return solve_ivp(rhs, t_span, z, method=self.solver, rtol=self.run.rtol, atol=self.atol,
+                         t_eval=self.record.samples(*t_span), events=events, **options)
+
+    def _failed(self, sol, what: str) -> None:
+        if sol.status == -1:
+            raise IntegrationError(f"event-driven {what} phase failed at rtol = {self.run.rtol:g}: {sol.message}")
+
+    def land(self, t: float, z: np.ndarray, sign: float) -> _Phase:
+        """At w = 0: a stick if the friction it needs is in the cone, else a slip on the side
+        that the friction force pushes to; the run stops where N <= 0."""
+        sysm = self.system
+        if sysm.normal_force(z) <= 0.0:
+            return _Phase(t, z, "slip", sign, _loss_of_contact(t, sysm.real))
+        if sysm.stick_is_consistent(z, slack=10.0 * self.run.rtol):
+            return _Phase(t, z, "stick", sign)
+        return _Phase(t, z, "slip", 1.0 if sysm.required_friction(z) > 0 else -1.0)
+
+    def slip(self, phase: _Phase) -> _Phase:
+        """Slip with sgn(w) = ``phase.sign`` until w = V - x' reaches 0 from that side."""
+        sysm, t_stop = self.system, self.run.t_stop
+        rhs = sysm.slip_rhs(phase.sign)
+        if phase.z[1] == sysm.V:
+            phase, off = self.step_off(phase, rhs)
+            if not off or phase.t >= t_stop:
+                return phase
+        reach = _event(lambda t, z: sysm.V - z[1], terminal=True, direction=-phase.sign)
+        sol = self._solve(rhs, (phase.t, t_stop), phase.z, (self.contact, self.section, self.extremum, reach),
+                          max_step=self.run.max_step)
+        self._failed(sol, "slip")
+        self.record.add_solution(sol, False)
+        self.record.sections.extend(sol.t_events[1])
+        self.record.extremum_times.extend(sol.t_events[2])
+        if sol.y_events[2].size:
+            self.record.extremum_values.extend(sol.y_events[2][:, 0])
+        if sol.t_events[0].size:
+            return replace(phase, stop=_loss_of_contact(float(sol.t_events[0][0]), sysm.real))
+        if not sol.t_events[3].size:
+            return replace(phase, stop=_completed(self.run))  # reached t_stop
+        z = np.array(sol.y_events[3][0], float)
+        z[1] = sysm.V  # exactly on the switching surface
+        return self.land(float(sol.t_events[3][0]), z, phase.sign)
+
+    def step_off(self, phase: _Phase, rhs) -> tuple[_Phase, bool]:
+        """Leave the switching surface by one short step without the w = 0 event; the phase
+        after it, and whether it is off the surface (else back on it, or stopped)."""
+        sysm, t, sign = self.system, phase.t, phase.sign
+        t1 = min(t + self.h0, self.run.t_stop)
+        sol = self._solve(rhs, (t, t1), phase.z, (self.contact,), dense_output=True)
+        self.record.add_solution(sol, False)
+        if sol.t_events[0].size:
+            return replace(phase, stop=_loss_of_contact(float(sol.t_events[0][0]), sysm.real)), False
+        z = np.asarray(sol.sol(t1), float)
+        if (sysm.V - z[1]) * sign <= 0.0:  # the excursion was shorter than h0: back on the surface
+            z[1] = sysm.V
+            landed = self.land(t1, z, sign)
+            if landed.stop is None and landed.state == "slip" and landed.sign == sign:
+                raise IntegrationError(f"event-driven integration cannot leave w = 0 at t = {t1:.9g} s")
+            return landed, False
+        return _Phase(t1, z, "slip", sign), True
+
+    def stick_one_dof(self, phase: _Phase) -> _Phase:
+        """x = x_s + V (t - t_s) in closed form up to the exit K x = +-mu_s (L + P x)."""
+        sysm, record, t_stop = self.system, self.record, self.run.t_stop
+        V, x0, t, xs = sysm.V, sysm.x0, phase.t, phase.z[0]
+        self.run.budget.tick(t)  # a closed-form phase counts as one step
+        d_exit, s_exit = sysm.stick_exit(xs)
+        t_end_stick = min(t + d_exit, t_stop)
+        if xs < x0 <= xs + V * (t_end_stick - t):  # Poincare section crossed while sticking
+            record.sections.append(t + (x0 - xs) / V)
+        te = record.samples(t, t_end_stick)
+        record.add(te, np.vstack([xs + V * (te - t), np.full(te.size, V)]), True)
+        record.sticks.append((t, t_end_stick))
+        if not math.isfinite(d_exit):
+            return replace(phase, stop=_Stop(STATUS_STUCK, (
+                f"stuck from t = {t:.6g} s on: the static friction mu_s N grows faster than the spring force "
+                "(k cos^2 (1 - mu_s tan theta) + k2 <= 0), so the stick phase never ends; the run stops at t_end"
+            ), t_stop))
+        if t + d_exit >= t_stop:
+            return replace(phase, stop=_completed(self.run))
+        return _Phase(t + d_exit, np.array([xs + V * d_exit, V]), "slip", s_exit)
+
+    def stick_two_dof(self, phase: _Phase) -> _Phase:
+        """x moving with the belt, y integrated, up to the exit |F| = mu_s N."""
+        sysm, record, t_stop, t_in = self.system, self.record, self.run.t_stop, phase.t
+        mu_s = sysm.mu_s
         exit_hi = _event(lambda t, z: sysm.required_friction(z) - mu_s * sysm.normal_force(z), terminal=True,
                          direction=1.0)
         exit_lo = _event(lambda t, z: -sysm.required_friction(z) - mu_s * sysm.normal_force(z), terminal=True,
                          direction=1.0)
-        sol = solve_ivp(sysm.stick_rhs(), (t, t_stop), z, method=slip_method, rtol=rtol, atol=atol,
-                        t_eval=samples(t, t_stop), events=(contact, section, exit_hi, exit_lo), max_step=max_step)
-        nfev += sol.nfev
-        if sol.status == -1:
-            raise IntegrationError(f"event-driven stick phase failed at rtol = {rtol:g}: {sol.message}")
-        keep(sol, True)
-        sections.extend(sol.t_events[1])
+        sol = self._solve(sysm.stick_rhs(), (t_in, t_stop), phase.z, (self.contact, self.section, exit_hi, exit_lo),
+                          max_step=self.run.max_step)
+        self._failed(sol, "stick")
+        record.add_solution(sol, True)
+        record.sections.extend(sol.t_events[1])
         if sol.t_events[0].size:
-            stop_time = float(sol.t_events[0][0])
-            sticks.append((t_in, stop_time))
-            status, message = STATUS_LOSS_OF_CONTACT, _loss_of_contact_message(stop_time, real)
-            break
+            stop = _loss_of_contact(float(sol.t_events[0][0]), sysm.real)
+            record.sticks.append((t_in, stop.time))
+            return replace(phase, stop=stop)
         hits = [(float(h[0]), s, i) for h, s, i in ((sol.t_events[2], 1.0, 2), (sol.t_events[3], -1.0, 3)) if h.size]
         if not hits:
-            sticks.append((t_in, t_stop))
-            break
+            record.sticks.append((t_in, t_stop))
+            return replace(phase, stop=_completed(self.run))
         t, sign, i = min(hits)
         z = np.array(sol.y_events[i][0], float)
-        z[1] = V
-        sticks.append((t_in, t))
-        state = "slip"
-    t_all = np.concatenate(ts_out) if ts_out else np.zeros(0)
-    z_all = np.concatenate(zs_out, axis=1) if zs_out else np.zeros((dim, 0))
-    stick_all = np.concatenate(stick_out) if stick_out else np.zeros(0, bool)
-    return (t_all, z_all, stick_all, status, message, stop_time, np.asarray(sections), np.asarray(ext_t),
-            np.asarray(ext_x), sticks, nfev)
+        z[1] = sysm.V
+        record.sticks.append((t_in, t))
+        return _Phase(t, z, "slip", sign)
 
 
 # ----------------------------------------------------------------------- analysis
