@@ -263,3 +263,47 @@ def test_bad_limits(kwargs, field):
     with pytest.raises(InputError) as err:
         simulate(r, t_end=1, **kwargs)
     assert err.value.field == field
+
+
+# ------------------------------------- the event-driven phases (issue 11: small functions, one each)
+def _phases(**params):
+    r = realise(**{**dict(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9), **params})
+    options = integrate._check_options(r, EVENT_DRIVEN, 1e-8, 10.0, 0.01, 0.05, 10**5, 10**7)
+    return r, integrate._EventDriven(integrate._prepare(r, options, None))
+
+
+def test_landing_where_the_contact_is_lost_stops_the_run():
+    # a branch no whole run above reaches: w = 0 reached at N <= 0
+    r, phases = _phases()
+    x_lost = -2.0 * r.preload / r.coupling_stiffness  # N = L + P x < 0
+    phase = phases.land(1.5, np.array([x_lost, r.belt_speed]), 1.0)
+    assert phase.stop.status == STATUS_LOSS_OF_CONTACT and phase.stop.time == 1.5
+    assert "loss of contact at t = 1.5 s" in phase.stop.message
+
+
+def test_a_slip_started_on_the_wrong_side_comes_back_and_takes_the_other():
+    # at w = 0 past the cone's upper edge (K x > mu_s N) a slip with sgn(w) = -1 makes w grow
+    # instead: the short step off the surface lands back on it, and the slip goes on with +1
+    r, phases = _phases()
+    sysm, mu_s = phases.system, r.law.mu_static
+    x = 2.0 * mu_s * r.preload / (sysm.K - mu_s * sysm.P)
+    start = integrate._Phase(0.0, np.array([x, r.belt_speed]), "slip", -1.0)
+    phase, off = phases.step_off(start, sysm.slip_rhs(-1.0))
+    assert not off and phase.stop is None
+    assert phase.state == "slip" and phase.sign == 1.0 and phase.z[1] == r.belt_speed
+    assert phase.t == pytest.approx(phases.h0)
+    # and inside the cone the same step lands in a stick
+    inside = integrate._Phase(0.0, np.array([r.steady_displacement, r.belt_speed]), "slip", -1.0)
+    phase, off = phases.step_off(inside, sysm.slip_rhs(-1.0))
+    assert not off and phase.state == "stick"
+
+
+def test_a_closed_form_stick_ends_on_the_cone():
+    r, phases = _phases(beta=-2.0)
+    sysm, mu_s = phases.system, r.law.mu_static
+    x_exit = mu_s * r.preload / (sysm.K - mu_s * sysm.P)  # K x = mu_s (L + P x)
+    phase = phases.stick_one_dof(integrate._Phase(0.0, np.array([r.steady_displacement, r.belt_speed]), "stick", 1.0))
+    assert phase.state == "slip" and phase.sign == 1.0 and phase.stop is None
+    assert phase.z[0] == pytest.approx(x_exit, rel=1e-14) and phase.z[1] == r.belt_speed
+    assert phase.t == pytest.approx((x_exit - r.steady_displacement) / r.belt_speed, rel=1e-14)
+    assert phases.record.sticks == [(0.0, phase.t)] and phases.run.budget.steps == 1
