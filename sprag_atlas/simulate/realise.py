@@ -7,7 +7,8 @@ parameters of the friction law of Eq. 53 (:class:`~.friction.FrictionLaw`).  We 
 * m and k2 freely (default 1 kg and 1 N/m, so that physical time t [s] equals the
   atlas's dimensionless time tau = t sqrt(k2/m));
 * k = k2/sigma (Eq. 33), kc = gamma k (Eq. 34);
-* theta from eps by tan(theta) = (1 - eps)/mu0 (Eq. 12), 0 <= theta < 180 deg;
+* theta from eps by tan(theta) = (1 - eps)/mu0 (Eq. 12), 0 <= theta < 180 deg, or eps
+  from theta, both through :mod:`sprag_atlas.models.geometry` (the atlas's own conversion);
 * V and the law so that mu(V) = mu0 on the branch whose slope has the sign of beta:
   the falling branch (mu_s > mu_k, V past the law's peak) for beta < 0, a rising
   branch for beta > 0, the peak itself for beta = 0;
