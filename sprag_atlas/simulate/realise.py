@@ -615,6 +615,21 @@ def parse_axis(name: str, value) -> np.ndarray:
     return values
 
 
+def _scene_value(table: str, key: str, value):
+    """One value of a scene's table, checked: an axis as written, the method a string,
+    the limits counts (checked further by the integrator), everything else a finite number."""
+    if table == "axes":
+        parse_axis(key, value)
+        return value
+    if table == "simulate" and key == "method":
+        return str(value)
+    if table == "simulate" and key in SCENE_COUNT_KEYS:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InputError(key, f"must be an integer >= 1, got {value!r}")
+        return value
+    return _finite(key, value)
+
+
 def load_simulation_scene(path) -> SimulationScene:
     """Read a simulation scene (TOML) -- ``sweeps/fig15.toml`` is an example.
 
@@ -653,17 +668,7 @@ def load_simulation_scene(path) -> SimulationScene:
         for k, v in values.items():
             if k not in allowed:
                 raise InputError(k, f"unknown key in [{table}]; allowed: {', '.join(allowed)}")
-            if table == "axes":
-                parse_axis(k, v)
-                target[k] = v
-            elif table == "simulate" and k == "method":
-                target[k] = str(v)
-            elif table == "simulate" and k in SCENE_COUNT_KEYS:
-                if isinstance(v, bool) or not isinstance(v, (int, float)):
-                    raise InputError(k, f"must be an integer >= 1, got {v!r}")
-                target[k] = v
-            else:
-                target[k] = _finite(k, v)
+            target[k] = _scene_value(table, k, v)
     if len(scene.axes) > 1:
         raise InputError("axes", "a simulation scene sweeps at most one parameter")
     return scene
