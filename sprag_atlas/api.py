@@ -11,6 +11,7 @@ from typing import Any
 
 from .engine import sweep
 from .scenes import check_point
+from .vocabulary import PARAMETERS
 
 __all__ = ["sweep", "point"]
 
@@ -28,7 +29,7 @@ def point(
     """One point of a model: regime, eigenvalues, N/L and the derived theta, eps, delta.
 
     Give the geometry as ``eps`` or ``theta`` [deg]; parameters left out take the
-    scene defaults (mu0 = 0.7, sigma = 0.3, beta = 0, gamma = 1). Returns a dict with
+    defaults of :data:`sprag_atlas.vocabulary.DEFAULTS`. Returns a dict with
     at least ``regime`` (a vocabulary word), ``eigenvalues`` (a list of [re, im]),
     ``normal_force_ratio``, ``theta_deg``, ``eps``, ``delta``.
 
@@ -38,7 +39,5 @@ def point(
     """
     from . import models
 
-    params = check_point(
-        model, {"eps": eps, "theta": theta, "mu0": mu0, "sigma": sigma, "beta": beta, "gamma": gamma}
-    )
+    params = check_point(model, dict(zip(PARAMETERS, (eps, theta, mu0, sigma, beta, gamma))))
     return models.point(model, **params)

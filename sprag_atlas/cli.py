@@ -32,6 +32,7 @@ except ImportError:  # pragma: no cover - older typer on top of click
     from click import exceptions as _click_exc
 
 from . import __version__
+from . import vocabulary as V
 from .engine import DEFAULT_CHUNK_POINTS, DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
 from .errors import InputError, Terminated
 from .scenes import DEFAULT_MAX_POINTS
@@ -194,6 +195,15 @@ def _root(
 
 
 _AXIS_HELP = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
+_MODELS_TEXT = ", ".join(tuple(V.MODELS)[:-1]) + " or " + tuple(V.MODELS)[-1]
+_NOT_DEFAULT = [o for o in V.OUTPUTS if o not in V.MODELS["1d"].default_outputs]
+_VARS_HELP = (f"Outputs, comma-separated: {', '.join(V.OUTPUTS)} "
+              f"[default: the scene's, else all but {', '.join(_NOT_DEFAULT)}].")
+
+
+def _help(name: str, extra: str = "") -> str:
+    """The help text of a parameter's flag, from the vocabulary."""
+    return V.PARAMETERS[name].cli_help(extra)
 
 
 @app.command()
@@ -202,18 +212,17 @@ def sweep(
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", help="NetCDF file to write (required unless --dry-run)."
     ),
-    eps: Optional[str] = typer.Option(None, help=f"Sprag parameter eps = 1 - mu0 tan(theta): {_AXIS_HELP}."),
-    theta: Optional[str] = typer.Option(None, help=f"Inclination [deg], 0 < theta < 180 (instead of eps): {_AXIS_HELP}."),
-    mu0: Optional[str] = typer.Option(None, help="Friction coefficient mu0 > 0 [default 0.7]."),
-    sigma: Optional[str] = typer.Option(None, help="Stiffness ratio sigma = k2/k > 0 [default 0.3]."),
-    beta: Optional[str] = typer.Option(None, help="Friction-slope parameter beta [default 0]."),
-    gamma: Optional[str] = typer.Option(None, help="Contact stiffness ratio gamma = kc/k > 0, 2d only [default 1]."),
-    model: Optional[str] = typer.Option(None, help="Model: static, 1d or 2d [default: the scene's, else 1d]."),
+    eps: Optional[str] = typer.Option(None, help=_help("eps", _AXIS_HELP)),
+    theta: Optional[str] = typer.Option(None, help=_help("theta", _AXIS_HELP)),
+    mu0: Optional[str] = typer.Option(None, help=_help("mu0")),
+    sigma: Optional[str] = typer.Option(None, help=_help("sigma")),
+    beta: Optional[str] = typer.Option(None, help=_help("beta")),
+    gamma: Optional[str] = typer.Option(None, help=_help("gamma")),
+    model: Optional[str] = typer.Option(None, help=f"Model: {_MODELS_TEXT} [default: the scene's, else 1d]."),
     vars_: Optional[str] = typer.Option(
         None,
         "--vars",
-        help="Outputs, comma-separated: regime, growth_rate, frequency, eigenvalues, "
-        "normal_force_ratio [default: the scene's, else all but eigenvalues].",
+        help=_VARS_HELP,
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
     workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
@@ -329,13 +338,13 @@ def _json_safe(value: Any) -> Any:
 
 @app.command()
 def point(
-    model: str = typer.Option("1d", help="Model: static, 1d or 2d."),
-    eps: Optional[str] = typer.Option(None, help="Sprag parameter eps = 1 - mu0 tan(theta)."),
-    theta: Optional[str] = typer.Option(None, help="Inclination [deg], 0 < theta < 180 (instead of eps)."),
-    mu0: Optional[str] = typer.Option(None, help="Friction coefficient mu0 > 0 [default 0.7]."),
-    sigma: Optional[str] = typer.Option(None, help="Stiffness ratio sigma = k2/k > 0 [default 0.3]."),
-    beta: Optional[str] = typer.Option(None, help="Friction-slope parameter beta [default 0]."),
-    gamma: Optional[str] = typer.Option(None, help="Contact stiffness ratio gamma = kc/k > 0, 2d only [default 1]."),
+    model: str = typer.Option("1d", help=f"Model: {_MODELS_TEXT}."),
+    eps: Optional[str] = typer.Option(None, help=_help("eps")),
+    theta: Optional[str] = typer.Option(None, help=_help("theta")),
+    mu0: Optional[str] = typer.Option(None, help=_help("mu0")),
+    sigma: Optional[str] = typer.Option(None, help=_help("sigma")),
+    beta: Optional[str] = typer.Option(None, help=_help("beta")),
+    gamma: Optional[str] = typer.Option(None, help=_help("gamma")),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of text."),
 ) -> None:
     """One point: its regime, eigenvalues, N/L and the derived theta, eps and delta.
@@ -348,7 +357,7 @@ def point(
     """
     from .api import point as point_api
 
-    params = {"eps": eps, "theta": theta, "mu0": mu0, "sigma": sigma, "beta": beta, "gamma": gamma}
+    params = dict(zip(V.PARAMETERS, (eps, theta, mu0, sigma, beta, gamma)))
     result = point_api(model=model, **params)
     if as_json:
         typer.echo(json.dumps(_json_safe(result), allow_nan=False))

@@ -40,6 +40,7 @@ from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
 
+from . import vocabulary as V
 from .errors import InputError
 from .scenes import Scene, build_scene
 from .store import (
@@ -91,18 +92,7 @@ Block = tuple[slice, ...]
 
 def output_bytes_per_point(scene: Scene) -> int:
     """Bytes of the kernels' output arrays per grid point for the scene's outputs."""
-    from .models import NROOTS  # (lazily: the models load the compiled kernels)
-
-    outs = set(scene.outputs)
-    nroot = NROOTS.get(scene.model, 0)
-    n = 1  # regime (int8), always computed
-    if "normal_force_ratio" in outs:
-        n += 8
-    if nroot and outs & {"growth_rate", "frequency", "eigenvalues"}:
-        n += 8 + 8 + 1  # growth rate, frequency, ill_conditioned
-        if "eigenvalues" in outs:
-            n += 2 * 8 * nroot
-    return n
+    return V.MODELS[scene.model].bytes_per_point(scene.outputs)
 
 
 def default_chunk_points(scene: Scene, workers: int = DEFAULT_WORKERS) -> int:

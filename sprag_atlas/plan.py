@@ -1,7 +1,7 @@
 """How big a sweep is before anything is computed: points, bytes, blocks and time.
 
-A layer above the engine (it reads the engine's own sizes:
-:func:`~sprag_atlas.engine.output_bytes_per_point`,
+A layer above the engine (it reads the bytes a point of the vocabulary,
+:meth:`sprag_atlas.vocabulary.Model.bytes_per_point`, and the engine's own sizes:
 :func:`~sprag_atlas.engine.default_chunk_points`,
 :func:`~sprag_atlas.engine.block_shape`) and below the CLI. ``sprag-atlas sweep
 --dry-run`` prints :meth:`Plan.lines`; :func:`sprag_atlas.scenes.build_scene` quotes
@@ -16,20 +16,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
-from .engine import block_shape, default_chunk_points, output_bytes_per_point
-from .scenes import DEFAULT_OUTPUTS, OUTPUTS, STATIC_OUTPUTS, Scene
+from . import vocabulary as V
+from .engine import block_shape, default_chunk_points
+from .scenes import Scene
 
 #: The output sets whose rates were measured, per model, by cost: regime only;
 #: with N/L; the default outputs (growth rate and frequency: the eigenvalues are
 #: formed everywhere); every output (the roots stored too).
 OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
-    "static": {"regime": ("regime",), "nfr": STATIC_OUTPUTS},
-    "1d": {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio"),
-           "eigen": DEFAULT_OUTPUTS["1d"], "all": OUTPUTS},
-    "2d": {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio"),
-           "eigen": DEFAULT_OUTPUTS["2d"], "all": OUTPUTS},
+    m.name: {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio")}
+    | ({"eigen": m.default_outputs, "all": m.outputs} if m.n_roots else {})
+    for m in V.MODELS.values()
 }
 
 #: Wall time of a whole sweep to NetCDF a grid point [ns], by model and output class
@@ -63,18 +60,9 @@ RATE_WORKERS = 2
 def output_class(model: str, outputs: tuple[str, ...]) -> str:
     """The measured output set (a key of :data:`OUTPUT_CLASSES`) that costs at least
     as much as ``outputs``."""
-    outs = set(outputs)
-    if model != "static" and "eigenvalues" in outs:
-        return "all"
-    if model != "static" and outs & {"growth_rate", "frequency"}:
-        return "eigen"
-    return "nfr" if "normal_force_ratio" in outs else "regime"
-
-
-def _bytes_per_point(model: str, outputs: tuple[str, ...]) -> int:
-    # (a one-point scene: the engine's count depends on the model and outputs only)
-    probe = Scene(model=model, axes={"eps": np.zeros(1)}, fixed={}, outputs=tuple(outputs))
-    return output_bytes_per_point(probe)
+    if V.MODELS[model].n_roots and V.needs_roots(outputs):
+        return "all" if "eigenvalues" in outputs else "eigen"
+    return "nfr" if "normal_force_ratio" in outputs else "regime"
 
 
 @dataclass(frozen=True)
@@ -97,7 +85,7 @@ class Estimate:
 
 def estimate(model: str, outputs: tuple[str, ...], n_points: int, workers: int = RATE_WORKERS) -> Estimate:
     """The :class:`Estimate` of a local sweep of ``n_points`` points."""
-    per_point = _bytes_per_point(model, outputs)
+    per_point = V.MODELS[model].bytes_per_point(outputs)
     ns = NS_PER_POINT[(model, output_class(model, outputs))]
     slowdown = RATE_WORKERS / min(max(1, int(workers)), RATE_WORKERS)
     return Estimate(int(n_points), per_point, int(n_points) * per_point, n_points * ns * 1e-9 * slowdown)

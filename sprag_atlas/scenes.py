@@ -33,12 +33,9 @@ grid is at most ``max_points`` points (:data:`DEFAULT_MAX_POINTS`), counted in
 exact integers from the text (:class:`Values`) before any axis is built, so a
 ``0:1:1000000000000`` is refused, not allocated.
 
-Parameters (paper symbol, see README): ``eps`` = 1 - mu0 tan(theta) (Eq. 12) or
-``theta`` [deg], 0 < theta < 180 -- exactly one of them; ``mu0`` > 0 (Eq. 7);
-``sigma`` = k2/k > 0 (Eq. 33); ``beta`` = C_mu L / sqrt(m k2) (Eq. 14), any sign;
-``gamma`` = kc/k > 0 (Eq. 34, 2-DOF model only). Defaults for parameters a scene
-leaves out: :data:`DEFAULTS` (mu0 = 0.7, sigma = 0.3, beta = 0, gamma = 1); the
-geometry (eps or theta) has no default.
+The parameters, their meaning, ranges and the defaults for parameters a scene
+leaves out, the models and their outputs are those of :mod:`sprag_atlas.vocabulary`
+(the geometry, eps or theta, has no default; exactly one of them is given).
 """
 
 from __future__ import annotations
@@ -52,55 +49,26 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from . import vocabulary as V
 from .errors import InputError
-from .models.ranges import check_range
+from .vocabulary import DEFAULTS, check_model, check_values
+from .vocabulary import format_value as _fmt
 
 #: Every parameter, in the fixed dimension order used when axes come from flags alone.
-PARAMETERS: tuple[str, ...] = ("eps", "theta", "mu0", "sigma", "beta", "gamma")
-
-MODELS: tuple[str, ...] = ("static", "1d", "2d")
-
-#: The parameters each model takes (besides the geometry, eps or theta).
-MODEL_PARAMETERS: dict[str, tuple[str, ...]] = {
-    "static": ("mu0",),
-    "1d": ("mu0", "sigma", "beta"),
-    "2d": ("mu0", "sigma", "beta", "gamma"),
-}
-
-#: Values of parameters that a scene leaves out: mu0 = 0.7 is the paper's example
-#: throughout (Figs. 5-12), sigma = 0.3 that of Figs. 15-17, beta = 0 a friction law
-#: of zero slope, gamma = 1 that of Figs. 10(b), 11 and 13.
-DEFAULTS: dict[str, float] = {"mu0": 0.7, "sigma": 0.3, "beta": 0.0, "gamma": 1.0}
-
-OUTPUTS: tuple[str, ...] = (
-    "regime",
-    "growth_rate",
-    "frequency",
-    "eigenvalues",
-    "normal_force_ratio",
-)
-STATIC_OUTPUTS: tuple[str, ...] = ("regime", "normal_force_ratio")
+PARAMETERS: tuple[str, ...] = tuple(V.PARAMETERS)
+MODELS: tuple[str, ...] = tuple(V.MODELS)
+OUTPUTS: tuple[str, ...] = tuple(V.OUTPUTS)
+STATIC_OUTPUTS: tuple[str, ...] = V.MODELS["static"].outputs
 #: Outputs of a scene that names none.
-DEFAULT_OUTPUTS: dict[str, tuple[str, ...]] = {
-    "static": STATIC_OUTPUTS,
-    "1d": ("regime", "growth_rate", "frequency", "normal_force_ratio"),
-    "2d": ("regime", "growth_rate", "frequency", "normal_force_ratio"),
-}
+DEFAULT_OUTPUTS: dict[str, tuple[str, ...]] = {m.name: m.default_outputs for m in V.MODELS.values()}
 
-_MISSING_STIFFNESS = {
-    ("static", "sigma"): "the static model has no lateral spring",
-    ("static", "beta"): "the static model has no friction-velocity slope",
-    ("static", "gamma"): "the static model has no contact stiffness",
-    ("1d", "gamma"): "the 1d model has no contact stiffness",
-}
+__all__ = ["DEFAULTS", "PARAMETERS", "MODELS", "OUTPUTS", "Scene", "Values", "build_scene",
+           "check_model", "check_values", "check_point", "load_scene", "parse", "parse_values",
+           "scene_from_toml"]
 
 _TOP_LEVEL_KEYS = ("name", "title", "description", "model", "outputs", "axes", "fixed")
 
 _SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
-
-
-def _fmt(x: float) -> str:
-    return f"{x:g}" if math.isfinite(x) else str(x)
 
 
 # --------------------------------------------------------------------------- parsing
@@ -277,36 +245,6 @@ def _parse_text(name: str, text: str) -> Values:
 
 
 # ------------------------------------------------------------------------ validation
-def check_values(name: str, values: np.ndarray) -> None:
-    """Raise :class:`InputError` unless every value is allowed for parameter ``name``
-    (naming the first value that is not)."""
-    arr = np.asarray(values, dtype=np.float64).ravel()
-    ok = np.isfinite(arr)
-    if name in ("mu0", "sigma", "gamma"):
-        ok &= arr > 0
-    elif name == "theta":
-        ok &= (arr > 0) & (arr < 180)
-    if ok.all():
-        # finite and of the right sign: then within the supported range
-        # (sprag_atlas.models.ranges says where it ends and why)
-        check_range(name, arr)
-        return
-    for v in arr[~ok][:1]:
-        v = float(v)
-        if not math.isfinite(v):
-            raise InputError(name, f"must be a finite number, got {_fmt(v)}")
-        if name in ("mu0", "sigma", "gamma") and not v > 0:
-            raise InputError(name, f"must be > 0, got {_fmt(v)}")
-        if name == "theta" and not 0 < v < 180:
-            raise InputError(name, f"must be in (0, 180) degrees, got {_fmt(v)}")
-
-
-def check_model(model: Any, field_name: str = "model") -> str:
-    if not isinstance(model, str) or model not in MODELS:
-        raise InputError(field_name, f"unknown model {model!r}; allowed: {', '.join(MODELS)}")
-    return model
-
-
 def check_outputs(model: str, outputs: Any, field_name: str = "outputs") -> tuple[str, ...]:
     """The outputs in canonical order, or :class:`InputError`."""
     if isinstance(outputs, str):
@@ -320,28 +258,8 @@ def check_outputs(model: str, outputs: Any, field_name: str = "outputs") -> tupl
     if not items:
         raise InputError(field_name, f"no outputs given; allowed: {', '.join(OUTPUTS)}")
     for item in items:
-        if item not in OUTPUTS:
-            raise InputError(
-                field_name, f"unknown output {item!r}; allowed: {', '.join(OUTPUTS)}"
-            )
-        if model == "static" and item not in STATIC_OUTPUTS:
-            raise InputError(
-                field_name,
-                f"the static model gives no {item}; allowed: {', '.join(STATIC_OUTPUTS)}",
-            )
+        V.check_output(model, item, field_name)
     return tuple(o for o in OUTPUTS if o in items)
-
-
-def check_model_parameter(model: str, name: str) -> None:
-    """Raise unless ``name`` is a parameter of ``model``."""
-    if name not in PARAMETERS:
-        raise InputError(name, f"unknown parameter; allowed: {', '.join(PARAMETERS)}")
-    if name in ("eps", "theta"):
-        return
-    if name not in MODEL_PARAMETERS[model]:
-        allowed = ", ".join(("eps|theta",) + MODEL_PARAMETERS[model])
-        reason = _MISSING_STIFFNESS[(model, name)]
-        raise InputError(name, f"{reason}; its parameters are {allowed}")
 
 
 def check_point(model: str, params: Mapping[str, float]) -> dict[str, float]:
@@ -355,14 +273,14 @@ def check_point(model: str, params: Mapping[str, float]) -> dict[str, float]:
     out: dict[str, float] = {}
     for name in PARAMETERS:
         if name in given:
-            check_model_parameter(model, name)
+            V.check_parameter(model, name)
             spec = parse(name, given[name])
             if not spec.scalar and spec.size != 1:
                 raise InputError(name, "a point takes one number, not a list or range")
             values = spec.array()
             check_values(name, values)
             out[name] = float(values[0])
-        elif name in MODEL_PARAMETERS[model]:
+        elif name in V.MODELS[model].parameters:
             out[name] = DEFAULTS[name]
     return out
 
@@ -614,7 +532,7 @@ def _entries(
     flag_geometry = "theta" if "theta" in flags else ("eps" if "eps" in flags else None)
     order = []
     for nm in parts["axes"]:
-        if nm in ("eps", "theta") and flag_geometry is not None:
+        if nm in V.GEOMETRY and flag_geometry is not None:
             order.append(flag_geometry)
         elif nm in file_entries:
             order.append(nm)
@@ -633,7 +551,7 @@ def _entries(
             as_axis = kind == "axis"
         else:
             continue
-        check_model_parameter(mdl, nm)
+        V.check_parameter(mdl, nm)
         if as_axis:
             axes[nm] = (value, spec)
         else:
@@ -641,9 +559,9 @@ def _entries(
             check_values(nm, values)
             fixed[nm] = float(values[0])
 
-    if not ({"eps", "theta"} & (set(axes) | set(fixed))):
+    if not (set(V.GEOMETRY) & (set(axes) | set(fixed))):
         raise InputError("eps", "the geometry is missing: give eps or theta")
-    for nm in MODEL_PARAMETERS[mdl]:
+    for nm in V.MODELS[mdl].parameters:
         if nm not in axes and nm not in fixed:
             fixed[nm] = DEFAULTS[nm]
     if not axes:

@@ -37,10 +37,11 @@ from __future__ import annotations
 import datetime as _dt
 import sys
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
+from . import vocabulary as V
 from .errors import InputError
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
 from .outputs import check_target, discard, new_temp, publish, write_error
@@ -57,66 +58,29 @@ CONVENTIONS = "CF-1.10"
 #: HDF5 chunk cache per variable while writing: smaller than a block, see AtlasWriter.open
 WRITE_CHUNK_CACHE_BYTES = 2**20
 
-#: units and long_name of each parameter coordinate (paper symbol in brackets).
-COORDINATE_ATTRS: dict[str, dict[str, str]] = {
-    "eps": {"units": "1", "long_name": "sprag parameter eps = 1 - mu0 tan(theta) (Eq. 12)"},
-    "theta": {"units": "degree", "long_name": "inclination angle theta of the inclined spring"},
-    "mu0": {"units": "1", "long_name": "friction coefficient mu0 at the steady sliding speed (Eq. 7)"},
-    "sigma": {"units": "1", "long_name": "stiffness ratio sigma = k2/k (Eq. 33)"},
-    "beta": {"units": "1", "long_name": "friction-slope parameter beta = C_mu L / sqrt(m k2) (Eq. 14)"},
-    "gamma": {"units": "1", "long_name": "contact stiffness ratio gamma = kc/k (Eq. 34)"},
-}
+#: units and long_name of each parameter coordinate (from the vocabulary).
+COORDINATE_ATTRS: dict[str, dict[str, str]] = {n: p.attrs for n, p in V.PARAMETERS.items()}
 
-_TIME_NOTE = "per unit dimensionless time tau = t sqrt(k2/m)"
+#: attributes of each data variable (from the vocabulary), in file order
+VARIABLE_ATTRS: dict[str, dict[str, str]] = {n: a.attrs for n, a in V.ARRAYS.items()}
 
-#: attributes of each data variable
-VARIABLE_ATTRS: dict[str, dict[str, str]] = {
-    "regime": {
-        "long_name": "regime of the steady-sliding equilibrium",
-        "comment": "0 no steady sliding (paper Case I / I_2D); 1-4 the 1-DOF Cases II-V "
-        "(source, sink, spiral_in, spiral_out); 5 marginal (a centre: beta = 0, II_2D); "
-        "2-DOF mode-coupling flutter (III_2D) is spiral_out",
-    },
-    "growth_rate": {
-        "units": "1",
-        "long_name": f"largest real part of the eigenvalues, {_TIME_NOTE}",
-    },
-    "frequency": {
-        "units": "1",
-        "long_name": f"|imaginary part| of the leading eigenvalue (angular frequency {_TIME_NOTE})",
-    },
-    "normal_force_ratio": {
-        "units": "1",
-        "long_name": "normal contact force over pre-load N/L at steady sliding (Eqs. 1, 17, 36)",
-    },
-    "eig_real": {"units": "1", "long_name": f"real parts of the eigenvalues, {_TIME_NOTE}"},
-    "eig_imag": {"units": "1", "long_name": f"imaginary parts of the eigenvalues, {_TIME_NOTE}"},
-    "ill_conditioned": {
-        "long_name": "eigenvalues computed near a multiple root (reduced accuracy)",
-    },
-}
-
-NROOT = {"1d": 2, "2d": 4}
+#: the data variables written for a scene's outputs, in file order
+variables_for = V.arrays_for
 
 
-def variables_for(outputs: Iterable[str]) -> tuple[str, ...]:
-    """The NetCDF data variables written for a scene's outputs, in file order."""
-    outs = set(outputs)
-    names = [v for v in ("regime", "growth_rate", "frequency", "normal_force_ratio") if v in outs]
-    if "eigenvalues" in outs:
-        names += ["eig_real", "eig_imag"]
-    if outs & {"growth_rate", "frequency", "eigenvalues"}:
-        names.append("ill_conditioned")
-    return tuple(names)
+def _n_roots(scene: Scene) -> int:
+    return V.MODELS[scene.model].n_roots
+
+
+def _has_roots(variables) -> bool:
+    """Whether any of ``variables`` has the trailing ``root`` dimension."""
+    return any(V.ARRAYS[v].per_root for v in variables)
 
 
 def method_for(scene: Scene) -> str:
-    """The ``method`` attribute: how the model was evaluated (:data:`sprag_atlas.models.METHOD`)."""
-    from .models import METHOD
-
-    eigen = set(scene.outputs) & {"growth_rate", "frequency", "eigenvalues"}
-    text = METHOD[scene.model]
-    if scene.model != "static" and not eigen:
+    """The ``method`` attribute: how the model was evaluated (``Model.method`` of the vocabulary)."""
+    text = V.MODELS[scene.model].method
+    if scene.model != "static" and not V.needs_roots(scene.outputs):
         text += "; regime only: eigenvalues formed only where the criteria need them (2d, beta != 0)"
     return text
 
@@ -180,11 +144,11 @@ def _flag_attrs(name: str) -> dict[str, Any]:
 
 
 def _var_dims(scene: Scene, name: str) -> tuple[str, ...]:
-    return scene.dims + (("root",) if name in ("eig_real", "eig_imag") else ())
+    return scene.dims + (("root",) if V.ARRAYS[name].per_root else ())
 
 
 def _var_dtype(name: str, dtype: type) -> type:
-    return np.int8 if name in ("regime", "ill_conditioned") else dtype
+    return np.int8 if V.ARRAYS[name].flag else dtype
 
 
 def _coordinates_attr(scene: Scene) -> str | None:
@@ -273,13 +237,11 @@ class AtlasWriter:
             var = ds.createVariable(name, "f8", (), fill_value=False)
             var.setncatts(COORDINATE_ATTRS[name])
             var.assignValue(value)
-        nroot = NROOT.get(scene.model)
-        if "eig_real" in self.variables:
+        nroot = _n_roots(scene)
+        if _has_roots(self.variables):
             ds.createDimension("root", nroot)
             var = ds.createVariable("root", "i4", ("root",), fill_value=False)
-            var.long_name = (
-                "eigenvalue index, by descending real part then descending imaginary part"
-            )
+            var.long_name = V.ROOT_LONG_NAME
             var[:] = np.arange(nroot, dtype=np.int32)
         coords = _coordinates_attr(scene)
         for name in self.variables:
@@ -310,7 +272,7 @@ class AtlasWriter:
             vtype = _var_dtype(name, self.dtype)
             if arr.dtype != vtype:
                 arr = arr.astype(vtype)
-            key = tuple(index) + ((slice(None),) if name in ("eig_real", "eig_imag") else ())
+            key = tuple(index) + ((slice(None),) if V.ARRAYS[name].per_root else ())
             try:
                 self._ds.variables[name][key] = arr
             except (OSError, RuntimeError) as exc:
@@ -354,10 +316,10 @@ class MemoryStore:
         self.dtype = check_dtype(dtype)
         self.history = history if history is not None else history_line()
         self.variables = variables_for(scene.outputs)
-        nroot = NROOT.get(scene.model)
+        nroot = _n_roots(scene)
         self.arrays: dict[str, np.ndarray] = {}
         for name in self.variables:
-            shape = scene.shape + ((nroot,) if name in ("eig_real", "eig_imag") else ())
+            shape = scene.shape + ((nroot,) if V.ARRAYS[name].per_root else ())
             vtype = _var_dtype(name, self.dtype)
             fill = 0 if vtype is np.int8 else np.nan
             self.arrays[name] = np.full(shape, fill, dtype=vtype)
@@ -375,11 +337,11 @@ class MemoryStore:
             coords[name] = xr.Variable((name,), np.array(values), COORDINATE_ATTRS[name])
         for name, value in scene.fixed.items():
             coords[name] = xr.Variable((), np.float64(value), COORDINATE_ATTRS[name])
-        if "eig_real" in self.variables:
+        if _has_roots(self.variables):
             coords["root"] = xr.Variable(
                 ("root",),
-                np.arange(NROOT[scene.model], dtype=np.int32),
-                {"long_name": "eigenvalue index, by descending real part then descending imaginary part"},
+                np.arange(_n_roots(scene), dtype=np.int32),
+                {"long_name": V.ROOT_LONG_NAME},
             )
         data = {}
         for name in self.variables:

@@ -2,18 +2,8 @@
 
 :func:`evaluate_grid` evaluates a model over the outer product of 1-D axes (what a
 sweep chunk is); :func:`evaluate_points` over broadcast arrays; :func:`point` at one
-point, with the derived quantities.  Parameters:
-
-========  =====================================================  ==============
-name      meaning                                                 models
-========  =====================================================  ==============
-eps       sprag parameter 1 - mu0 tan(theta) (Eq. 12)              all
-theta     inclination angle [deg], 0 < theta < 180 (or eps)        all
-mu0       friction coefficient at steady sliding, > 0              all
-sigma     stiffness ratio k2/k, > 0 (Eq. 33)                       1d, 2d
-beta      friction-velocity slope C_mu L / sqrt(m k2) (Eq. 14)     1d, 2d
-gamma     contact stiffness ratio kc/k, > 0 (Eq. 34)               2d
-========  =====================================================  ==============
+point, with the derived quantities.  The models, their parameters (meaning,
+units, range, default, equation) and outputs are those of :mod:`sprag_atlas.vocabulary`.
 """
 
 from __future__ import annotations
@@ -26,10 +16,10 @@ from collections.abc import Collection, Mapping
 
 import numpy as np
 
+from .. import vocabulary as V
 from ..errors import InputError
 from . import exact, one_dof, two_dof
 from . import regimes as R
-from .ranges import check_range
 from .geometry import (
     GEOMETRY_EPS,
     GEOMETRY_THETA,
@@ -40,70 +30,37 @@ from .geometry import (
 )
 from .kernels import FIXED, grid_1d, grid_2d, grid_static, undecided_indices
 
-MODELS = ("static", "1d", "2d")
-PARAMETERS = {
-    "static": ("mu0",),
-    "1d": ("mu0", "sigma", "beta"),
-    "2d": ("mu0", "sigma", "beta", "gamma"),
-}
-OUTPUTS = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
-OUTPUTS_BY_MODEL = {
-    "static": ("regime", "normal_force_ratio"),
-    "1d": OUTPUTS,
-    "2d": OUTPUTS,
-}
-NROOTS = {"1d": 2, "2d": 4}
+MODELS = tuple(V.MODELS)
+#: the parameters of each model besides the geometry (eps or theta)
+PARAMETERS = {m.name: m.parameters for m in V.MODELS.values()}
+OUTPUTS = tuple(V.OUTPUTS)
+OUTPUTS_BY_MODEL = {m.name: m.outputs for m in V.MODELS.values()}
+NROOTS = {m.name: m.n_roots for m in V.MODELS.values() if m.n_roots}
 #: the method recorded in output files
-METHOD = {
-    "static": "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)",
-    "1d": "1-DOF dynamic sprag model (Eqs. 13-17): regime from exact-sign criteria "
-    "(Eqs. 37-46, filtered floating point with exact arbitration); roots of Eq. 38 in "
-    "cancellation-free form",
-    "2d": "2-DOF dynamic sprag model (Eqs. 31-36): regime from exact-sign criteria "
-    "(Eqs. 47-52, Routh-Hurwitz; rightmost-root type from a certified real-root count, "
-    "a deflated-cubic Hurwitz test or certified roots; exact arbitration); roots from "
-    "Eq. 49 (beta = 0) or a real factorisation of the characteristic quartic refined "
-    "in the modes' own variables (beta != 0)",
-}
-
-
-def _check_values(name: str, v: np.ndarray) -> None:
-    if v.size == 0:
-        raise InputError(name, "no values given")
-    if not np.all(np.isfinite(v)):
-        raise InputError(name, "must be finite (got NaN or infinity)")
-    if name in ("mu0", "sigma", "gamma") and not np.all(v > 0):
-        raise InputError(name, f"must be > 0, got {float(v[~(v > 0)][0])!r}")
-    if name == "theta" and not np.all((v > 0) & (v < 180)):
-        bad = float(v[~((v > 0) & (v < 180))][0])
-        raise InputError(name, f"must be in (0, 180) degrees, got {bad!r}")
-    check_range(name, v)
+METHOD = {m.name: m.method for m in V.MODELS.values()}
 
 
 def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
-    if model not in MODELS:
-        raise InputError("model", f"unknown model {model!r}; allowed: static, 1d, 2d")
+    V.check_model(model)
     names = set(names)
-    geo = [n for n in ("eps", "theta") if n in names]
+    geo = [n for n in V.GEOMETRY if n in names]
     if len(geo) == 2:
         raise InputError("theta", "give eps or theta, not both")
     if not geo:
         raise InputError("eps", "the geometry is missing: give eps or theta")
     wanted = (geo[0],) + PARAMETERS[model]
-    for n in names:
-        if n not in wanted:
-            if n == "gamma":
-                raise InputError("gamma", f"the {model} model has no contact stiffness gamma")
-            if n in ("sigma", "beta"):
-                raise InputError(n, f"the {model} model has no parameter {n}")
-            raise InputError(
-                n, "unknown parameter; allowed: eps, theta, mu0, sigma, beta, gamma"
-            )
+    for n in sorted(names):
+        V.check_parameter(model, n)
     for n in wanted:
         if n not in names:
             raise InputError(n, f"missing: the {model} model needs {', '.join(wanted)}")
     kind = GEOMETRY_EPS if geo[0] == "eps" else GEOMETRY_THETA
     return kind, wanted
+
+
+def _check_outputs(model: str, outputs: Collection[str]) -> None:
+    for o in outputs:
+        V.check_output(model, o, "vars")
 
 
 def evaluate_grid(
@@ -152,10 +109,7 @@ def evaluate_grid_into(
     kind, wanted = _resolve(model, names)
     if len(axes) > 5:
         raise InputError("axes", "at most 5 swept axes")
-    allowed = OUTPUTS_BY_MODEL[model]
-    for o in outputs:
-        if o not in allowed:
-            raise InputError("vars", f"unknown output {o!r} for the {model} model; allowed: {', '.join(allowed)}")
+    _check_outputs(model, outputs)
     dtype = np.dtype(dtype)
     if dtype not in (np.float64, np.float32):
         raise InputError("dtype", "allowed: float64, float32")
@@ -165,14 +119,14 @@ def evaluate_grid_into(
     shape = [1] * 5
     for d, (n, v) in enumerate(axes):
         arr = np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
-        _check_values(n, arr)
+        V.check_values(n, arr)
         values[n], dims[n] = arr, d
         shape[d] = arr.size
     for n, v in fixed.items():
         arr = np.asarray([v], dtype=np.float64).ravel()
         if arr.size != 1:
             raise InputError(n, "a fixed parameter takes one number")
-        _check_values(n, arr)
+        V.check_values(n, arr)
         values[n], dims[n] = arr, FIXED
     out_shape = tuple(shape[: len(axes)])
     # rows run along the last dimension longer than 1 (trailing length-1 dimensions do
@@ -187,14 +141,12 @@ def evaluate_points(model: str, outputs: Collection[str] = ("regime",), dtype=np
                     **params) -> dict[str, np.ndarray]:
     """Evaluate ``model`` where the parameter arrays broadcast against each other."""
     kind, wanted = _resolve(model, params)
-    for o in outputs:
-        if o not in OUTPUTS_BY_MODEL[model]:
-            raise InputError("vars", f"unknown output {o!r} for the {model} model")
+    _check_outputs(model, outputs)
     arrays = np.broadcast_arrays(*[np.asarray(params[n], dtype=np.float64) for n in wanted])
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
     for n, v in zip(wanted, flat):
-        _check_values(n, v)
+        V.check_values(n, v)
     # a 1-D "grid" of n points along which every parameter varies
     out = _run(model, kind, flat, [0] * len(wanted), [flat[0].size, 1, 1, 1, 1], 0,
                set(outputs), np.dtype(dtype))
@@ -222,20 +174,20 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
     dim_arr = np.array(list(dims) + [FIXED] * (5 - len(dims)), np.int64)
     shape_arr = np.array(shape, np.int64)
     npts = math.prod(shape)
-    want_nl = "normal_force_ratio" in outputs
-    want_roots = bool(outputs & {"growth_rate", "frequency", "eigenvalues"}) and model != "static"
-    nroot = NROOTS.get(model, 1)
-    m = npts if want_roots else 0
-    regime = _take(buffers, "regime", (npts,), np.int8)
-    nl = _take(buffers, "normal_force_ratio", (npts if want_nl else 0,), np.float64)
-    # the roots themselves are stored only when asked for: growth rate and frequency
-    # alone are 16 bytes a point instead of 16 + 8 * 2 * nroot
-    me = m if "eigenvalues" in outputs else 0
-    rre = _take(buffers, "eig_real", (me, nroot), np.float64)
-    rim = _take(buffers, "eig_imag", (me, nroot), np.float64)
-    growth = _take(buffers, "growth_rate", (m,), np.float64)
-    freq = _take(buffers, "frequency", (m,), np.float64)
-    ill = _take(buffers, "ill_conditioned", (m,), np.int8)
+    arrays = V.arrays_for(outputs)
+    want_nl = "normal_force_ratio" in arrays
+    want_roots = V.needs_roots(outputs) and model != "static"
+    nroot = max(V.MODELS[model].n_roots, 1)
+    # each array at its full size where it is computed, else empty; the roots
+    # themselves are stored only when asked for: growth rate and frequency alone are
+    # 16 bytes a point instead of 16 + 8 * 2 * nroot
+    computed = V.MODELS[model].computed_arrays(outputs)
+    size = {name: npts if name in computed else 0 for name in V.ARRAYS}
+    me = size["eig_real"]
+    out = {name: _take(buffers, name, (size[name], nroot) if a.per_root else (size[name],), a.dtype)
+           for name, a in V.ARRAYS.items()}
+    regime, nl, rre, rim = out["regime"], out["normal_force_ratio"], out["eig_real"], out["eig_imag"]
+    growth, freq, ill = out["growth_rate"], out["frequency"], out["ill_conditioned"]
     if model == "static":
         grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, inner, regime, nl, want_nl)
     elif model == "1d":
@@ -265,21 +217,8 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                 _after_arbitration(model, kind, p, int(regime[flat]), flat, nl, growth, freq,
                                    rre, rim, ill, want_nl, want_roots, me)
 
-    result: dict[str, np.ndarray] = {}
-    if "regime" in outputs or not outputs:
-        result["regime"] = regime
-    if want_nl:
-        result["normal_force_ratio"] = _stored(nl, dtype)
-    if want_roots:
-        if "growth_rate" in outputs:
-            result["growth_rate"] = _stored(growth, dtype)
-        if "frequency" in outputs:
-            result["frequency"] = _stored(freq, dtype)
-        if "eigenvalues" in outputs:
-            result["eig_real"] = _stored(rre, dtype)
-            result["eig_imag"] = _stored(rim, dtype)
-        result["ill_conditioned"] = ill
-    return result
+    names = arrays if outputs else ("regime",)
+    return {name: out[name] if V.ARRAYS[name].flag else _stored(out[name], dtype) for name in names}
 
 
 def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill, want_nl,
@@ -331,8 +270,7 @@ def point(model: str = "1d", **params) -> dict:
     for n, v in params.items():
         if np.ndim(v) != 0:
             raise InputError(n, "point() takes one number per parameter")
-    outputs = ("regime", "normal_force_ratio") if model == "static" else OUTPUTS
-    res = evaluate_points(model, outputs=outputs, **params)
+    res = evaluate_points(model, outputs=V.MODELS[V.check_model(model)].outputs, **params)
     mu0 = float(params["mu0"])
     if "eps" in params:
         eps = float(params["eps"])

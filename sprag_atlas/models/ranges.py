@@ -1,4 +1,9 @@
-"""The supported range of each parameter, and the one check of it.
+"""Why the supported range of each parameter ends where it does.
+
+The ranges themselves and their check are written once, in
+:mod:`sprag_atlas.vocabulary` (``Parameter.low``/``high``/``range_text``,
+:func:`~sprag_atlas.vocabulary.check_values`); this module names them for the
+models and explains them.
 
 Inside these ranges every output is finite where steady sliding exists, the growth
 rate's sign agrees with the exact label (``sink``/``spiral_in`` < 0,
@@ -36,53 +41,12 @@ Outside the box the check refuses with one line naming the parameter and the ran
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
-
-from ..errors import InputError
+from ..vocabulary import PARAMETERS, in_range
 
 #: (low, high) of |value| (beta: 0 allowed too; eps: |eps| <= high, any sign)
-SUPPORTED = {
-    "eps": (0.0, 1e16),
-    "theta": (1e-12, 180.0 - 1e-12),
-    "mu0": (1e-4, 1e4),
-    "sigma": (1e-12, 1e12),
-    "beta": (1e-20, 1e12),
-    "gamma": (1e-12, 1e12),
-}
+SUPPORTED = {n: (p.low, p.high) for n, p in PARAMETERS.items()}
 
 #: the ranges as users read them (README table, error messages)
-RANGE_TEXT = {
-    "eps": "|eps| <= 1e16",
-    "theta": "1e-12 <= theta <= 180 - 1e-12 degrees",
-    "mu0": "1e-4 <= mu0 <= 1e4",
-    "sigma": "1e-12 <= sigma <= 1e12",
-    "beta": "beta = 0 or 1e-20 <= |beta| <= 1e12",
-    "gamma": "1e-12 <= gamma <= 1e12",
-}
+RANGE_TEXT = {n: p.range_text for n, p in PARAMETERS.items()}
 
-
-def in_range(name: str, values: np.ndarray) -> np.ndarray:
-    """Boolean mask: which (finite) values lie in the supported range of ``name``."""
-    v = np.asarray(values, dtype=np.float64)
-    lo, hi = SUPPORTED[name]
-    if name == "eps":
-        return np.abs(v) <= hi
-    if name == "beta":
-        a = np.abs(v)
-        return (a == 0) | ((a >= lo) & (a <= hi))
-    return (v >= lo) & (v <= hi)
-
-
-def check_range(name: str, values) -> None:
-    """Raise :class:`InputError` naming the first value of ``name`` outside its
-    supported range (values must already be finite and of the right sign)."""
-    if name not in SUPPORTED:
-        return
-    arr = np.asarray(values, dtype=np.float64).ravel()
-    ok = in_range(name, arr)
-    if not ok.all():
-        bad = float(arr[~ok][0])
-        got = f"{bad:g}" if math.isfinite(bad) else str(bad)
-        raise InputError(name, f"outside the supported range ({RANGE_TEXT[name]}), got {got}")
+__all__ = ["SUPPORTED", "RANGE_TEXT", "in_range"]
