@@ -36,6 +36,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .geometry import cos2_sin2_from_eps, eps_from_thetas, thetas_from_eps, trig_from_thetas
+
 __all__ = [
     "theta_from_eps",
     "eps_from_theta",
@@ -57,28 +59,10 @@ __all__ = [
 ]
 
 
-def _cos2_sin2(eps, mu0):
-    """cos²θ and sin²θ from ε and μ0 (tan θ = (1 − ε)/μ0, Eq. 12)."""
-    eps = np.asarray(eps, dtype=float)
-    mu0 = np.asarray(mu0, dtype=float)
-    w2 = (1.0 - eps) ** 2
-    h = mu0**2 + w2
-    return mu0**2 / h, w2 / h
-
-
-def theta_from_eps(eps, mu0):
-    """Inclination angle θ [degrees, in (0, 180)] from ε and μ0 (inverting Eq. 12).
-
-    ε = 1 (θ = 0 or 180°) maps to 0; ε = ±∞ maps to 90°.
-    """
-    eps = np.asarray(eps, dtype=float)
-    theta = np.degrees(np.arctan2(1.0 - eps, np.asarray(mu0, dtype=float)))
-    return np.where(theta < 0.0, theta + 180.0, theta)
-
-
-def eps_from_theta(theta, mu0):
-    """Sprag parameter ε = 1 − μ0 tan θ (Eq. 12); ``theta`` in degrees."""
-    return 1.0 - np.asarray(mu0, dtype=float) * np.tan(np.radians(np.asarray(theta, dtype=float)))
+# eps <-> theta: the conversions of :mod:`.geometry`, over arrays
+_cos2_sin2 = cos2_sin2_from_eps
+theta_from_eps = thetas_from_eps
+eps_from_theta = eps_from_thetas
 
 
 def static_sprag_theta(mu):
@@ -107,8 +91,8 @@ def sprag_sigma_1dof_theta(theta, mu0):
 
     Finite through θ = 90° (where ε → −∞); NaN where the value is ≤ 0.
     """
-    t = np.radians(np.asarray(theta, dtype=float))
-    sigma = np.cos(t) * (np.asarray(mu0, dtype=float) * np.sin(t) - np.cos(t))
+    cos, sin = trig_from_thetas(theta)
+    sigma = cos * (np.asarray(mu0, dtype=float) * sin - cos)
     return np.where(sigma > 0.0, sigma, np.nan)
 
 

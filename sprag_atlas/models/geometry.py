@@ -130,3 +130,33 @@ def theta_from_eps(eps, mu0):
     c, s = trig_from_eps(float(eps), float(mu0))
     t = math.degrees(math.atan2(s, c))  # in (-90, 90]
     return t + 180.0 if t < 0 else t
+
+
+# ------------------------------------------------------------ array forms (curves, plots)
+def cos2_sin2_from_eps(eps, mu0):
+    """cos^2(theta) and sin^2(theta) from eps and mu0, over arrays (tan(theta) =
+    (1 - eps)/mu0, Eq. 12): mu0^2/h^2 and (1 - eps)^2/h^2 with h^2 = mu0^2 + (1 - eps)^2."""
+    eps = np.asarray(eps, dtype=float)
+    mu0 = np.asarray(mu0, dtype=float)
+    w2 = (1.0 - eps) ** 2
+    h = mu0**2 + w2
+    return mu0**2 / h, w2 / h
+
+
+def thetas_from_eps(eps, mu0):
+    """:func:`theta_from_eps` over arrays: theta [deg] in [0, 180); eps = +-inf is 90."""
+    eps = np.asarray(eps, dtype=float)
+    theta = np.degrees(np.arctan2(1.0 - eps, np.asarray(mu0, dtype=float)))
+    return np.where(theta < 0.0, theta + 180.0, theta)
+
+
+def trig_from_thetas(theta_deg):
+    """:func:`trig_from_theta` over arrays (the exact reduction in degrees): (cos, sin)."""
+    cos, sin = np.vectorize(trig_from_theta, otypes=[float, float])(np.asarray(theta_deg, dtype=float))
+    return cos, sin
+
+
+def eps_from_thetas(theta_deg, mu0):
+    """:func:`eps_from_theta` over arrays: eps = 1 - mu0 tan(theta) (Eq. 12), exact to
+    rounding through theta = 90 deg (where it is -inf or +inf)."""
+    return np.vectorize(eps_from_theta, otypes=[float])(theta_deg, mu0)
