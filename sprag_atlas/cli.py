@@ -241,7 +241,7 @@ def sweep(
     ),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on a terminal."),
     compression: str = typer.Option("zlib", help="none, zlib (level 1 + shuffle) or zstd."),
-    dtype: str = typer.Option("float64", help="float64 or float32 for the float variables."),
+    dtype: str = typer.Option("float64", help=f"{' or '.join(V.FLOAT_DTYPES)} for the float variables."),
     dry_run: bool = typer.Option(
         False, "--dry-run", help="Check everything and print the grid's points, blocks, output "
         "bytes and estimated time; compute and write nothing (-o, if given, is checked)."

@@ -51,7 +51,7 @@ COMPRESSIONS = ("none", "zlib", "zstd")
 DEFAULT_COMPRESSION = "zlib"
 #: zlib level 1 + shuffle: see the module docstring.
 DEFAULT_COMPLEVEL = 1
-DTYPES = {"float64": np.float64, "float32": np.float32}
+DTYPES = V.FLOAT_DTYPES
 
 CONVENTIONS = "CF-1.10"
 

@@ -212,6 +212,8 @@ ARRAYS: dict[str, Array] = {
               None, flag=True, from_roots=True),
     )
 }
+#: The dtypes a file may store the float arrays in (the kernels compute float64).
+FLOAT_DTYPES: dict[str, type] = {"float64": np.float64, "float32": np.float32}
 #: long_name of the ``root`` coordinate of the per-root arrays
 ROOT_LONG_NAME = "eigenvalue index, by descending real part then descending imaginary part"
 

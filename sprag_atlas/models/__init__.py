@@ -111,8 +111,8 @@ def evaluate_grid_into(
         raise InputError("axes", "at most 5 swept axes")
     _check_outputs(model, outputs)
     dtype = np.dtype(dtype)
-    if dtype not in (np.float64, np.float32):
-        raise InputError("dtype", "allowed: float64, float32")
+    if dtype not in V.FLOAT_DTYPES.values():
+        raise InputError("dtype", f"allowed: {', '.join(V.FLOAT_DTYPES)}")
 
     values: dict[str, np.ndarray] = {}
     dims: dict[str, int] = {}
