@@ -101,6 +101,22 @@ def test_theta_eps_round_trip():
     assert np.all((b.eps_from_theta(theta, MU0) < 1.0) == (theta < 90.0))
 
 
+def test_eps_theta_conversion_keeps_its_accuracy_next_to_90_degrees():
+    """The curves convert through models.geometry (reduction in degrees): within 1e-9
+    deg of 90 a plain tan(radians(theta)) is off by ~1e-7 relative (cos(pi/2) = 6e-17);
+    the reference is 50-digit mpmath."""
+    mpmath = pytest.importorskip("mpmath")
+    mpmath.mp.dps = 50
+    theta = np.array([90.0 - 1e-9, 90.0 - 1e-12, 90.0 + 1e-10, 89.9999])
+    rad = [mpmath.mpf(t) * mpmath.pi / 180 for t in theta]
+    eps_ref = np.array([float(1 - mpmath.mpf(MU0) * mpmath.tan(r)) for r in rad])
+    np.testing.assert_allclose(b.eps_from_theta(theta, MU0), eps_ref, rtol=1e-13)
+    sigma_ref = np.array([float(mpmath.cos(r) * (mpmath.mpf(MU0) * mpmath.sin(r) - mpmath.cos(r))) for r in rad])
+    ok = sigma_ref > 0
+    np.testing.assert_allclose(b.sprag_sigma_1dof_theta(theta, MU0)[ok], sigma_ref[ok], rtol=1e-13)
+    assert np.isnan(b.sprag_sigma_1dof_theta(theta, MU0)[~ok]).all()
+
+
 # ---------------------------------------------------------------- static model
 def test_static_sprag_curve_against_grid():
     mu = np.linspace(0.05, 2.0, 60)
