@@ -266,10 +266,7 @@ def check_point(model: str, params: Mapping[str, float]) -> dict[str, float]:
     """Validate the parameters of one point; returns them with defaults filled in."""
     check_model(model)
     given = {k: v for k, v in params.items() if v is not None}
-    if "eps" in given and "theta" in given:
-        raise InputError("eps", "give the geometry as eps or as theta, not both")
-    if "eps" not in given and "theta" not in given:
-        raise InputError("eps", "the geometry is missing: give eps or theta")
+    V.check_geometry(given)
     out: dict[str, float] = {}
     for name in PARAMETERS:
         if name in given:
@@ -321,7 +318,7 @@ class Scene:
     @property
     def geometry(self) -> str:
         """``"eps"`` or ``"theta"``: how the scene gives the inclination."""
-        return "theta" if ("theta" in self.axes or "theta" in self.fixed) else "eps"
+        return V.check_geometry(set(self.axes) | set(self.fixed))
 
     def to_dict(self) -> dict[str, Any]:
         axes = {}
@@ -513,23 +510,20 @@ def _entries(
         if key not in PARAMETERS:
             raise InputError(key, f"unknown parameter; allowed: {', '.join(PARAMETERS)}")
     flags = {k: v for k, v in params.items() if v is not None}
-    if "eps" in flags and "theta" in flags:
-        raise InputError("eps", "give the geometry as eps or as theta, not both")
+    flag_geometry = V.check_geometry(flags, required=False)
     file_entries: dict[str, tuple[str, Any]] = {}
     for nm, v in parts["axes"].items():
         file_entries[nm] = ("axis", v)
     for nm, v in parts["fixed"].items():
         file_entries[nm] = ("fixed", v)
-    if "eps" in file_entries and "theta" in file_entries:
-        raise InputError("eps", "give the geometry as eps or as theta, not both")
+    V.check_geometry(file_entries, required=False)
     # A geometry flag replaces the file's geometry, whichever way the file gave it.
-    if "eps" in flags or "theta" in flags:
-        file_entries.pop("eps", None)
-        file_entries.pop("theta", None)
+    if flag_geometry is not None:
+        for nm in V.GEOMETRY:
+            file_entries.pop(nm, None)
 
     # Axis order: the file's axes in file order (a geometry flag takes the place of
     # the file's geometry axis), then new axes in PARAMETERS order.
-    flag_geometry = "theta" if "theta" in flags else ("eps" if "eps" in flags else None)
     order = []
     for nm in parts["axes"]:
         if nm in V.GEOMETRY and flag_geometry is not None:
@@ -559,8 +553,7 @@ def _entries(
             check_values(nm, values)
             fixed[nm] = float(values[0])
 
-    if not (set(V.GEOMETRY) & (set(axes) | set(fixed))):
-        raise InputError("eps", "the geometry is missing: give eps or theta")
+    V.check_geometry(set(axes) | set(fixed))
     for nm in V.MODELS[mdl].parameters:
         if nm not in axes and nm not in fixed:
             fixed[nm] = DEFAULTS[nm]

@@ -307,6 +307,17 @@ def check_model(model, field_name: str = "model") -> str:
     return model
 
 
+def check_geometry(names, required: bool = True) -> str | None:
+    """Which of eps and theta ``names`` give the inclination by, or :class:`InputError`
+    (both given; neither, if ``required``)."""
+    given = [n for n in GEOMETRY if n in names]
+    if len(given) > 1:
+        raise InputError("eps", "give the geometry as eps or as theta, not both")
+    if not given and required:
+        raise InputError("eps", "the geometry is missing: give eps or theta")
+    return given[0] if given else None
+
+
 def check_parameter(model: str, name: str) -> None:
     """Raise :class:`InputError` unless ``name`` is a parameter of ``model`` (or the
     geometry)."""

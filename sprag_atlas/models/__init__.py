@@ -43,18 +43,14 @@ METHOD = {m.name: m.method for m in V.MODELS.values()}
 def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
     V.check_model(model)
     names = set(names)
-    geo = [n for n in V.GEOMETRY if n in names]
-    if len(geo) == 2:
-        raise InputError("theta", "give eps or theta, not both")
-    if not geo:
-        raise InputError("eps", "the geometry is missing: give eps or theta")
-    wanted = (geo[0],) + PARAMETERS[model]
+    geo = V.check_geometry(names)
+    wanted = (geo,) + PARAMETERS[model]
     for n in sorted(names):
         V.check_parameter(model, n)
     for n in wanted:
         if n not in names:
             raise InputError(n, f"missing: the {model} model needs {', '.join(wanted)}")
-    kind = GEOMETRY_EPS if geo[0] == "eps" else GEOMETRY_THETA
+    kind = GEOMETRY_EPS if geo == "eps" else GEOMETRY_THETA
     return kind, wanted
 
 
