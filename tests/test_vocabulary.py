@@ -140,3 +140,15 @@ def test_the_file_schema_is_the_vocabulary():
         assert ds[name].attrs == V.PARAMETERS[name].attrs
     assert ds.sizes["root"] == V.MODELS["2d"].n_roots
     assert ds.attrs["method"] == V.MODELS["2d"].method
+
+
+@pytest.mark.parametrize("geometry", [{"eps": 0.5, "theta": 30.0}, {}])
+def test_one_message_for_the_geometry(geometry):
+    """Both eps and theta, or neither: the same field and message from models and scenes."""
+    with pytest.raises(InputError) as from_models:
+        models.evaluate_points("1d", mu0=0.7, sigma=0.3, beta=0.0, **geometry)
+    with pytest.raises(InputError) as from_scenes:
+        build_scene(model="1d", sigma="0.1,1", **geometry)
+    assert (from_models.value.field, from_models.value.message) == (
+        from_scenes.value.field, from_scenes.value.message)
+    assert from_models.value.field == "eps"
