@@ -277,14 +277,14 @@ class Model:
         return sum(ARRAYS[a].bytes_per_point(self.n_roots) for a in self.computed_arrays(outputs))
 
 
+_STATIC_OUTPUTS = ("regime", "normal_force_ratio")
 _DYNAMIC_OUTPUTS = tuple(OUTPUTS)
 _DYNAMIC_DEFAULTS = ("regime", "growth_rate", "frequency", "normal_force_ratio")
 
 MODELS: dict[str, Model] = {
     m.name: m
     for m in (
-        Model("static", ("mu0",), 0, ("regime", "normal_force_ratio"),
-              ("regime", "normal_force_ratio"),
+        Model("static", ("mu0",), 0, _STATIC_OUTPUTS, _STATIC_OUTPUTS,
               "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)"),
         Model("1d", ("mu0", "sigma", "beta"), 2, _DYNAMIC_OUTPUTS, _DYNAMIC_DEFAULTS,
               "1-DOF dynamic sprag model (Eqs. 13-17): regime from exact-sign criteria "

@@ -152,3 +152,13 @@ def test_one_message_for_the_geometry(geometry):
     assert (from_models.value.field, from_models.value.message) == (
         from_scenes.value.field, from_scenes.value.message)
     assert from_models.value.field == "eps"
+
+
+def test_the_module_docstring_table_matches_the_parameters():
+    rows = {line.split()[0]: line.split() for line in V.__doc__.splitlines()
+            if line.split() and line.split()[0] in V.PARAMETERS}
+    assert set(rows) == set(V.PARAMETERS)
+    for name, row in rows.items():
+        p = V.PARAMETERS[name]
+        assert row[-2] == p.units, name
+        assert row[-1] == ("--" if p.default is None else f"{p.default:g}"), name
