@@ -307,12 +307,12 @@ def check_model(model, field_name: str = "model") -> str:
     return model
 
 
-def check_geometry(names, required: bool = True) -> str | None:
+def check_geometry(names, required: bool = True, both_field: str = "eps") -> str | None:
     """Which of eps and theta ``names`` give the inclination by, or :class:`InputError`
-    (both given; neither, if ``required``)."""
+    (both given, naming ``both_field``; neither, if ``required``)."""
     given = [n for n in GEOMETRY if n in names]
     if len(given) > 1:
-        raise InputError("eps", "give the geometry as eps or as theta, not both")
+        raise InputError(both_field, "give the geometry as eps or as theta, not both")
     if not given and required:
         raise InputError("eps", "the geometry is missing: give eps or theta")
     return given[0] if given else None

@@ -43,7 +43,7 @@ METHOD = {m.name: m.method for m in V.MODELS.values()}
 def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
     V.check_model(model)
     names = set(names)
-    geo = V.check_geometry(names)
+    geo = V.check_geometry(names, both_field="theta")  # (the field the models always named)
     wanted = (geo,) + PARAMETERS[model]
     for n in sorted(names):
         V.check_parameter(model, n)
