@@ -1,6 +1,16 @@
 """sprag-atlas: maps of where friction-driven sprag models squeal, stick-slip or lose steady sliding.
 
 The science is Sec. 2-3 of "The onset of friction-induced vibration and spragging".
+
+Layers (imports point down only; docs/architecture.md says where each thing lives)::
+
+    errors, vocabulary      the words: models, parameters, outputs, the one value check
+    models/                 the paper's models (numpy + numba only)
+    scenes                  TOML scenes and axes -> a validated Scene
+    engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
+    outputs, store          how files are written; the NetCDF schemas
+    plot/                   maps, figures, gallery
+    cli                     the command line (plot/commands.py, simulate/commands.py)
 """
 
 from importlib.metadata import PackageNotFoundError, version

@@ -32,7 +32,6 @@ import itertools
 import logging
 import math
 import socket
-import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -42,6 +41,7 @@ import numpy as np
 
 from . import vocabulary as V
 from .errors import InputError
+from .progress import Progress
 from .scenes import Scene, build_scene
 from .store import (
     DEFAULT_COMPRESSION,
@@ -188,7 +188,7 @@ def run(
     as the kernels' own writes: measured, 1.4-2x on a 1-DOF sweep of all outputs).
     """
     total = n_blocks(scene.shape, block)
-    bar = _Progress(total, scene.n_points, progress)
+    bar = sweep_progress(total, scene.n_points, progress)
     todo = iter_blocks(scene.shape, block)
     with connect(scheduler, scheduler_timeout) as client, \
             _executor(client, workers, scheduler_timeout, total) as ex:
@@ -480,37 +480,14 @@ def _quiet_distributed() -> Iterator[None]:
             lg.disabled = was
 
 
-class _Progress:
-    """A one-line progress bar on stderr when it is a terminal; silent otherwise."""
+def sweep_progress(total: int, points: int, enabled: bool, stream=None) -> Progress:
+    """The sweep's bar (:class:`sprag_atlas.progress.Progress`): blocks done and points a
+    second, on ``stream`` (stderr) when it is a terminal."""
+    def describe(done: float, total: float, elapsed: float) -> str:
+        rate = (done / total if total else 1.0) * points / elapsed
+        return f"{done}/{total} blocks  {rate:.3g} points/s"
 
-    def __init__(self, total: int, points: int, enabled: bool, stream=None):
-        self.stream = stream if stream is not None else sys.stderr
-        self.enabled = bool(enabled) and hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.total, self.points, self.done = total, points, 0
-        self.t0 = time.perf_counter()
-        self.last = 0.0
-
-    def update(self, n: int = 1) -> None:
-        self.done += n
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if now - self.last < 0.1 and self.done < self.total:
-            return
-        self.last = now
-        frac = self.done / self.total if self.total else 1.0
-        width = 30
-        bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
-        rate = frac * self.points / max(now - self.t0, 1e-9)
-        self.stream.write(
-            f"\r[{bar}] {frac:6.1%}  {self.done}/{self.total} blocks  {rate:.3g} points/s"
-        )
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            self.stream.write("\n")
-            self.stream.flush()
+    return Progress(total, enabled=enabled, stream=stream, describe=describe)
 
 
 def _blocks_of(scene: Scene, chunk_points: int | None, workers: int) -> tuple[int, ...]:

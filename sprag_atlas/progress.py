@@ -1,10 +1,9 @@
 """A one-line progress bar on stderr when it is a terminal; silent otherwise.
 
-A generalised copy of ``engine._Progress`` (the sweep's bar), so that ``simulate`` and
-the sweep draw the same bar: the bar and its percentage come from ``done / total``, the
-text after it from ``describe(done, total, elapsed)``.  The sweep's own text was
-``"{done}/{total} blocks  {rate:.3g} points/s"``; ``engine`` can import this class with
-that ``describe`` and drop its copy.
+The one bar of the package: ``sweep`` (:func:`sprag_atlas.engine.sweep_progress`:
+blocks and points a second) and ``simulate`` (t / t_end) draw it alike.  The bar and
+its percentage come from ``done / total``, the text after it from
+``describe(done, total, elapsed)``.
 """
 
 from __future__ import annotations

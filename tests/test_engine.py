@@ -411,20 +411,20 @@ class FakeTTY(io.StringIO):
 
 def test_progress_bar_only_on_a_terminal():
     tty = FakeTTY()
-    bar = engine._Progress(total=4, points=400, enabled=True, stream=tty)
+    bar = engine.sweep_progress(total=4, points=400, enabled=True, stream=tty)
     for _ in range(4):
         bar.update()
     bar.close()
     assert "4/4 blocks" in tty.getvalue() and "100.0%" in tty.getvalue()
 
     pipe = io.StringIO()  # not a terminal
-    bar = engine._Progress(total=4, points=400, enabled=True, stream=pipe)
+    bar = engine.sweep_progress(total=4, points=400, enabled=True, stream=pipe)
     bar.update()
     bar.close()
     assert pipe.getvalue() == ""
 
     quiet = FakeTTY()  # a terminal, but --no-progress
-    bar = engine._Progress(total=4, points=400, enabled=False, stream=quiet)
+    bar = engine.sweep_progress(total=4, points=400, enabled=False, stream=quiet)
     bar.update()
     bar.close()
     assert quiet.getvalue() == ""

@@ -5,7 +5,6 @@ one wins."""
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys

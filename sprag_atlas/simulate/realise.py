@@ -50,6 +50,7 @@ from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
 from sprag_atlas.models.geometry import eps_from_theta, theta_from_eps, trig_from_eps, trig_from_theta
+from sprag_atlas import vocabulary as V
 from sprag_atlas.scenes import check_values, parse_values
 from sprag_atlas.simulate.friction import FrictionLaw
 
@@ -552,7 +553,9 @@ SCENE_RUN_KEYS = ("method", "rtol", "t_end", "perturbation", "output_step", "max
 #: Run keys whose values are counts (integers >= 1; checked by the integrator).
 SCENE_COUNT_KEYS = ("max_steps", "max_samples")
 #: Values for what a run setup leaves out (the atlas's defaults; the geometry has none).
-SCENE_DEFAULTS = {"mu0": 0.7, "sigma": 0.3, "beta": 0.0}
+#: the atlas's defaults (sprag_atlas.vocabulary) for what a simulation scene leaves out;
+#: gamma has none here: a 2-DOF run names its contact stiffness
+SCENE_DEFAULTS = {k: v for k, v in V.DEFAULTS.items() if k != "gamma"}
 
 
 @dataclass
