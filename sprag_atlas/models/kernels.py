@@ -26,7 +26,7 @@ from numba import njit
 
 from . import regimes as R
 from .geometry import geometry
-from .one_dof import ROWS_1D, row_1d_full, row_1d_regime, row_1d_roots
+from .one_dof import ROW_MU0, ROWS_1D, row_1d_full, row_1d_regime, row_1d_roots
 from .static import point_static
 from .two_dof import point_2d_geometry
 
@@ -36,6 +36,12 @@ FIXED = NDIM  # the index slot that stays 0
 #: 40 KiB, stay in the L2 cache (measured: 128, 256 and 512 run alike)
 TILE = 512
 ROWS_ALL = tuple(range(10))
+# The tile's input rows (names in :mod:`.one_dof`): rows 0 .. GEOMETRY_ROWS - 1 are
+# the geometry table's entries (c2, sc, s2, epsc2, epsc2_err, scale), the rows from
+# ROW_MU0 on the parameters mu0, sigma, beta, gamma, i.e. parameter p = q - ROW_PARAM
+# of ``vals``/``dims`` (p = 0 is the geometry value, which no row holds).
+GEOMETRY_ROWS = ROW_MU0
+ROW_PARAM = ROW_MU0 - 1
 _OPTS = dict(nogil=True, cache=True, error_model="numpy")
 
 
@@ -73,8 +79,8 @@ def geometry_table(kind, gv, mv, paired):
 @njit(**_OPTS)
 def _fill_rows(table, vals, dims, idx, inner, start, count, rows, at, wanted):
     """Lay out the inputs of points start..start+count of the row at ``idx`` as
-    rows[q, at:at+count]: q = 0..5 geometry, 6 mu0, 7.. sigma, beta, gamma; only the
-    rows in ``wanted``."""
+    rows[q, at:at+count] (the layout above: the geometry table's rows, then mu0, sigma,
+    beta, gamma); only the rows in ``wanted``."""
     dg = dims[0]
     dm = dims[1]
     paired = table.shape[2] == 1 and dg == dm and dg != FIXED
@@ -83,7 +89,7 @@ def _fill_rows(table, vals, dims, idx, inner, start, count, rows, at, wanted):
     u0 = np.uint64(at)
     s0 = np.uint64(start)
     for q in wanted:
-        if q < 6:
+        if q < GEOMETRY_ROWS:
             ig = idx[dg]
             im = 0 if paired else idx[dm]
             if dg == inner:
@@ -97,12 +103,12 @@ def _fill_rows(table, vals, dims, idx, inner, start, count, rows, at, wanted):
                 for j in range(np.uint64(count)):
                     rows[q, u0 + j] = c
         else:
-            v = vals[q - 5]
-            if dims[q - 5] == inner:
+            v = vals[q - ROW_PARAM]
+            if dims[q - ROW_PARAM] == inner:
                 for j in range(np.uint64(count)):
                     rows[q, u0 + j] = v[s0 + j]
             else:
-                c = v[idx[dims[q - 5]]]
+                c = v[idx[dims[q - ROW_PARAM]]]
                 for j in range(np.uint64(count)):
                     rows[q, u0 + j] = c
 
