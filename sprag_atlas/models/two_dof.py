@@ -121,6 +121,32 @@ def coefficients_2d(sigma, beta, gamma, c2, s2, s2val):
     return b, a2, a1, a0, k22
 
 
+# Relative error bounds on the coefficients of p: the ``eta`` of the certified tests
+# below (real_root_count, leading_root_real_two_real, _root_error_bound).  To first
+# order, a coefficient formed by coefficients_2d from inputs with relative errors of
+# a few U is off by (kappa + r) U relative, where kappa is its condition number with
+# respect to the inputs and r counts the roundings made in forming it, to which the
+# root solver's backward error (also a multiple of U) is added:
+# - b, a1 and a0 all pass through S2 = sigma gamma + gamma epsc2 + sigma s2, whose
+#   condition is (sum of the terms' magnitudes)/|S2|; a0 = S2/sigma^2 adds 2 for
+#   sigma^2, hence kappa_a0 = (sigma gamma + gamma |epsc2| + sigma s2)/|S2| + 2,
+#   computed in point_2d_geometry and used for all three;
+# - a2 = (1 + gamma + sigma)/sigma has no cancellation: kappa = 0, roundings only.
+# r = 20 (16 for a0) and the margin of 4 on the whole are the counts chosen when the
+# bounds were written (commit 7629e65: "their conditioning with respect to the inputs
+# plus the solver's backward error, with a margin of 4"); they are kept bit for bit.
+# The root-count and Hurwitz tests take one eta for all four coefficients, b's.
+_ETA_MARGIN = 4.0
+_ETA_ULPS = 20.0
+_ETA_ULPS_A0 = 16.0
+
+
+@njit(nogil=True, cache=True, inline="always")
+def coefficient_eta(kappa_a0, ulps=_ETA_ULPS):
+    """Bound on the relative error of a coefficient of p: 4 U (kappa_a0 + ulps) (above)."""
+    return _ETA_MARGIN * U * (kappa_a0 + ulps)
+
+
 @njit(nogil=True, cache=True, inline="always")
 def _root_error_bound(i, coef, eta, rr, ri):
     """First-order bound sum_k eta_k |a_k||l_i|^k / |p'(l_i)| on root i (inf at a multiple root).
@@ -336,14 +362,14 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
         # the rightmost root's type: certain without roots when all four roots are
         # complex (it is then a complex pair) or all four are real
         b, a2, a1, a0, k22 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
-        n_real = real_root_count(b, a2, k22, a0, 4.0 * U * (kappa_a0 + 20.0))
+        n_real = real_root_count(b, a2, k22, a0, coefficient_eta(kappa_a0))
         unstable = beta < 0.0
         if n_real == 0:
             code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
         elif n_real == 4:
             code = R.SOURCE if unstable else R.SINK
         elif n_real == 2 and not want_roots:
-            lr = leading_root_real_two_real(b, a2, a1, a0, 4.0 * U * (kappa_a0 + 20.0))
+            lr = leading_root_real_two_real(b, a2, a1, a0, coefficient_eta(kappa_a0))
             if lr == 1:
                 code = R.SOURCE if unstable else R.SINK
             elif lr == -1:
@@ -383,10 +409,9 @@ def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg
     ri = (i0, i1, i2, i3)
     if code == R.UNDECIDED and sg == 1 and beta != 0.0:
         coef = (a0, a1, a2, b)
-        # relative perturbations of the coefficients: their conditioning with respect
-        # to the inputs plus the solver's backward error, with a margin of 4
-        e1 = 4.0 * U * (kappa_a0 + 20.0)
-        eta = (4.0 * U * (kappa_a0 + 16.0), e1, 4.0 * U * 20.0, e1)
+        # relative perturbations of (a0, a1, a2, b): see coefficient_eta
+        e1 = coefficient_eta(kappa_a0)
+        eta = (coefficient_eta(kappa_a0, _ETA_ULPS_A0), e1, coefficient_eta(0.0), e1)
         err = (_root_error_bound(0, coef, eta, rr, ri), _root_error_bound(1, coef, eta, rr, ri),
                _root_error_bound(2, coef, eta, rr, ri), _root_error_bound(3, coef, eta, rr, ri))
         lr = _leading_is_real(rr, ri, err)
