@@ -49,7 +49,8 @@ import tomli_w
 from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
-from sprag_atlas.models.geometry import eps_from_theta, theta_from_eps, trig_from_eps, trig_from_theta
+from sprag_atlas.models.geometry import (cos2_sin2_from_eps, eps_from_theta, theta_from_eps, trig_from_eps,
+                                         trig_from_theta)
 from sprag_atlas import vocabulary as V
 from sprag_atlas.scenes import check_values, parse_values
 from sprag_atlas.simulate.friction import FrictionLaw
@@ -532,8 +533,8 @@ def linear_eigenvalues_1d(mu0: float, beta: float, eps: float, sigma: float) -> 
     Derived here from Eq. 13 (not copied: the transcription's Eq. 38 is consistent with
     it).  Returns the two roots, larger real part first.  Only for 1 + eps delta > 0.
     """
-    h2 = mu0 * mu0 + (1.0 - eps) ** 2
-    delta = mu0 * mu0 / h2 / sigma
+    cos2, _ = cos2_sin2_from_eps(eps, mu0)
+    delta = float(cos2) / sigma
     e = 1.0 + eps * delta
     damping = beta * (1.0 + delta) / e
     disc = complex(damping * damping - 4.0 * e)
