@@ -60,7 +60,6 @@ __all__ = [
 
 
 # eps <-> theta: the conversions of :mod:`.geometry`, over arrays
-_cos2_sin2 = cos2_sin2_from_eps
 theta_from_eps = thetas_from_eps
 eps_from_theta = eps_from_thetas
 
@@ -81,7 +80,7 @@ def sprag_sigma_1dof(eps, mu0):
     Below this σ (for ε < 0) there is no steady sliding (Case I, Eq. 37).
     NaN where ε ≥ 0 (the curve exists only for ε < 0).
     """
-    cos2, _ = _cos2_sin2(eps, mu0)
+    cos2, _ = cos2_sin2_from_eps(eps, mu0)
     sigma = -np.asarray(eps, dtype=float) * cos2
     return np.where(sigma > 0.0, sigma, np.nan)
 
@@ -158,7 +157,7 @@ def real_complex_beta_1dof(eps, sigma, mu0):
     notes.  Real (source/sink) for |β| > β_c, complex (spiral) for |β| < β_c.
     NaN where 1 + εδ ≤ 0 (no steady sliding).
     """
-    cos2, _ = _cos2_sin2(eps, mu0)
+    cos2, _ = cos2_sin2_from_eps(eps, mu0)
     delta = cos2 / np.asarray(sigma, dtype=float)
     k = 1.0 + np.asarray(eps, dtype=float) * delta
     with np.errstate(invalid="ignore"):
@@ -190,7 +189,7 @@ def real_complex_curve_1dof(beta, mu0, num=4001):
     keep = delta > 0.0
     q, delta = q[keep], delta[keep]
     eps = (q - 1.0) / delta
-    cos2, _ = _cos2_sin2(eps, mu0)
+    cos2, _ = cos2_sin2_from_eps(eps, mu0)
     sigma = cos2 / delta
     return eps, sigma
 
@@ -204,7 +203,7 @@ def real_complex_sigma_1dof(eps, beta, mu0):
     solved per ε instead of parametrised.
     """
     eps = np.atleast_1d(np.asarray(eps, dtype=float))
-    c, _ = _cos2_sin2(eps, mu0)
+    c, _ = cos2_sin2_from_eps(eps, mu0)
     b2 = float(beta) ** 2
     out = np.full(eps.shape + (3,), np.nan)
     for idx in np.ndindex(eps.shape):
@@ -251,7 +250,7 @@ def sprag_sigma_2dof(eps, mu0, gamma):
     for finite γ (Sec. 3.2: a softer contact needs less lateral stiffness to sprag).
     NaN where ε ≥ 0.
     """
-    cos2, sin2 = _cos2_sin2(eps, mu0)
+    cos2, sin2 = cos2_sin2_from_eps(eps, mu0)
     gamma = np.asarray(gamma, dtype=float)
     sigma = -gamma * np.asarray(eps, dtype=float) * cos2 / (gamma + sin2)
     return np.where(sigma > 0.0, sigma, np.nan)
@@ -273,7 +272,7 @@ def mode_coupling_sigma_2dof(eps, mu0, gamma):
     always survives (at γ = 0.1, μ0 = 0.7: 1.03 < σ < 1.17 at ε = 20).  The statement
     holds within a bounded ε range, which is how the figures read it.
     """
-    cos2, sin2 = _cos2_sin2(eps, mu0)
+    cos2, sin2 = cos2_sin2_from_eps(eps, mu0)
     gamma = np.asarray(gamma, dtype=float)
     radicand = gamma * (np.asarray(eps, dtype=float) - 1.0) - sin2
     with np.errstate(invalid="ignore"):
