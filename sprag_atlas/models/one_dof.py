@@ -46,7 +46,7 @@ from numba import njit
 
 from . import regimes as R
 from .criteria import U
-from .geometry import GEOMETRY_ERROR_ULPS
+from .geometry import GEOMETRY_ERROR_ULPS, geometry
 
 NAN = np.nan
 #: a root whose relative condition number exceeds this is flagged ``ill_conditioned``:
@@ -225,8 +225,6 @@ def roots_after_arbitration(kind, g, mu0, sigma, beta, code):
     arbitration.  Where S1 is within rounding of 0 but exactly positive, S1 is taken
     as its rounding-error bound (the smallest value consistent with the exact sign), so
     the outputs are finite, agree with the label, and are flagged ill-conditioned."""
-    from .geometry import geometry
-
     c2, _sc, _s2, epsc2, err, scale = geometry(kind, g, mu0)
     s1 = sigma + epsc2
     s1 = max(s1, err + U * abs(s1), 1e-300)

@@ -53,9 +53,8 @@ from numba import njit
 
 from . import regimes as R
 from .criteria import EXACT_ZERO, U, add, certain_sign, mul, scale
-from .geometry import GEOMETRY_ERROR_ULPS
+from .geometry import GEOMETRY_EPS, GEOMETRY_ERROR_ULPS, geometry
 from .one_dof import ILL_CONDITIONED_KAPPA
-from .geometry import GEOMETRY_EPS
 from .roots import quartic_factor, refine_factors, roots_from_factors
 
 NAN = np.nan
@@ -725,8 +724,6 @@ def roots_after_arbitration(kind, g, mu0, sigma, beta, gamma, code):
     branch).  Where S2 is within rounding of 0 but exactly positive, S2 is taken as its
     rounding-error bound (the smallest value consistent with the exact sign), so the
     outputs are finite and agree with the label; such points are flagged."""
-    from .geometry import geometry
-
     c2, sc, s2, epsc2, err, scale = geometry(kind, g, mu0)
     s2v, s2e = sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, err)
     near = not s2v > s2e
