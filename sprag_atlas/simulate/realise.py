@@ -553,9 +553,9 @@ SCENE_LAW_KEYS = ("mu_static", "mu_kinetic", "alpha", "decay_rate", "kinetic_rat
 SCENE_RUN_KEYS = ("method", "rtol", "t_end", "perturbation", "output_step", "max_steps", "max_samples")
 #: Run keys whose values are counts (integers >= 1; checked by the integrator).
 SCENE_COUNT_KEYS = ("max_steps", "max_samples")
-#: Values for what a run setup leaves out (the atlas's defaults; the geometry has none).
-#: the atlas's defaults (sprag_atlas.vocabulary) for what a simulation scene leaves out;
-#: gamma has none here: a 2-DOF run names its contact stiffness
+#: Values for what a simulation scene leaves out: the atlas's defaults
+#: (sprag_atlas.vocabulary); the geometry has none, and gamma none here (a 2-DOF run
+#: names its contact stiffness).
 SCENE_DEFAULTS = {k: v for k, v in V.DEFAULTS.items() if k != "gamma"}
 
 
