@@ -773,20 +773,19 @@ class _Record:
         self.times, self.states, self.sticking = [], [], []
         self.sections, self.extremum_times, self.extremum_values, self.sticks = [], [], [], []
         self.rhs_evaluations = 0
+        self._after_kept = 0  # index in t_eval of the first output time after the last kept
 
     def samples(self, t_from: float, t_to: float) -> np.ndarray:
         """The output times in [t_from, t_to] after the last one kept (by bisection: a run
         may have many phases and many samples)."""
         t_eval = self.t_eval
-        i0 = int(np.searchsorted(t_eval, t_from, side="left"))
-        for kept in reversed(self.times):
-            if kept.size:
-                i0 = max(i0, int(np.searchsorted(t_eval, kept[-1], side="right")))
-                break
+        i0 = max(int(np.searchsorted(t_eval, t_from, side="left")), self._after_kept)
         i1 = int(np.searchsorted(t_eval, t_to, side="right"))
         return t_eval[i0:max(i0, i1)]
 
     def add(self, times: np.ndarray, states: np.ndarray, sticking: bool) -> None:
+        if times.size:
+            self._after_kept = int(np.searchsorted(self.t_eval, times[-1], side="right"))
         self.times.append(times)
         self.states.append(states)
         self.sticking.append(np.full(times.size, sticking, bool))
