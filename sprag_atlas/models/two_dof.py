@@ -127,9 +127,11 @@ def coefficients_2d(sigma, beta, gamma, c2, s2, s2val):
 # respect to the inputs and r counts the roundings made in forming it, to which the
 # root solver's backward error (also a multiple of U) is added:
 # - b, a1 and a0 all pass through S2 = sigma gamma + gamma epsc2 + sigma s2, whose
-#   condition is (sum of the terms' magnitudes)/|S2|; a0 = S2/sigma^2 adds 2 for
-#   sigma^2, hence kappa_a0 = (sigma gamma + gamma |epsc2| + sigma s2)/|S2| + 2,
-#   computed in point_2d_geometry and used for all three;
+#   condition is (sum of the terms' magnitudes)/|S2|, with epsc2's magnitude taken
+#   as geometry's scale_epsc2 (>= |epsc2| and >= its change per relative change of
+#   eps or theta and mu0); a0 = S2/sigma^2 adds 2 for sigma^2, hence
+#   kappa_a0 = (sigma gamma + gamma scale_epsc2 + sigma s2)/|S2| + 2, computed in
+#   point_2d_geometry and used for all three;
 # - a2 = (1 + gamma + sigma)/sigma has no cancellation: kappa = 0, roundings only.
 # r = 20 (16 for a0) and the margin of 4 on the whole are the counts chosen when the
 # bounds were written (commit 7629e65: "their conditioning with respect to the inputs
