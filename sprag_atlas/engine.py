@@ -138,7 +138,8 @@ def iter_blocks(shape: tuple[int, ...], block: tuple[int, ...]) -> Iterator[Bloc
 
 
 def n_blocks(shape: tuple[int, ...], block: tuple[int, ...]) -> int:
-    return int(np.prod([-(-n // b) for n, b in zip(shape, block)], dtype=np.int64))
+    """How many blocks of shape ``block`` tile ``shape`` (an exact integer)."""
+    return math.prod(-(-n // b) for n, b in zip(shape, block))
 
 
 def evaluate_block(

@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 
 from . import vocabulary as V
-from .engine import block_shape, default_chunk_points
+from .engine import block_shape, default_chunk_points, n_blocks
 from .scenes import Scene
 
 #: The output sets whose rates were measured, per model, by cost: regime only;
@@ -135,7 +135,7 @@ def plan_sweep(
         workers=int(workers),
         chunk_points=points,
         block=block,
-        n_blocks=math.prod(-(-n // b) for n, b in zip(scene.shape, block)),
+        n_blocks=n_blocks(scene.shape, block),
         estimate=estimate(scene.model, scene.outputs, scene.n_points,
                           RATE_WORKERS if distributed else workers),
         distributed=distributed,
