@@ -151,14 +151,12 @@ def evaluate_block(
     out: dict[str, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     """One task: the model on one block's sub-axes (runs on a worker); ``out``: a
-    written block whose arrays this one may overwrite (local threads only)."""
+    written block whose arrays this one may overwrite (local threads only).  Axes that
+    arrive read-only (views of the scene's arrays, or of dask.distributed's message
+    buffers) are made writable where the kernels are called, in ``models._run``."""
     from .models import evaluate_grid_into
 
-    # Fresh writable copies: arrays that arrive through dask.distributed may be
-    # read-only views of the message buffers, and a mix of read-only and writable
-    # axes would give the compiled kernels differently typed arguments.
-    axes = [(name, np.array(values, dtype=np.float64)) for name, values in axes]
-    return evaluate_grid_into(out, model, axes, dict(fixed), tuple(outputs), np.dtype(dtype).type)
+    return evaluate_grid_into(out, model, axes, fixed, outputs, dtype)
 
 
 def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
