@@ -262,7 +262,10 @@ def _stored(values: np.ndarray, dtype) -> np.ndarray:
 
 
 def point(model: str = "1d", **params) -> dict:
-    """One point's regime, eigenvalues, N/L and the derived theta, eps and delta."""
+    """One point's regime, eigenvalues, N/L and the derived theta, eps and delta.
+
+    Every parameter of ``model`` is given (no defaults here): :func:`sprag_atlas.point`
+    is this function with the vocabulary's defaults filled in."""
     for n, v in params.items():
         if np.ndim(v) != 0:
             raise InputError(n, "point() takes one number per parameter")
