@@ -50,6 +50,8 @@ from .store import (
     check_compression,
     check_dtype,
     check_target,
+    history_line,
+    open_atlas,
 )
 
 #: Largest default block: 2**20 points is 1 MB of regime labels, a reasonable HDF5
@@ -594,12 +596,8 @@ def sweep(
         scene = scene_or_path
     else:
         scene = build_scene(scene_or_path, **overrides)
-    from .store import history_line
-
     history = history_line(f"sprag_atlas.sweep() (Python API), scene {scene.name!r}")
     if output is not None:
-        from .store import open_atlas
-
         sweep_to_file(
             scene,
             output,
