@@ -35,7 +35,6 @@ MODELS = tuple(V.MODELS)
 PARAMETERS = {m.name: m.parameters for m in V.MODELS.values()}
 OUTPUTS = tuple(V.OUTPUTS)
 OUTPUTS_BY_MODEL = {m.name: m.outputs for m in V.MODELS.values()}
-NROOTS = {m.name: m.n_roots for m in V.MODELS.values() if m.n_roots}
 #: the method recorded in output files
 METHOD = {m.name: m.method for m in V.MODELS.values()}
 
