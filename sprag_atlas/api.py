@@ -11,7 +11,6 @@ from typing import Any
 
 from .engine import sweep
 from .scenes import check_point
-from .vocabulary import PARAMETERS
 
 __all__ = ["sweep", "point"]
 
@@ -39,5 +38,5 @@ def point(
     """
     from . import models
 
-    params = check_point(model, dict(zip(PARAMETERS, (eps, theta, mu0, sigma, beta, gamma))))
+    params = check_point(model, dict(eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma))
     return models.point(model, **params)
