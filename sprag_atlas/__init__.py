@@ -2,15 +2,21 @@
 
 The science is Sec. 2-3 of "The onset of friction-induced vibration and spragging".
 
-Layers (imports point down only; docs/architecture.md says where each thing lives)::
+Layers, lowest first (a module imports only the rows above its own;
+docs/architecture.md says where each thing lives)::
 
     errors, vocabulary      the words: models, parameters, outputs, the one value check
     models/                 the paper's models (numpy + numba only)
     scenes                  TOML scenes and axes -> a validated Scene
+    outputs, store          how files are written; the atlas's NetCDF schema
     engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
-    outputs, store          how files are written; the NetCDF schemas
+                            (simulate/store.py: the schema of a time series)
+    api                     sweep and point
     plot/                   maps, figures, gallery
     cli                     the command line (plot/commands.py, simulate/commands.py)
+
+One import points up: :func:`sprag_atlas.scenes.build_scene` quotes
+:func:`sprag_atlas.plan.estimate` when it refuses a grid (lazily, on that error only).
 """
 
 from importlib.metadata import PackageNotFoundError, version
