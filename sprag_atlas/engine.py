@@ -50,6 +50,8 @@ from .store import (
     check_compression,
     check_dtype,
     check_target,
+    history_line,
+    open_atlas,
 )
 
 #: Largest default block: 2**20 points is 1 MB of regime labels, a reasonable HDF5
@@ -138,7 +140,8 @@ def iter_blocks(shape: tuple[int, ...], block: tuple[int, ...]) -> Iterator[Bloc
 
 
 def n_blocks(shape: tuple[int, ...], block: tuple[int, ...]) -> int:
-    return int(np.prod([-(-n // b) for n, b in zip(shape, block)], dtype=np.int64))
+    """How many blocks of shape ``block`` tile ``shape`` (an exact integer)."""
+    return math.prod(-(-n // b) for n, b in zip(shape, block))
 
 
 def evaluate_block(
@@ -150,14 +153,12 @@ def evaluate_block(
     out: dict[str, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     """One task: the model on one block's sub-axes (runs on a worker); ``out``: a
-    written block whose arrays this one may overwrite (local threads only)."""
+    written block whose arrays this one may overwrite (local threads only).  Axes that
+    arrive read-only (views of the scene's arrays, or of dask.distributed's message
+    buffers) are made writable where the kernels are called, in ``models._run``."""
     from .models import evaluate_grid_into
 
-    # Fresh writable copies: arrays that arrive through dask.distributed may be
-    # read-only views of the message buffers, and a mix of read-only and writable
-    # axes would give the compiled kernels differently typed arguments.
-    axes = [(name, np.array(values, dtype=np.float64)) for name, values in axes]
-    return evaluate_grid_into(out, model, axes, dict(fixed), tuple(outputs), np.dtype(dtype).type)
+    return evaluate_grid_into(out, model, axes, fixed, outputs, dtype)
 
 
 def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
@@ -595,12 +596,8 @@ def sweep(
         scene = scene_or_path
     else:
         scene = build_scene(scene_or_path, **overrides)
-    from .store import history_line
-
     history = history_line(f"sprag_atlas.sweep() (Python API), scene {scene.name!r}")
     if output is not None:
-        from .store import open_atlas
-
         sweep_to_file(
             scene,
             output,

@@ -35,7 +35,6 @@ MODELS = tuple(V.MODELS)
 PARAMETERS = {m.name: m.parameters for m in V.MODELS.values()}
 OUTPUTS = tuple(V.OUTPUTS)
 OUTPUTS_BY_MODEL = {m.name: m.outputs for m in V.MODELS.values()}
-NROOTS = {m.name: m.n_roots for m in V.MODELS.values() if m.n_roots}
 #: the method recorded in output files
 METHOD = {m.name: m.method for m in V.MODELS.values()}
 
@@ -262,7 +261,10 @@ def _stored(values: np.ndarray, dtype) -> np.ndarray:
 
 
 def point(model: str = "1d", **params) -> dict:
-    """One point's regime, eigenvalues, N/L and the derived theta, eps and delta."""
+    """One point's regime, eigenvalues, N/L and the derived theta, eps and delta.
+
+    Every parameter of ``model`` is given (no defaults here): :func:`sprag_atlas.point`
+    is this function with the vocabulary's defaults filled in."""
     for n, v in params.items():
         if np.ndim(v) != 0:
             raise InputError(n, "point() takes one number per parameter")
