@@ -173,6 +173,25 @@ def test_plot_dataset_bad_choices(kwargs, field):
     assert info.value.field == field
 
 
+def test_the_plottable_outputs_come_from_the_vocabulary():
+    # the outputs that are one array without a root dimension; "eigenvalues" is not
+    from sprag_atlas.plot import spec
+    from sprag_atlas.plot.commands import plot
+
+    assert spec.PLOTTABLE == ("regime", "growth_rate", "frequency", "normal_force_ratio")
+    ds = _one_dof_cube()
+    ds["eig_real"] = ds["growth_rate"].expand_dims(root=[0, 1], axis=-1)
+    with pytest.raises(InputError) as info:
+        maps.select(ds, "eig_real", {})
+    assert info.value.message == ("'eig_real' has a root dimension; plot regime, growth_rate, "
+                                  "frequency or normal_force_ratio")
+    with pytest.raises(InputError) as info:
+        maps.select(ds, "nope", {})
+    assert info.value.message == "'nope' is not in the file; available: regime, growth_rate, normal_force_ratio"
+    var_help = plot.__defaults__[2].help
+    assert var_help == "regime, growth_rate, frequency or normal_force_ratio."
+
+
 def test_too_many_axes_asks_for_a_selection():
     ds = _one_dof_cube().expand_dims(mu=[0.5, 0.7]).transpose("eps", "sigma", "beta", "mu")
     with pytest.raises(InputError) as info:

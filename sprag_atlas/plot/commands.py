@@ -14,7 +14,7 @@ from typing import List, Optional
 import typer
 
 from ..errors import InputError
-from .spec import check_quality
+from .spec import PLOTTABLE_TEXT, check_quality
 
 #: an existing image (a regular file) is replaced, as matplotlib's savefig does;
 #: anything else at the path is refused (:func:`sprag_atlas.outputs.check_target`)
@@ -31,7 +31,7 @@ def _check_suffix(path: Path) -> None:
 def plot(
     file: Path = typer.Argument(..., help="An atlas NetCDF file (from `sprag-atlas sweep`)."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Image to write (.png, .svg, .pdf) [default: FILE with .png]."),
-    var: str = typer.Option("regime", "--var", help="regime, growth_rate, frequency or normal_force_ratio."),
+    var: str = typer.Option("regime", "--var", help=f"{PLOTTABLE_TEXT}."),
     sel: List[str] = typer.Option([], "--sel", help="Fix an axis: AXIS=VALUE (nearest grid value); repeatable."),
     x: Optional[str] = typer.Option(None, "--x", help="Axis along x [default: the first swept axis]."),
     y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),

@@ -26,6 +26,8 @@ from matplotlib.figure import Figure
 
 from ..errors import InputError
 from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
+from ..vocabulary import MODELS
+from .spec import PLOTTABLE, PLOTTABLE_TEXT
 
 #: Okabe-Ito colours by regime code.
 REGIME_COLORS: dict[int, str] = {
@@ -65,7 +67,6 @@ VARIABLE_LABELS: dict[str, str] = {
     "eig_real": r"Re$\,\lambda$",
     "eig_imag": r"Im$\,\lambda$",
 }
-PLOTTABLE = ("regime", "growth_rate", "frequency", "normal_force_ratio")
 #: A second axis with at most this many values is drawn as panels (regimes) or as one
 #: line per value (continuous variables) unless --y names it.
 SHORT_AXIS = 4
@@ -74,7 +75,7 @@ SHORT_AXIS = 4
 def model_of(obj: xr.Dataset | xr.DataArray) -> str:
     """The model name ("static", "1d", "2d") from the file's attributes or its axes."""
     model = str(obj.attrs.get("model", ""))
-    if model in ("static", "1d", "2d"):
+    if model in MODELS:
         return model
     return "2d" if "gamma" in obj.coords else "1d"
 
@@ -335,7 +336,7 @@ def select(ds: xr.Dataset, var: str, sel: Mapping[str, float]) -> xr.DataArray:
     if sel:
         da = da.sel({k: v for k, v in sel.items()}, method="nearest")
     if "root" in da.dims:
-        raise InputError("--var", f"{var!r} has a root dimension; plot regime, growth_rate, frequency or normal_force_ratio")
+        raise InputError("--var", f"{var!r} has a root dimension; plot {PLOTTABLE_TEXT}")
     return da
 
 

@@ -3,6 +3,8 @@
 Figure recipes live in :mod:`sprag_atlas.plot.figures` (Figs. 4-13, linear atlas)
 and :mod:`sprag_atlas.plot.nonlinear` (Figs. 14-17, nonlinear response); each
 module exposes ``FIGURES: dict[str, FigureSpec]`` keyed by name (``"fig04"`` ...).
+Also the outputs ``sprag-atlas plot --var`` draws (without importing matplotlib, for
+the CLI's help).
 """
 
 from __future__ import annotations
@@ -12,6 +14,12 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import InputError
+from ..vocabulary import ARRAYS, OUTPUTS
+
+#: The outputs that are one array without a root dimension, in the vocabulary's order.
+PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root)
+#: "regime, growth_rate, frequency or normal_force_ratio" (messages and --var help)
+PLOTTABLE_TEXT = ", ".join(PLOTTABLE[:-1]) + " or " + PLOTTABLE[-1]
 
 #: How finely a figure is computed: tiny deterministic grids and short runs for the
 #: regression tests, the default atlas, publication grids.
