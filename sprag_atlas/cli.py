@@ -266,8 +266,9 @@ def sweep(
       sprag-atlas sweep --eps=-3:1:100000 --sigma log:0.01:10:100000 --dry-run
     """
     from .engine import sweep_to_file
+    from .outputs import check_target
     from .scenes import build_scene
-    from .store import check_target, history_line
+    from .store import history_line
 
     if output is not None:  # checked first (with --dry-run too); never the scene file itself
         check_target(output, overwrite, inputs=(scene,))

@@ -18,8 +18,8 @@ Schema (a contract other tools read):
   found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1];
 * ``scene``: the TOML text of the run setup, when it came from one.
 
-Written atomically: to a temporary file in the target's folder, fsynced and renamed
-into place, so there is never a partial file at the target.
+Written atomically (:func:`sprag_atlas.outputs.atomic_output`): to a temporary file in
+the target's folder, then published, so there is never a partial file at the target.
 """
 
 from __future__ import annotations
@@ -30,9 +30,9 @@ import numpy as np
 import xarray as xr
 
 from sprag_atlas.errors import InputError
-from sprag_atlas.store import check_target as _check_atlas_target
-from sprag_atlas.store import history_line
 from sprag_atlas.outputs import atomic_output
+from sprag_atlas.outputs import check_target as _check_output_target
+from sprag_atlas.store import history_line
 from sprag_atlas.simulate.integrate import SimulationResult
 
 CONVENTIONS = "CF-1.10"
@@ -43,12 +43,12 @@ TIME_UNITS = "s since 1970-01-01 00:00:00"
 def check_target(path: str | Path, overwrite: bool, inputs=()) -> Path:
     """The output path, or InputError("output", ...): call before any computation.
 
-    The atlas store's checks (:func:`sprag_atlas.store.check_target`), and a NetCDF suffix.
+    The checks of every output (:func:`sprag_atlas.outputs.check_target`), and a NetCDF suffix.
     """
     p = Path(path)
     if p.suffix.lower() not in (".nc", ".nc4", ".netcdf"):
         raise InputError("output", f"{str(p)!r} must end in .nc")
-    return _check_atlas_target(p, overwrite, inputs=inputs)
+    return _check_output_target(p, overwrite, inputs=inputs)
 
 
 def _clean_attrs(attrs: dict) -> dict:
@@ -144,7 +144,7 @@ def to_dataset(result: SimulationResult, *, scene_text: str | None = None, histo
 
 def write_simulation(result: SimulationResult, path: str | Path, *, overwrite: bool = False,
                      scene_text: str | None = None, history: str | None = None) -> Path:
-    """Write ``result`` to ``path`` atomically (temporary file, fsync, rename)."""
+    """Write ``result`` to ``path`` atomically (:func:`sprag_atlas.outputs.atomic_output`)."""
     target = check_target(path, overwrite)
     ds = to_dataset(result, scene_text=scene_text, history=history)
     encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
