@@ -84,7 +84,7 @@ def write_error(exc: Exception, path: str | Path) -> Exception:
     """
     p = Path(path)
     try:
-        vfs = os.statvfs(p.parent if str(p.parent) else ".")
+        vfs = os.statvfs(p.parent)
         full = vfs.f_bavail * vfs.f_frsize < _FULL_BYTES
     except OSError:
         full = False
@@ -101,7 +101,7 @@ def check_target(
 ) -> Path:
     """The output path, or ``InputError(field, ...)``: call before any computation."""
     p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
+    parent = p.parent
     try:
         st = os.lstat(p)
     except FileNotFoundError:
@@ -173,7 +173,7 @@ def _alive(pid: int) -> bool:
 def stale_temps(target: str | Path) -> list[Path]:
     """Temporary files of dead runs (this host, process gone) to ``target``."""
     target = Path(target)
-    parent = target.parent if str(target.parent) else Path(".")
+    parent = target.parent
     pattern = _temp_pattern(target)
     host = _host()
     found = []
@@ -204,7 +204,7 @@ def remove_stale_temps(target: str | Path) -> list[Path]:
 def new_temp(target: str | Path, *, keep_suffix: bool = False) -> Path:
     """Create an empty temporary file beside ``target`` (see the module docstring)."""
     target = Path(target)
-    parent = target.parent if str(target.parent) else Path(".")
+    parent = target.parent
     remove_stale_temps(target)
     suffix = target.suffix if keep_suffix else ""
     for _ in range(100):
@@ -261,7 +261,7 @@ def publish(tmp: str | Path, target: str | Path, overwrite: bool) -> Path:
             raise output_error(exc, target) from None
     else:
         _link_exclusive(tmp, target)
-    _fsync_dir(target.parent if str(target.parent) else Path("."))
+    _fsync_dir(target.parent)
     return target
 
 

@@ -522,3 +522,16 @@ def test_warnings_of_a_successful_run_come_after_as_one_line_each(tmp_path, monk
     r = invoke("sweep", *SMALL, "-o", tmp_path / "a.nc")
     assert r.exit_code == 0
     assert r.stderr.splitlines() == ["warning: UserWarning: first second line"]
+
+
+def test_a_bare_name_is_written_in_the_current_folder(tmp_path, monkeypatch):
+    # Path("a.png").parent is Path("."): checks, temporary file and publication there
+    monkeypatch.chdir(tmp_path)
+    assert check_target("a.png", False) == Path("a.png")
+    with atomic_output("a.png", False, keep_suffix=True) as tmp:
+        assert tmp.parent == Path(".")
+        tmp.write_bytes(b"image")
+    assert (tmp_path / "a.png").read_bytes() == b"image"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png"]
+    with pytest.raises(InputError, match="exists"):
+        check_target("a.png", False)
