@@ -227,9 +227,7 @@ def discard(tmp: str | Path | None) -> None:
         return
     try:
         os.unlink(tmp)
-    except FileNotFoundError:
-        pass
-    except OSError:
+    except OSError:  # gone already, or not ours to remove
         pass
 
 
@@ -265,14 +263,17 @@ def publish(tmp: str | Path, target: str | Path, overwrite: bool) -> Path:
     return target
 
 
+def _appeared(target: Path) -> InputError:
+    """The error for a target another run published while this one computed."""
+    return InputError("output", f"{str(target)!r} appeared while this run computed; pass --overwrite to replace it")
+
+
 def _link_exclusive(tmp: Path, target: Path) -> None:
     """Publish ``tmp`` as ``target`` only if ``target`` does not exist (atomically)."""
     try:
         os.link(tmp, target, follow_symlinks=False)
     except FileExistsError:
-        raise InputError(
-            "output", f"{str(target)!r} appeared while this run computed; pass --overwrite to replace it"
-        ) from None
+        raise _appeared(target) from None
     except OSError as exc:
         if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK, errno.EXDEV):
             raise output_error(exc, target) from None
@@ -286,9 +287,7 @@ def _placeholder_then_replace(tmp: Path, target: Path) -> None:
     try:
         fd = os.open(target, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     except FileExistsError:
-        raise InputError(
-            "output", f"{str(target)!r} appeared while this run computed; pass --overwrite to replace it"
-        ) from None
+        raise _appeared(target) from None
     except OSError as exc:
         raise output_error(exc, target) from None
     os.close(fd)
