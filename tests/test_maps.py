@@ -266,3 +266,14 @@ def test_plot_command_default_output_and_bad_input(app, atlas_file, tmp_path):
         assert isinstance(result.exception, InputError), (args, result.output)
         assert result.exception.field == field
     assert not (tmp_path / "x.gif").exists()
+
+
+def test_one_check_of_the_image_type(app, atlas_file, tmp_path):
+    # the plot command refuses up front with the message save_figure gives
+    assert maps.check_suffix(tmp_path / "a.PNG") == ".png"
+    with pytest.raises(InputError) as saved:
+        maps.save_figure(maps.new_figure(), tmp_path / "a.gif")
+    result = CliRunner().invoke(app, ["plot", str(atlas_file), "-o", str(tmp_path / "a.gif")])
+    assert result.exception.field == saved.value.field == "--output"
+    assert result.exception.message == saved.value.message == "unsupported image type '.gif'; use .png, .svg or .pdf"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["atlas.nc"]

@@ -22,10 +22,9 @@ IMAGES_REPLACED = True
 
 
 def _check_suffix(path: Path) -> None:
-    from .maps import SUFFIXES
+    from .maps import check_suffix  # matplotlib only once a command runs, not for --help
 
-    if path.suffix.lower() not in SUFFIXES:
-        raise InputError("--output", f"unsupported image type {path.suffix!r}; use .png, .svg or .pdf")
+    check_suffix(path)
 
 
 def plot(

@@ -270,7 +270,6 @@ _METADATA = {
     ".svg": {"Date": None, "Creator": None},
     ".pdf": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None},
 }
-SUFFIXES = tuple(_METADATA)
 
 
 def new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
@@ -286,14 +285,19 @@ def new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
     return fig
 
 
-def save_figure(fig: Figure, path, dpi: float | None = None) -> None:
-    """Write ``fig`` to ``path`` (.png, .svg or .pdf) deterministically."""
+def check_suffix(path) -> str:
+    """The image type of ``path`` (".png", ".svg" or ".pdf"), or ``InputError("--output", ...)``."""
     from pathlib import Path
 
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in _METADATA:
-        raise InputError("--output", f"unsupported image type {path.suffix!r}; use .png, .svg or .pdf")
+    suffix = Path(path).suffix
+    if suffix.lower() not in _METADATA:
+        raise InputError("--output", f"unsupported image type {suffix!r}; use .png, .svg or .pdf")
+    return suffix.lower()
+
+
+def save_figure(fig: Figure, path, dpi: float | None = None) -> None:
+    """Write ``fig`` to ``path`` (.png, .svg or .pdf) deterministically."""
+    suffix = check_suffix(path)
     with mpl.rc_context(STYLE):
         fig.savefig(path, dpi=dpi or STYLE["savefig.dpi"], metadata=_METADATA[suffix])
 
