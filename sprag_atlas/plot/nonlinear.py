@@ -27,7 +27,8 @@ import matplotlib as mpl
 import numpy as np
 
 from ..simulate.friction import FrictionLaw
-from ..simulate.integrate import DEFAULT_SMOOTH_METHOD, EVENT_DRIVEN, IntegrationError, SimulationResult, simulate
+from ..simulate.integrate import (DEFAULT_RTOL, DEFAULT_SMOOTH_METHOD, DEFAULT_T_END, EVENT_DRIVEN, IntegrationError,
+                                  SimulationResult, simulate)
 from ..simulate.realise import (Realisation, SimulationScene, linear_eigenvalues_1d, load_simulation_scene,
                                 parse_axis)
 from . import maps
@@ -141,12 +142,12 @@ def _scene(name):
 def _run_options(scene, quality):
     opts = dict(scene.run)
     if quality == "test":
-        opts["t_end"] = min(float(opts.get("t_end", 300.0)), 60.0)
+        opts["t_end"] = min(float(opts.get("t_end", DEFAULT_T_END)), 60.0)
         opts["rtol"] = 1e-6
         opts["perturbation"] = 0.5
         opts["output_step"] = 0.05
     elif quality == "fine":
-        opts["rtol"] = min(float(opts.get("rtol", 1e-6)), 1e-10)
+        opts["rtol"] = min(float(opts.get("rtol", DEFAULT_RTOL)), 1e-10)
         opts["output_step"] = 0.01
     return opts
 
@@ -266,7 +267,7 @@ def _fig17_runs(quality: str) -> Spectrogram:
         opts["t_end"] = 100.0
     if quality == "fine":
         opts["t_end"] = 400.0
-    t_end = float(opts.get("t_end", 200.0))
+    t_end = float(opts.get("t_end", DEFAULT_T_END))  # the run's, also without a scene value
     columns, fundamentals = [], []
     freq = None
     for e in eps_values:
