@@ -289,3 +289,15 @@ def test_stiff_decay_runs_with_an_implicit_method_and_explicit_ones_get_a_hint(a
     line = _one_error_line(run(app, "--eps", 0.9, "--beta=1e8", "--max-steps", 1000, "-o", tmp_path / "e.nc"),
                            "max_steps")
     assert "the linearised system is stiff" in line and "--method LSODA" in line
+
+
+def test_help_states_the_defaults_the_run_uses():
+    # the flags' help text names integrate's and realise's defaults, not copies of them
+    import inspect
+
+    from sprag_atlas.simulate import commands
+
+    helps = {n: p.default.help for n, p in inspect.signature(commands.simulate).parameters.items()}
+    assert helps["t_end"] == "Run length in tau = t sqrt(k2/m) [default 300]."
+    assert helps["output_step"] == "Sampling step in tau [default 0.05]."
+    assert helps["alpha"] == "Eq. 53's regularisation rate [s/m] [default 100]."

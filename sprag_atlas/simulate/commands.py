@@ -19,7 +19,7 @@ import typer
 from sprag_atlas.errors import InputError
 from sprag_atlas.progress import Progress
 from sprag_atlas.simulate import integrate
-from sprag_atlas.simulate.realise import SimulationScene, load_simulation_scene
+from sprag_atlas.simulate.realise import DEFAULT_ALPHA, SimulationScene, load_simulation_scene
 from sprag_atlas.simulate.store import check_target, history_line, write_simulation
 
 EXIT_INTEGRATION_FAILED = 1
@@ -125,13 +125,13 @@ def simulate(
     sigma: Optional[float] = typer.Option(None, "--sigma", help="Stiffness ratio k2/k > 0."),
     beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
     gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
-    t_end: Optional[float] = typer.Option(None, "--t-end", help="Run length in tau = t sqrt(k2/m) [default 300]."),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help=f"Run length in tau = t sqrt(k2/m) [default {integrate.DEFAULT_T_END:g}]."),
     method: Optional[str] = typer.Option(
         None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default {integrate.DEFAULT_METHOD}]."
     ),
     rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default {integrate.DEFAULT_RTOL:g}]."),
     perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
-    output_step: Optional[float] = typer.Option(None, "--output-step", help="Sampling step in tau [default 0.05]."),
+    output_step: Optional[float] = typer.Option(None, "--output-step", help=f"Sampling step in tau [default {integrate.DEFAULT_OUTPUT_STEP:g}]."),
     max_steps: Optional[str] = typer.Option(
         None, "--max-steps", metavar="N", help=f"Step budget (scene key max_steps): a run that needs more ends with "
         f"one error line, exit 2 [default {integrate.DEFAULT_MAX_STEPS}]."
@@ -140,7 +140,7 @@ def simulate(
         None, "--max-samples", metavar="N", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
         f"(scene key max_samples) [default {integrate.DEFAULT_MAX_SAMPLES}]."
     ),
-    alpha: Optional[float] = typer.Option(None, "--alpha", help="Eq. 53's regularisation rate [s/m] [default 100]."),
+    alpha: Optional[float] = typer.Option(None, "--alpha", help=f"Eq. 53's regularisation rate [s/m] [default {DEFAULT_ALPHA:g}]."),
     decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
     mu_static: Optional[float] = typer.Option(None, "--mu-static", help="mu_s of Eq. 53 (default: scaled to mu0)."),
     mu_kinetic: Optional[float] = typer.Option(None, "--mu-kinetic", help="mu_k of Eq. 53 (default: scaled to mu0)."),
