@@ -282,7 +282,7 @@ class AtlasWriter:
         return write_error(exc, self.path)
 
     def commit(self) -> None:
-        """Close, fsync and rename the temporary file into place."""
+        """Close the temporary file and publish it (:func:`sprag_atlas.outputs.publish`)."""
         try:
             try:
                 self._ds.close()
