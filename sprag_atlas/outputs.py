@@ -84,7 +84,7 @@ def write_error(exc: Exception, path: str | Path) -> Exception:
     """
     p = Path(path)
     try:
-        vfs = os.statvfs(p.parent if str(p.parent) else ".")
+        vfs = os.statvfs(p.parent)
         full = vfs.f_bavail * vfs.f_frsize < _FULL_BYTES
     except OSError:
         full = False
@@ -101,7 +101,7 @@ def check_target(
 ) -> Path:
     """The output path, or ``InputError(field, ...)``: call before any computation."""
     p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
+    parent = p.parent
     try:
         st = os.lstat(p)
     except FileNotFoundError:
@@ -173,7 +173,7 @@ def _alive(pid: int) -> bool:
 def stale_temps(target: str | Path) -> list[Path]:
     """Temporary files of dead runs (this host, process gone) to ``target``."""
     target = Path(target)
-    parent = target.parent if str(target.parent) else Path(".")
+    parent = target.parent
     pattern = _temp_pattern(target)
     host = _host()
     found = []
@@ -204,7 +204,7 @@ def remove_stale_temps(target: str | Path) -> list[Path]:
 def new_temp(target: str | Path, *, keep_suffix: bool = False) -> Path:
     """Create an empty temporary file beside ``target`` (see the module docstring)."""
     target = Path(target)
-    parent = target.parent if str(target.parent) else Path(".")
+    parent = target.parent
     remove_stale_temps(target)
     suffix = target.suffix if keep_suffix else ""
     for _ in range(100):
@@ -227,9 +227,7 @@ def discard(tmp: str | Path | None) -> None:
         return
     try:
         os.unlink(tmp)
-    except FileNotFoundError:
-        pass
-    except OSError:
+    except OSError:  # gone already, or not ours to remove
         pass
 
 
@@ -261,8 +259,13 @@ def publish(tmp: str | Path, target: str | Path, overwrite: bool) -> Path:
             raise output_error(exc, target) from None
     else:
         _link_exclusive(tmp, target)
-    _fsync_dir(target.parent if str(target.parent) else Path("."))
+    _fsync_dir(target.parent)
     return target
+
+
+def _appeared(target: Path) -> InputError:
+    """The error for a target another run published while this one computed."""
+    return InputError("output", f"{str(target)!r} appeared while this run computed; pass --overwrite to replace it")
 
 
 def _link_exclusive(tmp: Path, target: Path) -> None:
@@ -270,9 +273,7 @@ def _link_exclusive(tmp: Path, target: Path) -> None:
     try:
         os.link(tmp, target, follow_symlinks=False)
     except FileExistsError:
-        raise InputError(
-            "output", f"{str(target)!r} appeared while this run computed; pass --overwrite to replace it"
-        ) from None
+        raise _appeared(target) from None
     except OSError as exc:
         if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EMLINK, errno.EXDEV):
             raise output_error(exc, target) from None
@@ -286,9 +287,7 @@ def _placeholder_then_replace(tmp: Path, target: Path) -> None:
     try:
         fd = os.open(target, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     except FileExistsError:
-        raise InputError(
-            "output", f"{str(target)!r} appeared while this run computed; pass --overwrite to replace it"
-        ) from None
+        raise _appeared(target) from None
     except OSError as exc:
         raise output_error(exc, target) from None
     os.close(fd)

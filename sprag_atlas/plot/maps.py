@@ -26,6 +26,8 @@ from matplotlib.figure import Figure
 
 from ..errors import InputError
 from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
+from ..vocabulary import MODELS
+from .spec import PLOTTABLE, PLOTTABLE_TEXT
 
 #: Okabe-Ito colours by regime code.
 REGIME_COLORS: dict[int, str] = {
@@ -65,7 +67,6 @@ VARIABLE_LABELS: dict[str, str] = {
     "eig_real": r"Re$\,\lambda$",
     "eig_imag": r"Im$\,\lambda$",
 }
-PLOTTABLE = ("regime", "growth_rate", "frequency", "normal_force_ratio")
 #: A second axis with at most this many values is drawn as panels (regimes) or as one
 #: line per value (continuous variables) unless --y names it.
 SHORT_AXIS = 4
@@ -74,7 +75,7 @@ SHORT_AXIS = 4
 def model_of(obj: xr.Dataset | xr.DataArray) -> str:
     """The model name ("static", "1d", "2d") from the file's attributes or its axes."""
     model = str(obj.attrs.get("model", ""))
-    if model in ("static", "1d", "2d"):
+    if model in MODELS:
         return model
     return "2d" if "gamma" in obj.coords else "1d"
 
@@ -269,7 +270,6 @@ _METADATA = {
     ".svg": {"Date": None, "Creator": None},
     ".pdf": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None},
 }
-SUFFIXES = tuple(_METADATA)
 
 
 def new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
@@ -285,14 +285,19 @@ def new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
     return fig
 
 
-def save_figure(fig: Figure, path, dpi: float | None = None) -> None:
-    """Write ``fig`` to ``path`` (.png, .svg or .pdf) deterministically."""
+def check_suffix(path) -> str:
+    """The image type of ``path`` (".png", ".svg" or ".pdf"), or ``InputError("--output", ...)``."""
     from pathlib import Path
 
-    path = Path(path)
-    suffix = path.suffix.lower()
-    if suffix not in _METADATA:
-        raise InputError("--output", f"unsupported image type {path.suffix!r}; use .png, .svg or .pdf")
+    suffix = Path(path).suffix
+    if suffix.lower() not in _METADATA:
+        raise InputError("--output", f"unsupported image type {suffix!r}; use .png, .svg or .pdf")
+    return suffix.lower()
+
+
+def save_figure(fig: Figure, path, dpi: float | None = None) -> None:
+    """Write ``fig`` to ``path`` (.png, .svg or .pdf) deterministically."""
+    suffix = check_suffix(path)
     with mpl.rc_context(STYLE):
         fig.savefig(path, dpi=dpi or STYLE["savefig.dpi"], metadata=_METADATA[suffix])
 
@@ -335,7 +340,7 @@ def select(ds: xr.Dataset, var: str, sel: Mapping[str, float]) -> xr.DataArray:
     if sel:
         da = da.sel({k: v for k, v in sel.items()}, method="nearest")
     if "root" in da.dims:
-        raise InputError("--var", f"{var!r} has a root dimension; plot regime, growth_rate, frequency or normal_force_ratio")
+        raise InputError("--var", f"{var!r} has a root dimension; plot {PLOTTABLE_TEXT}")
     return da
 
 
