@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from conftest import listing
+from conftest import assert_bitwise_equal, listing
 from sprag_atlas import engine
 from sprag_atlas.errors import InputError
 from sprag_atlas.scenes import build_scene
@@ -36,14 +36,6 @@ def scene_2d():
 
 def scene_small_static():
     return build_scene(model="static", eps="-1:3:20", mu0="0.1:1.5:10")
-
-
-def assert_bitwise_equal(a: xr.Dataset, b: xr.Dataset) -> None:
-    assert set(a.data_vars) == set(b.data_vars)
-    for name in a.data_vars:
-        x, y = a[name].values, b[name].values
-        assert x.dtype == y.dtype and x.shape == y.shape, name
-        assert x.tobytes() == y.tobytes(), name  # bit for bit, NaNs included
 
 
 # --------------------------------------------------------------------------- blocks

@@ -12,6 +12,7 @@ import stat
 import subprocess
 import sys
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -44,23 +45,24 @@ def assert_one_line_error(r, field="output", code=2):
 
 
 # ------------------------------------------------------------------ mounts (root only)
-def _mount_tmpfs(path: Path, options: str) -> bool:
+@contextmanager
+def mounted_tmpfs(path: Path, options: str):
+    """A tmpfs mounted at ``path`` for the block (the test is skipped where mounting is
+    not permitted), unmounted afterwards."""
     path.mkdir(parents=True, exist_ok=True)
     r = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True)
-    return r.returncode == 0
-
-
-def _umount(path: Path) -> None:
-    subprocess.run(["umount", "-l", str(path)], capture_output=True)
+    if r.returncode != 0:
+        pytest.skip("cannot mount a tmpfs here (not root, or no permission)")
+    try:
+        yield path
+    finally:
+        subprocess.run(["umount", "-l", str(path)], capture_output=True)
 
 
 @pytest.fixture
 def full_dir(tmp_path):
     """A 200 KiB tmpfs filled to the last byte, with one existing file ``old.png``."""
-    d = tmp_path / "full"
-    if not _mount_tmpfs(d, "size=200k"):
-        pytest.skip("cannot mount a tmpfs here (not root, or no permission)")
-    try:
+    with mounted_tmpfs(tmp_path / "full", "size=200k") as d:
         (d / "old.png").write_bytes(b"old image")
         (d / "old.nc").write_bytes(b"old atlas")
         try:
@@ -71,20 +73,13 @@ def full_dir(tmp_path):
         except OSError as exc:
             assert exc.errno == errno.ENOSPC
         yield d
-    finally:
-        _umount(d)
 
 
 @pytest.fixture
 def read_only_dir(tmp_path):
     """A read-only tmpfs (root ignores permission bits, not a read-only mount)."""
-    d = tmp_path / "ro"
-    if not _mount_tmpfs(d, "size=64k,ro"):
-        pytest.skip("cannot mount a tmpfs here (not root, or no permission)")
-    try:
+    with mounted_tmpfs(tmp_path / "ro", "size=64k,ro") as d:
         yield d
-    finally:
-        _umount(d)
 
 
 # ------------------------------------------------------------------ non-regular targets

@@ -21,6 +21,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import sprag_atlas
+from conftest import assert_bitwise_equal
 from sprag_atlas import engine
 from sprag_atlas.models import OUTPUTS_BY_MODEL, PARAMETERS
 from sprag_atlas.models.regimes import regime_name
@@ -63,14 +64,6 @@ def assert_agrees_with_point(ds, scene, indices, dtype="float64"):
                 assert regime_name(int(got)) == want["regime"], (index, name)
             else:  # bit for bit, NaN (no steady sliding) included
                 assert np.asarray(got).tobytes() == np.asarray(want[name]).tobytes(), (index, name, got, want[name])
-
-
-def assert_bitwise_equal(a, b):
-    assert set(a.data_vars) == set(b.data_vars)
-    for name in a.data_vars:
-        x, y = a[name].values, b[name].values
-        assert x.dtype == y.dtype and x.shape == y.shape, name
-        assert x.tobytes() == y.tobytes(), name
 
 
 # ----------------------------------------------------------------- every output subset
