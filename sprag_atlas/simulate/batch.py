@@ -1,0 +1,216 @@
+"""Batched nonlinear runs: many realised 1-DOF points through one compiled integrator.
+
+:func:`simulate_batch` runs each :class:`~.realise.Realisation` (the same realisation
+as ``sprag-atlas simulate``) from the same initial state as :func:`.integrate.simulate`
+and returns, for each run, what the nonlinear atlas needs: the response flag
+(:data:`RESPONSES`), the limit cycle's period, amplitude, velocity amplitude and stick
+fraction, the least N/L and the settling time.  The kernels are in
+:mod:`._batch_kernels` (DOP853 with scipy's coefficients and error norm, exact
+stick/slip switching, events located inside a step); they are compiled once and cached
+(:mod:`sprag_atlas.models._cache`).
+
+Methods (:data:`BATCH_METHODS`):
+
+``event-driven``
+    the alpha -> infinity limit with set-valued stiction (the default, as in
+    :mod:`.integrate`);
+``smooth``
+    the regularised law itself (Eq. 53, or the Stribeck extension of :mod:`.laws`),
+    integrated with the explicit DOP853 pair straight through quasi-sticking (stiff
+    where alpha mu_s N is large; the step budget then says so with the flag
+    ``unsettled``).
+
+What matches the scipy reference: at the same method and rtol the period and the
+amplitude of the limit cycle agree with :func:`.integrate.simulate`'s to 10 rtol
+(tests/test_batch.py).  Two things differ on purpose: a run stops early once its last
+``cycles`` cycles agree to ``stop_tolerance`` (a 1-DOF stick phase ends at the same
+point every time, so a stick-slip cycle repeats exactly from its first stick on), or
+once a linearly stable run is within 1e-6 of steady sliding; and the velocity
+amplitude is half the range of x' between its located extrema, where ``simulate``
+takes it from the output samples (0.05 tau apart; they differ by about 1e-4).
+
+Units of the results: period and settling time in tau = t sqrt(k2/m), amplitude in
+L/k2 (the displacement unit of the dimensionless Eq. 13), velocity amplitude as a
+fraction of the belt speed V; the SI values are kept as well.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.simulate import _batch_kernels as K
+from sprag_atlas.simulate.integrate import (
+    DEFAULT_MAX_STEPS,
+    DEFAULT_RTOL,
+    DEFAULT_T_END,
+    LIMIT_CYCLE_TOLERANCE,
+)
+from sprag_atlas.simulate.realise import Realisation
+
+EVENT_DRIVEN = "event-driven"
+SMOOTH = "smooth"
+BATCH_METHODS = (EVENT_DRIVEN, SMOOTH)
+_MODES = {EVENT_DRIVEN: K.MODE_LIMIT, SMOOTH: K.MODE_SMOOTH}
+
+#: The response flags, in code order (int8 values 0, 1, ...; CF flag_meanings).
+RESPONSES = ("steady_sliding", "stick_slip", "slip_cycle", "contact_lost", "unsettled", "no_steady_sliding",
+             "stuck")
+RESPONSE_CODES = {name: code for code, name in enumerate(RESPONSES)}
+#: Cycles compared by the limit-cycle test (as :data:`integrate.LIMIT_CYCLE_CYCLES`).
+DEFAULT_CYCLES = 3
+
+
+@dataclass(frozen=True)
+class BatchOptions:
+    """The run options shared by every point of a batch (``t_end`` in tau)."""
+
+    method: str = EVENT_DRIVEN
+    rtol: float = DEFAULT_RTOL
+    t_end: float = DEFAULT_T_END
+    cycles: int = DEFAULT_CYCLES
+    cycle_tolerance: float = LIMIT_CYCLE_TOLERANCE
+    #: stop a run once its last ``cycles`` cycles stick and agree to this (relative; cycles
+    #: without sticking: to 1/100 of it); 0: never; None: 10 rtol (the matching claim).
+    stop_tolerance: float | None = None
+    max_steps: int = DEFAULT_MAX_STEPS
+
+    def __post_init__(self):
+        if self.method not in BATCH_METHODS:
+            raise InputError("method", f"must be one of {', '.join(BATCH_METHODS)}; got {self.method!r}")
+        if not (1e-13 <= self.rtol <= 1e-1):
+            raise InputError("rtol", f"must be in [1e-13, 0.1], got {self.rtol!r}")
+        if not (math.isfinite(self.t_end) and self.t_end > 0.0):
+            raise InputError("t_end", f"must be a finite number > 0, got {self.t_end!r}")
+        if not (isinstance(self.cycles, int) and 1 <= self.cycles <= K.MAX_CYCLES):
+            raise InputError("cycles", f"must be an integer in 1 ... {K.MAX_CYCLES}, got {self.cycles!r}")
+        if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
+            raise InputError("max_steps", f"must be an integer >= 1, got {self.max_steps!r}")
+
+    def vector(self, x_scale_rtol: bool = True) -> np.ndarray:
+        """The kernels' option row (atol: rtol times the state scales, set per run)."""
+        o = np.zeros(K.N_OPTIONS)
+        o[K.O_RTOL] = self.rtol
+        o[K.O_CYCLES] = self.cycles
+        o[K.O_CYCLE_TOL] = self.cycle_tolerance
+        o[K.O_STOP_TOL] = 10.0 * self.rtol if self.stop_tolerance is None else self.stop_tolerance
+        o[K.O_MAX_STEPS] = self.max_steps
+        return o
+
+
+def _law_row(law) -> tuple[float, float, float, float, float, float]:
+    """(mu_s, mu_k, rate, viscous, alpha, band) of a law: Eq. 53 (:class:`.friction.FrictionLaw`)
+    or one of :mod:`.laws`, whose ``level_parameters`` say it themselves."""
+    if hasattr(law, "level_parameters"):
+        return law.level_parameters()
+    peak = law.peak_speed()
+    band = peak if peak is not None else 1.0 / law.alpha
+    return law.mu_static, law.mu_kinetic, law.decay_rate, 0.0, law.alpha, band
+
+
+def _linear_scales(real: Realisation) -> tuple[float, float]:
+    """(max step [s], 1 if steady sliding is linearly stable else 0) from the 2x2 Jacobian
+    of Eq. 5 at steady sliding (:func:`.realise.linearised_eigenvalues` in closed form):
+    a step is at most a quarter of the fastest linear oscillation's period (damped or
+    undamped), as :func:`.integrate._cap_frequency`."""
+    m, k_s, p = real.mass, real.sliding_stiffness, real.coupling_stiffness
+    n0 = real.preload + p * real.steady_displacement
+    c0 = (real.mu0 * p - k_s) / m
+    c1 = -real.friction_slope * n0 / m
+    root = np.sqrt(complex(c1 * c1 + 4.0 * c0))
+    lam = np.array([(c1 + root) / 2.0, (c1 - root) / 2.0]) * real.time_scale
+    undamped = abs(np.sqrt(complex(c0))) * real.time_scale
+    omega = max(float(np.max(np.abs(lam.imag))), undamped, 1e-3) / real.time_scale
+    return 0.25 * 2.0 * math.pi / omega, float(np.max(lam.real) < 0.0)
+
+
+def parameter_rows(reals, t_end: float) -> np.ndarray:
+    """The kernels' parameter rows (SI) of 1-DOF realisations, for runs of ``t_end`` tau."""
+    rows = np.zeros((len(reals), K.N_PARAMS))
+    for i, r in enumerate(reals):
+        if r.model != "1d":
+            raise InputError("model", "the batched integrator runs the 1-DOF model only (use simulate for 2d)")
+        max_step, stable = _linear_scales(r)
+        rows[i, :K.P_MU_S] = (r.mass, r.sliding_stiffness, r.coupling_stiffness, r.preload, r.belt_speed,
+                              r.steady_displacement)
+        rows[i, K.P_MU_S:K.P_TIME_SCALE] = _law_row(r.law)
+        rows[i, K.P_TIME_SCALE:] = (r.time_scale, t_end * r.time_scale, max_step, stable)
+    return rows
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """One batch: the raw result rows (SI, :data:`_batch_kernels.R_*`) and derived views."""
+
+    rows: np.ndarray  # (n, N_RESULTS)
+    params: np.ndarray  # (n, N_PARAMS)
+
+    @property
+    def response(self) -> np.ndarray:
+        return self.rows[:, K.R_FLAG].astype(np.int8)
+
+    @property
+    def period(self) -> np.ndarray:
+        """[s]"""
+        return self.rows[:, K.R_PERIOD]
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        """Half the peak-to-peak x of the cycle [m]."""
+        return self.rows[:, K.R_AMPLITUDE]
+
+    @property
+    def velocity_amplitude(self) -> np.ndarray:
+        """Half the peak-to-peak x' of the cycle [m/s]."""
+        return self.rows[:, K.R_VELOCITY_AMPLITUDE]
+
+    @property
+    def stick_fraction(self) -> np.ndarray:
+        return self.rows[:, K.R_STICK_FRACTION]
+
+    @property
+    def min_normal_force_ratio(self) -> np.ndarray:
+        """The least N/L of the run (0 where contact was lost)."""
+        return self.rows[:, K.R_MIN_NORMAL]
+
+    def dimensionless(self) -> dict[str, np.ndarray]:
+        """The atlas's outputs: period and settle time in tau, amplitude in L/k2, velocity
+        amplitude in units of V."""
+        p = self.params
+        ts = p[:, K.P_TIME_SCALE]
+        unit_x = p[:, K.P_L] / (p[:, K.P_MASS] / ts**2)  # L/k2, with k2 = m/ts^2
+        return {
+            "response": self.response,
+            "cycle_period": self.period / ts,
+            "cycle_amplitude": self.amplitude / unit_x,
+            "cycle_velocity_amplitude": self.velocity_amplitude / p[:, K.P_V],
+            "stick_fraction": self.stick_fraction,
+            "min_normal_force_ratio": self.min_normal_force_ratio,
+            "settle_time": self.rows[:, K.R_SETTLE_TIME] / ts,
+        }
+
+
+def run_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions) -> BatchResult:
+    """Run the kernels over parameter rows from ``starts`` (n, 2) = (x, x') [SI]."""
+    params = np.ascontiguousarray(params, dtype=float)
+    starts = np.ascontiguousarray(starts, dtype=float)
+    out = np.empty((params.shape[0], K.N_RESULTS))
+    K.run_batch_scaled(_MODES[options.method], params, options.vector(), starts, out)
+    return BatchResult(out, params)
+
+
+def small_perturbation_starts(params: np.ndarray, perturbation: float = 0.01) -> np.ndarray:
+    """x(0) = x0, x'(0) = perturbation V: the start of :func:`.integrate.simulate`."""
+    if not (math.isfinite(perturbation) and 0.0 < abs(perturbation) <= 1.0):
+        raise InputError("perturbation", f"must satisfy 0 < |perturbation| <= 1 (a fraction of V), got {perturbation!r}")
+    return np.stack([params[:, K.P_X0], perturbation * params[:, K.P_V]], axis=1)
+
+
+def simulate_batch(reals, options: BatchOptions | None = None, perturbation: float = 0.01) -> BatchResult:
+    """Run realisations from x = x0, x' = perturbation V (see the module docstring)."""
+    options = options or BatchOptions()
+    params = parameter_rows(reals, options.t_end)
+    return run_rows(params, small_perturbation_starts(params, perturbation), options)
