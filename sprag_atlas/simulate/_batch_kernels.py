@@ -13,8 +13,10 @@ Two laws (:data:`MODE_LIMIT`, :data:`MODE_SMOOTH`), each from one parameter row:
 
 * the limit alpha -> infinity, with set-valued stiction |mu| <= mu_s at w = 0 and exact
   stick/slip switching: slip phases end where w reaches 0 (located by re-stepping the
-  Runge-Kutta formula from the step's start, Illinois iterations seeded by a quintic
-  Hermite interpolant); a stick is kept where the friction it needs, K x, is inside the
+  Runge-Kutta formula from the step's start, Illinois iterations on the step length, so
+  that the switching state is the integrator's own; a crossing and return within one
+  step is caught from the located extremum of x'); a stick is kept where the friction it
+  needs, K x, is inside the
   cone |K x| <= mu_s N (Eq. 6), and its exit K x = +-mu_s (L + P x) is linear in x, so
   the stick phase x = x_s + V (t - t_s) ends in closed form;
 * the smooth law (1 - exp(-alpha |w|)) times the same level, integrated straight
@@ -29,7 +31,8 @@ mass-on-a-belt problem.
 Every run records, as :mod:`.integrate` does, the upward crossings of the Poincare
 section x = x0, the extrema of x (amplitude) and of x' (velocity amplitude), the stick
 time and the least normal force, and reduces them on the fly to the last
-``cycles`` cycles: a limit cycle is reported when their periods and amplitudes agree
+``cycles`` cycles (the non-terminal events are located on DOP853's 7th-order dense
+output, as scipy does): a limit cycle is reported when their periods and amplitudes agree
 with the last one's to ``cycle_tol`` (:func:`integrate.detect_limit_cycle`'s test).
 A run stops early when the cycle repeats to ``stop_tol``, or when a linearly stable run
 has decayed below :data:`SETTLED_DEVIATION` of steady sliding.  Nothing is allocated in
@@ -448,20 +451,34 @@ def _step_events(mode, sign, p, x, v, a, xn, vn, an, h, tend, ev, fd, kx, kv, ou
 
 
 @njit(**_OPTS)
-def _terminal(mode, sign, p, x, v, a, xn, vn, an, h, tol, kx, kv, state):
+def _bracket(p, sign, ev, n, h, gw, gn):
+    """Where the terminal events' brackets end: at the step's end, or earlier where an
+    extremum inside the step is already past the event (w reaching 0 and coming back, or
+    N dipping below 0 and rising again, within one step: no sign change at the ends).
+    Returns (hw, gw, hn, gn): the bracket ends and the event values there."""
+    hw, hn = h, h
+    for i in range(n):
+        if ev[1, i] == 2.0 and hw == h and sign * (p[P_V] - ev[2, i]) <= 0.0:
+            hw, gw = ev[0, i], p[P_V] - ev[2, i]
+        if ev[1, i] == 1.0 and hn == h and p[P_L] + p[P_P] * ev[2, i] <= 0.0:
+            hn, gn = ev[0, i], p[P_L] + p[P_P] * ev[2, i]
+    return hw, gw, hn, gn
+
+
+@njit(**_OPTS)
+def _terminal(mode, sign, p, x, v, xn, vn, h, tol, ev, n, kx, kv, state):
     """The first terminal event of a step (w reaching 0 from the side ``sign`` for the limit
     law; N falling to 0): (its time in (0, h], END_LANDED or END_CONTACT), or (inf, -1).
     The state there in state[0:2]; the stages kx, kv are overwritten."""
     best, why = np.inf, -1
-    g0, g1 = p[P_V] - v, p[P_V] - vn
+    g0, n0 = p[P_V] - v, p[P_L] + p[P_P] * x
+    hw, g1, hn, n1 = _bracket(p, sign, ev, n, h, p[P_V] - vn, p[P_L] + p[P_P] * xn)
     if mode == MODE_LIMIT and sign * g0 > 0.0 and sign * g1 <= 0.0:
-        guess = h * g0 / (g0 - g1)
-        best = locate(EV_W, mode, sign, p, x, v, h, g0, g1, guess, tol, kx, kv, state)
+        best = locate(EV_W, mode, sign, p, x, v, hw, g0, g1, hw * g0 / (g0 - g1), tol, kx, kv, state)
         why = END_LANDED
-    n0, n1 = p[P_L] + p[P_P] * x, p[P_L] + p[P_P] * xn
     if n0 > 0.0 and n1 <= 0.0:
         keep0, keep1 = state[0], state[1]
-        tn = locate(EV_N, mode, sign, p, x, v, h, n0, n1, h * n0 / (n0 - n1), tol, kx, kv, state)
+        tn = locate(EV_N, mode, sign, p, x, v, hn, n0, n1, hn * n0 / (n0 - n1), tol, kx, kv, state)
         if tn < best:
             best, why = tn, END_CONTACT
         else:
@@ -491,21 +508,22 @@ def _repeats(p, o, st, ring):
 
 
 @njit(**_OPTS)
-def _after_events(p, o, st, ring, ev, n):
-    """Apply a step's sorted events to the tracker; True when the cycle repeats to stop_tol."""
+def _after_events(p, o, st, ring, t, ev, n):
+    """Apply the sorted events of the step from time t to the tracker; True when the cycle
+    repeats to stop_tol."""
     cycles = int(o[O_CYCLES])
     stop = False
     for i in range(n):
         kind = ev[1, i]
         if kind == 0.0:
-            section(st, ring, cycles, ev[0, i], ev[2, i])
+            section(st, ring, cycles, t + ev[0, i], ev[2, i])
             stop = stop or _repeats(p, o, st, ring)
         elif kind == 1.0:
             extremum_x(st, p, ev[2, i])
         elif kind == 2.0:
             extremum_v(st, ev[2, i])
         else:
-            stick_toggle(st, ev[0, i], kind == 4.0)
+            stick_toggle(st, t + ev[0, i], kind == 4.0)
     return stop
 
 
@@ -547,10 +565,10 @@ def slip(mode, sign, p, o, t, x, v, h, on_surface, st, ring, kx, kv, ev, fd, sta
         if st[S_STEPS] > o[O_MAX_STEPS]:
             return t, x, v, h, END_BUDGET
         n = _step_events(mode, sign, p, x, v, a, xn, vn, an, h, h, ev, fd, kx, kv, state)
-        tau, why = _terminal(mode, sign, p, x, v, a, xn, vn, an, h, 1e-3 * rtol * p[P_TIME_SCALE], kx, kv, state)
+        tau, why = _terminal(mode, sign, p, x, v, xn, vn, h, 1e-3 * rtol * p[P_TIME_SCALE], ev, n, kx, kv, state)
         while n > 0 and ev[0, n - 1] > tau:
             n -= 1
-        stop = _after_events(p, o, st, ring, ev, n)
+        stop = _after_events(p, o, st, ring, t, ev, n)
         if why >= 0:
             normal(st, p, state[0])
             return t + tau, state[0], state[1], h, why
@@ -663,8 +681,8 @@ def _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state):
 @njit(**_OPTS)
 def run_one(mode, p, o, x, v, out):
     """One run from (x, v) at t = 0; its results in out[R_*] (SI units; flag F_*)."""
-    kx = np.empty(13)
-    kv = np.empty(13)
+    kx = np.empty(16)
+    kv = np.empty(16)
     ev = np.empty((3, 8))
     fd = np.empty((7, 2))
     state = np.empty(2)

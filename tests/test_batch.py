@@ -1,0 +1,152 @@
+"""The batched integrator (sprag_atlas.simulate.batch) against the scipy reference
+(sprag_atlas.simulate.integrate.simulate) and against the closed-form classical cycle."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.simulate import _batch_kernels as K
+from sprag_atlas.simulate import realise, simulate
+from sprag_atlas.simulate.batch import (
+    RESPONSE_CODES,
+    BatchOptions,
+    parameter_rows,
+    run_rows,
+    simulate_batch,
+    small_perturbation_starts,
+)
+from sprag_atlas.simulate.classical import classical_cycle, classical_rows
+
+# the paper's Fig. 15 (Case V) and Fig. 16 (Case II) points, (mu0, beta, sigma) = (0.7, ., 0.3)
+CASE_V = {"mu0": 0.7, "beta": -0.1, "sigma": 0.3, "eps": 0.9}
+CASE_II = {"mu0": 0.7, "beta": -2.0, "sigma": 0.3, "eps": 0.4}
+
+
+def _assert_matches(batch, i, cycle, rtol):
+    """Period and amplitude within 10 rtol of the scipy reference's limit cycle."""
+    assert batch.response[i] == RESPONSE_CODES["stick_slip" if cycle.stick_fraction > 0 else "slip_cycle"]
+    assert abs(batch.period[i] / cycle.period - 1.0) <= 10 * rtol
+    assert abs(batch.amplitude[i] / cycle.amplitude - 1.0) <= 10 * rtol
+    assert abs(batch.stick_fraction[i] - cycle.stick_fraction) <= 100 * rtol
+    # simulate takes the velocity amplitude from samples 0.05 tau apart
+    assert abs(batch.velocity_amplitude[i] / cycle.velocity_amplitude - 1.0) <= 2e-3
+
+
+@pytest.mark.parametrize("point", [CASE_V, CASE_II], ids=["fig15_case_V", "fig16_case_II"])
+@pytest.mark.parametrize("rtol", [1e-6, 1e-8])
+def test_event_driven_matches_simulate(point, rtol):
+    real = realise(**point)
+    reference = simulate(real, rtol=rtol).limit_cycle
+    assert reference is not None
+    _assert_matches(simulate_batch([real], BatchOptions(rtol=rtol)), 0, reference, rtol)
+
+
+@pytest.mark.parametrize("method", ["DOP853", "LSODA"])
+def test_smooth_matches_simulate(method):
+    """The smooth law (Eq. 53 at alpha = 100 s/m) against scipy's own methods."""
+    rtol = 1e-7
+    real = realise(**CASE_V)
+    reference = simulate(real, method=method, rtol=rtol).limit_cycle
+    batch = simulate_batch([real], BatchOptions(method="smooth", rtol=rtol))
+    assert abs(batch.period[0] / reference.period - 1.0) <= 10 * rtol
+    assert abs(batch.amplitude[0] / reference.amplitude - 1.0) <= 10 * rtol
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(eps=st.floats(0.2, 1.2), beta=st.floats(-2.0, -0.05), sigma=st.floats(0.2, 2.0))
+def test_event_driven_matches_simulate_anywhere(eps, beta, sigma):
+    """Random unstable 1-DOF points: the same outcome as simulate, and the same cycle."""
+    try:
+        real = realise(mu0=0.7, beta=beta, sigma=sigma, eps=eps)
+    except InputError:  # no steady sliding here
+        return
+    rtol = 1e-7
+    ref = simulate(real, rtol=rtol)
+    batch = simulate_batch([real], BatchOptions(rtol=rtol))
+    if ref.status == "loss_of_contact":
+        assert batch.response[0] == RESPONSE_CODES["contact_lost"]
+    elif ref.limit_cycle is not None:
+        _assert_matches(batch, 0, ref.limit_cycle, rtol)
+    else:
+        assert batch.response[0] == RESPONSE_CODES["unsettled"]
+
+
+def test_blocks_are_bit_identical():
+    """Each run is independent: a batch cut into pieces gives the same bits."""
+    reals = [realise(mu0=0.7, beta=b, sigma=0.3, eps=e) for b in (-0.1, -1.0, 0.3) for e in (0.4, 0.9)]
+    options = BatchOptions()
+    whole = simulate_batch(reals, options).rows
+    parts = np.concatenate([simulate_batch(reals[i:i + 2], options).rows for i in range(0, len(reals), 2)])
+    np.testing.assert_array_equal(whole.view(np.uint64), parts.view(np.uint64))
+
+
+def test_stable_point_settles_on_steady_sliding():
+    """beta > 0: the perturbation decays at the atlas's growth rate (Eq. 38); the run stops
+    once within 1e-6 of steady sliding, after about ln(0.01/1e-6)/|Re lambda| tau."""
+    real = realise(mu0=0.7, beta=0.5, sigma=0.3, eps=0.9)
+    batch = simulate_batch([real])
+    assert batch.response[0] == RESPONSE_CODES["steady_sliding"]
+    growth = -0.5 * 0.5 * (1 + real.delta) / (1 + real.eps * real.delta)
+    settle = batch.dimensionless()["settle_time"][0]
+    assert 0.5 < settle / (math.log(0.01 / 1e-6) / -growth) < 2.0
+
+
+def test_early_stop_changes_nothing_beyond_tolerance():
+    real = realise(**CASE_II)
+    full = simulate_batch([real], BatchOptions(stop_tolerance=0.0))
+    early = simulate_batch([real])
+    assert early.rows[0, K.R_STOP_TIME] < 0.5 * full.rows[0, K.R_STOP_TIME]
+    assert abs(early.period[0] / full.period[0] - 1) < 1e-5
+    assert abs(early.amplitude[0] / full.amplitude[0] - 1) < 1e-5
+
+
+@pytest.mark.parametrize("rtol", [1e-12, 1e-13])
+@pytest.mark.parametrize("system", [(1.3, 2.7, 0.9, 0.4, 0.6, 0.35), (1.0, 1.0, 1.0, 2.0, 0.5, 0.1),
+                                    (0.2, 40.0, 3.0, 0.05, 0.9, 0.8)])
+def test_classical_stick_slip_cycle(system, rtol):
+    """theta -> 0 and the step law: period, amplitude, stick time of the closed form to 1e-9."""
+    exact = classical_cycle(*system)
+    params, starts = classical_rows(*system, t_end=8 * exact.period / math.sqrt(system[0] / system[1]))
+    got = run_rows(params, starts, BatchOptions(rtol=rtol, t_end=1.0, stop_tolerance=0.0))
+    assert got.response[0] == RESPONSE_CODES["stick_slip"]
+    assert abs(got.period[0] / exact.period - 1) < 1e-9
+    assert abs(got.amplitude[0] / exact.amplitude - 1) < 1e-9
+    assert abs(got.stick_fraction[0] * got.period[0] / exact.stick_time - 1) < 1e-9
+    assert abs(got.velocity_amplitude[0] / exact.velocity_amplitude - 1) < 1e-9
+
+
+def test_classical_closed_form_against_quadrature():
+    """The closed form's slip time is where x' = V again: checked by bisection on the
+    harmonic slip solution written out independently."""
+    m, k, L, V, ms, mk = 1.3, 2.7, 0.9, 0.4, 0.6, 0.35
+    c = classical_cycle(m, k, L, V, ms, mk)
+    w = math.sqrt(k / m)
+    xs, xk = ms * L / k, mk * L / k
+
+    def v(t):
+        return -(xs - xk) * w * math.sin(w * t) + V * math.cos(w * t)
+
+    lo, hi = 1.5 * math.pi / w, 2 * math.pi / w  # v rises back through V in the last quarter
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if v(mid) < V else (lo, mid)
+    assert abs(lo + c.stick_time - c.period) < 1e-12
+
+
+def test_bad_options():
+    with pytest.raises(InputError, match="method"):
+        BatchOptions(method="RK45")
+    with pytest.raises(InputError, match="rtol"):
+        BatchOptions(rtol=1.0)
+    with pytest.raises(InputError, match="cycles"):
+        BatchOptions(cycles=0)
+    with pytest.raises(InputError, match="perturbation"):
+        small_perturbation_starts(parameter_rows([realise(**CASE_V)], 10.0), 0.0)
+    with pytest.raises(InputError, match="model"):
+        parameter_rows([realise(model="2d", gamma=1.0, **CASE_V)], 10.0)
