@@ -1,14 +1,9 @@
 """How big a sweep is before anything is computed: points, bytes, blocks and time.
 
-A layer above the engine (it reads the bytes a point of the vocabulary,
-:meth:`sprag_atlas.vocabulary.Model.bytes_per_point`, and the engine's own sizes:
-:func:`~sprag_atlas.engine.default_chunk_points`,
-:func:`~sprag_atlas.engine.block_shape`) and below the CLI. ``sprag-atlas sweep
---dry-run`` prints :meth:`Plan.lines`; :func:`sprag_atlas.scenes.build_scene` quotes
-:meth:`Estimate.summary` when it refuses a grid of more than ``max_points`` points.
-
-Every size is an exact Python integer; the time is an estimate from the rates of
-:data:`NS_PER_POINT`.
+A layer above the engine (it reads the engine's own sizes:
+:func:`~sprag_atlas.engine.default_chunk_points`, :func:`~sprag_atlas.engine.block_shape`)
+and below the CLI; the bytes and the time come from :mod:`sprag_atlas.costs`.
+``sprag-atlas sweep --dry-run`` prints :meth:`Plan.lines`.
 """
 
 from __future__ import annotations
@@ -16,79 +11,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from . import vocabulary as V
+from .costs import (NS_PER_POINT, OUTPUT_CLASSES, RATE_WORKERS, Estimate, estimate, format_bytes,
+                    format_seconds, output_class)
 from .engine import block_shape, default_chunk_points, n_blocks
 from .scenes import Scene
 
-#: The output sets whose rates were measured, per model, by cost: regime only;
-#: with N/L; the default outputs (growth rate and frequency: the eigenvalues are
-#: formed everywhere); every output (the roots stored too).
-OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
-    m.name: {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio")}
-    | ({"eigen": m.default_outputs, "all": m.outputs} if m.n_roots else {})
-    for m in V.MODELS.values()
-}
-
-#: Wall time of a whole sweep to NetCDF a grid point [ns], by model and output class
-#: (:func:`output_class`): ``benchmarks/bench_rates.py`` (``sweep_to_file`` as the CLI
-#: runs it: 2 local workers, default blocks, zlib, float64, beta != 0, the slower
-#: kernel branch), median of 3 runs of 4e7 points regime-only, 1e7 with N/L, 4e6
-#: with eigen outputs (1e6 for 2-DOF); the mean of two such runs of the benchmark,
-#: which differed by up to 1.5x.  Measured 2026-12-15 on the project's 2-core
-#: Intel Xeon VM (KVM) while other jobs shared it (load average 3-6): the rates of
-#: a loaded machine; the same sweeps ran up to ~3x faster there in quiet hours (README:
-#: 12-23 ns a point for 10^9 1-DOF regime-only points).  Beyond regime-only, writing
-#: (zlib, one thread) takes most of the time.
-NS_PER_POINT: dict[tuple[str, str], float] = {
-    ("static", "regime"): 6.1,
-    ("static", "nfr"): 43,
-    ("1d", "regime"): 35,
-    ("1d", "nfr"): 270,
-    ("1d", "eigen"): 710,
-    ("1d", "all"): 2060,
-    ("2d", "regime"): 150,
-    ("2d", "nfr"): 390,
-    ("2d", "eigen"): 1300,
-    ("2d", "all"): 4880,
-}
-#: The rates above are for this many local workers (the CLI's default); fewer take
-#: up to proportionally longer (the kernels scale 1.3-2.0x from 1 worker to 2 here),
-#: more are not assumed to help.
-RATE_WORKERS = 2
-
-
-def output_class(model: str, outputs: tuple[str, ...]) -> str:
-    """The measured output set (a key of :data:`OUTPUT_CLASSES`) that costs at least
-    as much as ``outputs``."""
-    if V.MODELS[model].n_roots and V.needs_roots(outputs):
-        return "all" if "eigenvalues" in outputs else "eigen"
-    return "nfr" if "normal_force_ratio" in outputs else "regime"
-
-
-@dataclass(frozen=True)
-class Estimate:
-    """What a run of ``n_points`` costs: output bytes (the kernels' arrays, float64,
-    uncompressed: an upper bound for the file) and seconds."""
-
-    n_points: int
-    bytes_per_point: int
-    output_bytes: int
-    seconds: float
-
-    def summary(self) -> str:
-        return f"{self.time_text()}, {format_bytes(self.output_bytes)} of output"
-
-    def time_text(self) -> str:
-        """``"about 4.1 min"`` (or ``"under 1 s"``)."""
-        return "under 1 s" if self.seconds < 1 else f"about {format_seconds(self.seconds)}"
-
-
-def estimate(model: str, outputs: tuple[str, ...], n_points: int, workers: int = RATE_WORKERS) -> Estimate:
-    """The :class:`Estimate` of a local sweep of ``n_points`` points."""
-    per_point = V.MODELS[model].bytes_per_point(outputs)
-    ns = NS_PER_POINT[(model, output_class(model, outputs))]
-    slowdown = RATE_WORKERS / min(max(1, int(workers)), RATE_WORKERS)
-    return Estimate(int(n_points), per_point, int(n_points) * per_point, n_points * ns * 1e-9 * slowdown)
+__all__ = ["NS_PER_POINT", "OUTPUT_CLASSES", "RATE_WORKERS", "Estimate", "Plan", "estimate", "format_bytes",
+           "format_seconds", "output_class", "plan_sweep"]
 
 
 @dataclass(frozen=True)
@@ -140,22 +69,3 @@ def plan_sweep(
                           RATE_WORKERS if distributed else workers),
         distributed=distributed,
     )
-
-
-def format_bytes(n: int) -> str:
-    """``n`` bytes in decimal units: ``"10 GB"``, ``"1.5 MB"``."""
-    for unit in ("B", "kB", "MB", "GB", "TB", "PB", "EB", "ZB"):
-        if n < 1000:
-            return f"{n:.3g} {unit}" if unit != "B" else f"{int(n)} B"
-        n /= 1000
-    return f"{n:.3g} YB"
-
-
-def format_seconds(s: float) -> str:
-    """A duration for people: ``"0.3 s"``, ``"12 s"``, ``"4.1 min"``, ``"3.2 h"``, ``"5 days"``."""
-    if s < 60:
-        return f"{s:.2g} s" if s < 10 else f"{s:.0f} s"
-    for unit, size, until in (("min", 60, 3600), ("h", 3600, 2 * 86400), ("days", 86400, 730 * 86400)):
-        if s < until:
-            return f"{s / size:.2g} {unit}" if s / size < 10 else f"{s / size:.0f} {unit}"
-    return f"{s / (365.25 * 86400):.3g} years"

@@ -50,6 +50,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from . import vocabulary as V
+from .costs import estimate
 from .errors import InputError
 from .vocabulary import DEFAULTS, check_model, check_values
 from .vocabulary import format_value as _fmt
@@ -490,8 +491,6 @@ def _check_grid_size(
     dims = " x ".join(f"{nm} {spec.size}" for nm, (_, spec) in axes.items())
     if n > HARD_MAX_POINTS:
         raise InputError("max_points", f"the grid has {n} points ({dims}), {_UNINDEXABLE}")
-    from .plan import estimate  # the rates and bytes of a run (a layer above; error path only)
-
     raise InputError(
         "max_points",
         f"the grid has {n} points ({dims}), more than --max-points {max_points}; "

@@ -47,6 +47,7 @@ from typing import Callable, Optional
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK45, Radau, solve_ivp
 
+from sprag_atlas.costs import format_bytes
 from sprag_atlas.errors import InputError
 from sprag_atlas.simulate.realise import Realisation, linearised_eigenvalues
 
@@ -108,15 +109,6 @@ def sample_count(t_end: float, output_step: float) -> int:
 def sample_bytes(model: str, samples: int) -> int:
     """Bytes of the time series of a result with ``samples`` samples (exact)."""
     return samples * (8 * _FLOAT_SERIES[model] + 1)
-
-
-def _format_bytes(n: int) -> str:
-    if n >= 10**300:
-        return f"about 10^{len(str(n)) - 1} B"
-    for unit, size in (("TB", 10**12), ("GB", 10**9), ("MB", 10**6), ("kB", 10**3)):
-        if n >= size:
-            return f"{n / size:.3g} {unit}"
-    return f"{n} B"
 
 
 def _format_count(n: int) -> str:
@@ -447,7 +439,7 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
         raise InputError(
             "output_step",
             f"t_end = {t_end:g} at output_step = {output_step:g} gives {_format_count(samples)} samples "
-            f"({_format_bytes(sample_bytes(real.model, samples))} of time series), more than max_samples = "
+            f"({format_bytes(sample_bytes(real.model, samples))} of time series), more than max_samples = "
             f"{max_samples}; " + (f"use --output-step {_round_up(need):g} or more, " if need is not None else "")
             + "shorten --t-end, or raise --max-samples",
         )
