@@ -7,16 +7,13 @@ docs/architecture.md says where each thing lives)::
 
     errors, vocabulary      the words: models, parameters, outputs, the one value check
     models/                 the paper's models (numpy + numba only)
-    scenes                  TOML scenes and axes -> a validated Scene
-    outputs, store          how files are written; the atlas's NetCDF schema
+    costs                   what a sweep costs: bytes and time, from its size
+    scenes                  the scene format (atlas and simulation kinds) -> validated scenes
+    outputs, store          how files are written; the NetCDF schemas (atlas, time series)
     engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
-                            (simulate/store.py: the schema of a time series)
     api                     sweep and point
     plot/                   maps, figures, gallery
     cli                     the command line (plot/commands.py, simulate/commands.py)
-
-One import points up: :func:`sprag_atlas.scenes.build_scene` quotes
-:func:`sprag_atlas.plan.estimate` when it refuses a grid (lazily, on that error only).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -26,7 +23,7 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
-__all__ = ["__version__", "sweep", "point", "Scene", "build_scene", "load_scene", "InputError"]
+__all__ = ["__version__", "sweep", "point", "Scene", "build_scene", "load_scene", "open_simulation", "InputError"]
 
 _LAZY = {
     "sweep": ("sprag_atlas.api", "sweep"),
@@ -34,6 +31,7 @@ _LAZY = {
     "Scene": ("sprag_atlas.scenes", "Scene"),
     "build_scene": ("sprag_atlas.scenes", "build_scene"),
     "load_scene": ("sprag_atlas.scenes", "load_scene"),
+    "open_simulation": ("sprag_atlas.store", "open_series"),
     "InputError": ("sprag_atlas.errors", "InputError"),
 }
 

@@ -52,7 +52,7 @@ import numpy as np
 from . import vocabulary as V
 from .costs import estimate
 from .errors import InputError
-from .vocabulary import DEFAULTS, check_model, check_values
+from .vocabulary import DEFAULTS, check_model, check_number, check_values
 from .vocabulary import format_value as _fmt
 
 #: Every parameter, in the fixed dimension order used when axes come from flags alone.
@@ -63,11 +63,20 @@ STATIC_OUTPUTS: tuple[str, ...] = V.MODELS["static"].outputs
 #: Outputs of a scene that names none.
 DEFAULT_OUTPUTS: dict[str, tuple[str, ...]] = {m.name: m.default_outputs for m in V.MODELS.values()}
 
-__all__ = ["DEFAULTS", "PARAMETERS", "MODELS", "OUTPUTS", "Scene", "Values", "build_scene",
-           "check_model", "check_values", "check_point", "load_scene", "parse", "parse_values",
-           "scene_from_toml"]
+__all__ = ["DEFAULTS", "KINDS", "PARAMETERS", "MODELS", "OUTPUTS", "Scene", "SimulationScene", "Values",
+           "build_scene", "check_model", "check_values", "check_point", "load_scene", "load_simulation_scene",
+           "parse", "parse_axis", "parse_values", "scene_from_toml"]
 
-_TOP_LEVEL_KEYS = ("name", "title", "description", "model", "outputs", "axes", "fixed")
+#: What a scene file describes: ``"atlas"``, a grid of the linear atlas
+#: (``sprag-atlas sweep``), or ``"simulation"``, time-domain runs (``sprag-atlas
+#: simulate``).  Both kinds share the top-level keys and the tables [axes] and [fixed]
+#: (the same parameters, the same axis syntax); an atlas adds ``outputs``, a simulation
+#: the tables [law] and [simulate].  A file without ``kind`` is read as the kind of the
+#: command it is given to.
+KINDS: tuple[str, ...] = ("atlas", "simulation")
+_COMMON_KEYS = ("name", "title", "description", "kind", "model", "axes", "fixed")
+_KIND_KEYS = {"atlas": ("outputs",), "simulation": ("law", "simulate")}
+_COMMAND = {"atlas": "sprag-atlas sweep", "simulation": "sprag-atlas simulate"}
 
 _SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
 
@@ -172,7 +181,7 @@ def parse(name: str, value: Any) -> Values:
     if isinstance(value, bool):
         raise InputError(name, f"expected {_SYNTAX}, got {value!r}")
     if isinstance(value, (int, float, np.integer, np.floating)):
-        return Values(name, "list", 1, scalar=True, items=(_finite(name, value),))
+        return Values(name, "list", 1, scalar=True, items=(check_number(name, value),))
     if isinstance(value, str):
         return _parse_text(name, value)
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf":
@@ -190,19 +199,8 @@ def parse(name: str, value: Any) -> Values:
         for item in items:
             if isinstance(item, bool) or not isinstance(item, (int, float, np.integer, np.floating)):
                 raise InputError(name, f"list items must be numbers, got {_show(repr(item))}")
-        return Values(name, "list", len(items), items=tuple(_finite(name, x) for x in items))
+        return Values(name, "list", len(items), items=tuple(check_number(name, x) for x in items))
     raise InputError(name, f"expected {_SYNTAX}, got {_show(repr(value))}")
-
-
-def _finite(name: str, number: Any) -> float:
-    """A Python or numpy number as a finite float, or InputError."""
-    try:
-        x = float(number)
-    except OverflowError:  # an int beyond float64
-        x = math.inf
-    if not math.isfinite(x):
-        raise InputError(name, f"must be a finite number, got {_show(str(number))}")
-    return x
 
 
 def parse_values(name: str, value: Any, max_points: int | None = None) -> tuple[np.ndarray, bool]:
@@ -351,43 +349,59 @@ def _scene_dict_from_text(text: str, source: str) -> dict[str, Any]:
         raise InputError("scene", f"{source} is not valid TOML: {exc}") from None
 
 
-def read_scene_file(path: str | Path) -> dict[str, Any]:
-    """The raw table of a TOML scene file, or InputError("scene", ...)."""
+def read_scene_text(path: str | Path) -> str:
+    """The text of a scene file, or InputError("scene", ...)."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        return p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError("scene", f"no such file: {str(p)!r}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError("scene", f"cannot read {str(p)!r}: {exc}") from None
-    return _scene_dict_from_text(text, repr(str(p)))
+
+
+def read_scene_file(path: str | Path) -> dict[str, Any]:
+    """The raw table of a TOML scene file, or InputError("scene", ...)."""
+    return _scene_dict_from_text(read_scene_text(path), repr(str(path)))
 
 
 def _is_scalar_toml(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def _from_raw(raw: Mapping[str, Any]) -> dict[str, Any]:
-    """Check the shape of a raw scene table; returns its parts (not yet validated)."""
+def _check_kind(raw: Mapping[str, Any], kind: str) -> None:
+    """Refuse a file of the other kind, or a key of the other kind, naming the command."""
+    declared = raw.get("kind", kind)
+    if declared not in KINDS:
+        raise InputError("kind", f"must be one of {', '.join(KINDS)}, got {_show(repr(declared))}")
+    if declared != kind:
+        raise InputError("scene", f"this is a {declared} scene (kind = {declared!r}): "
+                                  f"run it with {_COMMAND[declared]}")
+    allowed = _COMMON_KEYS + _KIND_KEYS[kind]
     for key in raw:
-        if key not in _TOP_LEVEL_KEYS:
-            raise InputError(
-                "scene", f"unknown key {key!r}; allowed: {', '.join(_TOP_LEVEL_KEYS)}"
-            )
+        if key in allowed:
+            continue
+        other = next((k for k, keys in _KIND_KEYS.items() if key in keys), None)
+        where = f" ({key!r} belongs in a {other} scene)" if other else ""
+        raise InputError("scene", f"unknown key {key!r}{where}; allowed: {', '.join(allowed)}")
+
+
+def _from_raw(raw: Mapping[str, Any], kind: str = "atlas") -> dict[str, Any]:
+    """Check the shape of a raw scene table of ``kind``; returns its parts (not yet validated)."""
+    _check_kind(raw, kind)
     for key in ("name", "title", "description", "model"):
         if key in raw and not isinstance(raw[key], str):
             raise InputError(key, f"must be a string, got {raw[key]!r}")
-    axes = raw.get("axes", {})
-    fixed = raw.get("fixed", {})
-    for key, table in (("axes", axes), ("fixed", fixed)):
+    tables = {key: raw.get(key, {}) for key in ("axes", "fixed") + _KIND_KEYS[kind] if key != "outputs"}
+    for key, table in tables.items():
         if not isinstance(table, dict):
-            raise InputError(key, f"must be a table of parameters, got {table!r}")
+            raise InputError(key, f"must be a table, got {_show(repr(table))}")
+    axes, fixed = tables["axes"], tables["fixed"]
+    for key, table in (("axes", axes), ("fixed", fixed)):
         for name in table:
             if name not in PARAMETERS:
-                kind = "axis" if key == "axes" else "parameter"
-                raise InputError(
-                    key, f"unknown {kind} {name!r}; allowed: {', '.join(PARAMETERS)}"
-                )
+                what = "axis" if key == "axes" else "parameter"
+                raise InputError(key, f"unknown {what} {name!r}; allowed: {', '.join(PARAMETERS)}")
     for name, value in fixed.items():
         if not _is_scalar_toml(value):
             if not (isinstance(value, str) and parse(name, value).scalar):
@@ -396,15 +410,8 @@ def _from_raw(raw: Mapping[str, Any]) -> dict[str, Any]:
     if both:
         name = sorted(both)[0]
         raise InputError(name, "given both as an axis and as a fixed value")
-    return {
-        "name": raw.get("name"),
-        "title": raw.get("title"),
-        "description": raw.get("description"),
-        "model": raw.get("model"),
-        "outputs": raw.get("outputs"),
-        "axes": dict(axes),
-        "fixed": dict(fixed),
-    }
+    parts = {key: raw.get(key) for key in ("name", "title", "description", "model", "outputs")}
+    return parts | {key: dict(table) for key, table in tables.items()}
 
 
 def build_scene(
@@ -562,6 +569,102 @@ def _entries(
         )
     # fixed in the documented order
     return axes, {nm: fixed[nm] for nm in PARAMETERS if nm in fixed}
+
+
+# ---------------------------------------------------------------- simulation scenes
+#: Most values a simulation scene's axis may have: each is a run of its own (Fig. 17 has 25).
+MAX_AXIS_VALUES = 10_000
+
+
+@dataclass
+class SimulationScene:
+    """A scene of kind ``"simulation"``: the atlas point, the law options, the
+    integrator options (realised by :func:`sprag_atlas.simulate.realise.realise_scene`).
+
+    ``point`` holds the [fixed] table, ``axes`` at most one swept parameter for a set
+    of runs (Fig. 17 sweeps eps) as written, in the atlas's axis syntax; ``law`` the
+    [law] table (:data:`~sprag_atlas.vocabulary.LAW_KEYS`), ``run`` the [simulate]
+    table (:data:`~sprag_atlas.vocabulary.RUN_KEYS`); ``text`` the file's text.
+    """
+
+    name: str = "simulation"
+    title: str = ""
+    description: str = ""
+    model: str = "1d"
+    point: dict = field(default_factory=dict)
+    axes: dict = field(default_factory=dict)
+    law: dict = field(default_factory=dict)
+    run: dict = field(default_factory=dict)
+    text: str = ""
+
+    def to_toml(self) -> str:
+        """The scene as TOML that :func:`load_simulation_scene` reads back to the same values
+        (written with ``tomli_w``, so any string is escaped)."""
+        import tomli_w
+
+        data = {"name": self.name}
+        data.update({key: value for key, value in (("title", self.title), ("description", self.description))
+                     if value})
+        data["model"] = self.model
+        for table, values in (("fixed", self.point), ("axes", self.axes), ("law", self.law), ("simulate", self.run)):
+            if values:
+                data[table] = dict(values)
+        return tomli_w.dumps(data)
+
+
+def parse_axis(name: str, value: Any) -> np.ndarray:
+    """Values of a simulation scene's swept parameter, in the axis syntax
+    (:func:`parse_values`), at most :data:`MAX_AXIS_VALUES` of them (counted before
+    anything is built)."""
+    spec = parse(name, value)
+    if spec.size > MAX_AXIS_VALUES:
+        raise InputError(name, f"a simulation scene's axis has at most {MAX_AXIS_VALUES} values (each is a run); "
+                         f"got {spec.size} in {_show(repr(value))}")
+    return spec.array()
+
+
+def _run_value(table: str, key: str, value: Any) -> Any:
+    """One value of a simulation scene's table, checked: an axis as written, the method
+    a string, the limits counts (checked further by the integrator), everything else
+    one finite number."""
+    if table == "axes":
+        parse_axis(key, value)
+        return value
+    if table == "simulate" and key == "method":
+        return str(value)
+    if table == "simulate" and key in V.RUN_COUNT_KEYS:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InputError(key, f"must be an integer >= 1, got {value!r}")
+        return value
+    return check_number(key, value)
+
+
+def load_simulation_scene(path: str | Path) -> SimulationScene:
+    """Read a scene of kind ``"simulation"`` (TOML; ``sweeps/fig15.toml`` is an example).
+
+    The atlas scene's keys and tables ([fixed]: mu0, beta, sigma, eps or theta, gamma;
+    optional [axes]: one swept parameter), and [law] (the friction law and the
+    realisation's free choices) and [simulate] (method, rtol, t_end, perturbation,
+    output_step, and the limits max_steps, max_samples).
+    """
+    p = Path(path)
+    text = read_scene_text(p)
+    parts = _from_raw(_scene_dict_from_text(text, repr(str(p))), "simulation")
+    scene = SimulationScene(text=text, name=parts["name"] or p.stem,
+                            title=parts["title"] or "", description=parts["description"] or "",
+                            model=parts["model"] or "1d")
+    if scene.model not in V.RUN_MODELS:
+        raise InputError("model", f"simulations take model {' or '.join(map(repr, V.RUN_MODELS))}, "
+                                  f"got {scene.model!r}")
+    for table, allowed, target in (("fixed", PARAMETERS, scene.point), ("axes", PARAMETERS, scene.axes),
+                                   ("law", V.LAW_KEYS, scene.law), ("simulate", V.RUN_KEYS, scene.run)):
+        for key, value in parts[table].items():
+            if key not in allowed:  # (the parameters' names were checked by _from_raw)
+                raise InputError(table, f"unknown key {key!r}; allowed: {', '.join(allowed)}")
+            target[key] = _run_value(table, key, value)
+    if len(scene.axes) > 1:
+        raise InputError("axes", "a simulation scene sweeps at most one parameter")
+    return scene
 
 
 def load_scene(path: str | Path, max_points: int | None = DEFAULT_MAX_POINTS) -> Scene:

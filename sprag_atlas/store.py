@@ -25,6 +25,25 @@ file. :func:`open_atlas` refuses what is not an atlas with one line
 :class:`MemoryStore` fills the same variables in memory and returns the same schema
 as an :class:`xarray.Dataset`.
 
+The time series of one simulation has a schema of its own, here too
+(:func:`series_dataset`, :func:`write_series`, :func:`open_series`):
+
+* dimension and coordinate ``time`` [s since the run's start, CF units
+  ``s since 1970-01-01 00:00:00``: the nominal reference date stands for t = 0];
+* ``displacement`` x [m], ``velocity`` dx/dt [m s-1], ``relative_velocity`` V - dx/dt
+  [m s-1], ``friction_coefficient`` mu [1], ``normal_force_ratio`` N/L [1],
+  ``sticking`` (int8 flag, 1 while the mass sticks to the belt), and for the 2-DOF
+  model ``vertical_displacement`` y [m] and ``vertical_velocity`` dy/dt [m s-1];
+* dimension ``stick_interval`` with ``stick_start`` and ``stick_end`` [s];
+  dimension ``section_crossing`` with ``section_time`` [s] (upward crossings of x = x0);
+* global attributes: ``Conventions``, ``title``, ``source``, ``history``; the atlas
+  point (``mu0``, ``beta``, ``eps``, ``theta_deg``, ``sigma``[, ``gamma``]); the
+  realisation (``realisation_*``, ``law_*``); ``method``, ``rtol``, ``atol``,
+  ``perturbation``; ``status`` and ``status_message``; ``linear_growth_rate`` and
+  ``linear_frequency`` [1/tau] of the atlas at this point; and, once a limit cycle is
+  found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1];
+* ``scene``: the TOML text of the run setup, when it came from one.
+
 Compression: ``zlib`` (level 1, with the shuffle filter) is the default: on atlas
 grids it gives most of the size reduction of higher levels and of zstd at a fraction
 of their write time; ``zstd`` (level 1) needs a netCDF4 build with zstd support;
@@ -44,7 +63,7 @@ import numpy as np
 from . import vocabulary as V
 from .errors import InputError
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
-from .outputs import check_target, discard, new_temp, publish, write_error
+from .outputs import atomic_output, check_target, discard, new_temp, publish, write_error
 from .scenes import Scene
 
 COMPRESSIONS = ("none", "zlib", "zstd")
@@ -454,3 +473,145 @@ def read_values(da, path: str | Path) -> np.ndarray:
         raise InputError(
             "file", f"cannot read {da.name!r} from {str(path)!r}: {exc} (a corrupt or truncated file?)"
         ) from None
+
+
+# ------------------------------------------------------------ one simulation's series
+#: units of the ``time`` coordinate: seconds since the run's start (see :func:`series_dataset`)
+TIME_UNITS = "s since 1970-01-01 00:00:00"
+#: The suffixes of a NetCDF output.
+NETCDF_SUFFIXES = (".nc", ".nc4", ".netcdf")
+#: The float series of a run: (units, long_name); the 2-DOF model adds the last two.
+SERIES_ATTRS: dict[str, tuple[str, str]] = {
+    "displacement": ("m", "displacement x of the mass along the belt"),
+    "velocity": ("m s-1", "velocity dx/dt of the mass"),
+    "relative_velocity": ("m s-1", "sliding velocity V - dx/dt"),
+    "friction_coefficient": ("1", "friction coefficient mu"),
+    "normal_force_ratio": ("1", "normal contact force over pre-load N/L"),
+    "vertical_displacement": ("m", "displacement y normal to the belt"),
+    "vertical_velocity": ("m s-1", "velocity dy/dt normal to the belt"),
+}
+#: The result's attribute holding each series (the others are named alike).
+_SERIES_FIELDS = {"vertical_displacement": "vertical"}
+
+
+def check_netcdf_target(path: str | Path, overwrite: bool, inputs=()) -> Path:
+    """The output path of a NetCDF file, or InputError("output", ...): call before any
+    computation.  The checks of every output (:func:`sprag_atlas.outputs.check_target`),
+    and a NetCDF suffix."""
+    p = Path(path)
+    if p.suffix.lower() not in NETCDF_SUFFIXES:
+        raise InputError("output", f"{str(p)!r} must end in .nc")
+    return check_target(p, overwrite, inputs=inputs)
+
+
+def _attr_values(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """Attributes NetCDF can hold: None dropped, bools as 0/1, numpy scalars as Python's."""
+    out = {}
+    for k, v in attrs.items():
+        if v is None:
+            continue
+        if isinstance(v, (bool, np.bool_)):
+            v = int(v)
+        if isinstance(v, (np.floating, np.integer)):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+def _time_coordinate(values):
+    """CF (Sec. 4.4) wants a time coordinate's units as "<unit> since <reference>" and no
+    _FillValue on a coordinate; the run has no calendar date, so the reference is the
+    Unix epoch standing for the run's start (tools that decode CF times, xarray
+    included, show it as 1970-01-01T00:00:00 plus the elapsed time)."""
+    import xarray as xr
+
+    time = xr.Variable(("time",), values, {
+        "units": TIME_UNITS, "calendar": "proleptic_gregorian", "standard_name": "time",
+        "long_name": "time since the start of the run", "axis": "T",
+        "comment": "elapsed time t in seconds; the reference date is nominal and stands for t = 0",
+    })
+    time.encoding["_FillValue"] = None
+    return time
+
+
+def _series_variables(result) -> dict:
+    """The data variables of a run's result (a :class:`~sprag_atlas.simulate.integrate.SimulationResult`)."""
+    import xarray as xr
+
+    variables = {}
+    for name, (units, long_name) in SERIES_ATTRS.items():
+        values = getattr(result, _SERIES_FIELDS.get(name, name))
+        if values is not None:
+            variables[name] = xr.Variable(("time",), np.asarray(values, float),
+                                          {"units": units, "long_name": long_name})
+    variables["sticking"] = xr.Variable(
+        ("time",), result.sticking.astype(np.int8),
+        {"long_name": "mass sticks to the belt", "flag_values": np.array([0, 1], np.int8),
+         "flag_meanings": "slipping sticking"},
+    )
+    for end, column in (("start", 0), ("end", 1)):
+        variables[f"stick_{end}"] = xr.Variable(("stick_interval",), result.stick_intervals[:, column],
+                                                {"units": "s", "long_name": f"time a stick interval {end}s"})
+    variables["section_time"] = xr.Variable(
+        ("section_crossing",), result.section_times,
+        {"units": "s", "long_name": "upward crossings of the Poincare section x = x0"},
+    )
+    return variables
+
+
+def _series_attrs(result, history: str | None) -> dict[str, Any]:
+    """The global attributes of a run: the point, the realisation, the integration, the cycle."""
+    from . import __version__
+
+    real, lam = result.realisation, result.linear_eigenvalues
+    attrs = {
+        "Conventions": CONVENTIONS,
+        "title": f"sprag-atlas {real.model} simulation at mu0 = {real.mu0:g}, beta = {real.beta:g}, "
+        f"eps = {real.eps:g}, sigma = {real.sigma:g}" + (f", gamma = {real.gamma:g}" if real.gamma else ""),
+        "source": f"sprag-atlas {__version__}",
+        "history": history if history is not None else history_line(),
+        "model": real.model, "mu0": real.mu0, "beta": real.beta, "eps": real.eps,
+        "theta_deg": real.theta_deg, "sigma": real.sigma, "gamma": real.gamma,
+        "method": result.method, "rtol": result.rtol, "atol": np.asarray(result.atol, float),
+        "perturbation": result.perturbation, "status": result.status, "status_message": result.message,
+        "stop_time": result.stop_time, "rhs_evaluations": result.rhs_evaluations, "cpu_time": result.cpu_time,
+        "linear_growth_rate": float(lam[0].real) if lam.size else np.nan,
+        "linear_frequency": float(abs(lam[0].imag)) if lam.size else np.nan,
+        "stick_fraction_total": result.stick_fraction_total,
+    }
+    attrs.update(real.to_attrs())
+    if result.limit_cycle is not None:
+        attrs.update(result.limit_cycle.to_attrs())
+    return attrs
+
+
+def series_dataset(result, *, scene_text: str | None = None, history: str | None = None):
+    """A run's result (:class:`~sprag_atlas.simulate.integrate.SimulationResult`) as an
+    :class:`xarray.Dataset` in the time-series schema (module docstring)."""
+    import xarray as xr
+
+    attrs = _series_attrs(result, history)
+    if scene_text:
+        attrs["scene"] = scene_text
+    return xr.Dataset(_series_variables(result), coords={"time": _time_coordinate(result.time)},
+                      attrs=_attr_values(attrs))
+
+
+def write_series(result, path: str | Path, *, overwrite: bool = False,
+                 scene_text: str | None = None, history: str | None = None) -> Path:
+    """Write a run's ``result`` to ``path`` atomically (:func:`sprag_atlas.outputs.atomic_output`)."""
+    target = check_netcdf_target(path, overwrite)
+    ds = series_dataset(result, scene_text=scene_text, history=history)
+    encoding = {name: {"zlib": True, "complevel": 4} for name in ds.data_vars}
+    with atomic_output(target, overwrite) as tmp:
+        ds.to_netcdf(tmp, format="NETCDF4", engine="netcdf4", encoding=encoding)
+    return target
+
+
+def open_series(path: str | Path):
+    """Open a simulation file written by :func:`write_series` (loaded into memory);
+    ``time`` stays in seconds from the run's start (not decoded to dates)."""
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
+        return ds.load()

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -149,6 +150,26 @@ def check_values(name: str, values) -> None:
     if not ok.all():
         got = format_value(float(arr[~ok][0]))
         raise InputError(name, f"outside the supported range ({p.range_text}), got {got}")
+
+
+def check_number(name: str, value: Any, *, positive: bool = False) -> float:
+    """The one check of a single number that is not a model parameter (a friction
+    level, a mass, a tolerance, a parameter of one run): ``value`` as a finite float,
+    or :class:`InputError` in :func:`check_values`'s words (``must be a number``,
+    ``must be a finite number, got inf``, ``must be > 0, got -1``)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(name, f"must be a number, got {value!r}")
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond float64
+        x = math.inf
+    except (TypeError, ValueError):
+        raise InputError(name, f"must be a number, got {str(value)[:40]!r}") from None
+    if not math.isfinite(x):
+        raise InputError(name, f"must be a finite number, got {str(value)[:40]}")
+    if positive and x <= 0.0:
+        raise InputError(name, f"must be > 0, got {format_value(x)}")
+    return x
 
 
 # --------------------------------------------------------------------------- outputs
@@ -340,3 +361,17 @@ def check_output(model: str, name, field_name: str = "outputs") -> None:
         raise InputError(
             field_name, f"the {model} model gives no {name}; allowed: {', '.join(allowed)}"
         )
+
+
+# ------------------------------------------------------------- time-domain runs
+#: The keys of a simulation scene's [law] table: the friction law of Eq. 53 and the
+#: realisation's free choices (:func:`sprag_atlas.simulate.realise.realise`).
+LAW_KEYS: tuple[str, ...] = ("mu_static", "mu_kinetic", "alpha", "decay_rate", "kinetic_ratio", "belt_speed",
+                             "mass", "lateral_stiffness", "preload")
+#: The keys of a simulation scene's [simulate] table: the integrator's options
+#: (:func:`sprag_atlas.simulate.integrate.simulate`).
+RUN_KEYS: tuple[str, ...] = ("method", "rtol", "t_end", "perturbation", "output_step", "max_steps", "max_samples")
+#: Run keys whose values are counts (integers >= 1, checked by the integrator).
+RUN_COUNT_KEYS: tuple[str, ...] = ("max_steps", "max_samples")
+#: The models a time-domain run integrates.
+RUN_MODELS: tuple[str, ...] = ("1d", "2d")

@@ -166,7 +166,8 @@ def test_textbook_formulas_fail_where_the_kernels_do_not():
     a[3, 0], a[3, 1] = -sc / s, -(s2 + g) / s
     lam = np.linalg.eigvals(a)
     # eigvals' real parts are rounding noise of size ~1e-16 |lambda|, not the 1e-17 growth
-    assert abs(lam.real.max() - r["growth_rate"][()]) > r["growth_rate"][()]
+    # (how far off depends on the LAPACK build: 2x with numpy 2.3's, 68 % with numpy 2.4's)
+    assert abs(lam.real.max() - r["growth_rate"][()]) > 0.1 * r["growth_rate"][()]
 
 
 # ----------------------------------------------------------------------------------

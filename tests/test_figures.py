@@ -71,7 +71,10 @@ def test_regime_cube_matches_reference(name, cubes):
     got = figures.regime_reference(name, ds)
     assert list(ref["dims"]) == list(got["dims"])
     for dim in ds.regime.dims:
-        np.testing.assert_array_equal(got[f"coord_{dim}"], ref[f"coord_{dim}"])
+        # a log axis is 10**y: the last bit of pow is the platform's (numpy 2.4 with
+        # glibc's pow differs from the references' build by 1 ulp at one sigma of
+        # fig07 and three of fig11); a linear axis and every label are exact
+        np.testing.assert_array_max_ulp(got[f"coord_{dim}"], ref[f"coord_{dim}"], maxulp=1)
     assert got["regime"].dtype == np.int8
     np.testing.assert_array_equal(got["regime"], ref["regime"])
 

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.scenes import load_simulation_scene
 from sprag_atlas.simulate.realise import (
     REALISATION_TOLERANCE,
     linear_eigenvalues_1d,
     linearised_eigenvalues,
-    load_simulation_scene,
     realise,
 )
 
@@ -142,7 +142,8 @@ def test_scene_files(tmp_path):
     bad.write_text('name = "x"\n[fixed]\nbogus = 1\n')
     with pytest.raises(InputError) as err:
         load_simulation_scene(bad)
-    assert err.value.field == "bogus"
+    # one scene format: an unknown parameter is named in its table, as in an atlas scene
+    assert err.value.field == "fixed" and "unknown parameter 'bogus'" in err.value.message
     bad.write_text("not toml [")
     with pytest.raises(InputError) as err:
         load_simulation_scene(bad)
@@ -176,7 +177,7 @@ def test_the_range_ends_are_supported(kwargs):
 @pytest.mark.timeout(30)
 def test_a_scene_axis_is_bounded_before_it_is_built(tmp_path):
     # before: numpy tried to allocate 7.28 TiB for eps = "0:1:1000000000000"
-    from sprag_atlas.simulate.realise import MAX_AXIS_VALUES, load_simulation_scene
+    from sprag_atlas.scenes import MAX_AXIS_VALUES, load_simulation_scene
 
     scene = tmp_path / "s.toml"
     scene.write_text('name = "s"\n[fixed]\nbeta = -0.1\n[axes]\neps = "0:1:1000000000000"\n')
@@ -224,7 +225,7 @@ def test_eps_and_theta_go_through_the_atlas_geometry(eps):
 def test_to_toml_round_trips_any_string(tmp_path, text):
     # before: name = "{name}" with no escaping: a quote or backslash gave invalid TOML or
     # another string, a newline broke the line
-    from sprag_atlas.simulate.realise import SimulationScene
+    from sprag_atlas.scenes import SimulationScene
 
     scene = SimulationScene(name=text, title=text + " title", description=text + " description", model="2d",
                             point={"mu0": 0.7, "eps": 2.0, "gamma": 1.0}, axes={"beta": "-0.5:-0.1:3"},
@@ -239,7 +240,7 @@ def test_to_toml_round_trips_any_string(tmp_path, text):
 
 def test_to_toml_of_a_command_line_run_is_unchanged():
     # the scene attribute of a run without a scene file (byte for byte what it was)
-    from sprag_atlas.simulate.realise import SimulationScene
+    from sprag_atlas.scenes import SimulationScene
 
     scene = SimulationScene(model="2d", point={"eps": 2.0, "beta": -0.3, "gamma": 1.0})
     assert scene.to_toml() == 'name = "simulation"\nmodel = "2d"\n\n[fixed]\neps = 2.0\nbeta = -0.3\ngamma = 1.0\n'

@@ -256,7 +256,7 @@ def test_progress_bar_on_a_terminal(monkeypatch):
     import sys
 
     from sprag_atlas.simulate import commands
-    from sprag_atlas.simulate.realise import SimulationScene
+    from sprag_atlas.scenes import SimulationScene
 
     tty = _Terminal()
     monkeypatch.setattr(sys, "stderr", tty)

@@ -29,8 +29,8 @@ import numpy as np
 from ..simulate.friction import FrictionLaw
 from ..simulate.integrate import (DEFAULT_RTOL, DEFAULT_SMOOTH_METHOD, DEFAULT_T_END, EVENT_DRIVEN, IntegrationError,
                                   SimulationResult, simulate)
-from ..simulate.realise import (Realisation, SimulationScene, linear_eigenvalues_1d, load_simulation_scene,
-                                parse_axis)
+from ..scenes import SimulationScene, load_simulation_scene, parse_axis
+from ..simulate.realise import Realisation, linear_eigenvalues_1d, realise_scene
 from . import maps
 from .figures import sweeps_dir
 from .spec import FigureSpec, check_quality
@@ -156,7 +156,7 @@ def _run_options(scene, quality):
 def _render_fig14(out: Path, quality: str) -> dict:
     check_quality(quality)
     scene = _scene("fig14")
-    real = scene.realise()
+    real = realise_scene(scene)
     num = {"test": 401, "draft": 2001, "fine": 8001}[quality]
     with mpl.rc_context(maps.STYLE):
         fig = maps.new_figure(6.0, 4.0)
@@ -184,7 +184,7 @@ class TimeHistories:
 def _time_histories(name: str, quality: str) -> TimeHistories:
     check_quality(quality)
     scene = _scene(name)
-    real = scene.realise()
+    real = realise_scene(scene)
     opts = _run_options(scene, quality)
     opts["method"] = EVENT_DRIVEN
     ev = simulate(real, **opts)
@@ -271,7 +271,7 @@ def _fig17_runs(quality: str) -> Spectrogram:
     columns, fundamentals = [], []
     freq = None
     for e in eps_values:
-        real = scene.realise(eps=float(e))
+        real = realise_scene(scene, eps=float(e))
         res = simulate(real, **opts)
         if res.status != "completed":
             columns.append(None)
@@ -297,7 +297,7 @@ def _draw_fig17(runs: Spectrogram):
         (mesh,) = plot_spectrogram(ax, eps_values, freq[keep], power[:, keep])
         fig.colorbar(mesh, ax=ax, label="velocity power [dB, per run]")
         ax.plot(eps_values, runs.fundamentals, "o", color="C2", ms=3, label="limit cycle 1/T")
-        real0 = scene.realise(eps=float(eps_values[0]))
+        real0 = realise_scene(scene, eps=float(eps_values[0]))
         ax.set_ylim(0.0, fmax)
         # the Case II / V boundary: where Im(lambda) leaves 0 (sign change of the discriminant of Eq. 38)
         grid = np.linspace(eps_values[0], eps_values[-1], 4001)

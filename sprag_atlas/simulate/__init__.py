@@ -10,8 +10,8 @@ command (CLI glue, registered by :mod:`sprag_atlas.cli`) is in
 
 from sprag_atlas.simulate.friction import FrictionLaw
 from sprag_atlas.simulate.integrate import METHODS, IntegrationError, SimulationResult, simulate
-from sprag_atlas.simulate.realise import Realisation, load_simulation_scene, realise
-from sprag_atlas.simulate.store import open_simulation, to_dataset, write_simulation
+from sprag_atlas.scenes import load_simulation_scene
+from sprag_atlas.simulate.realise import Realisation, realise, realise_scene
 
 __all__ = [
     "FrictionLaw",
@@ -20,9 +20,7 @@ __all__ = [
     "Realisation",
     "SimulationResult",
     "load_simulation_scene",
-    "open_simulation",
     "realise",
+    "realise_scene",
     "simulate",
-    "to_dataset",
-    "write_simulation",
 ]

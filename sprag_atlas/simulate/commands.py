@@ -17,10 +17,13 @@ from typing import Optional
 import typer
 
 from sprag_atlas.errors import InputError
+from sprag_atlas import vocabulary as V
+from sprag_atlas.vocabulary import check_number
 from sprag_atlas.progress import Progress
 from sprag_atlas.simulate import integrate
-from sprag_atlas.simulate.realise import DEFAULT_ALPHA, SimulationScene, load_simulation_scene
-from sprag_atlas.simulate.store import check_target, history_line, write_simulation
+from sprag_atlas.scenes import SimulationScene, load_simulation_scene
+from sprag_atlas.simulate.realise import DEFAULT_ALPHA, realise_scene
+from sprag_atlas.store import check_netcdf_target, history_line, write_series
 
 EXIT_INTEGRATION_FAILED = 1
 
@@ -48,11 +51,7 @@ Examples:
 
 
 def _float_or_none(name: str, value: Optional[float]) -> Optional[float]:
-    if value is None:
-        return None
-    if not math.isfinite(value):
-        raise InputError(name, f"must be finite, got {value!r}")
-    return float(value)
+    return None if value is None else check_number(name, value)
 
 
 def _count_or_none(name: str, value: Optional[str]) -> Optional[int]:
@@ -100,7 +99,7 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, pr
                          f"{', '.join(scene.axes)} (fix it with its flag)")
     if "eps" not in scene.point and "theta" not in scene.point:
         raise InputError("eps", "give the geometry: --eps or --theta")
-    real = scene.realise()
+    real = realise_scene(scene)
     opts = dict(scene.run)
     bar = _progress_bar(float(opts.get("t_end", integrate.DEFAULT_T_END))) if progress else None
     try:
@@ -148,7 +147,7 @@ def simulate(
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
     as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
 ) -> None:
-    target = check_target(output, overwrite, inputs=(scene_path,))
+    target = check_netcdf_target(output, overwrite, inputs=(scene_path,))
     scene = _scene(scene_path, model)
     if eps is not None and theta is not None:
         raise InputError("eps", "give exactly one of --eps and --theta")
@@ -164,7 +163,7 @@ def simulate(
     except integrate.IntegrationError as exc:
         typer.echo(f"error: integration: {' '.join(str(exc).split())}", err=True)
         raise typer.Exit(EXIT_INTEGRATION_FAILED)
-    write_simulation(result, target, overwrite=overwrite, scene_text=scene.text or scene.to_toml(),
+    write_series(result, target, overwrite=overwrite, scene_text=scene.text or scene.to_toml(),
                      history=history_line())
     report = _report(target, real, result)
     if as_json:
@@ -179,8 +178,8 @@ def _scene(scene_path: Optional[Path], model: Optional[str]) -> SimulationScene:
     """The scene file's scene (or the defaults), with ``--model`` on top."""
     scene = load_simulation_scene(scene_path) if scene_path is not None else SimulationScene()
     if model is not None:
-        if model not in ("1d", "2d"):
-            raise InputError("model", f"must be 1d or 2d, got {model!r}")
+        if model not in V.RUN_MODELS:
+            raise InputError("model", f"must be {' or '.join(V.RUN_MODELS)}, got {model!r}")
         scene.model = model
     return scene
 

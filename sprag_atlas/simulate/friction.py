@@ -37,14 +37,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from sprag_atlas.errors import InputError
-
-
-def _check_positive_finite(name: str, value: float) -> float:
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        raise InputError(name, f"must be a finite number > 0, got {value!r}")
-    return value
+from sprag_atlas.vocabulary import check_number
 
 
 @dataclass(frozen=True)
@@ -70,10 +63,10 @@ class FrictionLaw:
     decay_rate: float
 
     def __post_init__(self):
-        _check_positive_finite("mu_static", self.mu_static)
-        _check_positive_finite("mu_kinetic", self.mu_kinetic)
-        _check_positive_finite("alpha", self.alpha)
-        _check_positive_finite("decay_rate", self.decay_rate)
+        check_number("mu_static", self.mu_static, positive=True)
+        check_number("mu_kinetic", self.mu_kinetic, positive=True)
+        check_number("alpha", self.alpha, positive=True)
+        check_number("decay_rate", self.decay_rate, positive=True)
 
     # ------------------------------------------------------------------ values
     def coefficient(self, w):

@@ -45,14 +45,13 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import tomli_w
 from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
 from sprag_atlas.models.geometry import (cos2_sin2_from_eps, eps_from_theta, theta_from_eps, trig_from_eps,
                                          trig_from_theta)
 from sprag_atlas import vocabulary as V
-from sprag_atlas.scenes import check_values, parse_values
+from sprag_atlas.scenes import SimulationScene, check_values
 from sprag_atlas.simulate.friction import FrictionLaw
 
 #: Tolerance on the reproduction of mu0 and beta by a realisation (issue #4, Sec. 2).
@@ -69,18 +68,6 @@ def _check_range(name: str, value: float) -> None:
     a run never starts outside it (at beta = -1e300 the realised pre-load is 1e300 N and
     LSODA crawled for > 10 min)."""
     check_values(name, np.array([value]))
-
-
-def _finite(name: str, value, *, positive: bool = False) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, f"must be a number, got {value!r}") from None
-    if not math.isfinite(value):
-        raise InputError(name, f"must be finite, got {value!r}")
-    if positive and value <= 0.0:
-        raise InputError(name, f"must be > 0, got {value!r}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -234,22 +221,22 @@ class _Inputs:
 def _check_inputs(model, mu0, beta, sigma, gamma, mass, lateral_stiffness, alpha, decay_rate,
                   kinetic_ratio) -> _Inputs:
     """Each value checked (finite, of the right sign, in the supported range), in this order."""
-    if model not in ("1d", "2d"):
+    if model not in V.RUN_MODELS:
         raise InputError("model", f"must be '1d' or '2d', got {model!r}")
-    mu0 = _finite("mu0", mu0, positive=True)
-    beta = _finite("beta", beta)
-    sigma = _finite("sigma", sigma, positive=True)
+    mu0 = V.check_number("mu0", mu0, positive=True)
+    beta = V.check_number("beta", beta)
+    sigma = V.check_number("sigma", sigma, positive=True)
     _check_range("beta", beta)
     _check_range("sigma", sigma)
-    mass = _finite("mass", mass, positive=True)
-    k2 = _finite("lateral_stiffness", lateral_stiffness, positive=True)
-    alpha = _finite("alpha", alpha, positive=True)
-    decay_rate = _finite("decay_rate", decay_rate, positive=True)
-    kinetic_ratio = _finite("kinetic_ratio", kinetic_ratio, positive=True)
+    mass = V.check_number("mass", mass, positive=True)
+    k2 = V.check_number("lateral_stiffness", lateral_stiffness, positive=True)
+    alpha = V.check_number("alpha", alpha, positive=True)
+    decay_rate = V.check_number("decay_rate", decay_rate, positive=True)
+    kinetic_ratio = V.check_number("kinetic_ratio", kinetic_ratio, positive=True)
     if model == "2d":
         if gamma is None:
             raise InputError("gamma", "the 2-DOF model needs gamma = kc/k > 0")
-        gamma = _finite("gamma", gamma, positive=True)
+        gamma = V.check_number("gamma", gamma, positive=True)
         _check_range("gamma", gamma)
     elif gamma is not None:
         raise InputError("gamma", "gamma applies to the 2-DOF model only (use --model 2d)")
@@ -283,11 +270,11 @@ def _geometry(mu0: float, eps, theta) -> _Geometry:
     if (eps is None) == (theta is None):
         raise InputError("eps", "give exactly one of eps and theta")
     if eps is not None:
-        eps = _finite("eps", eps)
+        eps = V.check_number("eps", eps)
         c, s = trig_from_eps(eps, mu0)
         theta_deg = theta_from_eps(eps, mu0)
     else:
-        theta_deg = _finite("theta", theta)
+        theta_deg = V.check_number("theta", theta)
         if not (0.0 < theta_deg < 180.0):
             raise InputError("theta", f"must be in (0, 180) degrees, got {theta_deg!r}")
         c, s = trig_from_theta(theta_deg)
@@ -331,11 +318,11 @@ class _OperatingPoint:
 def _operating_point(inputs: _Inputs, mu_static, mu_kinetic, belt_speed) -> _OperatingPoint:
     """The law and V from the levels given (none, one or both; see the module docstring)."""
     if mu_static is not None:
-        mu_static = _finite("mu_static", mu_static, positive=True)
+        mu_static = V.check_number("mu_static", mu_static, positive=True)
     if mu_kinetic is not None:
-        mu_kinetic = _finite("mu_kinetic", mu_kinetic, positive=True)
+        mu_kinetic = V.check_number("mu_kinetic", mu_kinetic, positive=True)
     if belt_speed is not None:
-        belt_speed = _finite("belt_speed", belt_speed, positive=True)
+        belt_speed = V.check_number("belt_speed", belt_speed, positive=True)
     ratio = inputs.kinetic_ratio if inputs.beta <= 0.0 else 1.0 / inputs.kinetic_ratio
     if mu_static is None and mu_kinetic is None:
         return _scaled_law(inputs, ratio, belt_speed)
@@ -405,7 +392,7 @@ def _loading(inputs: _Inputs, op: _OperatingPoint, preload) -> _Loading:
             raise InputError("beta", f"the law's slope at V is {c_mu:g} s/m, which cannot give beta = {beta:g}")
         L = beta * root_mk2 / c_mu
     else:
-        L = _finite("preload", preload, positive=True)
+        L = V.check_number("preload", preload, positive=True)
     friction_error = float(op.law.coefficient(op.belt_speed)) - inputs.mu0
     beta_error = c_mu * L / root_mk2 - beta
     for name, err in (("mu0", friction_error), ("beta", beta_error)):
@@ -544,135 +531,15 @@ def linear_eigenvalues_1d(mu0: float, beta: float, eps: float, sigma: float) -> 
     return lam[order]
 
 
-# ------------------------------------------------------------------ run setups (scenes)
-#: Keys of a simulation scene (TOML); see :func:`load_simulation_scene`.
-SCENE_TOP_KEYS = ("name", "title", "description", "model", "fixed", "axes", "law", "simulate")
-SCENE_POINT_KEYS = ("mu0", "beta", "sigma", "eps", "theta", "gamma")
-SCENE_LAW_KEYS = ("mu_static", "mu_kinetic", "alpha", "decay_rate", "kinetic_ratio", "belt_speed", "mass",
-                  "lateral_stiffness", "preload")
-SCENE_RUN_KEYS = ("method", "rtol", "t_end", "perturbation", "output_step", "max_steps", "max_samples")
-#: Run keys whose values are counts (integers >= 1; checked by the integrator).
-SCENE_COUNT_KEYS = ("max_steps", "max_samples")
-#: Values for what a simulation scene leaves out: the atlas's defaults
-#: (sprag_atlas.vocabulary); the geometry has none, and gamma none here (a 2-DOF run
-#: names its contact stiffness).
-SCENE_DEFAULTS = {k: v for k, v in V.DEFAULTS.items() if k != "gamma"}
-
-
-@dataclass
-class SimulationScene:
-    """A run setup: the atlas point, the law options, the integrator options.
-
-    ``axes`` may sweep one parameter for a set of runs (Fig. 17 sweeps eps); values as
-    in the atlas's scenes: a number, a list, ``start:stop:num``.
-    """
-
-    name: str = "simulation"
-    title: str = ""
-    description: str = ""
-    model: str = "1d"
-    point: dict = field(default_factory=dict)
-    axes: dict = field(default_factory=dict)
-    law: dict = field(default_factory=dict)
-    run: dict = field(default_factory=dict)
-    text: str = ""
-
-    def realise(self, **override) -> "Realisation":
-        params = dict(SCENE_DEFAULTS)
-        params.update(self.point)
-        params.update(override)
-        if "theta" in params and "eps" in params:
-            raise InputError("eps", "give exactly one of eps and theta")
-        if params.get("gamma") is None:
-            params.pop("gamma", None)
-        return realise(model=self.model, **params, **self.law)
-
-    def to_toml(self) -> str:
-        """The scene as TOML that :func:`load_simulation_scene` reads back to the same values
-        (written with ``tomli_w``, so any string is escaped)."""
-        data = {"name": self.name}
-        data.update({key: value for key, value in (("title", self.title), ("description", self.description))
-                     if value})
-        data["model"] = self.model
-        for table, values in (("fixed", self.point), ("axes", self.axes), ("law", self.law), ("simulate", self.run)):
-            if values:
-                data[table] = dict(values)
-        return tomli_w.dumps(data)
-
-
-#: Most values a simulation scene's axis may have: each is a run of its own (Fig. 17 has 25).
-MAX_AXIS_VALUES = 10_000
-
-
-def parse_axis(name: str, value) -> np.ndarray:
-    """Values of one swept parameter, in the scenes' axis syntax (a number, a list or
-    "a,b,c", "start:stop:num", "log:start:stop:num"; :func:`sprag_atlas.scenes.parse_values`),
-    at most :data:`MAX_AXIS_VALUES` of them (a range's count is checked before it is built)."""
-    if isinstance(value, str) and ":" in value:
-        count = value.rsplit(":", 1)[1].strip().replace("_", "")
-        if count.isdigit() and int(count) > MAX_AXIS_VALUES:
-            raise InputError(name, f"a simulation scene's axis has at most {MAX_AXIS_VALUES} values (each is a run); "
-                             f"got {count} in {value!r}")
-    values, _ = parse_values(name, value)
-    if not np.all(np.isfinite(values)):
-        raise InputError(name, "must be finite (got NaN or infinity)")
-    return values
-
-
-def _scene_value(table: str, key: str, value):
-    """One value of a scene's table, checked: an axis as written, the method a string,
-    the limits counts (checked further by the integrator), everything else a finite number."""
-    if table == "axes":
-        parse_axis(key, value)
-        return value
-    if table == "simulate" and key == "method":
-        return str(value)
-    if table == "simulate" and key in SCENE_COUNT_KEYS:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InputError(key, f"must be an integer >= 1, got {value!r}")
-        return value
-    return _finite(key, value)
-
-
-def load_simulation_scene(path) -> SimulationScene:
-    """Read a simulation scene (TOML) -- ``sweeps/fig15.toml`` is an example.
-
-    Tables: ``[fixed]`` (mu0, beta, sigma, eps or theta, gamma), optional ``[axes]``
-    (one swept parameter), ``[law]`` (the friction law and the realisation's free
-    choices, see :func:`realise`), ``[simulate]`` (method, rtol, t_end, perturbation,
-    output_step, and the limits max_steps, max_samples).
-    """
-    import tomllib
-    from pathlib import Path
-
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise InputError("scene", f"cannot read {str(p)!r}: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("scene", f"{str(p)!r} is not valid TOML: {exc}") from None
-    for key in data:
-        if key not in SCENE_TOP_KEYS:
-            raise InputError("scene", f"unknown key {key!r}; allowed: {', '.join(SCENE_TOP_KEYS)}")
-    scene = SimulationScene(text=text)
-    scene.name = str(data.get("name", p.stem))
-    scene.title = str(data.get("title", ""))
-    scene.description = str(data.get("description", ""))
-    scene.model = str(data.get("model", "1d"))
-    if scene.model not in ("1d", "2d"):
-        raise InputError("model", f"simulations take model '1d' or '2d', got {scene.model!r}")
-    for table, allowed, target in (("fixed", SCENE_POINT_KEYS, scene.point), ("axes", SCENE_POINT_KEYS, scene.axes),
-                                   ("law", SCENE_LAW_KEYS, scene.law), ("simulate", SCENE_RUN_KEYS, scene.run)):
-        values = data.get(table, {})
-        if not isinstance(values, dict):
-            raise InputError(table, "must be a table")
-        for k, v in values.items():
-            if k not in allowed:
-                raise InputError(k, f"unknown key in [{table}]; allowed: {', '.join(allowed)}")
-            target[k] = _scene_value(table, k, v)
-    if len(scene.axes) > 1:
-        raise InputError("axes", "a simulation scene sweeps at most one parameter")
-    return scene
+def realise_scene(scene: SimulationScene, **override) -> Realisation:
+    """The :class:`Realisation` of a simulation scene's point (the atlas's defaults for
+    what it leaves out; gamma none: a 2-DOF run names its contact stiffness), with
+    ``override`` (e.g. one value of the scene's axis) on top."""
+    params = {k: v for k, v in V.DEFAULTS.items() if k != "gamma"}
+    params.update(scene.point)
+    params.update(override)
+    if "theta" in params and "eps" in params:
+        raise InputError("eps", "give exactly one of eps and theta")
+    if params.get("gamma") is None:
+        params.pop("gamma", None)
+    return realise(model=scene.model, **params, **scene.law)
