@@ -13,7 +13,7 @@ docs/architecture.md says where each thing lives)::
     engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
     api                     sweep and point
     plot/                   maps, figures, gallery
-    cli                     the command line (plot/commands.py, simulate/commands.py)
+    cli, commands/          the command line: the app and its command modules
 """
 
 from importlib.metadata import PackageNotFoundError, version

@@ -312,11 +312,11 @@ def _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout,
     """``sweep --dry-run``: the run's options checked as ``sweep_to_file`` checks them
     (the scheduler not contacted; the target was checked by the caller), then its
     plan; nothing computed or written."""
-    from .engine import _check_run_options
+    from .engine import check_run_options
     from .plan import plan_sweep
     from .store import check_compression, check_dtype
 
-    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
+    check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression)
     check_dtype(dtype)
     plan = plan_sweep(sc, workers=workers, chunk_points=chunk_points, distributed=scheduler is not None)
@@ -467,10 +467,10 @@ def info(
 
 
 # Commands of other modules: one line each.
-from .plot.commands import register as _register_plot  # noqa: E402
+from .commands.plot import register as _register_plot  # noqa: E402
 
 _register_plot(app)
-from .simulate.commands import register as _register_simulate  # noqa: E402
+from .commands.simulate import register as _register_simulate  # noqa: E402
 
 _register_simulate(app)
 

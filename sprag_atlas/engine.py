@@ -5,8 +5,9 @@ The grid of a scene is cut into rectangular blocks of about ``chunk_points`` poi
 order); by default about 32 MiB of outputs a block (:func:`default_chunk_points`).
 Each block is one task, :func:`evaluate_block`, the model on the block's sub-axes.
 :func:`run` is the whole pipeline, one loop: keep at most two blocks a worker
-thread submitted, wait for the first to finish, write it to the store, submit the
-next.  Memory is bounded by the block size, not by the grid size.
+thread submitted, wait for the oldest to finish, write it to the store, submit the
+next.  Memory is bounded by the block size, not by the grid size, and blocks are
+written in grid order, so the file's bytes do not depend on which block finished first.
 
 The executor is a :class:`concurrent.futures.Executor` in both cases:
 
@@ -182,8 +183,9 @@ def run(
     """Evaluate every block of ``scene`` and write it to ``store`` (``store.write(ix, res)``).
 
     ``scheduler``: None (``workers`` local threads), an address, or a
-    dask.distributed Client.  Blocks are written in the order they finish; at most
-    ``IN_FLIGHT_PER_THREAD`` blocks a thread are submitted and not yet written.
+    dask.distributed Client.  Blocks are written in the order they were submitted (the
+    grid's C order), so a file's bytes do not depend on which block finishes first; at
+    most ``IN_FLIGHT_PER_THREAD`` blocks a thread are submitted and not yet written.
     ``store.write`` must copy what it keeps: locally, a written block's arrays are
     overwritten by a later block (fresh memory pages cost this machine about as much
     as the kernels' own writes: measured, 1.4-2x on a 1-DOF sweep of all outputs).
@@ -202,15 +204,16 @@ def run(
                     pending[ex.submit(evaluate_block, *args)] = ix
                 if not pending:
                     break
-                for fut in ex.first_done(pending):
-                    ix = pending.pop(fut)
-                    res = ex.result(fut, ix)
-                    store.write(ix, res)
-                    if ex.reuses_arrays:
-                        written.append(res)
-                    if on_block is not None:
-                        on_block(ix)
-                    bar.update()
+                fut = next(iter(pending))  # the oldest: blocks are written in grid order
+                ex.wait(fut)
+                ix = pending.pop(fut)
+                res = ex.result(fut, ix)
+                store.write(ix, res)
+                if ex.reuses_arrays:
+                    written.append(res)
+                if on_block is not None:
+                    on_block(ix)
+                bar.update()
         finally:
             for fut in pending:
                 fut.cancel()
@@ -240,8 +243,8 @@ class _Threads:
     def submit(self, fn: Callable, *args: Any) -> cf.Future:
         return self.pool.submit(fn, *args)
 
-    def first_done(self, pending: Mapping[cf.Future, Block]) -> set[cf.Future]:
-        return cf.wait(pending, return_when=cf.FIRST_COMPLETED).done
+    def wait(self, fut: cf.Future) -> None:
+        cf.wait((fut,))
 
     def result(self, fut: cf.Future, ix: Block) -> dict:
         return fut.result()
@@ -298,12 +301,8 @@ class _Cluster:
         except Exception as exc:  # the client closed under us: the scheduler is gone
             raise self._lost(exc) from None
 
-    def first_done(self, pending: Mapping[cf.Future, Block]) -> set[cf.Future]:
-        while True:
-            done = cf.wait(pending, timeout=min(POLL_SECONDS, self.timeout),
-                           return_when=cf.FIRST_COMPLETED).done
-            if done:
-                return done
+    def wait(self, fut: cf.Future) -> None:
+        while not cf.wait((fut,), timeout=min(POLL_SECONDS, self.timeout)).done:
             self._threads()  # InputError if no worker came for too long
 
     def result(self, fut: cf.Future, ix: Block) -> dict:
@@ -500,7 +499,7 @@ def _is_int(v: Any) -> bool:
     return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
 
-def _check_run_options(workers: int, chunk_points: int | None, scheduler: str | None,
+def check_run_options(workers: int, chunk_points: int | None, scheduler: str | None,
                        scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> None:
     """InputError for a bad option, before anything is computed or connected."""
     if not _is_int(workers) or not 1 <= workers <= MAX_WORKERS:
@@ -540,7 +539,7 @@ def sweep_to_file(
     is created, and nothing is left behind when the sweep fails.
     ``scheduler_timeout`` [s] bounds every wait on a scheduler (see :func:`run`).
     """
-    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
+    check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
     path = check_target(output, overwrite)
@@ -612,7 +611,7 @@ def sweep(
             history=history,
         )
         return open_atlas(output)
-    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
+    check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     dt = np.dtype(check_dtype(dtype)).name
     store = MemoryStore(scene, dtype=dt, history=history)
     block = _blocks_of(scene, chunk_points, workers)

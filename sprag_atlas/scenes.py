@@ -437,18 +437,9 @@ def build_scene(
     Every bad input raises :class:`InputError` naming the field.
     """
     _check_max_points(max_points)
-    if isinstance(scene, Scene):
-        raw: dict[str, Any] = scene.to_dict()
-    elif isinstance(scene, Mapping):
-        raw = dict(scene)
-    elif scene is not None:
-        raw = read_scene_file(scene)
-    else:
-        raw = {}
-    parts = _from_raw(raw)
+    parts = _from_raw(_raw_table(scene))
     mdl = check_model(model if model is not None else parts["model"] or "1d")
     axes, fixed = _entries(mdl, parts, params)
-
     if outputs is not None:
         outs = check_outputs(mdl, outputs, outputs_field)
     elif parts["outputs"] is not None:
@@ -456,28 +447,34 @@ def build_scene(
     else:
         outs = DEFAULT_OUTPUTS[mdl]
     scene_name = name if name is not None else (parts["name"] or "sweep")
-    scene_title = title if title is not None else (parts["title"] or "")
     if not re.fullmatch(r"[A-Za-z0-9_.\-]+", scene_name):
         raise InputError("name", f"must be letters, digits, '_', '-' or '.', got {scene_name!r}")
-
     _check_grid_size(mdl, outs, axes, max_points)
-    arrays: dict[str, np.ndarray] = {}
-    for nm, (value, spec) in axes.items():
-        arr = spec.array()
-        check_values(nm, arr)
-        arr.setflags(write=False)
-        arrays[nm] = arr
+    arrays = {nm: _built(nm, spec) for nm, (_, spec) in axes.items()}
     return Scene(
-        model=mdl,
-        axes=arrays,
-        fixed=fixed,
-        outputs=outs,
-        name=scene_name,
-        title=scene_title,
+        model=mdl, axes=arrays, fixed=fixed, outputs=outs, name=scene_name,
+        title=title if title is not None else (parts["title"] or ""),
         description=parts["description"] or "",
         specs={nm: value.strip() if isinstance(value, str) else arrays[nm].tolist()
                for nm, (value, _) in axes.items()},
     )
+
+
+def _raw_table(scene: str | Path | Mapping[str, Any] | Scene | None) -> dict[str, Any]:
+    """The raw table of what :func:`build_scene` was given: a file, a table, a Scene, nothing."""
+    if isinstance(scene, Scene):
+        return scene.to_dict()
+    if isinstance(scene, Mapping):
+        return dict(scene)
+    return read_scene_file(scene) if scene is not None else {}
+
+
+def _built(name: str, spec: Values) -> np.ndarray:
+    """An axis's values, built (its size was checked), checked, read-only."""
+    arr = spec.array()
+    check_values(name, arr)
+    arr.setflags(write=False)
+    return arr
 
 
 def _check_max_points(max_points: Any) -> None:
@@ -516,28 +513,7 @@ def _entries(
         if key not in PARAMETERS:
             raise InputError(key, f"unknown parameter; allowed: {', '.join(PARAMETERS)}")
     flags = {k: v for k, v in params.items() if v is not None}
-    flag_geometry = V.check_geometry(flags, required=False)
-    file_entries: dict[str, tuple[str, Any]] = {}
-    for nm, v in parts["axes"].items():
-        file_entries[nm] = ("axis", v)
-    for nm, v in parts["fixed"].items():
-        file_entries[nm] = ("fixed", v)
-    V.check_geometry(file_entries, required=False)
-    # A geometry flag replaces the file's geometry, whichever way the file gave it.
-    if flag_geometry is not None:
-        for nm in V.GEOMETRY:
-            file_entries.pop(nm, None)
-
-    # Axis order: the file's axes in file order (a geometry flag takes the place of
-    # the file's geometry axis), then new axes in PARAMETERS order.
-    order = []
-    for nm in parts["axes"]:
-        if nm in V.GEOMETRY and flag_geometry is not None:
-            order.append(flag_geometry)
-        elif nm in file_entries:
-            order.append(nm)
-    order += [nm for nm in PARAMETERS if nm not in order]
-
+    file_entries, order = _file_entries(parts, V.check_geometry(flags, required=False))
     axes: dict[str, tuple[Any, Values]] = {}
     fixed: dict[str, float] = {}
     for nm in order:
@@ -558,17 +534,32 @@ def _entries(
             values = spec.array()
             check_values(nm, values)
             fixed[nm] = float(values[0])
-
     V.check_geometry(set(axes) | set(fixed))
     for nm in V.MODELS[mdl].parameters:
         if nm not in axes and nm not in fixed:
             fixed[nm] = DEFAULTS[nm]
     if not axes:
-        raise InputError(
-            "axes", "nothing is swept: give at least one axis as a list or a range"
-        )
-    # fixed in the documented order
-    return axes, {nm: fixed[nm] for nm in PARAMETERS if nm in fixed}
+        raise InputError("axes", "nothing is swept: give at least one axis as a list or a range")
+    return axes, {nm: fixed[nm] for nm in PARAMETERS if nm in fixed}  # fixed in the documented order
+
+
+def _file_entries(parts: Mapping[str, Any], flag_geometry: str | None) -> tuple[dict[str, tuple[str, Any]], list]:
+    """The file's entries (``("axis" | "fixed", value)`` by name) that the flags leave,
+    and the order to visit every parameter in: the file's axes in file order (a geometry
+    flag takes the place of the file's geometry axis), then the rest in PARAMETERS order."""
+    file_entries = {nm: ("axis", v) for nm, v in parts["axes"].items()}
+    file_entries.update({nm: ("fixed", v) for nm, v in parts["fixed"].items()})
+    V.check_geometry(file_entries, required=False)
+    if flag_geometry is not None:  # a geometry flag replaces the file's, whichever it was
+        for nm in V.GEOMETRY:
+            file_entries.pop(nm, None)
+    order = []
+    for nm in parts["axes"]:
+        if nm in V.GEOMETRY and flag_geometry is not None:
+            order.append(flag_geometry)
+        elif nm in file_entries:
+            order.append(nm)
+    return file_entries, order + [nm for nm in PARAMETERS if nm not in order]
 
 
 # ---------------------------------------------------------------- simulation scenes

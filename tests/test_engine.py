@@ -190,6 +190,34 @@ def test_blocks_in_flight_are_bounded(monkeypatch):
         scene, tuple(slice(0, n) for n in scene.shape), "float64"))["regime"]).all()
 
 
+def test_blocks_are_written_in_grid_order_whichever_finishes_first(monkeypatch, tmp_path):
+    # before: blocks were written as they finished, so a slow first block put the HDF5
+    # chunks in another order and the same sweep gave files of other bytes
+    scene = build_scene(model="1d", eps="-3:1:40", sigma="0.1:1:10", beta=-1.0, outputs="regime")
+    block = engine.block_shape(scene.shape, 40)  # 10 blocks
+    original, order = engine.evaluate_block, []
+
+    def slow_first(model, axes, fixed, outputs, dtype, out=None):
+        if axes[0][1][0] == -3.0:  # the first block: finishes after the others
+            time.sleep(0.3)
+        return original(model, axes, fixed, outputs, dtype, out)
+
+    class Recording(MemoryStore):
+        def write(self, index, results):
+            order.append(index)
+            super().write(index, results)
+
+    monkeypatch.setattr(engine, "evaluate_block", slow_first)
+    engine.run(scene, Recording(scene), block=block, workers=2, progress=False)
+    assert order == list(engine.iter_blocks(scene.shape, block))
+    # and so the file's bytes are the same as those of a run in which no block is late
+    paths = [tmp_path / "late.nc", tmp_path / "even.nc"]
+    engine.sweep_to_file(scene, paths[0], workers=2, chunk_points=40, history="h", progress=False)
+    monkeypatch.setattr(engine, "evaluate_block", original)
+    engine.sweep_to_file(scene, paths[1], workers=2, chunk_points=40, history="h", progress=False)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+
+
 def test_streaming_memory_does_not_grow_with_the_grid(tmp_path):
     # 2e6 points: 16 MB of float64 N/L and 2 MB of regime if held at once
     scene = build_scene(model="static", eps="-1:3:2000", mu0="0.1:1.5:1000")

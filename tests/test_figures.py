@@ -26,7 +26,7 @@ from typer.testing import CliRunner
 
 from sprag_atlas.errors import InputError
 from sprag_atlas.plot import figures, maps
-from sprag_atlas.plot.commands import register
+from sprag_atlas.commands.plot import register
 from sprag_atlas.plot.spec import FigureSpec
 
 HERE = Path(__file__).parent

@@ -23,7 +23,7 @@ import typer
 from typer.testing import CliRunner
 
 from sprag_atlas.plot.gallery import all_figures
-from sprag_atlas.plot.commands import register
+from sprag_atlas.commands.plot import register
 
 websocket = pytest.importorskip("websocket", reason="websocket-client (the test extra) is not installed")
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from sprag_atlas.models import evaluate_grid, evaluate_grid_into, evaluate_points
+from sprag_atlas.errors import InputError
 
 FULL = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio")
 AXES = {
@@ -80,3 +81,18 @@ def test_output_subsets_agree_with_the_full_evaluation(model):
         assert ("eig_real" in part) == ("eigenvalues" in outputs)
         for k, v in part.items():
             assert np.array_equal(v, whole[k], equal_nan=True), (outputs, k)
+
+
+@pytest.mark.parametrize("evaluate", ["evaluate_points", "evaluate_grid"])
+@pytest.mark.parametrize("dtype", ["int8", "float16", "bogus", object])
+def test_both_entry_points_refuse_a_dtype_that_is_not_a_float_dtype_of_the_vocabulary(evaluate, dtype):
+    # before: evaluate_points(dtype="int8") wrote float results into an int8 array
+    import sprag_atlas.models as models
+
+    with pytest.raises(InputError) as err:
+        if evaluate == "evaluate_points":
+            models.evaluate_points("1d", ("growth_rate",), dtype=dtype, eps=0.5, sigma=1.0, beta=0.0, mu0=0.7)
+        else:
+            models.evaluate_grid("1d", [("eps", [0.5])], {"sigma": 1.0, "beta": 0.0, "mu0": 0.7},
+                                 ("growth_rate",), dtype=dtype)
+    assert err.value.field == "dtype" and "float64, float32" in err.value.message

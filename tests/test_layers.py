@@ -1,6 +1,6 @@
 """The package's layers: imports point one way, and no module sets process-wide state.
 
-    models <- scenes <- engine / simulate <- store <- plot <- cli
+    errors, vocabulary <- models <- costs <- scenes, outputs <- store <- engine, simulate <- api <- plot <- cli
 
 Read from the sources (every ``import``, at module level or inside a function), so a
 lazy import cannot hide an upward dependency; and checked again at run time in a fresh
@@ -21,7 +21,7 @@ import sprag_atlas
 PACKAGE = Path(sprag_atlas.__file__).resolve().parent
 
 #: CLI glue that lives beside its layer (typer, registered by sprag_atlas.cli)
-COMMANDS = {"sprag_atlas.simulate.commands", "sprag_atlas.plot.commands"}
+COMMANDS = {"sprag_atlas.commands.simulate", "sprag_atlas.commands.plot"}
 ABOVE_PLOT = ("sprag_atlas.cli", *sorted(COMMANDS))
 #: what the physics layers may not import, beyond the package's upper layers
 DRAWING_AND_CLI = ("matplotlib", "typer", "click")
@@ -121,7 +121,7 @@ def test_importing_a_lower_layer_loads_no_higher_one():
         "import sprag_atlas.models, sprag_atlas.scenes, sprag_atlas.engine, sprag_atlas.store\n"
         "import sprag_atlas.simulate, sprag_atlas.simulate.integrate, sprag_atlas.api\n"
         "print(json.dumps(sorted(m for m in sys.modules if m.split('.')[0] in ('matplotlib', 'typer')\n"
-        "                        or m.startswith(('sprag_atlas.plot', 'sprag_atlas.cli', 'sprag_atlas.simulate.commands')))))\n"
+        "                        or m.startswith(('sprag_atlas.plot', 'sprag_atlas.cli', 'sprag_atlas.commands.simulate')))))\n"
     )
     assert out == []
 
@@ -136,7 +136,7 @@ def test_importing_and_rendering_leave_the_users_backend_alone(tmp_path):
         "calls = []\n"
         "matplotlib.use = lambda *a, **k: calls.append(a)\n"
         "import sprag_atlas.plot, sprag_atlas.plot.maps, sprag_atlas.plot.figures, sprag_atlas.plot.nonlinear\n"
-        "import sprag_atlas.plot.gallery, sprag_atlas.plot.commands, sprag_atlas.cli\n"
+        "import sprag_atlas.plot.gallery, sprag_atlas.commands.plot, sprag_atlas.cli\n"
         "after_import = matplotlib.get_backend()\n"
         "from sprag_atlas.plot.nonlinear import FIGURES\n"
         f"FIGURES['fig14'].render({str(tmp_path / 'fig14.png')!r}, 'test')\n"
@@ -160,7 +160,7 @@ def test_the_simulate_command_leaves_bad_input_to_the_package_handler(tmp_path):
 
     from sprag_atlas.cli import app as package_app
     from sprag_atlas.errors import InputError
-    from sprag_atlas.simulate.commands import register
+    from sprag_atlas.commands.simulate import register
 
     bare = typer.Typer()
     register(bare)
@@ -175,3 +175,38 @@ def test_the_simulate_command_leaves_bad_input_to_the_package_handler(tmp_path):
     res = CliRunner().invoke(package_app, args)
     assert res.exit_code == 2 and res.output == "error: model: must be 1d or 2d, got '3d'\n"
     assert list(tmp_path.iterdir()) == []
+
+
+#: The layers, lowest first (docs/architecture.md): a module imports only from its own
+#: row or the rows above it.
+LAYERS = (
+    ("sprag_atlas.errors", "sprag_atlas.vocabulary"),
+    ("sprag_atlas.models",),
+    ("sprag_atlas.costs",),
+    ("sprag_atlas.scenes", "sprag_atlas.outputs", "sprag_atlas.progress"),
+    ("sprag_atlas.store",),
+    ("sprag_atlas.engine", "sprag_atlas.plan", "sprag_atlas.simulate"),
+    ("sprag_atlas.api",),
+    ("sprag_atlas.plot",),
+    ("sprag_atlas.commands", "sprag_atlas.cli"),
+)
+
+
+def _rank(module: str) -> int | None:
+    return next((r for r, row in enumerate(LAYERS) if _under(module, *row)), None)
+
+
+def test_every_import_points_down_the_layer_table():
+    unplaced = [m for m in SOURCES if m != "sprag_atlas" and _rank(m) is None]
+    assert unplaced == []
+    upward = {}
+    for module in SOURCES:
+        if module == "sprag_atlas":
+            continue
+        own = _rank(module)
+        # "from sprag_atlas import __version__" reads the package root, which imports nothing
+        ranks = {i: _rank(i) for i in _imports(SOURCES[module]) if i.startswith("sprag_atlas.")}
+        up = sorted(i for i, r in ranks.items() if r is not None and r > own)
+        if up:
+            upward[module] = up
+    assert upward == {}

@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 from sprag_atlas.errors import InputError
 from sprag_atlas.models.regimes import REGIME_NAMES
 from sprag_atlas.plot import maps
-from sprag_atlas.plot.commands import register
+from sprag_atlas.commands.plot import register
 
 # The eight Okabe-Ito colours (Okabe & Ito 2008, Color Universal Design)
 OKABE_ITO = {"#000000", "#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7", "#999999"}
@@ -176,7 +176,7 @@ def test_plot_dataset_bad_choices(kwargs, field):
 def test_the_plottable_outputs_come_from_the_vocabulary():
     # the outputs that are one array without a root dimension; "eigenvalues" is not
     from sprag_atlas.plot import spec
-    from sprag_atlas.plot.commands import plot
+    from sprag_atlas.commands.plot import plot
 
     assert spec.PLOTTABLE == ("regime", "growth_rate", "frequency", "normal_force_ratio")
     ds = _one_dof_cube()

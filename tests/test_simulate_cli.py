@@ -255,7 +255,7 @@ class _Terminal:
 def test_progress_bar_on_a_terminal(monkeypatch):
     import sys
 
-    from sprag_atlas.simulate import commands
+    from sprag_atlas.commands import simulate as commands
     from sprag_atlas.scenes import SimulationScene
 
     tty = _Terminal()
@@ -295,7 +295,7 @@ def test_help_states_the_defaults_the_run_uses():
     # the flags' help text names integrate's and realise's defaults, not copies of them
     import inspect
 
-    from sprag_atlas.simulate import commands
+    from sprag_atlas.commands import simulate as commands
 
     helps = {n: p.default.help for n, p in inspect.signature(commands.simulate).parameters.items()}
     assert helps["t_end"] == "Run length in tau = t sqrt(k2/m) [default 300]."

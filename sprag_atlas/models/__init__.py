@@ -105,9 +105,7 @@ def evaluate_grid_into(
     if len(axes) > 5:
         raise InputError("axes", "at most 5 swept axes")
     _check_outputs(model, outputs)
-    dtype = np.dtype(dtype)
-    if dtype not in V.FLOAT_DTYPES.values():
-        raise InputError("dtype", f"allowed: {', '.join(V.FLOAT_DTYPES)}")
+    dtype = _check_dtype(dtype)
 
     values: dict[str, np.ndarray] = {}
     dims: dict[str, int] = {}
@@ -144,8 +142,19 @@ def evaluate_points(model: str, outputs: Collection[str] = ("regime",), dtype=np
         V.check_values(n, v)
     # a 1-D "grid" of n points along which every parameter varies
     out = _run(model, kind, flat, [0] * len(wanted), [flat[0].size, 1, 1, 1, 1], 0,
-               set(outputs), np.dtype(dtype))
+               set(outputs), _check_dtype(dtype))
     return {k: v.reshape(shape + v.shape[1:]) for k, v in out.items()}
+
+
+def _check_dtype(dtype) -> np.dtype:
+    """The float dtype of the outputs (one of :data:`~sprag_atlas.vocabulary.FLOAT_DTYPES`)."""
+    try:
+        dt = np.dtype(dtype)
+    except TypeError:
+        dt = None
+    if dt not in V.FLOAT_DTYPES.values():
+        raise InputError("dtype", f"allowed: {', '.join(V.FLOAT_DTYPES)}, got {str(dtype)[:40]!r}")
+    return dt
 
 
 _EXACT = {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regime_2d}

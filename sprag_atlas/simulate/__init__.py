@@ -1,11 +1,11 @@
 """Nonlinear response: the friction law of Eq. 53, realisations and integrators.
 
-``realise(...)`` turns an atlas point into a dimensional system, ``simulate(real, ...)``
-integrates it (smooth law or event-driven stick-slip), ``write_simulation`` stores the
-time series.  This layer imports neither matplotlib nor the plot or CLI layers:
-Figures 14-17 are drawn by :mod:`sprag_atlas.plot.nonlinear`, and the ``simulate``
-command (CLI glue, registered by :mod:`sprag_atlas.cli`) is in
-:mod:`sprag_atlas.simulate.commands`.
+``realise(...)`` turns an atlas point into a dimensional system (``realise_scene`` a
+simulation scene's point), ``simulate(real, ...)`` integrates it (smooth law or
+event-driven stick-slip); :func:`sprag_atlas.store.write_series` stores the time
+series.  A pure layer like :mod:`sprag_atlas.models`: no files, no matplotlib, no
+command line; Figures 14-17 are drawn by :mod:`sprag_atlas.plot.nonlinear`, and the
+``simulate`` command is :mod:`sprag_atlas.commands.simulate`.
 """
 
 from sprag_atlas.simulate.friction import FrictionLaw

@@ -1,8 +1,7 @@
 """The ``simulate`` command: parse, call, report. No physics here.
 
-CLI glue (it is the one module of ``simulate/`` that imports typer): ``register(app)``
-adds the command to a Typer app, and :mod:`sprag_atlas.cli` registers it on the
-package's ``sprag-atlas``.  Bad input raises :class:`~sprag_atlas.errors.InputError`,
+``register(app)`` adds the command to a Typer app, and :mod:`sprag_atlas.cli`
+registers it on the package's ``sprag-atlas``.  Bad input raises :class:`~sprag_atlas.errors.InputError`,
 which the package's app turns into one line ``error: <field>: <message>`` and exit 2;
 a failed integration is reported here as ``error: integration: ...``, exit 1.
 """

@@ -14,7 +14,7 @@ from typing import List, Optional
 import typer
 
 from ..errors import InputError
-from .spec import PLOTTABLE_TEXT, check_quality
+from ..plot.spec import PLOTTABLE_TEXT, check_quality
 
 #: an existing image (a regular file) is replaced, as matplotlib's savefig does;
 #: anything else at the path is refused (:func:`sprag_atlas.outputs.check_target`)
@@ -22,7 +22,7 @@ IMAGES_REPLACED = True
 
 
 def _check_suffix(path: Path) -> None:
-    from .maps import check_suffix  # matplotlib only once a command runs, not for --help
+    from ..plot.maps import check_suffix  # matplotlib only once a command runs, not for --help
 
     check_suffix(path)
 
@@ -46,7 +46,7 @@ def plot(
     """
     from ..outputs import atomic_output, check_target
     from ..store import open_atlas, regime_counts
-    from .maps import parse_selections, plot_dataset, save_figure
+    from ..plot.maps import parse_selections, plot_dataset, save_figure
 
     out = output if output is not None else file.with_suffix(".png")
     _check_suffix(out)
@@ -82,7 +82,7 @@ def figure(
       sprag-atlas figure fig10 --quality fine -o fig10.pdf
     """
     from ..outputs import atomic_output, check_target
-    from .gallery import get_figure
+    from ..plot.gallery import get_figure
 
     check_quality(quality)
     spec = get_figure(name)
@@ -109,7 +109,7 @@ def atlas(
       sprag-atlas atlas -o atlas-fine --quality fine
       sprag-atlas atlas -o some --only fig07 --only fig10
     """
-    from .gallery import render_atlas
+    from ..plot.gallery import render_atlas
 
     check_quality(quality)
     suffix = "." + image_format.lower().lstrip(".")
