@@ -272,38 +272,18 @@ def sweep(
 
     if output is not None:  # checked first (with --dry-run too); never the scene file itself
         check_target(output, overwrite, inputs=(scene,))
-    sc = build_scene(
-        scene,
-        model=model,
-        outputs=vars_,
-        outputs_field="vars",
-        eps=eps,
-        theta=theta,
-        mu0=mu0,
-        sigma=sigma,
-        beta=beta,
-        gamma=gamma,
-        max_points=max_points,
-    )
+    sc = build_scene(scene, model=model, outputs=vars_, outputs_field="vars", max_points=max_points,
+                     eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma)
     if dry_run:
         _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype)
         return
     if output is None:
         raise InputError("output", "missing option '-o' / '--output' (needed unless --dry-run)")
     t0 = time.perf_counter()
-    path = sweep_to_file(
-        sc,
-        output,
-        overwrite=overwrite,
-        workers=workers,
-        chunk_points=chunk_points,
-        scheduler=scheduler,
-        scheduler_timeout=scheduler_timeout,
-        progress=progress,
-        compression=compression,
-        dtype=dtype,
-        history=history_line(shlex.join(["sprag-atlas", *map(str, _INVOCATION)])),
-    )
+    path = sweep_to_file(sc, output, overwrite=overwrite, workers=workers, chunk_points=chunk_points,
+                         scheduler=scheduler, scheduler_timeout=scheduler_timeout, progress=progress,
+                         compression=compression, dtype=dtype,
+                         history=history_line(shlex.join(["sprag-atlas", *map(str, _INVOCATION)])))
     dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
     typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
 

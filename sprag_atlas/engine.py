@@ -597,19 +597,9 @@ def sweep(
         scene = build_scene(scene_or_path, **overrides)
     history = history_line(f"sprag_atlas.sweep() (Python API), scene {scene.name!r}")
     if output is not None:
-        sweep_to_file(
-            scene,
-            output,
-            overwrite=overwrite,
-            workers=workers,
-            chunk_points=chunk_points,
-            scheduler=scheduler,
-            scheduler_timeout=scheduler_timeout,
-            progress=progress,
-            compression=compression,
-            dtype=dtype,
-            history=history,
-        )
+        sweep_to_file(scene, output, overwrite=overwrite, workers=workers, chunk_points=chunk_points,
+                      scheduler=scheduler, scheduler_timeout=scheduler_timeout, progress=progress,
+                      compression=compression, dtype=dtype, history=history)
         return open_atlas(output)
     check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     dt = np.dtype(check_dtype(dtype)).name
