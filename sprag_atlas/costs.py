@@ -14,12 +14,17 @@ from dataclasses import dataclass
 from . import vocabulary as V
 
 
+#: The nonlinear outputs that need the ladder of large disturbances (6 runs a point, not 1).
+_LADDER = ("coexistence", "basin_fraction")
 #: The output sets whose rates were measured, per model, by cost: regime only;
 #: with N/L; the default outputs (growth rate and frequency: the eigenvalues are
 #: formed everywhere); every output (the roots stored too).
 OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
     m.name: {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio")}
-    | ({"eigen": m.default_outputs, "all": m.outputs} if m.n_roots else {})
+    | ({"eigen": m.default_outputs, "all": tuple(o for o in m.outputs if o not in V.NONLINEAR_OUTPUTS)}
+       if m.n_roots else {})
+    | ({"nonlinear": tuple(o for o in V.NONLINEAR_OUTPUTS if o not in _LADDER),
+        "coexistence": V.NONLINEAR_OUTPUTS} if set(V.NONLINEAR_OUTPUTS) <= set(m.outputs) else {})
     for m in V.MODELS.values()
 }
 
@@ -44,6 +49,10 @@ NS_PER_POINT: dict[tuple[str, str], float] = {
     ("2d", "nfr"): 390,
     ("2d", "eigen"): 1300,
     ("2d", "all"): 4880,
+    # nonlinear runs (event-driven, t_end 300, Eq. 53 / Stribeck over eps x beta at
+    # (mu0, sigma) = (0.7, 0.3)): benchmarks/bench_batch.py, the whole sweep to NetCDF
+    ("1d", "nonlinear"): 150_000,
+    ("1d", "coexistence"): 1_000_000,
 }
 #: The rates above are for this many local workers (the CLI's default); fewer take
 #: up to proportionally longer (the kernels scale 1.3-2.0x from 1 worker to 2 here),
@@ -54,6 +63,10 @@ RATE_WORKERS = 2
 def output_class(model: str, outputs: tuple[str, ...]) -> str:
     """The measured output set (a key of :data:`OUTPUT_CLASSES`) that costs at least
     as much as ``outputs``."""
+    if any(o in _LADDER for o in outputs):
+        return "coexistence"
+    if any(o in V.NONLINEAR_OUTPUTS for o in outputs):
+        return "nonlinear"
     if V.MODELS[model].n_roots and V.needs_roots(outputs):
         return "all" if "eigenvalues" in outputs else "eigen"
     return "nfr" if "normal_force_ratio" in outputs else "regime"

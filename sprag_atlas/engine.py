@@ -152,14 +152,24 @@ def evaluate_block(
     outputs: tuple[str, ...],
     dtype: str,
     out: dict[str, np.ndarray] | None = None,
+    nonlinear: dict[str, Any] | None = None,
 ) -> dict[str, np.ndarray]:
     """One task: the model on one block's sub-axes (runs on a worker); ``out``: a
     written block whose arrays this one may overwrite (local threads only).  Axes that
     arrive read-only (views of the scene's arrays, or of dask.distributed's message
-    buffers) are made writable where the kernels are called, in ``models._run``."""
+    buffers) are made writable where the kernels are called, in ``models._run``.
+    Nonlinear outputs (``nonlinear``: the scene's checked table) are one run a point
+    through :func:`sprag_atlas.simulate.grid.evaluate_nonlinear`."""
     from .models import evaluate_grid_into
 
-    return evaluate_grid_into(out, model, axes, fixed, outputs, dtype)
+    wanted = [o for o in outputs if o not in V.NONLINEAR_OUTPUTS]
+    res = evaluate_grid_into(out, model, axes, fixed, wanted or ("regime",), dtype)
+    if len(wanted) < len(outputs):
+        from .simulate.grid import evaluate_nonlinear
+
+        res.update(evaluate_nonlinear(axes, fixed, [o for o in outputs if o in V.NONLINEAR_OUTPUTS], nonlinear,
+                                      dtype))
+    return res
 
 
 def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
@@ -193,6 +203,7 @@ def run(
     total = n_blocks(scene.shape, block)
     bar = sweep_progress(total, scene.n_points, progress)
     todo = iter_blocks(scene.shape, block)
+    extra = {"nonlinear": dict(scene.nonlinear)} if scene.nonlinear else {}  # the nonlinear runs' options
     with connect(scheduler, scheduler_timeout) as client, \
             _executor(client, workers, scheduler_timeout, total) as ex:
         pending: dict[cf.Future, Block] = {}
@@ -201,7 +212,7 @@ def run(
             while True:
                 for ix in itertools.islice(todo, ex.in_flight - len(pending)):
                     args = _block_args(scene, ix, dtype) + (written.pop() if written else None,)
-                    pending[ex.submit(evaluate_block, *args)] = ix
+                    pending[ex.submit(evaluate_block, *args, **extra)] = ix
                 if not pending:
                     break
                 fut = next(iter(pending))  # the oldest: blocks are written in grid order
@@ -240,8 +251,8 @@ class _Threads:
         self.in_flight = IN_FLIGHT_PER_THREAD * int(workers)
         self.reuses_arrays = True
 
-    def submit(self, fn: Callable, *args: Any) -> cf.Future:
-        return self.pool.submit(fn, *args)
+    def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
+        return self.pool.submit(fn, *args, **kwargs)
 
     def wait(self, fut: cf.Future) -> None:
         cf.wait((fut,))
@@ -263,10 +274,10 @@ class _Inline(_Threads):
     def __init__(self) -> None:
         self.in_flight, self.reuses_arrays = 1, False
 
-    def submit(self, fn: Callable, *args: Any) -> cf.Future:
+    def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
         fut: cf.Future = cf.Future()
         try:
-            fut.set_result(fn(*args))
+            fut.set_result(fn(*args, **kwargs))
         except BaseException as exc:
             fut.set_exception(exc)
         return fut
@@ -295,9 +306,9 @@ class _Cluster:
         self.reuses_arrays = False  # results arrive as messages: nothing to reuse
         self.pool = client.get_executor(pure=False)
 
-    def submit(self, fn: Callable, *args: Any) -> cf.Future:
+    def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
         try:
-            return self.pool.submit(fn, *args)
+            return self.pool.submit(fn, *args, **kwargs)
         except Exception as exc:  # the client closed under us: the scheduler is gone
             raise self._lost(exc) from None
 

@@ -75,7 +75,7 @@ __all__ = ["DEFAULTS", "KINDS", "PARAMETERS", "MODELS", "OUTPUTS", "Scene", "Sim
 #: command it is given to.
 KINDS: tuple[str, ...] = ("atlas", "simulation")
 _COMMON_KEYS = ("name", "title", "description", "kind", "model", "axes", "fixed")
-_KIND_KEYS = {"atlas": ("outputs",), "simulation": ("law", "simulate")}
+_KIND_KEYS = {"atlas": ("outputs", "nonlinear"), "simulation": ("law", "simulate")}
 _COMMAND = {"atlas": "sprag-atlas sweep", "simulation": "sprag-atlas simulate"}
 
 _SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
@@ -300,6 +300,9 @@ class Scene:
     title: str = ""
     description: str = ""
     specs: dict[str, Any] = field(default_factory=dict)
+    #: the checked ``[nonlinear]`` table (:func:`vocabulary.check_nonlinear`) where the
+    #: scene has one or asks for a nonlinear output, else empty
+    nonlinear: dict[str, Any] = field(default_factory=dict)
 
     @property
     def dims(self) -> tuple[str, ...]:
@@ -333,6 +336,8 @@ class Scene:
         d["outputs"] = list(self.outputs)
         d["axes"] = axes
         d["fixed"] = {k: float(v) for k, v in self.fixed.items()}
+        if self.nonlinear:
+            d["nonlinear"] = dict(self.nonlinear)
         return d
 
     def to_toml(self) -> str:
@@ -457,7 +462,16 @@ def build_scene(
         description=parts["description"] or "",
         specs={nm: value.strip() if isinstance(value, str) else arrays[nm].tolist()
                for nm, (value, _) in axes.items()},
+        nonlinear=_nonlinear(parts.get("nonlinear"), outs),
     )
+
+
+def _nonlinear(table: Mapping[str, Any] | None, outputs: tuple[str, ...]) -> dict[str, Any]:
+    """The scene's ``[nonlinear]`` table checked (defaults filled in), where it has one or
+    asks for a nonlinear output; else empty."""
+    if not table and not any(o in V.NONLINEAR_OUTPUTS for o in outputs):
+        return {}
+    return V.check_nonlinear(dict(table or {}))
 
 
 def _raw_table(scene: str | Path | Mapping[str, Any] | Scene | None) -> dict[str, Any]:

@@ -159,6 +159,9 @@ def _flag_attrs(name: str) -> dict[str, Any]:
             "flag_values": np.array([0, 1], dtype=np.int8),
             "flag_meanings": "well_conditioned ill_conditioned",
         }
+    meanings = V.ARRAYS[name].flag_meanings
+    if meanings:
+        return {"flag_values": np.arange(len(meanings), dtype=np.int8), "flag_meanings": " ".join(meanings)}
     return {}
 
 

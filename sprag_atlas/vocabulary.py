@@ -188,6 +188,10 @@ class Array:
     per_root: bool = False
     from_roots: bool = False
     comment: str | None = None
+    #: computed by nonlinear runs (sprag_atlas.simulate.grid), not by the linear kernels
+    nonlinear: bool = False
+    #: a flag's meanings, by code 0, 1, ... (CF flag_meanings; regime's are the store's)
+    flag_meanings: tuple[str, ...] | None = None
 
     @property
     def dtype(self) -> type:
@@ -209,6 +213,9 @@ class Array:
 
 
 _TIME_NOTE = "per unit dimensionless time tau = t sqrt(k2/m)"
+#: The codes of the nonlinear ``response`` flag (int8 0, 1, ...).
+RESPONSE_FLAGS = ("steady_sliding", "stick_slip", "slip_cycle", "contact_lost", "unsettled", "no_steady_sliding",
+                  "stuck", "no_realisation")
 
 #: Every array, in the order of the variables of a file.
 ARRAYS: dict[str, Array] = {
@@ -231,6 +238,27 @@ ARRAYS: dict[str, Array] = {
               from_roots=True),
         Array("ill_conditioned", "eigenvalues computed near a multiple root (reduced accuracy)",
               None, flag=True, from_roots=True),
+        # the nonlinear atlas: one run of Eq. 5 a point (sprag_atlas.simulate.grid)
+        Array("response", "what the nonlinear run from a small perturbation of steady sliding ends on",
+              None, flag=True, nonlinear=True, flag_meanings=RESPONSE_FLAGS,
+              comment="steady_sliding: within 1e-6 of it (linearly stable points); stick_slip / slip_cycle: "
+              "a limit cycle with / without sticking; contact_lost: N fell to 0 (the model stops holding); "
+              "unsettled: none of these by t_end or the step budget; no_steady_sliding: Case I; stuck: a "
+              "stick that never ends; no_realisation: the friction law cannot give mu0 and beta here"),
+        Array("cycle_period", "period of the limit cycle in units of tau = t sqrt(k2/m)", nonlinear=True),
+        Array("cycle_amplitude", "half the peak-to-peak displacement of the limit cycle, in units of L/k2",
+              nonlinear=True),
+        Array("cycle_velocity_amplitude", "half the peak-to-peak velocity of the limit cycle over the belt speed V",
+              nonlinear=True),
+        Array("stick_fraction", "share of the limit cycle's period spent sticking", nonlinear=True),
+        Array("min_normal_force_ratio", "least normal force over pre-load N/L of the nonlinear run",
+              nonlinear=True),
+        Array("settle_time", "time the run took to settle (start of the cycles compared, or within 1e-6 of "
+              "steady sliding), in units of tau", nonlinear=True),
+        Array("coexistence", "steady sliding linearly stable, yet a large disturbance ends on stick-slip", None,
+              flag=True, nonlinear=True, flag_meanings=("no_coexistence", "coexistence")),
+        Array("basin_fraction", "share of the ladder of initial disturbances that ends on stick-slip",
+              nonlinear=True),
     )
 }
 #: The dtypes a file may store the float arrays in (the kernels compute float64).
@@ -257,8 +285,19 @@ OUTPUTS: dict[str, Output] = {
         Output("frequency", ("frequency", "ill_conditioned"), "|Im| of the leading eigenvalue"),
         Output("eigenvalues", ("eig_real", "eig_imag", "ill_conditioned"), "every eigenvalue"),
         Output("normal_force_ratio", ("normal_force_ratio",), "N/L at steady sliding"),
+        Output("response", ("response",), "nonlinear outcome of a small perturbation (int8 code)"),
+        Output("cycle_period", ("cycle_period",), "limit cycle's period [tau]"),
+        Output("cycle_amplitude", ("cycle_amplitude",), "limit cycle's amplitude [L/k2]"),
+        Output("cycle_velocity_amplitude", ("cycle_velocity_amplitude",), "limit cycle's velocity amplitude [V]"),
+        Output("stick_fraction", ("stick_fraction",), "share of the cycle spent sticking"),
+        Output("min_normal_force_ratio", ("min_normal_force_ratio",), "least N/L of the nonlinear run"),
+        Output("settle_time", ("settle_time",), "time to settle [tau]"),
+        Output("coexistence", ("coexistence",), "stable sliding coexisting with stick-slip (int8)"),
+        Output("basin_fraction", ("basin_fraction",), "share of large disturbances ending on stick-slip"),
     )
 }
+#: The outputs of nonlinear runs (1-DOF only).
+NONLINEAR_OUTPUTS = tuple(o.name for o in OUTPUTS.values() if all(ARRAYS[a].nonlinear for a in o.arrays))
 
 
 def arrays_for(outputs) -> tuple[str, ...]:
@@ -299,7 +338,7 @@ class Model:
 
 
 _STATIC_OUTPUTS = ("regime", "normal_force_ratio")
-_DYNAMIC_OUTPUTS = tuple(OUTPUTS)
+_DYNAMIC_OUTPUTS = tuple(o for o in OUTPUTS if o not in NONLINEAR_OUTPUTS)
 _DYNAMIC_DEFAULTS = ("regime", "growth_rate", "frequency", "normal_force_ratio")
 
 MODELS: dict[str, Model] = {
@@ -307,7 +346,7 @@ MODELS: dict[str, Model] = {
     for m in (
         Model("static", ("mu0",), 0, _STATIC_OUTPUTS, _STATIC_OUTPUTS,
               "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)"),
-        Model("1d", ("mu0", "sigma", "beta"), 2, _DYNAMIC_OUTPUTS, _DYNAMIC_DEFAULTS,
+        Model("1d", ("mu0", "sigma", "beta"), 2, _DYNAMIC_OUTPUTS + NONLINEAR_OUTPUTS, _DYNAMIC_DEFAULTS,
               "1-DOF dynamic sprag model (Eqs. 13-17): regime from exact-sign criteria "
               "(Eqs. 37-46, filtered floating point with exact arbitration); roots of Eq. 38 in "
               "cancellation-free form"),
@@ -375,3 +414,72 @@ RUN_KEYS: tuple[str, ...] = ("method", "rtol", "t_end", "perturbation", "output_
 RUN_COUNT_KEYS: tuple[str, ...] = ("max_steps", "max_samples")
 #: The models a time-domain run integrates.
 RUN_MODELS: tuple[str, ...] = ("1d", "2d")
+
+
+# ------------------------------------------------------------- the nonlinear atlas
+@dataclass(frozen=True)
+class NonlinearKey:
+    """One key of an atlas scene's ``[nonlinear]`` table: a choice among ``choices``, an
+    integer or a number in [low, high]; ``default`` where the table leaves it out."""
+
+    name: str
+    default: Any
+    help: str
+    choices: tuple[str, ...] = ()
+    low: float = 0.0
+    high: float = math.inf
+    integer: bool = False
+
+
+#: The keys of ``[nonlinear]``: the law, the realisation's free choices (as the
+#: simulation scenes' [law]), the run (as [simulate]), the ladder of coexistence.
+NONLINEAR_KEYS: dict[str, NonlinearKey] = {
+    k.name: k
+    for k in (
+        NonlinearKey("law", "eq53", "friction law: Eq. 53, or the Stribeck-type extension",
+                     choices=("eq53", "stribeck")),
+        NonlinearKey("method", "event-driven", "alpha -> infinity with exact stick/slip, or the smooth law",
+                     choices=("event-driven", "smooth")),
+        NonlinearKey("rtol", 1e-6, "relative tolerance of the integration", low=1e-13, high=0.1),
+        NonlinearKey("t_end", 300.0, "run length [tau]", low=1e-3, high=1e7),
+        NonlinearKey("perturbation", 0.01, "the small start's x'(0)/V", low=1e-12, high=1.0),
+        NonlinearKey("rungs", 4, "initial disturbances of the coexistence ladder", low=1, high=64, integer=True),
+        NonlinearKey("max_steps", 100_000, "integrator steps a run", low=1, high=1e9, integer=True),
+        NonlinearKey("alpha", 100.0, "regularisation rate of the law [s/m]", low=1e-6, high=1e12),
+        NonlinearKey("decay_rate", 1.0, "Eq. 53's decay rate [s/m]", low=1e-6, high=1e6),
+        NonlinearKey("kinetic_ratio", 0.5, "mu_k/mu_s of the falling law", low=1e-6, high=1e6),
+        NonlinearKey("stribeck_speed", 1.0, "Stribeck speed v_s [m/s]", low=1e-6, high=1e6),
+        NonlinearKey("viscous_ratio", 0.1, "c v_s/mu_s of the Stribeck law", low=1e-9, high=1.0),
+    )
+}
+
+
+def check_nonlinear(table: Any) -> dict[str, Any]:
+    """The ``[nonlinear]`` table checked, every key filled in (defaults), or InputError."""
+    if table is None:
+        table = {}
+    if not isinstance(table, dict):
+        raise InputError("nonlinear", f"must be a table, got {str(table)[:40]!r}")
+    out: dict[str, Any] = {}
+    for name in table:
+        if name not in NONLINEAR_KEYS:
+            raise InputError("nonlinear", f"unknown key {name!r}; allowed: {', '.join(NONLINEAR_KEYS)}")
+    for name, key in NONLINEAR_KEYS.items():
+        value = table.get(name, key.default)
+        if key.choices:
+            if value not in key.choices:
+                raise InputError(name, f"must be one of {', '.join(key.choices)}; got {str(value)[:40]!r}")
+            out[name] = value
+            continue
+        x = check_number(name, value)
+        if key.integer and (not float(x).is_integer() or isinstance(value, float) and not value.is_integer()):
+            raise InputError(name, f"must be an integer, got {format_value(x)}")
+        if not (key.low <= x <= key.high):
+            raise InputError(name, f"must be in [{format_value(key.low)}, {format_value(key.high)}], "
+                                   f"got {format_value(x)}")
+        out[name] = int(x) if key.integer else x
+    if out["law"] == "stribeck" and out["kinetic_ratio"] + out["viscous_ratio"] >= 1.0:
+        raise InputError("viscous_ratio", "the Stribeck law needs kinetic_ratio + viscous_ratio < 1, so that it "
+                         f"falls and then rises; got {format_value(out['kinetic_ratio'])} + "
+                         f"{format_value(out['viscous_ratio'])}")
+    return out

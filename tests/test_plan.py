@@ -23,7 +23,9 @@ from sprag_atlas.plan import (
     output_class,
     plan_sweep,
 )
-from sprag_atlas.scenes import DEFAULT_MAX_POINTS, MODELS, OUTPUTS, STATIC_OUTPUTS, build_scene
+from sprag_atlas.scenes import DEFAULT_MAX_POINTS, MODELS, STATIC_OUTPUTS, build_scene
+from sprag_atlas.vocabulary import MODELS as MODEL_TABLE
+from sprag_atlas.vocabulary import NONLINEAR_OUTPUTS
 
 runner = CliRunner()
 
@@ -39,7 +41,9 @@ def subsets(items):
 # ------------------------------------------------------------------------- the rates
 def test_every_model_and_output_set_has_a_measured_rate():
     for model in MODELS:
-        for outputs in subsets(STATIC_OUTPUTS if model == "static" else OUTPUTS):
+        linear = [o for o in MODEL_TABLE[model].outputs if o not in NONLINEAR_OUTPUTS]
+        nonlinear = [(o,) for o in MODEL_TABLE[model].outputs if o in NONLINEAR_OUTPUTS]
+        for outputs in subsets(STATIC_OUTPUTS if model == "static" else linear) + nonlinear:
             cls = output_class(model, outputs)
             assert NS_PER_POINT[(model, cls)] > 0
             # the class's measured outputs cost at least these: a superset of the arrays

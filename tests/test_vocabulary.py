@@ -129,7 +129,7 @@ def test_cli_help_lists_every_output_parameter_and_default():
 
 def test_the_file_schema_is_the_vocabulary():
     scene = build_scene(model="2d", eps="0:0.9:4", sigma="0.3,1", gamma=1.0,
-                        outputs=list(V.OUTPUTS))
+                        outputs=list(V.MODELS["2d"].outputs))
     ds = sweep(scene)
     assert tuple(ds.data_vars) == V.arrays_for(scene.outputs) == store.variables_for(scene.outputs)
     for name in ds.data_vars:

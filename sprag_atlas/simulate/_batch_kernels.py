@@ -80,7 +80,7 @@ R_MIN_NORMAL, R_SETTLE_TIME, R_STOP_TIME, R_STEPS, R_CYCLES = 5, 6, 7, 8, 9
 N_RESULTS = 10
 
 # ---- response flags (the vocabulary's order, :data:`batch.RESPONSES`)
-F_STEADY, F_STICK_SLIP, F_SLIP_CYCLE, F_CONTACT_LOST, F_UNSETTLED, F_NO_STEADY, F_STUCK = 0, 1, 2, 3, 4, 5, 6
+F_STEADY, F_STICK_SLIP, F_SLIP_CYCLE, F_CONTACT_LOST, F_UNSETTLED, F_NO_STEADY, F_STUCK, F_NO_REALISATION = range(8)
 
 #: a linearly stable run has settled on steady sliding once max(|x - x0|/|x0|, |x'|/V) < this
 SETTLED_DEVIATION = 1e-6

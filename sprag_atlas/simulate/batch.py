@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sprag_atlas import vocabulary as V
 from sprag_atlas.errors import InputError
 from sprag_atlas.simulate import _batch_kernels as K
 from sprag_atlas.simulate.integrate import (
@@ -57,8 +58,7 @@ BATCH_METHODS = (EVENT_DRIVEN, SMOOTH)
 _MODES = {EVENT_DRIVEN: K.MODE_LIMIT, SMOOTH: K.MODE_SMOOTH}
 
 #: The response flags, in code order (int8 values 0, 1, ...; CF flag_meanings).
-RESPONSES = ("steady_sliding", "stick_slip", "slip_cycle", "contact_lost", "unsettled", "no_steady_sliding",
-             "stuck")
+RESPONSES = V.RESPONSE_FLAGS
 RESPONSE_CODES = {name: code for code, name in enumerate(RESPONSES)}
 #: Cycles compared by the limit-cycle test (as :data:`integrate.LIMIT_CYCLE_CYCLES`).
 DEFAULT_CYCLES = 3

@@ -34,17 +34,18 @@ DEFAULT_RUNGS = 4
 MAX_RUNGS = 64
 
 
-def ladder(rungs: int) -> np.ndarray:
-    """The start velocities x'(0)/V: 0.01 (small), 1 (sticking), k/(rungs + 1)."""
+def ladder(rungs: int, perturbation: float = 0.01) -> np.ndarray:
+    """The start velocities x'(0)/V: ``perturbation`` (small), 1 (sticking), k/(rungs + 1)."""
     if isinstance(rungs, bool) or not isinstance(rungs, int) or not (1 <= rungs <= MAX_RUNGS):
         raise InputError("rungs", f"must be an integer in 1 ... {MAX_RUNGS}, got {rungs!r}")
-    return np.concatenate([[0.01, 1.0], np.arange(1, rungs + 1) / (rungs + 1.0)])
+    return np.concatenate([[perturbation, 1.0], np.arange(1, rungs + 1) / (rungs + 1.0)])
 
 
-def coexistence_rows(params: np.ndarray, options: BatchOptions, rungs: int = DEFAULT_RUNGS) -> dict[str, np.ndarray]:
+def coexistence_rows(params: np.ndarray, options: BatchOptions, rungs: int = DEFAULT_RUNGS,
+                     perturbation: float = 0.01) -> dict[str, np.ndarray]:
     """Run every point from every start of :func:`ladder`; the small start's outputs
     (:meth:`.batch.BatchResult.dimensionless`) plus ``coexistence`` and ``basin_fraction``."""
-    speeds = ladder(rungs)
+    speeds = ladder(rungs, perturbation)
     n, m = params.shape[0], speeds.size
     every = np.repeat(params, m, axis=0)
     starts = np.stack([every[:, K.P_X0], np.tile(speeds, n) * every[:, K.P_V]], axis=1)
