@@ -1,0 +1,118 @@
+"""Nonlinear outputs in sweeps (sprag_atlas.simulate.grid through the engine): the same
+realisation as simulate, bit-identical over blocks and workers, consistent with the
+linear atlas, and bad input refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+from sprag_atlas import vocabulary as V
+from sprag_atlas.api import sweep
+from sprag_atlas.cli import app
+from sprag_atlas.errors import InputError
+from sprag_atlas.scenes import build_scene
+from sprag_atlas.simulate import realise, simulate
+from sprag_atlas.simulate.batch import BatchOptions, parameter_rows, simulate_batch
+from sprag_atlas.simulate.grid import evaluate_nonlinear, realise_rows
+from sprag_atlas.simulate.laws import realise_stribeck
+
+CODE = {name: code for code, name in enumerate(V.RESPONSE_FLAGS)}
+NONLINEAR = ["response", "cycle_period", "cycle_amplitude", "cycle_velocity_amplitude", "stick_fraction",
+             "min_normal_force_ratio", "settle_time"]
+
+
+@settings(max_examples=30, deadline=None)
+@given(law=st.sampled_from(["eq53", "stribeck"]), geometry=st.sampled_from(["eps", "theta"]),
+       g=st.floats(0.0, 1.0), mu0=st.floats(0.2, 1.5), sigma=st.floats(0.1, 5.0),
+       beta=st.one_of(st.floats(-3.0, -1e-3), st.floats(1e-3, 3.0), st.just(0.0)))
+def test_rows_are_the_realisation_of_simulate(law, geometry, g, mu0, sigma, beta):
+    """The vectorised realisation gives realise()'s (or realise_stribeck()'s) system."""
+    value = g * 1.2 if geometry == "eps" else 5.0 + 80.0 * g
+    options = V.check_nonlinear({"law": law})
+    rows, code = realise_rows(geometry, [value], [mu0], [sigma], [beta], options, 300.0)
+    make = realise if law == "eq53" else realise_stribeck
+    try:
+        real = make(mu0=mu0, sigma=sigma, beta=beta, **{geometry: value})
+    except InputError as exc:
+        assert exc.field == "eps" and code[0] == CODE["no_steady_sliding"]
+        return
+    assert code[0] == -1
+    np.testing.assert_allclose(rows, parameter_rows([real], 300.0), rtol=1e-12, atol=0)
+
+
+def _scene(**nonlinear):
+    return build_scene({"model": "1d", "outputs": ["regime", "growth_rate"] + NONLINEAR,
+                        "axes": {"eps": "-0.6:1.2:7", "beta": "-2:0.6:5"}, "fixed": {"sigma": 0.3},
+                        "nonlinear": nonlinear})
+
+
+def test_sweep_is_bit_identical_over_blocks_and_workers():
+    scene = _scene(t_end=150.0)
+    one = sweep(scene, workers=1)
+    many = sweep(scene, workers=2, chunk_points=3)
+    for name in NONLINEAR:
+        a, b = one[name].values, many[name].values
+        np.testing.assert_array_equal(a.view(np.uint8), b.view(np.uint8))
+    assert one["response"].attrs["flag_meanings"] == " ".join(V.RESPONSE_FLAGS)
+
+
+def test_sweep_values_are_the_points_own_runs():
+    """A sweep's point is simulate_batch on realise() of that point, and within 10 rtol
+    of simulate (the scipy reference) in period and amplitude."""
+    real = realise(mu0=0.7, sigma=0.3, eps=0.9, beta=-0.1)
+    one = simulate_batch([real], BatchOptions()).dimensionless()
+    point = sweep(build_scene({"model": "1d", "outputs": NONLINEAR, "axes": {"eps": [0.9]},
+                               "fixed": {"sigma": 0.3, "beta": -0.1}}))
+    for name in NONLINEAR:
+        np.testing.assert_array_equal(point[name].values[0], one[name][0])
+    ref = simulate(real).limit_cycle
+    assert abs(point["cycle_period"].values[0] / ref.period - 1) < 1e-5
+    unit_x = real.preload / real.lateral_stiffness
+    assert abs(point["cycle_amplitude"].values[0] * unit_x / ref.amplitude - 1) < 1e-5
+
+
+def test_sweep_agrees_with_the_linear_atlas():
+    """growth_rate > 0: never steady sliding; growth_rate < -0.03: steady sliding (Eq. 53
+    and the Stribeck law); Case I: no_steady_sliding and NaN."""
+    for law in ("eq53", "stribeck"):
+        ds = sweep(build_scene({"model": "1d", "outputs": ["regime", "growth_rate", "response", "cycle_period"],
+                                "axes": {"eps": "-1.5:1.2:10", "beta": "-1.5:1.5:7"}, "fixed": {"sigma": 0.08},
+                                "nonlinear": {"law": law, "t_end": 600.0}}))
+        g, r = ds["growth_rate"].values, ds["response"].values
+        assert np.all(r[g > 0] != CODE["steady_sliding"])
+        assert np.all(r[g < -0.03] == CODE["steady_sliding"])
+        case_1 = ds["regime"].values == 0
+        assert case_1.any() and np.all(r[case_1] == CODE["no_steady_sliding"])
+        assert np.all(np.isnan(ds["cycle_period"].values[case_1]))
+
+
+def test_point_without_realisation_is_a_flag():
+    """kinetic_ratio = 1: Eq. 53 has no falling branch, so beta < 0 has no realisation
+    (a flag value), while beta > 0 is realised (and run)."""
+    out = evaluate_nonlinear([("beta", np.array([-0.5, 0.5]))], {"eps": 0.9, "sigma": 0.3, "mu0": 0.7},
+                             ["response"], {"kinetic_ratio": 1.0})
+    assert out["response"][0] == CODE["no_realisation"] and out["response"][1] != CODE["no_realisation"]
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--model", "2d", "--gamma", "1", "--vars", "response"], "vars"),
+    (["--vars", "cycle_periodz"], "vars"),
+])
+def test_bad_outputs_exit_2_and_write_nothing(tmp_path, args, field):
+    out = tmp_path / "a.nc"
+    res = CliRunner().invoke(app, ["sweep", "--eps", "0:1:3", "--beta=-1", *args, "-o", str(out)])
+    assert res.exit_code == 2 and not out.exists()
+    assert res.output.strip().splitlines()[-1].startswith(f"error: {field}:")
+
+
+@pytest.mark.parametrize("table, field", [({"lawz": 1}, "nonlinear"), ({"rtol": 5.0}, "rtol"),
+                                          ({"law": "coulomb"}, "law"), ({"rungs": 2.5}, "rungs"),
+                                          ({"law": "stribeck", "viscous_ratio": 0.6}, "viscous_ratio")])
+def test_bad_nonlinear_table(table, field):
+    with pytest.raises(InputError) as err:
+        _scene(**table)
+    assert err.value.field == field
