@@ -206,6 +206,20 @@ def _help(name: str, extra: str = "") -> str:
     return V.PARAMETERS[name].cli_help(extra)
 
 
+def _key_values(field_name: str, items: Optional[list[str]]) -> dict[str, Any]:
+    """``KEY=VALUE`` flags as a table (numbers as numbers), or InputError."""
+    out: dict[str, Any] = {}
+    for item in items or ():
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise InputError(field_name, f"must be KEY=VALUE, got {item!r}")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            out[key.strip()] = value.strip()
+    return out
+
+
 @app.command()
 def sweep(
     scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
@@ -250,6 +264,11 @@ def sweep(
         DEFAULT_MAX_POINTS, "--max-points", min=1,
         help="Refuse grids of more points than this (checked before anything is built).",
     ),
+    nonlinear: Optional[list[str]] = typer.Option(
+        None, "--nonlinear", metavar="KEY=VALUE",
+        help=f"An option of the nonlinear outputs' runs (repeatable; replaces the scene's [nonlinear] "
+        f"key): {', '.join(V.NONLINEAR_KEYS)}.",
+    ),
 ) -> None:
     """Sweep a scene over its grid and write a NetCDF atlas.
 
@@ -273,6 +292,7 @@ def sweep(
     if output is not None:  # checked first (with --dry-run too); never the scene file itself
         check_target(output, overwrite, inputs=(scene,))
     sc = build_scene(scene, model=model, outputs=vars_, outputs_field="vars", max_points=max_points,
+                     nonlinear=_key_values("nonlinear", nonlinear),
                      eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma)
     if dry_run:
         _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype)

@@ -69,6 +69,9 @@ DEFAULT_BLOCK_BYTES = 32 * 2**20
 #: than this a worker, so that every worker has work and the last ones are short.
 BLOCKS_PER_WORKER = 4
 MIN_DEFAULT_CHUNK_POINTS = 2**16
+#: Default block of a sweep with nonlinear outputs (one run, about 0.1-1 ms, a point):
+#: about a second of work a task, and at least BLOCKS_PER_WORKER blocks a worker.
+NONLINEAR_CHUNK_POINTS = 2**11
 DEFAULT_WORKERS = 2
 #: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB: 2**26 points keep the
 #: largest (2-DOF eigenvalues, 4 float64 roots a point) at 2 GiB.
@@ -102,7 +105,10 @@ def default_chunk_points(scene: Scene, workers: int = DEFAULT_WORKERS) -> int:
     """Points per block when none are asked for: a power of two with about
     DEFAULT_BLOCK_BYTES of outputs, between 2^16 and DEFAULT_CHUNK_POINTS; fewer where
     the grid would otherwise give less than BLOCKS_PER_WORKER blocks a worker (but
-    not below 2^16 points)."""
+    not below 2^16 points); NONLINEAR_CHUNK_POINTS or fewer for nonlinear outputs."""
+    if any(o in V.NONLINEAR_OUTPUTS for o in scene.outputs):
+        spread = -(-scene.n_points // (BLOCKS_PER_WORKER * max(1, int(workers))))
+        return int(max(1, min(NONLINEAR_CHUNK_POINTS, spread)))
     pts = DEFAULT_BLOCK_BYTES // output_bytes_per_point(scene)
     pts = 1 << max(0, int(pts).bit_length() - 1)
     pts = min(DEFAULT_CHUNK_POINTS, max(MIN_DEFAULT_CHUNK_POINTS, pts))

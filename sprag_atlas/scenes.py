@@ -428,6 +428,7 @@ def build_scene(
     title: str | None = None,
     outputs_field: str = "outputs",
     max_points: int | None = DEFAULT_MAX_POINTS,
+    nonlinear: Mapping[str, Any] | None = None,
     **params: Any,
 ) -> Scene:
     """A validated :class:`Scene` from a scene file (or table, or Scene) and overrides.
@@ -436,6 +437,7 @@ def build_scene(
     ``beta``, ``gamma``); each is a string in the axis syntax, a number (fixes the
     parameter) or a sequence of numbers (sweeps it); ``None`` means "not given".
     ``outputs_field`` names the outputs in error messages (the CLI passes ``"vars"``).
+    ``nonlinear``: keys of the ``[nonlinear]`` table replacing the scene's.
     ``max_points``: the largest grid allowed (default :data:`DEFAULT_MAX_POINTS`;
     None: no limit but numpy's). The grid's size is checked, in exact integers,
     before any axis is built.
@@ -462,7 +464,7 @@ def build_scene(
         description=parts["description"] or "",
         specs={nm: value.strip() if isinstance(value, str) else arrays[nm].tolist()
                for nm, (value, _) in axes.items()},
-        nonlinear=_nonlinear(parts.get("nonlinear"), outs),
+        nonlinear=_nonlinear({**(parts.get("nonlinear") or {}), **(nonlinear or {})}, outs),
     )
 
 

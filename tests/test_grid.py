@@ -116,3 +116,27 @@ def test_bad_nonlinear_table(table, field):
     with pytest.raises(InputError) as err:
         _scene(**table)
     assert err.value.field == field
+
+
+def test_cli_nonlinear_flags(tmp_path):
+    """--nonlinear KEY=VALUE replaces the scene's key, and the file stores the options."""
+    import xarray as xr
+
+    out = tmp_path / "a.nc"
+    res = CliRunner().invoke(app, ["sweep", "--eps", "0.9,1.0", "--beta", "0.2", "--vars", "response,coexistence",
+                                   "--nonlinear", "law=stribeck", "--nonlinear", "rungs=6", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        assert 'law = "stribeck"' in ds.attrs["scene"] and "rungs = 6" in ds.attrs["scene"]
+        assert int(ds["coexistence"].values[0]) == 1  # as at beta = 0.1 and 0.3 (test_coexistence.py)
+    bad = CliRunner().invoke(app, ["sweep", "--eps", "0.9,1", "--vars", "response", "--nonlinear", "rungs",
+                                   "-o", str(tmp_path / "b.nc")])
+    assert bad.exit_code == 2 and not (tmp_path / "b.nc").exists()
+    assert bad.output.strip().splitlines()[-1] == "error: nonlinear: must be KEY=VALUE, got 'rungs'"
+
+
+def test_nonlinear_blocks_are_small():
+    from sprag_atlas.engine import NONLINEAR_CHUNK_POINTS, default_chunk_points
+
+    scene = build_scene(model="1d", eps="-1:1.5:200", beta="-2:1:200", outputs=["response"])
+    assert default_chunk_points(scene, workers=2) == NONLINEAR_CHUNK_POINTS
