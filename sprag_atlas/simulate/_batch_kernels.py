@@ -235,6 +235,19 @@ def event_value(which, mode, sign, p, x, v):
     return p[P_V] - v + p[P_BAND]
 
 
+@njit(**_INLINE)
+def illinois(a, fa, b, fb, m, fm, side):
+    """The bracket [a, b] after the value fm at m, halving the end kept twice in a row
+    (the Illinois variant of regula falsi); ``side``: which end moved last."""
+    if (fm > 0.0) == (fa > 0.0):
+        if side == -1:
+            fb *= 0.5
+        return m, fm, b, fb, -1
+    if side == 1:
+        fa *= 0.5
+    return a, fa, m, fm, 1
+
+
 @njit(**_OPTS)
 def dense_root(which, mode, sign, p, fd, x, v, g0, g1, out):
     """The fraction theta in (0, 1) of the step where event ``which`` changes sign on the
@@ -250,16 +263,7 @@ def dense_root(which, mode, sign, p, fd, x, v, g0, g1, out):
         fm = event_value(which, mode, sign, p, out[0], out[1])
         if fm == 0.0 or b - a <= 4e-16:
             break
-        if (fm > 0.0) == (fa > 0.0):
-            a, fa = m, fm
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        else:
-            b, fb = m, fm
-            if side == 1:
-                fa *= 0.5
-            side = 1
+        a, fa, b, fb, side = illinois(a, fa, b, fb, m, fm, side)
     return m
 
 
@@ -280,16 +284,7 @@ def locate(which, mode, sign, p, x, v, h, g0, g1, guess, tol, kx, kv, out):
         fm = event_value(which, mode, sign, p, xm, vm)
         if fm == 0.0 or b - a <= tol:
             break
-        if (fm > 0.0) == (fa > 0.0):
-            a, fa = m, fm
-            if side == -1:
-                fb *= 0.5
-            side = -1
-        else:
-            b, fb = m, fm
-            if side == 1:
-                fa *= 0.5
-            side = 1
+        a, fa, b, fb, side = illinois(a, fa, b, fb, m, fm, side)
         m_new = (a * fb - b * fa) / (fb - fa)
         if abs(m_new - m) <= 0.5 * tol:
             m = m_new
@@ -318,7 +313,7 @@ def tracker_start(st, t, v, sticking):
     open_cycle(st, t, v, sticking)
 
 
-@njit(**_INLINE)
+@njit(**_OPTS)
 def open_cycle(st, t, v, sticking):
     st[S_X_MIN] = np.inf
     st[S_X_MAX] = -np.inf
@@ -330,7 +325,7 @@ def open_cycle(st, t, v, sticking):
     st[S_STICK_OPEN] = t
 
 
-@njit(**_INLINE)
+@njit(**_OPTS)
 def stick_toggle(st, t, sticking):
     """Sticking starts (True) or ends (False) at time t."""
     if st[S_STICKING] == 1.0 and not sticking:
@@ -340,7 +335,7 @@ def stick_toggle(st, t, sticking):
     st[S_STICKING] = 1.0 if sticking else 0.0
 
 
-@njit(**_INLINE)
+@njit(**_OPTS)
 def extremum_x(st, p, x):
     st[S_X_MIN] = min(st[S_X_MIN], x)
     st[S_X_MAX] = max(st[S_X_MAX], x)
@@ -348,13 +343,13 @@ def extremum_x(st, p, x):
     normal(st, p, x)
 
 
-@njit(**_INLINE)
+@njit(**_OPTS)
 def extremum_v(st, v):
     st[S_V_MIN] = min(st[S_V_MIN], v)
     st[S_V_MAX] = max(st[S_V_MAX], v)
 
 
-@njit(**_INLINE)
+@njit(**_OPTS)
 def normal(st, p, x):
     """The least N/L so far (N = L + P x, Eq. 6)."""
     st[S_MIN_NORMAL] = min(st[S_MIN_NORMAL], 1.0 + p[P_P] * x / p[P_L])

@@ -141,6 +141,11 @@ def parameter_rows(reals, t_end: float) -> np.ndarray:
     return rows
 
 
+def _column(index: int, doc: str) -> property:
+    """A result column of :class:`BatchResult` as a read-only property."""
+    return property(lambda self: self.rows[:, index], doc=doc)
+
+
 @dataclass(frozen=True)
 class BatchResult:
     """One batch: the raw result rows (SI, :data:`_batch_kernels.R_*`) and derived views."""
@@ -152,29 +157,11 @@ class BatchResult:
     def response(self) -> np.ndarray:
         return self.rows[:, K.R_FLAG].astype(np.int8)
 
-    @property
-    def period(self) -> np.ndarray:
-        """[s]"""
-        return self.rows[:, K.R_PERIOD]
-
-    @property
-    def amplitude(self) -> np.ndarray:
-        """Half the peak-to-peak x of the cycle [m]."""
-        return self.rows[:, K.R_AMPLITUDE]
-
-    @property
-    def velocity_amplitude(self) -> np.ndarray:
-        """Half the peak-to-peak x' of the cycle [m/s]."""
-        return self.rows[:, K.R_VELOCITY_AMPLITUDE]
-
-    @property
-    def stick_fraction(self) -> np.ndarray:
-        return self.rows[:, K.R_STICK_FRACTION]
-
-    @property
-    def min_normal_force_ratio(self) -> np.ndarray:
-        """The least N/L of the run (0 where contact was lost)."""
-        return self.rows[:, K.R_MIN_NORMAL]
+    period = _column(K.R_PERIOD, "The limit cycle's period [s].")
+    amplitude = _column(K.R_AMPLITUDE, "Half the peak-to-peak x of the cycle [m].")
+    velocity_amplitude = _column(K.R_VELOCITY_AMPLITUDE, "Half the peak-to-peak x' of the cycle [m/s].")
+    stick_fraction = _column(K.R_STICK_FRACTION, "Share of the cycle spent sticking.")
+    min_normal_force_ratio = _column(K.R_MIN_NORMAL, "The least N/L of the run (0 where contact was lost).")
 
     def dimensionless(self) -> dict[str, np.ndarray]:
         """The atlas's outputs: period and settle time in tau, amplitude in L/k2, velocity

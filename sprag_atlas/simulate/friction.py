@@ -40,6 +40,19 @@ from scipy.optimize import brentq
 from sprag_atlas.vocabulary import check_number
 
 
+def first_peak(slope, scale: float) -> float | None:
+    """The first w > 0 [m/s] where ``slope(w)`` turns from > 0 to <= 0 (a law's maximum),
+    or None: bracketed on a logarithmic grid from 1e-6 to 1e4 ``scale`` and refined by
+    Brent's method."""
+    grid = scale * np.logspace(-6, 4, 2001)
+    s = slope(grid)
+    change = np.nonzero((s[:-1] > 0) & (s[1:] <= 0))[0]
+    if change.size == 0:
+        return None
+    i = int(change[0])
+    return brentq(lambda x: float(slope(x)), grid[i], grid[i + 1], xtol=1e-300, rtol=8.9e-16)
+
+
 @dataclass(frozen=True)
 class FrictionLaw:
     """Parameters of Eq. 53.
@@ -115,14 +128,7 @@ class FrictionLaw:
         The derivative is alpha*mu_s > 0 at w = 0+; the first sign change of the
         slope on w > 0 is bracketed on a logarithmic grid and refined by Brent's method.
         """
-        scale = 1.0 / max(self.alpha, self.decay_rate)
-        grid = scale * np.logspace(-6, 4, 2001)
-        s = self.slope(grid)
-        change = np.nonzero((s[:-1] > 0) & (s[1:] <= 0))[0]
-        if change.size == 0:
-            return None
-        i = int(change[0])
-        return brentq(lambda x: float(self.slope(x)), grid[i], grid[i + 1], xtol=1e-300, rtol=8.9e-16)
+        return first_peak(self.slope, 1.0 / max(self.alpha, self.decay_rate))
 
     def to_attrs(self, prefix: str = "law_") -> dict[str, float]:
         """Flat dict of the parameters, for NetCDF attributes."""

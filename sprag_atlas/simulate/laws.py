@@ -34,9 +34,9 @@ import math
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
-from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.simulate.friction import first_peak
 from sprag_atlas.simulate.realise import (
     DEFAULT_ALPHA,
     DEFAULT_KINETIC_RATIO,
@@ -119,14 +119,7 @@ class StribeckLaw:
     def peak_speed(self) -> float | None:
         """The speed of the regularised law's maximum near w = 0 (the edge of its sticking
         band), or None if it rises for all w > 0."""
-        scale = 1.0 / max(self.alpha, 1.0 / self.stribeck_speed)
-        grid = scale * np.logspace(-6, 4, 2001)
-        s = self.slope(grid)
-        change = np.nonzero((s[:-1] > 0) & (s[1:] <= 0))[0]
-        if change.size == 0:
-            return None
-        i = int(change[0])
-        return brentq(lambda x: float(self.slope(x)), grid[i], grid[i + 1], xtol=1e-300, rtol=8.9e-16)
+        return first_peak(self.slope, 1.0 / max(self.alpha, 1.0 / self.stribeck_speed))
 
     def level_parameters(self) -> tuple[float, float, float, float, float, float]:
         """(mu_s, mu_k, rate 1/v_s, c, alpha, band) for the batched integrator."""
