@@ -49,6 +49,7 @@ from scipy.integrate import BDF, DOP853, LSODA, RK45, Radau, solve_ivp
 
 from sprag_atlas.costs import format_bytes
 from sprag_atlas.errors import InputError
+from sprag_atlas.vocabulary import check_number
 from sprag_atlas.simulate.realise import Realisation, linearised_eigenvalues
 
 SMOOTH_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
@@ -416,18 +417,15 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
     """Validate the run options (before anything is allocated)."""
     if method not in METHODS:
         raise InputError("method", f"must be one of {', '.join(METHODS)}; got {method!r}")
-    try:
-        rtol = float(rtol)
-    except (TypeError, ValueError):
-        raise InputError("rtol", f"must be a number, got {rtol!r}") from None
+    rtol = check_number("rtol", rtol)
     if not (1e-13 <= rtol <= 1e-1):
         raise InputError("rtol", f"must be in [1e-13, 0.1], got {rtol!r}")
-    for name, val in (("t_end", t_end), ("output_step", output_step)):
-        if not (math.isfinite(val) and val > 0):
-            raise InputError(name, f"must be a finite number > 0, got {val!r}")
+    t_end = check_number("t_end", t_end, positive=True)
+    output_step = check_number("output_step", output_step, positive=True)
     if not math.isfinite(t_end * real.time_scale):
         raise InputError("t_end", f"t_end = {t_end:g} tau is {t_end * real.time_scale:g} s: too long")
-    if not (math.isfinite(perturbation) and 0.0 < abs(perturbation) < 1.0):
+    perturbation = check_number("perturbation", perturbation)
+    if not 0.0 < abs(perturbation) < 1.0:
         raise InputError("perturbation", f"must satisfy 0 < |perturbation| < 1 (a fraction of V), got {perturbation!r}")
     if output_step > t_end:
         raise InputError("output_step", f"must not exceed t_end = {t_end:g}")
