@@ -511,3 +511,38 @@ def test_any_axis_text_parses_to_finite_values_or_one_error(text):
             assert values[0] == float(text.split(":")[0]) and lo <= values.min()
             assert values.max() <= hi
     assert scalar == (":" not in text and "," not in text)
+
+
+# ------------------------------------------------------------- one format, two kinds
+def test_a_simulation_scene_is_a_scene_of_kind_simulation(tmp_path):
+    from sprag_atlas.scenes import load_simulation_scene
+
+    root = Path(__file__).resolve().parents[1] / "sweeps"
+    # the paper's run scenes say their kind; sweep refuses them naming the command that runs them
+    with pytest.raises(InputError) as err:
+        build_scene(root / "fig15.toml")
+    assert err.value.field == "scene" and "sprag-atlas simulate" in err.value.message
+    # and simulate refuses an atlas scene that says its kind
+    atlas = tmp_path / "atlas.toml"
+    atlas.write_text('kind = "atlas"\nmodel = "1d"\n[axes]\neps = "0:1:3"\n')
+    with pytest.raises(InputError) as err:
+        load_simulation_scene(atlas)
+    assert err.value.field == "scene" and "sprag-atlas sweep" in err.value.message
+    # a key of the other kind is named as such
+    atlas.write_text('model = "1d"\n[axes]\neps = "0:1:3"\n[law]\nalpha = 3.0\n')
+    with pytest.raises(InputError) as err:
+        build_scene(atlas)
+    assert "'law' belongs in a simulation scene" in err.value.message
+    for bad, field in (('kind = "movie"\n', "kind"), ('kind = "simulation"\noutputs = ["regime"]\n', "scene")):
+        atlas.write_text(bad + '[fixed]\neps = 0.5\n')
+        with pytest.raises(InputError) as err:
+            load_simulation_scene(atlas)
+        assert err.value.field == field
+    # the shared tables are checked by the same code: the same message for the same mistake
+    for text in ('[axes]\neps = "0:1:3"\n[fixed]\nbogus = 1\n', '[axes]\neps = "0:1:3"\nfixed = 3\n'):
+        atlas.write_text(text)
+        with pytest.raises(InputError) as atlas_err:
+            build_scene(atlas)
+        with pytest.raises(InputError) as run_err:
+            load_simulation_scene(atlas)
+        assert (atlas_err.value.field, atlas_err.value.message) == (run_err.value.field, run_err.value.message)
