@@ -127,3 +127,28 @@ def test_a_non_editable_install_stays_unchanged_by_a_run(tmp_path):
     assert Path(out[0]).is_relative_to(installed), out
     assert Path(out[1]).is_relative_to(cache), out
     assert _files(installed) == before
+
+
+def test_a_cached_kernel_is_stale_once_any_kernel_source_changes(tmp_path):
+    # before: numba stamped an entry with its own function's file only, so after an
+    # edit (or an upgrade) of two_dof.py alone, kernels.py's entries -- which inline
+    # two_dof.py's functions -- still ran the old code
+    from sprag_atlas.models import _cache
+
+    pkg = tmp_path / "pkg"
+    (pkg / "models").mkdir(parents=True)
+    (pkg / "models" / "kernels.py").write_text("from numba import njit\nfrom .two_dof import f\n")
+    (pkg / "models" / "two_dof.py").write_text("import numba\n\ndef f():\n    return 1\n")
+    (pkg / "cli.py").write_text("import typer  # no kernels here\n")
+    assert [p.name for p in _cache.kernel_sources(pkg)] == ["kernels.py", "two_dof.py"]
+    before = _cache.kernel_sources_stamp(pkg)
+    (pkg / "cli.py").write_text("import typer  # edited: no kernel changes\n")
+    assert _cache.kernel_sources_stamp(pkg) == before
+    (pkg / "models" / "two_dof.py").write_text("import numba\n\ndef f():\n    return 2\n")
+    assert _cache.kernel_sources_stamp(pkg) != before
+    # and every kernel of the package is stamped with the stamp of all its kernel sources
+    from sprag_atlas.models import kernels
+
+    locator = _cache.PackageCacheLocator.from_function(kernels.grid_1d.py_func, kernels.__file__)
+    assert locator.get_source_stamp() == _cache.kernel_sources_stamp()
+    assert {p.name for p in _cache.kernel_sources()} >= {"kernels.py", "two_dof.py", "one_dof.py", "roots.py"}

@@ -16,6 +16,14 @@ hash of its path), so two installs never share entries.  Where that folder canno
 created or written, the kernels are cached in a private temporary folder of this
 process, removed at exit: the run works and compiles its kernels once, as with no cache.
 
+An entry is valid only for the sources it was compiled from: numba stamps an entry with
+its own function's file, but a kernel here inlines functions of other files
+(``kernels.py`` compiles ``two_dof.py``'s root finders into its loops), so an edit of
+``two_dof.py`` alone, or an upgrade that changes only it, would leave ``kernels.py``'s
+entries stale and running the old code.  The stamp here is a hash of every source of
+the package that defines compiled functions (:func:`kernel_sources_stamp`): any change
+to any of them recompiles every kernel.
+
 How: numba finds a cache folder by asking the locator classes in
 ``CacheImpl._locator_classes`` in turn.  We put one class first that answers only for
 functions whose source file is inside this package and declines (returns None) for
@@ -27,7 +35,9 @@ every numba cache of the process, the user's too; that is why it is not done.
 from __future__ import annotations
 
 import atexit
+import hashlib
 import os
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -65,6 +75,30 @@ def _process_private_dir() -> str:
     return _private_dir
 
 
+_stamp: str | None = None
+
+
+def kernel_sources(package_dir: Path = PACKAGE_DIR) -> list[Path]:
+    """The package's source files that may define compiled functions: those that import numba."""
+    imports_numba = re.compile(rb"^\s*(from numba\b|import numba\b)", re.MULTILINE)
+    return sorted(p for p in package_dir.rglob("*.py") if imports_numba.search(p.read_bytes()))
+
+
+def kernel_sources_stamp(package_dir: Path = PACKAGE_DIR) -> str:
+    """A hash of the names and contents of :func:`kernel_sources` (computed once a process
+    for the package; a few hundred kB read)."""
+    global _stamp
+    if package_dir == PACKAGE_DIR and _stamp is not None:
+        return _stamp
+    digest = hashlib.sha256()
+    for path in kernel_sources(package_dir):
+        digest.update(str(path.relative_to(package_dir)).encode() + b"\0" + path.read_bytes() + b"\0")
+    if package_dir != PACKAGE_DIR:
+        return digest.hexdigest()
+    _stamp = digest.hexdigest()
+    return _stamp
+
+
 def _in_package(py_file: str) -> bool:
     try:
         return Path(py_file).resolve().is_relative_to(PACKAGE_DIR)
@@ -82,6 +116,10 @@ class PackageCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheL
 
     def get_cache_path(self):
         return self._cache_path
+
+    def get_source_stamp(self):
+        """Every kernel source's contents, not only this function's file (module docstring)."""
+        return kernel_sources_stamp()
 
     @classmethod
     def from_function(cls, py_func, py_file):
