@@ -19,13 +19,13 @@ from typing import Callable, Iterable
 from .. import __version__
 from ..errors import InputError
 from ..outputs import atomic_output, check_folder, check_target, output_error
-from . import figures, nonlinear
+from . import figures, nonlinear, nonlinear_map
 from .spec import FigureSpec
 
 
 def all_figures() -> dict[str, FigureSpec]:
     """Every figure the package knows, sorted by name (fig04 ... fig17)."""
-    return dict(sorted({**figures.FIGURES, **nonlinear.FIGURES}.items()))
+    return dict(sorted({**figures.FIGURES, **nonlinear.FIGURES, **nonlinear_map.FIGURES}.items()))
 
 
 def get_figure(name: str) -> FigureSpec:

@@ -90,7 +90,7 @@ class BatchOptions:
         if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
             raise InputError("max_steps", f"must be an integer >= 1, got {self.max_steps!r}")
 
-    def vector(self, x_scale_rtol: bool = True) -> np.ndarray:
+    def vector(self) -> np.ndarray:
         """The kernels' option row (atol: rtol times the state scales, set per run)."""
         o = np.zeros(K.N_OPTIONS)
         o[K.O_RTOL] = self.rtol
