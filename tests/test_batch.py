@@ -18,6 +18,7 @@ from sprag_atlas.simulate.batch import (
     BatchOptions,
     parameter_rows,
     run_rows,
+    sampled_rows,
     simulate_batch,
     small_perturbation_starts,
 )
@@ -150,3 +151,20 @@ def test_bad_options():
         small_perturbation_starts(parameter_rows([realise(**CASE_V)], 10.0), 0.0)
     with pytest.raises(InputError, match="model"):
         parameter_rows([realise(model="2d", gamma=1.0, **CASE_V)], 10.0)
+
+
+@pytest.mark.parametrize("point", [CASE_V, CASE_II], ids=["fig15_case_V", "fig16_case_II"])
+def test_sampled_velocity_is_simulates_time_series(point):
+    """x' sampled from the dense output (and V while sticking) follows simulate's time
+    series at the same output step, to 1e-6 of V at rtol 1e-9 over 60 tau."""
+    real = realise(**point)
+    ref = simulate(real, rtol=1e-9, t_end=60.0)
+    params = parameter_rows([real], 60.0)
+    result, velocity = sampled_rows(params, small_perturbation_starts(params), BatchOptions(rtol=1e-9, t_end=60.0),
+                                    0.05)
+    assert velocity.shape == (1, ref.velocity.size) and not np.isnan(velocity).any()
+    assert np.max(np.abs(velocity[0] - ref.velocity)) < 1e-6 * real.belt_speed
+    sticking = ref.sticking & (np.abs(ref.velocity - real.belt_speed) == 0)
+    np.testing.assert_array_equal(velocity[0, sticking], real.belt_speed)
+    with pytest.raises(InputError, match="output_step"):
+        sampled_rows(params, small_perturbation_starts(params), BatchOptions(t_end=60.0), 100.0)

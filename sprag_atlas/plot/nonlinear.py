@@ -10,7 +10,11 @@ Each ``render(out, quality)`` realises its scene's atlas point, integrates it an
   at the scene's alpha;
 * fig17 -- a spectrogram against eps: one run per eps to its limit cycle, the velocity's
   power spectrum over the last part of each run as one column, with the linear frequency
-  |Im(lambda)|/(2 pi) and the limit cycle's 1/period laid over it.
+  |Im(lambda)|/(2 pi) and the limit cycle's 1/period laid over it.  The runs go through
+  the batched integrator (:func:`sprag_atlas.simulate.batch.sampled_rows`: the same
+  realisation, method, rtol and start as ``simulate``, x' sampled every output_step),
+  401 of them at the default quality (the scene's 25 eps values are what
+  ``sprag-atlas simulate sweeps/fig17.toml`` writes as time series).
 
 Qualities: ``"test"`` (short runs, few points: deterministic, well under a second each),
 ``"draft"`` (the scenes as written, a few seconds each), ``"fine"`` (tighter tolerance,
@@ -26,13 +30,15 @@ from pathlib import Path
 import matplotlib as mpl
 import numpy as np
 
+from ..simulate.batch import BatchOptions, parameter_rows, sampled_rows, small_perturbation_starts
 from ..simulate.friction import FrictionLaw
-from ..simulate.integrate import (DEFAULT_RTOL, DEFAULT_SMOOTH_METHOD, DEFAULT_T_END, EVENT_DRIVEN, IntegrationError,
-                                  SimulationResult, simulate)
+from ..simulate.integrate import (DEFAULT_OUTPUT_STEP, DEFAULT_RTOL, DEFAULT_SMOOTH_METHOD, DEFAULT_T_END,
+                                  EVENT_DRIVEN, IntegrationError, SimulationResult, simulate)
 from ..scenes import SimulationScene, load_simulation_scene, parse_axis
 from ..simulate.realise import Realisation, linear_eigenvalues_1d, realise_scene
 from . import maps
 from .figures import sweeps_dir
+from ..vocabulary import RESPONSE_FLAGS
 from .spec import FigureSpec, check_quality
 
 
@@ -262,29 +268,56 @@ def _fig17_runs(quality: str) -> Spectrogram:
         eps_values = np.linspace(eps_values[0], eps_values[-1], 5)
     elif quality == "fine":
         eps_values = np.linspace(eps_values[0], eps_values[-1], 61)
+    elif quality == "draft":
+        eps_values = np.linspace(eps_values[0], eps_values[-1], FIG17_DRAFT_RUNS)
     opts = _run_options(scene, quality)
     if quality == "test":
         opts["t_end"] = 100.0
     if quality == "fine":
         opts["t_end"] = 400.0
     t_end = float(opts.get("t_end", DEFAULT_T_END))  # the run's, also without a scene value
+    reals = [realise_scene(scene, eps=float(e)) for e in eps_values]
+    result, velocity = _batch_velocities(reals, opts, t_end)
     columns, fundamentals = [], []
     freq = None
-    for e in eps_values:
-        real = realise_scene(scene, eps=float(e))
-        res = simulate(real, **opts)
-        if res.status != "completed":
+    for i, real in enumerate(reals):
+        if result.response[i] == RESPONSE_FLAGS.index("contact_lost"):
             columns.append(None)
             fundamentals.append(np.nan)
             continue
-        f, p = velocity_spectrum(res, 0.5 * t_end * real.time_scale)
+        times = np.arange(velocity.shape[1]) * (opts["output_step"] * real.time_scale)
+        f, p = velocity_spectrum(_Series(times, velocity[i]), 0.5 * t_end * real.time_scale)
         freq = f if freq is None else freq
         columns.append(np.interp(freq, f, p))
-        fundamentals.append(1.0 / res.limit_cycle.period if res.limit_cycle is not None else np.nan)
+        fundamentals.append(1.0 / result.period[i])  # NaN without a limit cycle
     if freq is None:
         raise RuntimeError("fig17: no run of the eps set reached a limit cycle")
     power = np.vstack([c if c is not None else np.full(freq.size, np.nan) for c in columns])
     return Spectrogram(scene, eps_values, freq, power, fundamentals, opts, t_end)
+
+
+#: eps values (runs) of the default-quality Fig. 17: each a batched run (simulate.batch)
+FIG17_DRAFT_RUNS = 401
+
+
+@dataclass(frozen=True)
+class _Series:
+    """A sampled velocity, as :func:`velocity_spectrum` reads it from a result."""
+
+    time: np.ndarray
+    velocity: np.ndarray
+
+
+def _batch_velocities(reals, opts: dict, t_end: float):
+    """The runs of Fig. 17 through the batched integrator (the scene's method, rtol and
+    perturbation; x' every output_step tau): ``(BatchResult, velocity)``."""
+    opts.setdefault("output_step", DEFAULT_OUTPUT_STEP)
+    method = opts.get("method", EVENT_DRIVEN)
+    options = BatchOptions(method=method if method == EVENT_DRIVEN else "smooth",
+                           rtol=float(opts.get("rtol", DEFAULT_RTOL)), t_end=t_end)
+    params = parameter_rows(reals, t_end)
+    starts = small_perturbation_starts(params, float(opts.get("perturbation", 0.01)))
+    return sampled_rows(params, starts, options, float(opts["output_step"]))
 
 
 def _draw_fig17(runs: Spectrogram):
@@ -296,7 +329,8 @@ def _draw_fig17(runs: Spectrogram):
         ax = fig.add_subplot()
         (mesh,) = plot_spectrogram(ax, eps_values, freq[keep], power[:, keep])
         fig.colorbar(mesh, ax=ax, label="velocity power [dB, per run]")
-        ax.plot(eps_values, runs.fundamentals, "o", color="C2", ms=3, label="limit cycle 1/T")
+        ax.plot(eps_values, runs.fundamentals, "o", color="C2", ms=3 if eps_values.size < 60 else 1.2,
+                label="limit cycle 1/T")
         real0 = realise_scene(scene, eps=float(eps_values[0]))
         ax.set_ylim(0.0, fmax)
         # the Case II / V boundary: where Im(lambda) leaves 0 (sign change of the discriminant of Eq. 38)

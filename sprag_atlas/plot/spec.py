@@ -16,8 +16,9 @@ from typing import Callable
 from ..errors import InputError
 from ..vocabulary import ARRAYS, OUTPUTS
 
-#: The outputs that are one array without a root dimension, in the vocabulary's order.
-PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root)
+#: The outputs that are one array without a root dimension, in the vocabulary's order
+#: (the nonlinear outputs are drawn by fig19, not yet by ``plot --var``).
+PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root and not ARRAYS[o].nonlinear)
 #: "regime, growth_rate, frequency or normal_force_ratio" (messages and --var help)
 PLOTTABLE_TEXT = ", ".join(PLOTTABLE[:-1]) + " or " + PLOTTABLE[-1]
 

@@ -300,7 +300,8 @@ def locate(which, mode, sign, p, x, v, h, g0, g1, guess, tol, kx, kv, out):
 # st[...]: the running statistics of a run; ring[k, i]: the last completed cycles
 S_SEC_LAST, S_N_SECTIONS, S_X_MIN, S_X_MAX, S_V_MIN, S_V_MAX = 0, 1, 2, 3, 4, 5
 S_STICK, S_N_EXTREMA, S_STICK_OPEN, S_STICKING, S_N_DONE, S_MIN_NORMAL, S_STEPS = 6, 7, 8, 9, 10, 11, 12
-N_STATS = 13
+S_NEXT_SAMPLE = 13  # index of the next sample of x' to write (sampled runs)
+N_STATS = 14
 C_PERIOD, C_AMPLITUDE, C_VELOCITY_AMPLITUDE, C_STICK_FRACTION, C_START = 0, 1, 2, 3, 4
 
 
@@ -483,7 +484,8 @@ def _terminal(mode, sign, p, x, v, xn, vn, h, tol, ev, n, kx, kv, state):
 
 # run options o[...]
 O_RTOL, O_ATOL_X, O_ATOL_V, O_CYCLES, O_CYCLE_TOL, O_STOP_TOL, O_MAX_STEPS, O_STEP_OFF = 0, 1, 2, 3, 4, 5, 6, 7
-N_OPTIONS = 8
+O_SAMPLE_STEP = 8  # [s] between samples of x' (sampled runs; 0: none)
+N_OPTIONS = 9
 
 
 @njit(**_OPTS)
@@ -529,7 +531,7 @@ def _settled(p, x, v):
 
 
 @njit(**_OPTS)
-def slip(mode, sign, p, o, t, x, v, h, on_surface, st, ring, kx, kv, ev, fd, state):
+def slip(mode, sign, p, o, t, x, v, h, on_surface, st, ring, kx, kv, ev, fd, state, samples):
     """Integrate from (t, x, v) -- on the switching surface w = 0 if ``on_surface`` -- until
     t_stop, a terminal event, an early stop or the step budget: (t, x, v, h, END_*)."""
     t_stop, max_step = p[P_T_STOP], p[P_MAX_STEP]
@@ -560,12 +562,16 @@ def slip(mode, sign, p, o, t, x, v, h, on_surface, st, ring, kx, kv, ev, fd, sta
         if st[S_STEPS] > o[O_MAX_STEPS]:
             return t, x, v, h, END_BUDGET
         n = _step_events(mode, sign, p, x, v, a, xn, vn, an, h, h, ev, fd, kx, kv, state)
+        if samples.size:
+            _sample_slip(mode, sign, p, o, t, x, v, xn, vn, h, kx, kv, fd, st, samples)
         tau, why = _terminal(mode, sign, p, x, v, xn, vn, h, 1e-3 * rtol * p[P_TIME_SCALE], ev, n, kx, kv, state)
         while n > 0 and ev[0, n - 1] > tau:
             n -= 1
         stop = _after_events(p, o, st, ring, t, ev, n)
         if why >= 0:
             normal(st, p, state[0])
+            if samples.size:  # the samples past the switch belong to the next phase
+                st[S_NEXT_SAMPLE] = min(st[S_NEXT_SAMPLE], math.floor((t + tau) / o[O_SAMPLE_STEP]) + 1.0)
             return t + tau, state[0], state[1], h, why
         t, x, v, a = t + h, xn, vn, an
         kx[0] = v
@@ -579,6 +585,32 @@ def slip(mode, sign, p, o, t, x, v, h, on_surface, st, ring, kx, kv, ev, fd, sta
         h *= min(1.0, factor) if rejected else factor
         rejected = False
     return t, x, v, h, END_T_STOP
+
+
+@njit(**_OPTS)
+def _sample_slip(mode, sign, p, o, t, x, v, xn, vn, h, kx, kv, fd, st, samples):
+    """x' at the sample times in (t, t + h] of an accepted step, from the dense output."""
+    dt = o[O_SAMPLE_STEP]
+    k = int(st[S_NEXT_SAMPLE])
+    if k >= samples.size or k * dt > t + h:
+        return
+    dense_output(mode, sign, p, x, v, xn, vn, h, kx, kv, fd)
+    out = np.empty(2)
+    while k < samples.size and k * dt <= t + h:
+        dense_at(fd, x, v, min(max((k * dt - t) / h, 0.0), 1.0), out)
+        samples[k] = out[1]
+        k += 1
+    st[S_NEXT_SAMPLE] = k
+
+
+@njit(**_OPTS)
+def _sample_stick(p, o, t_end, st, samples):
+    """x' = V at the sample times up to t_end of a stick phase."""
+    k = int(st[S_NEXT_SAMPLE])
+    while k < samples.size and k * o[O_SAMPLE_STEP] <= t_end:
+        samples[k] = p[P_V]
+        k += 1
+    st[S_NEXT_SAMPLE] = k
 
 
 @njit(**_OPTS)
@@ -601,7 +633,7 @@ def stick_consistent(p, x, slack):
 
 
 @njit(**_OPTS)
-def stick(p, o, t, xs, st, ring):
+def stick(p, o, t, xs, st, ring, samples):
     """The stick phase x = xs + V (t' - t) in closed form, to the cone's edge
     K x = +-mu_s (L + P x): (t, x, sign of w after it, END_*)."""
     K, P, L, mu_s, V = p[P_K], p[P_P], p[P_L], p[P_MU_S], p[P_V]
@@ -616,6 +648,8 @@ def stick(p, o, t, xs, st, ring):
     stick_toggle(st, t, True)
     extremum_v(st, V)
     t_end = min(t + d, p[P_T_STOP])
+    if samples.size:
+        _sample_stick(p, o, t_end, st, samples)
     x0 = p[P_X0]
     if xs < x0 <= xs + V * (t_end - t):  # the Poincare section is crossed while sticking
         section(st, ring, int(o[O_CYCLES]), t + (x0 - xs) / V, V)
@@ -646,7 +680,7 @@ def _land(p, o, x):
 
 
 @njit(**_OPTS)
-def _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state):
+def _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state, samples):
     """Slip phases to w = 0, stick phases to the cone's edge, until the run ends: (t, x, END_*)."""
     t, h = 0.0, 0.1 * p[P_MAX_STEP]
     sign = 1.0 if p[P_V] - v > 0.0 else -1.0
@@ -657,13 +691,14 @@ def _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state):
             if what == END_CONTACT:
                 return t, x, END_CONTACT
             if what == 0:
-                t, x, sign, end = stick(p, o, t, x, st, ring)
+                t, x, sign, end = stick(p, o, t, x, st, ring, samples)
                 if end != END_LANDED:
                     return t, x, end
                 if st[S_STEPS] > o[O_MAX_STEPS]:
                     return t, x, END_BUDGET
             v = p[P_V]
-        t, x, v, h, end = slip(MODE_LIMIT, sign, p, o, t, x, v, h, landing, st, ring, kx, kv, ev, fd, state)
+        t, x, v, h, end = slip(MODE_LIMIT, sign, p, o, t, x, v, h, landing, st, ring, kx, kv, ev, fd, state,
+                               samples)
         if end != END_LANDED:
             return t, x, end
         if _repeats(p, o, st, ring):
@@ -674,8 +709,10 @@ def _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state):
 
 
 @njit(**_OPTS)
-def run_one(mode, p, o, x, v, out):
-    """One run from (x, v) at t = 0; its results in out[R_*] (SI units; flag F_*)."""
+def run_one(mode, p, o, x, v, out, samples):
+    """One run from (x, v) at t = 0; its results in out[R_*] (SI units; flag F_*), and
+    x' every o[O_SAMPLE_STEP] seconds from t = 0 in ``samples`` (if it is not empty;
+    samples after the run's end are left as they are)."""
     kx = np.empty(16)
     kv = np.empty(16)
     ev = np.empty((3, 8))
@@ -685,11 +722,14 @@ def run_one(mode, p, o, x, v, out):
     ring = np.full((5, MAX_CYCLES), np.nan)
     tracker_start(st, 0.0, v, mode == MODE_SMOOTH and abs(p[P_V] - v) < p[P_BAND])
     normal(st, p, x)
+    if samples.size:
+        samples[0] = v
+        st[S_NEXT_SAMPLE] = 1.0
     if mode == MODE_LIMIT:
-        t, x, end = _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state)
+        t, x, end = _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state, samples)
     else:
         t, x, v, _, end = slip(MODE_SMOOTH, 1.0, p, o, 0.0, x, v, 0.1 * p[P_MAX_STEP], False, st, ring, kx, kv,
-                               ev, fd, state)
+                               ev, fd, state, samples)
     _finish(p, o, t, end, st, ring, out)
 
 
@@ -730,13 +770,15 @@ STEP_OFF = 1e-7
 
 
 @njit(**_OPTS)
-def run_batch_scaled(mode, params, options, starts, out):
+def run_batch_scaled(mode, params, options, starts, out, samples):
     """Run i from starts[i] = (x, x') with params[i], results in out[i] (:func:`run_one`);
-    atol is rtol times |x0| and V of each run, as in :func:`.integrate.simulate`."""
+    atol is rtol times |x0| and V of each run, as in :func:`.integrate.simulate`;
+    ``samples`` (n, m): x' every options[O_SAMPLE_STEP] tau of each run, or (n, 0)."""
     o = options.copy()
     for i in range(params.shape[0]):
         p = params[i]
         o[O_ATOL_X] = o[O_RTOL] * abs(p[P_X0])
         o[O_ATOL_V] = o[O_RTOL] * p[P_V]
         o[O_STEP_OFF] = STEP_OFF * p[P_TIME_SCALE]
-        run_one(mode, p, o, starts[i, 0], starts[i, 1], out[i])
+        o[O_SAMPLE_STEP] = options[O_SAMPLE_STEP] * p[P_TIME_SCALE]
+        run_one(mode, p, o, starts[i, 0], starts[i, 1], out[i], samples[i])

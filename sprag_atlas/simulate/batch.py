@@ -37,7 +37,7 @@ fraction of the belt speed V; the SI values are kept as well.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -185,8 +185,24 @@ def run_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions) -> B
     params = np.ascontiguousarray(params, dtype=float)
     starts = np.ascontiguousarray(starts, dtype=float)
     out = np.empty((params.shape[0], K.N_RESULTS))
-    K.run_batch_scaled(_MODES[options.method], params, options.vector(), starts, out)
+    K.run_batch_scaled(_MODES[options.method], params, options.vector(), starts, out, np.empty((params.shape[0], 0)))
     return BatchResult(out, params)
+
+
+def sampled_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions, output_step: float):
+    """As :func:`run_rows`, and x' [m/s] every ``output_step`` tau from t = 0 to t_end
+    (NaN after a run's end): ``(result, velocity)`` with velocity (n, samples).  The
+    early stop is off (the samples cover the whole run)."""
+    if not (math.isfinite(output_step) and 0.0 < output_step <= options.t_end):
+        raise InputError("output_step", f"must be in (0, t_end], got {output_step!r}")
+    params = np.ascontiguousarray(params, dtype=float)
+    starts = np.ascontiguousarray(starts, dtype=float)
+    out = np.empty((params.shape[0], K.N_RESULTS))
+    velocity = np.full((params.shape[0], int(options.t_end / output_step + 1e-9) + 1), np.nan)
+    vector = replace(options, stop_tolerance=0.0).vector()
+    vector[K.O_SAMPLE_STEP] = output_step
+    K.run_batch_scaled(_MODES[options.method], params, vector, starts, out, velocity)
+    return BatchResult(out, params), velocity
 
 
 def small_perturbation_starts(params: np.ndarray, perturbation: float = 0.01) -> np.ndarray:
