@@ -160,7 +160,7 @@ def test_sampled_velocity_is_simulates_time_series(point):
     real = realise(**point)
     ref = simulate(real, rtol=1e-9, t_end=60.0)
     params = parameter_rows([real], 60.0)
-    result, velocity = sampled_rows(params, small_perturbation_starts(params), BatchOptions(rtol=1e-9, t_end=60.0),
+    _, velocity = sampled_rows(params, small_perturbation_starts(params), BatchOptions(rtol=1e-9, t_end=60.0),
                                     0.05)
     assert velocity.shape == (1, ref.velocity.size) and not np.isnan(velocity).any()
     assert np.max(np.abs(velocity[0] - ref.velocity)) < 1e-6 * real.belt_speed
