@@ -34,7 +34,8 @@ MODELS = tuple(V.MODELS)
 #: the parameters of each model besides the geometry (eps or theta)
 PARAMETERS = {m.name: m.parameters for m in V.MODELS.values()}
 OUTPUTS = tuple(V.OUTPUTS)
-OUTPUTS_BY_MODEL = {m.name: m.outputs for m in V.MODELS.values()}
+#: the outputs the kernels compute, by model (the nonlinear ones are sprag_atlas.simulate.grid's)
+OUTPUTS_BY_MODEL = {m.name: tuple(o for o in m.outputs if o not in V.NONLINEAR_OUTPUTS) for m in V.MODELS.values()}
 #: the method recorded in output files
 METHOD = {m.name: m.method for m in V.MODELS.values()}
 
