@@ -140,3 +140,24 @@ def test_nonlinear_blocks_are_small():
 
     scene = build_scene(model="1d", eps="-1:1.5:200", beta="-2:1:200", outputs=["response"])
     assert default_chunk_points(scene, workers=2) == NONLINEAR_CHUNK_POINTS
+
+
+def test_nonlinear_sweep_on_a_local_cluster(tmp_path):
+    """The [nonlinear] options reach the workers of a dask.distributed cluster (a keyword
+    of Client.submit) and give the same bits as local threads."""
+    distributed = pytest.importorskip("distributed")
+    import xarray as xr
+
+    args = ["sweep", "--eps", "0.4,0.9", "--beta=-2,0.2", "--vars", "response,cycle_period,coexistence",
+            "--nonlinear", "law=stribeck", "--nonlinear", "t_end=150", "--chunk-points", "1", "--no-progress"]
+    local, remote = tmp_path / "l.nc", tmp_path / "r.nc"
+    assert CliRunner().invoke(app, [*args, "-o", str(local)]).exit_code == 0
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        res = CliRunner().invoke(app, [*args, "--scheduler", cluster.scheduler_address, "-o", str(remote)])
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(local) as a, xr.open_dataset(remote) as b:
+        assert a.attrs["scene"] == b.attrs["scene"]
+        for name in ("response", "cycle_period", "coexistence"):
+            assert a[name].values.tobytes() == b[name].values.tobytes()
+        assert int(a["coexistence"].sel(eps=0.9, beta=0.2)) == 1
