@@ -49,10 +49,12 @@ NS_PER_POINT: dict[tuple[str, str], float] = {
     ("2d", "nfr"): 390,
     ("2d", "eigen"): 1300,
     ("2d", "all"): 4880,
-    # nonlinear runs (event-driven, t_end 300, Eq. 53 / Stribeck over eps x beta at
-    # (mu0, sigma) = (0.7, 0.3)): benchmarks/bench_batch.py, the whole sweep to NetCDF
+    # nonlinear runs (event-driven, t_end 300, rtol 1e-6): benchmarks/bench_batch.py's
+    # 200 x 200 map over eps x beta at (mu0, sigma) = (0.7, 0.3), 2 workers, 3.0 s in a
+    # quiet moment (75 us a point), doubled for a loaded machine as the rates above;
+    # coexistence runs 2 + rungs (4) = 6 runs a point
     ("1d", "nonlinear"): 150_000,
-    ("1d", "coexistence"): 1_000_000,
+    ("1d", "coexistence"): 900_000,
 }
 #: The rates above are for this many local workers (the CLI's default); fewer take
 #: up to proportionally longer (the kernels scale 1.3-2.0x from 1 worker to 2 here),
