@@ -473,6 +473,9 @@ _register_plot(app)
 from .simulate.commands import register as _register_simulate  # noqa: E402
 
 _register_simulate(app)
+from .trace.commands import register as _register_trace  # noqa: E402
+
+_register_trace(app)
 
 
 def main() -> None:

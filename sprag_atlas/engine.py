@@ -619,3 +619,24 @@ def sweep(
     run(scene, store, block=block, dtype=dt, workers=int(workers), scheduler=scheduler,
         scheduler_timeout=scheduler_timeout, progress=progress)
     return store.dataset()
+
+
+# ------------------------------------------------------------- scattered points
+def evaluate_points_task(model: str, outputs: tuple[str, ...], params: dict[str, np.ndarray]) -> dict:
+    """One task of scattered points: :func:`sprag_atlas.models.evaluate_points` (runs on a
+    worker; point-wise, so the values do not depend on how the points are split)."""
+    from .models import evaluate_points
+
+    return evaluate_points(model, outputs, **params)
+
+
+@contextmanager
+def point_executor(workers: int = DEFAULT_WORKERS, scheduler: Any = None,
+                   scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> Iterator[Any]:
+    """The executor of :func:`run` (local threads, or a dask.distributed cluster with every
+    wait bounded) for tasks of scattered points (:func:`evaluate_points_task`): ``submit``,
+    ``first_done``, ``result`` as in :func:`run`."""
+    _check_run_options(workers, None, scheduler, scheduler_timeout)
+    with connect(scheduler, scheduler_timeout) as client, \
+            _executor(client, int(workers), scheduler_timeout, 2) as ex:
+        yield ex

@@ -1,0 +1,157 @@
+"""The ``boundaries`` and ``critical`` commands: parse, call, report; no physics.
+
+``register(app)`` adds them to a Typer app (the package CLI, or a test's own app).
+Bad input raises :class:`~sprag_atlas.errors.InputError` before anything is
+evaluated or written; the package CLI turns it into one line and exit code 2.
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .. import vocabulary as V
+from ..engine import DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
+from .tracer import DEFAULT_REFINE, DEFAULT_RESOLUTION, DEFAULT_TOL
+
+_AXIS = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
+_LEVEL = ("A level set of a continuous output to trace, VAR=VALUE (growth_rate, frequency or "
+          "normal_force_ratio), e.g. growth_rate=0.05; repeatable.")
+_TOL = ("Every vertex within this of the true curve, relative to the axis' span in its own scale "
+        "(log for a log axis).")
+
+
+def _scene(scene, model, params):
+    from ..scenes import build_scene
+
+    return build_scene(scene, model=model, max_points=None, **params)
+
+
+def _history() -> str:
+    from ..store import history_line
+
+    return history_line(shlex.join(["sprag-atlas", *map(str, sys.argv[1:])]))
+
+
+def _options(workers, chunk_points, scheduler, scheduler_timeout):
+    from ..engine import _check_run_options
+    from .run import RunOptions
+
+    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
+    return RunOptions(workers, chunk_points, scheduler, scheduler_timeout)
+
+
+def boundaries(
+    scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
+    output: Path = typer.Option(..., "-o", "--output", help="File to write (.nc, or .csv with --format csv)."),
+    x: Optional[str] = typer.Option(None, "--x", help="The slice's horizontal axis (a swept axis)."),
+    y: Optional[str] = typer.Option(None, "--y", help="The slice's vertical axis (a swept axis)."),
+    level: List[str] = typer.Option([], "--level", help=_LEVEL),
+    tol: float = typer.Option(DEFAULT_TOL, "--tol", help=_TOL),
+    resolution: float = typer.Option(DEFAULT_RESOLUTION, "--resolution", help=(
+        "Smallest feature the coarse pass is guaranteed to see: every region containing a square of "
+        "this side (relative to the spans) is found.")),
+    refine: int = typer.Option(DEFAULT_REFINE, "--refine", help="Fine cells per coarse cell where "
+                               "labels change: 2^REFINE along each axis (the polylines' node spacing)."),
+    fmt: str = typer.Option("nc", "--format", help="nc (CF-1.8 line geometries) or csv (a flat table)."),
+    model: Optional[str] = typer.Option(None, help="Model: static, 1d or 2d [default: the scene's, else 1d]."),
+    eps: Optional[str] = typer.Option(None, help=V.PARAMETERS["eps"].cli_help(_AXIS)),
+    theta: Optional[str] = typer.Option(None, help=V.PARAMETERS["theta"].cli_help(_AXIS)),
+    mu0: Optional[str] = typer.Option(None, help=V.PARAMETERS["mu0"].cli_help()),
+    sigma: Optional[str] = typer.Option(None, help=V.PARAMETERS["sigma"].cli_help()),
+    beta: Optional[str] = typer.Option(None, help=V.PARAMETERS["beta"].cli_help()),
+    gamma: Optional[str] = typer.Option(None, help=V.PARAMETERS["gamma"].cli_help()),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
+    workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
+    chunk_points: Optional[int] = typer.Option(None, help="Points a task [default 65536]."),
+    scheduler: Optional[str] = typer.Option(None, help="Address of a dask.distributed scheduler."),
+    scheduler_timeout: float = typer.Option(DEFAULT_SCHEDULER_TIMEOUT, help="Seconds to wait for the scheduler."),
+) -> None:
+    """Trace every regime boundary (and each --level) of a 2-D slice of a scene, to --tol.
+
+    The scene's other swept axes become facets (one set of curves each). Writes CF-1.8
+    line geometries (one a curve, regime_below/regime_above), the codimension-2 points
+    and the cells where a curve may have been missed.
+
+    \b
+    Examples:
+      sprag-atlas boundaries sweeps/fig07.toml --x eps --y sigma -o fig07_boundaries.nc
+      sprag-atlas boundaries --model 2d --eps=-4:6:2 --sigma log:0.01:10:2 --beta 0.5 --x eps --y sigma --level growth_rate=0.05 -o b.nc
+      sprag-atlas boundaries sweeps/fig07.toml --x eps --y sigma --beta=-1 --format csv -o b.csv
+    """
+    from .run import check_boundaries, trace_scene
+    from .store import boundaries_dataset, boundary_rows, check_output, write
+
+    path = check_output(output, fmt, overwrite, inputs=(scene,))
+    options = _options(workers, chunk_points, scheduler, scheduler_timeout)
+    sc = _scene(scene, model, dict(eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma))
+    run = check_boundaries(sc, x, y, level, tol, resolution, refine)
+    t0 = time.perf_counter()
+    trace_scene(run, tol, options)
+    ds = boundaries_dataset(run, tol, _history())
+    write(ds, path, fmt, overwrite, lambda: boundary_rows(ds))
+    typer.echo(f"wrote {path}: {ds.sizes.get('curve', 0)} curves, {ds.sizes.get('codim2', 0)} codimension-2 "
+               f"points, {ds.sizes.get('flagged', 0)} flagged cells; {run.evaluations} evaluations in "
+               f"{time.perf_counter() - t0:.2f} s")
+
+
+def critical(
+    scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
+    output: Path = typer.Option(..., "-o", "--output", help="File to write (.nc, or .csv with --format csv)."),
+    along: Optional[str] = typer.Option(None, "--along", help="The axis along which the crossings are found."),
+    level: List[str] = typer.Option([], "--level", help=_LEVEL),
+    fold: str = typer.Option("auto", "--fold", help="Other axis over which the crossings' maxima and minima "
+                             "are located (auto: the first with 3 or more values; none: no extrema)."),
+    tol: float = typer.Option(DEFAULT_TOL, "--tol", help=_TOL),
+    resolution: float = typer.Option(DEFAULT_RESOLUTION, "--resolution", help=(
+        "Node spacing of the first pass along the axis (relative to its span): intervals of one "
+        "regime at least this long are found.")),
+    fmt: str = typer.Option("nc", "--format", help="nc or csv (a flat table)."),
+    model: Optional[str] = typer.Option(None, help="Model: static, 1d or 2d [default: the scene's, else 1d]."),
+    eps: Optional[str] = typer.Option(None, help=V.PARAMETERS["eps"].cli_help(_AXIS)),
+    theta: Optional[str] = typer.Option(None, help=V.PARAMETERS["theta"].cli_help(_AXIS)),
+    mu0: Optional[str] = typer.Option(None, help=V.PARAMETERS["mu0"].cli_help()),
+    sigma: Optional[str] = typer.Option(None, help=V.PARAMETERS["sigma"].cli_help()),
+    beta: Optional[str] = typer.Option(None, help=V.PARAMETERS["beta"].cli_help()),
+    gamma: Optional[str] = typer.Option(None, help=V.PARAMETERS["gamma"].cli_help()),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
+    workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
+    chunk_points: Optional[int] = typer.Option(None, help="Points a task [default 65536]."),
+    scheduler: Optional[str] = typer.Option(None, help="Address of a dask.distributed scheduler."),
+    scheduler_timeout: float = typer.Option(DEFAULT_SCHEDULER_TIMEOUT, help="Seconds to wait for the scheduler."),
+) -> None:
+    """The values of --along at which the regime changes, for every point of the other axes, to --tol.
+
+    Also the crossings of each --level, and the maxima and minima of the crossings over
+    the --fold axis (sigma_c, the top of the sprag curve).
+
+    \b
+    Examples:
+      sprag-atlas critical --model 1d --eps=-4:2:2 --sigma 0.3 --beta=-1 --along eps -o fig08_ab.nc
+      sprag-atlas critical --model 1d --eps=-4:2:61 --sigma log:0.005:3:2 --along sigma -o sigma_c.nc
+      sprag-atlas critical --model 2d --theta 103.1324 --mu0 0.01:3:2 --sigma 1 --along mu0 -o mu_star.csv --format csv
+    """
+    from .run import check_critical, critical_scene
+    from .store import check_output, critical_dataset, critical_rows, write
+
+    path = check_output(output, fmt, overwrite, inputs=(scene,))
+    options = _options(workers, chunk_points, scheduler, scheduler_timeout)
+    sc = _scene(scene, model, dict(eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma))
+    run = check_critical(sc, along, level, tol, resolution, fold)
+    t0 = time.perf_counter()
+    critical_scene(run, tol, options)
+    ds = critical_dataset(run, tol, _history())
+    write(ds, path, fmt, overwrite, lambda: critical_rows(ds))
+    typer.echo(f"wrote {path}: crossings along {run.along.name} at {max(1, int(ds['crossing_value'].size // max(1, ds.sizes.get('crossing', 1))))} "
+               f"points; {run.evaluations} evaluations in {time.perf_counter() - t0:.2f} s")
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``boundaries`` and ``critical`` to ``app``."""
+    app.command("boundaries", short_help="Trace every regime boundary of a 2-D slice to machine precision.")(boundaries)
+    app.command("critical", short_help="Critical values along one axis (and their extrema) to machine precision.")(critical)

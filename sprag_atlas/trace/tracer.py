@@ -1,0 +1,489 @@
+"""Every boundary of a 2-D slice, from exact labels, each vertex to a tolerance.
+
+The method, in unit coordinates (u, v) in [0, 1]^2 (each axis in its own scale):
+
+1. **Coarse pass.** The labels at the nodes of an n x n grid of cells (n = ceil(1 /
+   resolution)).  A region of one label that contains a square of side
+   ``resolution`` contains a node, so it is seen: that is the guarantee.
+2. **Refinement where labels change.** A cell whose corners differ is cut into k x k
+   fine cells (k = 2^refine) and every fine node evaluated; a neighbouring cell is
+   refined too as soon as a fine node on its edge differs from its corners (a curve
+   that bulges through an edge between two equal corners), until nothing changes.
+3. **Crossings.** Every fine edge whose end labels differ is bisected on the exact
+   label (:mod:`.bisect`) to ``tol``: each vertex lies within tol/2 of the true curve.
+4. **Cells to curves.** Around each fine cell the crossings pair up by the regimes
+   they separate: two of a pair are joined; four of a pair (a saddle) are joined as
+   the label at the cell's centre says; a pair left unmatched ends at a
+   **codimension-2 point** (three or more regimes meeting, or two curves crossing),
+   located by descending into the cell (the quarter that still has three labels at
+   its corners, or a saddle) down to ``tol``.
+5. **Polylines.** Joined segments are walked into ordered polylines (open ones end
+   on the slice's edge or at a codimension-2 point; closed ones are islands), each
+   oriented with the lower label on its right.
+
+Cells where a curve may have been missed or mislocated are flagged (:class:`Flag`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bisect import Crossings, bisect_segments
+from .probe import Axis, Probe, Target
+
+#: Default smallest feature the coarse pass is guaranteed to see (relative to each span).
+DEFAULT_RESOLUTION = 1.0 / 64
+#: Default fine cells per coarse cell along an axis: 2^DEFAULT_REFINE.
+DEFAULT_REFINE = 3
+DEFAULT_TOL = 1e-12
+#: Why a cell is flagged.
+FLAG_REASONS = ("junction_not_resolved", "curve_ends_inside", "sharp_turn", "level_jump")
+#: A polyline turning by more than this [rad] at a vertex may hide a finer feature.
+SHARP_TURN = 0.5 * math.pi
+#: Coarse cells at most (a 4096^2 coarse grid).
+MAX_COARSE_CELLS = 4096
+
+
+@dataclass(frozen=True)
+class Curve:
+    """One traced curve: nodes in unit coordinates, ordered, the ``below`` label on the
+    right of the direction of travel; ``closed`` if it returns to its first node."""
+
+    below: int
+    above: int
+    u: np.ndarray
+    v: np.ndarray
+    closed: bool
+
+
+@dataclass(frozen=True)
+class Point:
+    """A codimension-2 point: position, the labels around it, and its size (the side
+    of the cell it was located in)."""
+
+    u: float
+    v: float
+    labels: tuple[int, ...]
+    size: float
+
+
+@dataclass(frozen=True)
+class Flag:
+    """A cell where a curve may have been missed or mislocated: centre, side, reason."""
+
+    u: float
+    v: float
+    size: float
+    reason: str
+
+
+@dataclass
+class SliceTrace:
+    """The result of :func:`trace_slice`."""
+
+    curves: list[Curve]
+    points: list[Point]
+    flags: list[Flag]
+    evaluations: int
+    coarse_cells: int
+    fine_cells: int
+    tol: float
+
+
+@dataclass
+class _Lattice:
+    """The fine lattice: labels at nodes (I, J), I, J in 0..n k, -1 where not evaluated."""
+
+    n: int
+    k: int
+    lab: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.lab = np.full((self.n * self.k + 1,) * 2, -1, np.int8)
+
+    @property
+    def size(self) -> int:
+        return self.n * self.k
+
+
+class _Slice:
+    """A slice's evaluation in unit coordinates."""
+
+    def __init__(self, probe: Probe, target: Target, x: Axis, y: Axis) -> None:
+        self.probe, self.target, self.x, self.y = probe, target, x, y
+
+    def labels(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return self.probe.labels(self.target, {self.x.name: self.x.values(u), self.y.name: self.y.values(v)})
+
+    def values(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        res = self.probe.evaluate(self.target.outputs, {self.x.name: self.x.values(u),
+                                                        self.y.name: self.y.values(v)})
+        return np.asarray(res[self.target.variable], np.float64)
+
+
+def _eval_nodes(sl: _Slice, lat: _Lattice, mask: np.ndarray) -> None:
+    need = mask & (lat.lab < 0)
+    ii, jj = np.nonzero(need)
+    if ii.size:
+        lat.lab[ii, jj] = sl.labels(ii / lat.size, jj / lat.size)
+
+
+def _node_mask(lat: _Lattice, cells: np.ndarray) -> np.ndarray:
+    """Every fine node of the coarse ``cells`` (a boolean n x n mask)."""
+    fine = np.kron(cells, np.ones((lat.k, lat.k), bool))
+    nodes = np.zeros_like(lat.lab, dtype=bool)
+    for di in (0, 1):
+        for dj in (0, 1):
+            nodes[di:di + lat.size, dj:dj + lat.size] |= fine
+    return nodes
+
+
+def _edges_disagree(lat: _Lattice) -> np.ndarray:
+    """Coarse cells with an evaluated node on their edges unlike their corner (n x n)."""
+    n, k, lab = lat.n, lat.k, lat.lab
+    corner = lab[:-1:k, :-1:k][:n, :n]
+    r = np.arange(k + 1)
+    starts = np.arange(n) * k
+    # horiz[b, a, :] the nodes of the cell edge from (a k, b k) to ((a+1) k, b k)
+    horiz = lab[(starts[:, None] + r)[None, :, :], (np.arange(n + 1) * k)[:, None, None]]
+    vert = lab[(np.arange(n + 1) * k)[:, None, None], (starts[:, None] + r)[None, :, :]]
+    out = np.zeros((n, n), bool)
+    for edge in (horiz[:-1].transpose(1, 0, 2), horiz[1:].transpose(1, 0, 2), vert[:-1], vert[1:]):
+        out |= np.any((edge >= 0) & (edge != corner[..., None]), axis=-1)
+    return out
+
+
+def _refine(sl: _Slice, lat: _Lattice) -> np.ndarray:
+    """Steps 1-2: coarse labels, then fine nodes where they change (to closure);
+    returns the refined coarse cells."""
+    coarse = np.zeros_like(lat.lab, dtype=bool)
+    coarse[::lat.k, ::lat.k] = True
+    _eval_nodes(sl, lat, coarse)
+    c = lat.lab[::lat.k, ::lat.k]
+    corners = np.stack([c[:-1, :-1], c[1:, :-1], c[:-1, 1:], c[1:, 1:]])
+    todo = np.any(corners != corners[0], axis=0)
+    done = np.zeros_like(todo)
+    while todo.any():
+        _eval_nodes(sl, lat, _node_mask(lat, todo))
+        done |= todo
+        todo = _edges_disagree(lat) & ~done
+    return done
+
+
+def _fine_edges(lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """Step 3's segments: fine edges with two evaluated, different end labels, as
+    (I0, J0, horizontal?, start/end labels); horizontal ones first."""
+    lab = lat.lab
+    h = (lab[:-1, :] >= 0) & (lab[1:, :] >= 0) & (lab[:-1, :] != lab[1:, :])
+    v = (lab[:, :-1] >= 0) & (lab[:, 1:] >= 0) & (lab[:, :-1] != lab[:, 1:])
+    hi, hj = np.nonzero(h)
+    vi, vj = np.nonzero(v)
+    i0, j0 = np.concatenate([hi, vi]), np.concatenate([hj, vj])
+    horizontal = np.arange(i0.size) < hi.size
+    start = lab[i0, j0]
+    end = lab[i0 + horizontal, j0 + ~horizontal]
+    return i0, j0, horizontal, np.stack([start, end]), hi.size
+
+
+def _crossings(sl: _Slice, lat: _Lattice, tol: float):
+    i0, j0, horizontal, (start, end), _ = _fine_edges(lat)
+    m = float(lat.size)
+
+    def labels_at(seg: np.ndarray, t: np.ndarray) -> np.ndarray:
+        hz = horizontal[seg]
+        return sl.labels((i0[seg] + np.where(hz, t, 0.0)) / m, (j0[seg] + np.where(hz, 0.0, t)) / m)
+
+    cr = bisect_segments(labels_at, start, end, 1.0 / m, tol)
+    hz = horizontal[cr.segment]
+    u = (i0[cr.segment] + np.where(hz, cr.t, 0.0)) / m
+    v = (j0[cr.segment] + np.where(hz, 0.0, cr.t)) / m
+    return (i0, j0, horizontal), cr, u, v
+
+
+def _cell_perimeters(lat: _Lattice, edges, cr: Crossings) -> dict[tuple[int, int], list]:
+    """For every fine cell with a crossing on its edges: its crossings counter-clockwise
+    (bottom, right, top, left), each as (crossing, label behind, label ahead)."""
+    i0, j0, horizontal = edges
+    on_edge: dict[tuple[int, int, bool], list[int]] = {}
+    for c, s in enumerate(cr.segment.tolist()):
+        on_edge.setdefault((int(i0[s]), int(j0[s]), bool(horizontal[s])), []).append(c)
+    cells = set()
+    for (i, j, hz) in on_edge:
+        cells.update([(i, j), (i, j - 1)] if hz else [(i, j), (i - 1, j)])
+    m = lat.size
+    before, after = cr.before.tolist(), cr.after.tolist()
+    out = {}
+    for (i, j) in sorted(c for c in cells if 0 <= c[0] < m and 0 <= c[1] < m):
+        perim = []
+        for key, forward in (((i, j, True), True), ((i + 1, j, False), True),
+                             ((i, j + 1, True), False), ((i, j, False), False)):
+            ids = on_edge.get(key, [])
+            for c in (ids if forward else ids[::-1]):
+                perim.append((c, before[c], after[c]) if forward else (c, after[c], before[c]))
+        if perim:
+            out[(i, j)] = perim
+    return out
+
+
+def _pairs(perim: list) -> dict[tuple[int, int], list[int]]:
+    groups: dict[tuple[int, int], list[int]] = {}
+    for pos, (_, a, b) in enumerate(perim):
+        groups.setdefault((min(a, b), max(a, b)), []).append(pos)
+    return groups
+
+
+def _classify(perims: dict) -> tuple[list, list, list]:
+    """Step 4's first half: (segments joined, saddle cells, junction cells)."""
+    joined, saddles, junctions = [], [], []
+    for cell, perim in perims.items():
+        groups = _pairs(perim)
+        counts = sorted(len(g) for g in groups.values())
+        if all(c == 2 for c in counts):
+            joined += [(perim[g[0]][0], perim[g[1]][0]) for g in groups.values()]
+        elif counts.count(4) == 1 and all(c in (2, 4) for c in counts):
+            saddles.append(cell)
+            joined += [(perim[g[0]][0], perim[g[1]][0]) for g in groups.values() if len(g) == 2]
+        else:
+            junctions.append(cell)
+    return joined, saddles, junctions
+
+
+def _join_saddles(sl: _Slice, lat: _Lattice, perims: dict, saddles: list, junctions: list) -> list:
+    """Saddle cells joined as the label at their centre says (a third label there: a
+    junction cell instead)."""
+    if not saddles:
+        return []
+    ij = np.array(saddles, dtype=np.float64)
+    centre = sl.labels((ij[:, 0] + 0.5) / lat.size, (ij[:, 1] + 0.5) / lat.size)
+    joined = []
+    for cell, mid in zip(saddles, centre.tolist()):
+        perim = perims[cell]
+        g = next(g for g in _pairs(perim).values() if len(g) == 4)
+        c = [perim[p] for p in g]
+        if mid == c[0][2]:  # the regions after c0 and after c2 meet through the centre
+            joined += [(c[1][0], c[2][0]), (c[3][0], c[0][0])]
+        elif mid == c[0][1]:
+            joined += [(c[0][0], c[1][0]), (c[2][0], c[3][0])]
+        else:
+            junctions.append(cell)
+    return joined
+
+
+def _distinct(labels: np.ndarray) -> np.ndarray:
+    """How many distinct values each row of ``labels`` has."""
+    s = np.sort(labels, axis=1)
+    return 1 + np.count_nonzero(s[:, 1:] != s[:, :-1], axis=1)
+
+
+def _meets(c: np.ndarray) -> np.ndarray:
+    """Whether a cell with corners c (rows: c00, c10, c01, c11) may hold a point where
+    regimes meet: three or more labels, or a saddle."""
+    saddle = (c[:, 0] == c[:, 3]) & (c[:, 1] == c[:, 2]) & (c[:, 0] != c[:, 1])
+    return (_distinct(c) >= 3) | saddle
+
+
+_CHILD = ((0, 0), (1, 0), (0, 1), (1, 1))
+
+
+def _descend(sl: _Slice, lat: _Lattice, cells: list, tol: float) -> list[tuple[float, float, float, bool]]:
+    """Codimension-2 points in ``cells`` (fine cells): halve into the quarters that
+    still may hold a meeting point, down to tol.  (u, v, size, resolved) per cell."""
+    m = lat.size
+    ij = np.array(cells, dtype=np.int64).reshape(-1, 2)
+    ids = np.arange(len(cells))
+    x0, y0 = ij[:, 0] / m, ij[:, 1] / m
+    corners = np.stack([lat.lab[ij[:, 0] + di, ij[:, 1] + dj] for di, dj in _CHILD], axis=1)
+    size = 1.0 / m
+    last = {int(k): (float(a + size / 2), float(b + size / 2), size) for k, a, b in zip(ids, x0, y0)}
+    resolved = np.zeros(len(cells), bool)
+    while ids.size and size > math.sqrt(2.0) * tol:
+        h = size / 2
+        # the 3 x 3 nodes of each cell: corners known, five new
+        g = np.empty((ids.size, 3, 3), np.int8)
+        g[:, 0, 0], g[:, 2, 0], g[:, 0, 2], g[:, 2, 2] = corners.T
+        pos = [(1, 1), (1, 0), (1, 2), (0, 1), (2, 1)]
+        u = np.concatenate([x0 + a * h for a, _ in pos])
+        v = np.concatenate([y0 + b * h for _, b in pos])
+        new = sl.labels(u, v).reshape(len(pos), ids.size)
+        for (a, b), lab in zip(pos, new):
+            g[:, a, b] = lab
+        kids = [(ids, x0 + a * h, y0 + b * h, np.stack([g[:, a + da, b + db] for da, db in _CHILD], axis=1))
+                for a, b in _CHILD]
+        ids, x0, y0, corners = (np.concatenate(p) for p in zip(*kids))
+        keep = _meets(corners)
+        ids, x0, y0, corners = ids[keep], x0[keep], y0[keep], corners[keep]
+        order = np.lexsort((np.arange(ids.size), ids))
+        ids, x0, y0, corners = ids[order], x0[order], y0[order], corners[order]
+        first = np.r_[True, ids[1:] != ids[:-1]]
+        rank = np.arange(ids.size) - np.maximum.accumulate(np.where(first, np.arange(ids.size), 0))
+        cap = rank < 4  # at most four quarters a point (it sits on their common corner)
+        ids, x0, y0, corners = ids[cap], x0[cap], y0[cap], corners[cap]
+        size = h
+        for k in np.unique(ids).tolist():
+            sel = ids == k
+            last[k] = (float(np.mean(x0[sel]) + h / 2), float(np.mean(y0[sel]) + h / 2), h)
+    resolved[np.unique(ids)] = True
+    return [(*last[k], bool(resolved[k])) for k in range(len(cells))]
+
+
+def _walk(n_vertices: int, segments: list[tuple[int, int]]) -> list[tuple[list[int], bool]]:
+    """Step 5: the segments as ordered vertex chains, (vertices, closed); open chains
+    run between vertices of degree other than 2, the rest are cycles."""
+    incident: list[list[int]] = [[] for _ in range(n_vertices)]
+    for s, (a, b) in enumerate(segments):
+        incident[a].append(s)
+        incident[b].append(s)
+    used = [False] * len(segments)
+
+    def run(start: int, s: int) -> list[int]:
+        chain, at = [start], start
+        while True:
+            used[s] = True
+            a, b = segments[s]
+            at = b if a == at else a
+            chain.append(at)
+            nxt = [t for t in incident[at] if not used[t]] if len(incident[at]) == 2 else []
+            if not nxt or at == start:
+                return chain
+            s = nxt[0]
+
+    chains = []
+    for vtx in range(n_vertices):
+        if len(incident[vtx]) != 2:
+            chains += [(run(vtx, s), False) for s in incident[vtx] if not used[s]]
+    for s in range(len(segments)):
+        if not used[s]:
+            chain = run(segments[s][0], s)
+            chains.append((chain, chain[0] == chain[-1]))
+    return chains
+
+
+def _oriented(chain: list[int], n_cross: int, u: np.ndarray, v: np.ndarray, cr: Crossings,
+              horizontal: np.ndarray) -> list[int]:
+    """``chain`` in the direction that has the lower of its two labels on the right."""
+    k = next(i for i, c in enumerate(chain) if c < n_cross)
+    c = chain[k]
+    j = chain[k + 1] if k + 1 < len(chain) else chain[k - 1]
+    sign = 1.0 if k + 1 < len(chain) else -1.0
+    du, dv = sign * (u[j] - u[c]), sign * (v[j] - v[c])
+    hz = bool(horizontal[cr.segment[c]])
+    eu, ev = (1.0, 0.0) if hz else (0.0, 1.0)  # the edge runs from label `before` to `after`
+    behind_on_right = -(eu * dv - ev * du) > 0  # the side -e lies to the right of (du, dv)
+    low_behind = cr.before[c] < cr.after[c]
+    return chain if behind_on_right == low_behind else chain[::-1]
+
+
+def _turns(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Indices of interior nodes where a polyline turns by more than SHARP_TURN."""
+    du, dv = np.diff(u), np.diff(v)
+    if du.size < 2:
+        return np.empty(0, np.int64)
+    a = np.arctan2(dv, du)
+    turn = np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi)
+    return np.flatnonzero(turn > SHARP_TURN) + 1
+
+
+def check_trace_options(resolution: float, refine: int, tol: float, x: Axis, y: Axis) -> int:
+    """Coarse cells per axis for ``resolution``, or InputError for a bad option."""
+    from ..errors import InputError
+
+    if not (isinstance(resolution, (int, float)) and 1.0 / MAX_COARSE_CELLS <= resolution <= 0.5):
+        raise InputError("resolution", f"must be in [1/{MAX_COARSE_CELLS}, 0.5] of the span, got {resolution!r}")
+    if not (isinstance(refine, int) and 0 <= refine <= 6):
+        raise InputError("refine", f"must be an integer in 0..6, got {refine!r}")
+    check_tol(tol, (x, y))
+    return int(math.ceil(1.0 / resolution - 1e-9))
+
+
+def check_tol(tol: float, axes) -> float:
+    """``tol`` if float64 can honour it on every axis, else InputError("tol", ...)."""
+    from ..errors import InputError
+
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not math.isfinite(tol) or tol <= 0:
+        raise InputError("tol", f"must be a number > 0, got {tol!r}")
+    for ax in axes:
+        least = ax.smallest_tol()
+        if tol < least:
+            raise InputError("tol", f"{tol:g} is below what float64 resolves on the {ax.name} axis "
+                             f"({ax.lo:g} .. {ax.hi:g}{', log' if ax.log else ''}): use {least:.2g} or more")
+    if tol > 0.01:
+        raise InputError("tol", f"must be at most 0.01 of the span, got {tol:g}")
+    return float(tol)
+
+
+def _junction_segments(perims: dict, cells: list, n_cross: int) -> list[tuple[int, int]]:
+    return [(c, n_cross + j) for j, cell in enumerate(cells) for c, _, _ in perims[cell]]
+
+
+def _points(perims: dict, cells: list, found: list, cr: Crossings, target: Target) -> list[Point]:
+    out = []
+    for cell, (u, v, size, _) in zip(cells, found):
+        labels = sorted({lab for c, _, _ in perims[cell] for lab in (int(cr.before[c]), int(cr.after[c]))})
+        out.append(Point(u, v, tuple(labels), size))
+    return out
+
+
+def _curves(chains, n_cross: int, u, v, cr: Crossings, horizontal, target: Target, flags: list,
+            size: float) -> list[Curve]:
+    out = []
+    for chain, closed in chains:
+        if not any(c < n_cross for c in chain):
+            continue
+        chain = _oriented(chain, n_cross, u, v, cr, horizontal)
+        c = next(c for c in chain if c < n_cross)
+        a, b = sorted((int(cr.before[c]), int(cr.after[c])))
+        if not bool(target.separates(a, b)):
+            continue
+        cu, cv = u[chain], v[chain]
+        out.append(Curve(a, b, cu, cv, closed))
+        for end in ([] if closed else [chain[0], chain[-1]]):
+            edge = min(u[end], v[end], 1.0 - u[end], 1.0 - v[end]) <= 1e-15
+            if end < n_cross and not edge:
+                flags.append(Flag(float(u[end]), float(v[end]), size, "curve_ends_inside"))
+        flags.extend(Flag(float(cu[i]), float(cv[i]), size, "sharp_turn") for i in _turns(cu, cv))
+    return out
+
+
+def _level_jumps(sl: _Slice, cr: Crossings, u, v, tol: float, flags: list, size: float) -> np.ndarray:
+    """For a level: the crossings where the value jumps instead of passing the level
+    (a switch of the leading eigenvalue); flagged, and True where the crossing is kept."""
+    target = sl.target
+    keep = np.ones(len(cr), bool)
+    if not target.is_level or not len(cr):
+        return keep
+    f = sl.values(u, v)
+    scale = max(1.0, abs(target.value))
+    with np.errstate(invalid="ignore"):
+        jump = np.abs(f - target.value) > 1e-6 * scale
+    jump &= np.asarray(target.separates(cr.before, cr.after))
+    flags.extend(Flag(float(a), float(b), size, "level_jump") for a, b in zip(u[jump], v[jump]))
+    return keep
+
+
+def trace_slice(probe: Probe, target: Target, x: Axis, y: Axis, *, tol: float = DEFAULT_TOL,
+                resolution: float = DEFAULT_RESOLUTION, refine: int = DEFAULT_REFINE) -> SliceTrace:
+    """Every curve of ``target`` over the slice ``x`` x ``y`` (the probe's fixed values
+    held), each vertex within tol/2 of the true curve (unit coordinates)."""
+    n = check_trace_options(resolution, refine, tol, x, y)
+    sl, lat = _Slice(probe, target, x, y), _Lattice(n, 2 ** refine)
+    refined = _refine(sl, lat)
+    edges, cr, u, v = _crossings(sl, lat, tol)
+    flags: list[Flag] = []
+    fine = 1.0 / lat.size
+    _level_jumps(sl, cr, u, v, tol, flags, fine)
+    perims = _cell_perimeters(lat, edges, cr)
+    joined, saddles, junctions = _classify(perims)
+    joined += _join_saddles(sl, lat, perims, saddles, junctions)
+    found = _descend(sl, lat, junctions, tol)
+    flags += [Flag(a, b, s, "junction_not_resolved") for a, b, s, ok in found if not ok]
+    n_cross = len(cr)
+    segments = joined + _junction_segments(perims, junctions, n_cross)
+    pu = np.concatenate([u, [f[0] for f in found]])
+    pv = np.concatenate([v, [f[1] for f in found]])
+    chains = _walk(n_cross + len(junctions), segments)
+    curves = _curves(chains, n_cross, pu, pv, cr, edges[2], target, flags, fine)
+    points = [] if target.is_level else _points(perims, junctions, found, cr, target)
+    return SliceTrace(curves, points, flags, probe.count, n * n, int(refined.sum()) * lat.k ** 2, tol)
