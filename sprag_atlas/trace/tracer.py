@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bisect import Crossings, bisect_segments
-from .probe import Axis, Probe, Target
+from .probe import NO_VALUE, Axis, Probe, Target
 
 #: Default smallest feature the coarse pass is guaranteed to see (relative to each span).
 DEFAULT_RESOLUTION = 1.0 / 64
@@ -191,6 +191,10 @@ def _fine_edges(lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
 def _crossings(sl: _Slice, lat: _Lattice, tol: float):
     i0, j0, horizontal, (start, end), _ = _fine_edges(lat)
     m = float(lat.size)
+    if sl.target.is_level:
+        # a level is not traced into the points without a value (no steady sliding), where
+        # the models' exact arbitration is at its costliest: it ends within a fine cell of them
+        end = np.where((start == NO_VALUE) | (end == NO_VALUE), start, end)
 
     def labels_at(seg: np.ndarray, t: np.ndarray) -> np.ndarray:
         hz = horizontal[seg]
@@ -477,6 +481,10 @@ def trace_slice(probe: Probe, target: Target, x: Axis, y: Axis, *, tol: float = 
     perims = _cell_perimeters(lat, edges, cr)
     joined, saddles, junctions = _classify(perims)
     joined += _join_saddles(sl, lat, perims, saddles, junctions)
+    if target.is_level:  # a level curve ends where it meets no value: no point to locate
+        joined += [(perims[c][g[0]][0], perims[c][g[1]][0]) for c in junctions
+                   for g in _pairs(perims[c]).values() if len(g) == 2]
+        junctions = []
     found = _descend(sl, lat, junctions, tol)
     flags += [Flag(a, b, s, "junction_not_resolved") for a, b, s, ok in found if not ok]
     n_cross = len(cr)

@@ -1,0 +1,232 @@
+"""The tracer (sprag_atlas.trace): every boundary of a slice to 1e-12 against the closed
+forms of models/boundaries.py, the topology on synthetic label maps (islands, junctions,
+crossings, tangency, curves through the edge), and the invariance of the results under
+worker counts, task sizes and the distributed scheduler."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sprag_atlas.models import boundaries as B
+from sprag_atlas.scenes import build_scene
+from sprag_atlas.trace.bisect import bisect_segments
+from sprag_atlas.trace.probe import Axis, Probe, Target
+from sprag_atlas.trace.run import RunOptions, check_boundaries, trace_scene
+from sprag_atlas.trace.store import boundaries_dataset
+from sprag_atlas.trace.tracer import trace_slice
+
+#: The acceptance bound of issue 13: every vertex within 1e-12 of the true curve,
+#: relative to the spans (the tracer places them within tol/2 = 5e-13).
+BOUND = 1e-12
+
+
+def curve_distance(curve, x: Axis, y: Axis, sigma_of_eps) -> np.ndarray:
+    """Distance (unit coordinates) of a curve's nodes from the explicit closed-form curve
+    v = unit(sigma_of_eps(eps)): |F| / |grad F| of F = unit(sigma(eps(u))) - v, to first
+    order (exact to O(distance^2), here 1e-24)."""
+    h = 1e-6
+    f = y.unit(sigma_of_eps(x.values(curve.u))) - curve.v
+    dfu = (y.unit(sigma_of_eps(x.values(curve.u + h))) - y.unit(sigma_of_eps(x.values(curve.u - h)))) / (2 * h)
+    return np.abs(f) / np.hypot(dfu, 1.0)
+
+
+def nearest(values: np.ndarray, roots: np.ndarray) -> np.ndarray:
+    roots = np.where(np.isnan(roots), np.inf, roots)
+    return np.min(np.abs(roots - values[:, None]), axis=1)
+
+
+def only(curves, below, above):
+    found = [c for c in curves if (c.below, c.above) == (below, above)]
+    assert found, f"no {below}|{above} curve among {[(c.below, c.above) for c in curves]}"
+    return found
+
+
+EPS = Axis("eps", -4.0, 2.0)
+SIGMA = Axis("sigma", 0.005, 3.0, log=True)
+
+
+@pytest.mark.parametrize("mu0, beta", [(0.7, -1.0), (0.7, 0.4), (1.5, -0.5), (0.3, -2.0)])
+def test_one_dof_sprag_curve_eq16_to_1e12(mu0, beta):
+    tr = trace_slice(Probe("1d", {"mu0": mu0, "beta": beta}), Target(), EPS, SIGMA)
+    for c in only(tr.curves, 0, 2 if beta > 0 else 1):
+        d = curve_distance(c, EPS, SIGMA, lambda e: B.sprag_sigma_1dof(np.minimum(e, -1e-300), mu0))
+        assert d.max() <= BOUND, d.max()
+    assert not tr.flags
+
+
+@pytest.mark.parametrize("beta", [-0.5, -1.0, -2.0])
+def test_one_dof_real_complex_curve_to_1e12(beta):
+    tr = trace_slice(Probe("1d", {"mu0": 0.7, "beta": beta}), Target(), EPS, SIGMA)
+    (c,) = only(tr.curves, 1, 4)  # source | spiral_out: Im lambda = 0
+    e, s = EPS.values(c.u), SIGMA.values(c.v)
+    along_sigma = nearest(c.v, SIGMA.unit(B.real_complex_sigma_1dof(e, beta, 0.7)))
+    along_eps = np.array([np.min(np.abs(EPS.unit(B.transition_eps_1dof(si, beta, 0.7)) - ui), initial=np.inf)
+                          for si, ui in zip(s, c.u)])
+    assert np.fmin(along_sigma, along_eps).max() <= BOUND
+
+
+@pytest.mark.parametrize("gamma", [0.4, 1.0, 3.0])
+def test_two_dof_sprag_eq35_and_disc_zero_to_1e12(gamma):
+    x, y = Axis("eps", -4.0, 6.0), Axis("sigma", 0.01, 10.0, log=True)
+    tr = trace_slice(Probe("2d", {"mu0": 0.7, "beta": 0.0, "gamma": gamma}), Target(), x, y)
+    for c in only(tr.curves, 0, 5):
+        d = curve_distance(c, x, y, lambda e: B.sprag_sigma_2dof(np.minimum(e, -1e-300), 0.7, gamma))
+        assert d.max() <= BOUND
+    for c in only(tr.curves, 4, 5):  # mode coupling: Disc = 0
+        e, s = x.values(c.u), y.values(c.v)
+        roots = np.stack(B.mode_coupling_sigma_2dof(e, 0.7, gamma), axis=1)
+        along_sigma = nearest(c.v, y.unit(np.where(roots > 0, roots, np.nan)))
+        along_eps = nearest(c.u, x.unit(np.stack(B.mode_coupling_eps_2dof(s, 0.7, gamma), axis=1)))
+        assert np.fmin(along_sigma, along_eps).max() <= BOUND
+
+
+def test_static_sprag_angle_eq2_to_1e12():
+    x, y = Axis("theta", 1.0, 179.0), Axis("mu0", 0.05, 5.0, log=True)
+    tr = trace_slice(Probe("static", {}), Target(), x, y)
+    # mu tan(theta) = 1 (theta_s, Eq. 2) and theta = 90 degrees bound the no-steady-sliding region
+    for c in tr.curves:
+        t, m = x.values(c.u), y.values(c.v)
+        to_sprag = np.abs(x.unit(B.static_sprag_theta(m)) - c.u)
+        to_vertical = np.abs(x.unit(np.full_like(t, 90.0)) - c.u)
+        assert np.fmin(to_sprag, to_vertical).max() <= BOUND
+    assert len(tr.curves) >= 1
+
+
+@settings(max_examples=12, deadline=None)
+@given(mu0=st.floats(0.2, 3.0), beta=st.sampled_from([-1.5, -0.3, 0.2]),
+       lo=st.floats(-6.0, -2.5), hi=st.floats(-0.5, 3.0))
+def test_sprag_curve_on_random_slices(mu0, beta, lo, hi):
+    x, y = Axis("eps", lo, hi), Axis("sigma", 0.002, 2.0, log=True)
+    tr = trace_slice(Probe("1d", {"mu0": mu0, "beta": beta}), Target(), x, y, resolution=1 / 32, refine=2)
+    sprag = [c for c in tr.curves if c.below == 0]
+    assert sprag
+    for c in sprag:
+        d = curve_distance(c, x, y, lambda e: B.sprag_sigma_1dof(np.minimum(e, -1e-300), mu0))
+        assert d.max() <= BOUND
+
+
+# ------------------------------------------------------------ synthetic label maps
+class Shapes:
+    """A stand-in for a Probe: labels from a function of the unit coordinates."""
+
+    def __init__(self, fn):
+        self.fn, self.count = fn, 0
+
+    def labels(self, target, params):
+        u, v = np.asarray(params["x"], float), np.asarray(params["y"], float)
+        self.count += u.size
+        return np.asarray(self.fn(u, v), np.int8)
+
+
+UX, UY = Axis("x", 0.0, 1.0), Axis("y", 0.0, 1.0)
+
+
+def test_a_small_island_is_found_and_closed():
+    c0, r = (0.41, 0.37), 0.03  # its diameter holds a square of side 1/32: guaranteed seen
+    tr = trace_slice(Shapes(lambda u, v: np.hypot(u - c0[0], v - c0[1]) < r), Target(), UX, UY,
+                     resolution=1 / 32)
+    (c,) = tr.curves
+    assert c.closed and (c.below, c.above) == (0, 1)
+    assert np.abs(np.hypot(c.u - c0[0], c.v - c0[1]) - r).max() <= BOUND
+    # the lower label (outside) on the right: counter-clockwise around the island
+    area = 0.5 * np.sum(c.u[:-1] * c.v[1:] - c.u[1:] * c.v[:-1])
+    assert area > 0 and abs(area - math.pi * r * r) < 1e-3 * r
+
+
+def test_three_regimes_meet_at_one_point_located_to_tol():
+    p = (0.3, 0.6123)
+
+    def sectors(u, v):
+        a = np.degrees(np.arctan2(v - p[1], u - p[0])) % 360
+        return np.where(a < 100, 0, np.where(a < 230, 1, 2))
+
+    tr = trace_slice(Shapes(sectors), Target(), UX, UY)
+    (pt,) = tr.points
+    assert pt.labels == (0, 1, 2) and math.hypot(pt.u - p[0], pt.v - p[1]) <= BOUND
+    assert sorted((c.below, c.above) for c in tr.curves) == [(0, 1), (0, 2), (1, 2)]
+    for c in tr.curves:  # each runs from the slice's edge to the point
+        ends = [(c.u[0], c.v[0]), (c.u[-1], c.v[-1])]
+        assert any(math.hypot(a - p[0], b - p[1]) <= BOUND for a, b in ends)
+        assert any(min(a, b, 1 - a, 1 - b) == 0.0 for a, b in ends)
+
+
+def test_two_crossing_curves_give_a_four_regime_point():
+    def quadrants(u, v):
+        return 2 * (v > 0.45 + 0.3 * (u - 0.55)) + (v > 0.45 - 2.0 * (u - 0.55))
+
+    tr = trace_slice(Shapes(quadrants), Target(), UX, UY)
+    (pt,) = tr.points
+    assert pt.labels == (0, 1, 2, 3) and math.hypot(pt.u - 0.55, pt.v - 0.45) <= BOUND
+    assert len(tr.curves) == 4
+
+
+def test_a_curve_tangent_to_a_grid_line():
+    r = 0.1  # the circle touches the grid line v = 0.5 (a node line of every lattice)
+    tr = trace_slice(Shapes(lambda u, v: np.hypot(u - 0.5123, v - 0.5 - r) <= r), Target(), UX, UY)
+    (c,) = tr.curves
+    assert c.closed and np.abs(np.hypot(c.u - 0.5123, c.v - 0.5 - r) - r).max() <= BOUND
+    assert c.v.min() >= 0.5 - BOUND
+
+
+def test_a_curve_through_the_edges_and_one_edge_crossed_twice():
+    # a band between two parabolas, thinner than a fine cell near its ends: one edge of
+    # the lattice sees a third label between two others (0 -> 2 -> 1 along v)
+    def band(u, v):
+        return np.where(v < 0.3 + 0.2 * u * u, 0, np.where(v < 0.3 + 0.2 * u * u + 1e-3, 2, 1))
+
+    tr = trace_slice(Shapes(band), Target(), UX, UY, resolution=1 / 16, refine=1)
+    pairs = sorted((c.below, c.above) for c in tr.curves)
+    assert pairs == [(0, 2), (1, 2)]
+    for c in tr.curves:
+        assert not c.closed and c.u[0] in (0.0, 1.0) and c.u[-1] in (0.0, 1.0)
+        off = 1e-3 if c.below == 1 else 0.0
+        assert np.abs(c.v - (0.3 + 0.2 * c.u ** 2 + off)).max() <= 2 * BOUND
+
+
+def test_bisection_places_each_crossing_within_half_the_tolerance():
+    edges = np.array([0.123456789012345, 0.5, 0.987654321])
+
+    def labels_at(seg, t):
+        return np.where(t < edges[seg], 0, 1 + (seg == 2) * (t > 0.99)).astype(np.int8)
+
+    cr = bisect_segments(labels_at, np.zeros(3, np.int8), np.array([1, 1, 2], np.int8), 1.0, 1e-12)
+    assert cr.segment.tolist() == [0, 1, 2, 2]
+    assert np.abs(cr.t - np.r_[edges, 0.99]).max() <= 0.5e-12
+    assert cr.before.tolist() == [0, 0, 0, 1] and cr.after.tolist() == [1, 1, 1, 2]
+
+
+# -------------------------------------------------------------------- invariance
+def _traced(options, **scene):
+    sc = build_scene(model="2d", eps="-4:6:2", sigma="log:0.01:10:2", beta="-0.5,0.5", gamma=1.0,
+                     max_points=None, **scene)
+    run = check_boundaries(sc, "eps", "sigma", ["growth_rate=0.05"], 1e-12, 1 / 16, 2)
+    return boundaries_dataset(trace_scene(run, 1e-12, options), 1e-12, "test")
+
+
+def _same(a, b):
+    assert set(a.variables) == set(b.variables)
+    for name in a.variables:
+        x, y = a[name].values, b[name].values
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        assert (x.tolist() == y.tolist()) if x.dtype == object else x.tobytes() == y.tobytes(), name
+
+
+def test_bit_identical_over_workers_and_task_sizes():
+    one = _traced(RunOptions(workers=1))
+    _same(one, _traced(RunOptions(workers=2, chunk_points=97)))
+    _same(one, _traced(RunOptions(workers=3, chunk_points=5000)))
+    assert one.sizes["curve"] >= 4
+
+
+def test_bit_identical_on_the_distributed_scheduler():
+    distributed = pytest.importorskip("distributed")
+    reference = _traced(RunOptions(workers=2))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        remote = _traced(RunOptions(scheduler=cluster.scheduler_address, chunk_points=4096))
+    _same(reference, remote)
