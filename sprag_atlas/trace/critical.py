@@ -26,9 +26,9 @@ from .bisect import bisect_segments
 from .probe import Axis, Probe, Target
 
 #: The level line's offsets below the fold's extreme value (unit coordinates): the
-#: crossings are then about sqrt(delta) ~ 3e-4 apart, far above the tolerance, and the
-#: midpoints' quadratic term (delta^2 = 1e-14) below it.
-FOLD_DELTA = 1e-7
+#: crossings are then about sqrt(delta) ~ 1e-4 apart, far above the tolerance, and the
+#: midpoints' quadratic term (delta^2 = 1e-16) below it.
+FOLD_DELTA = 1e-8
 GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
@@ -148,19 +148,29 @@ def _level_midpoint(probe, target, along: Axis, fold: Axis, point: dict, w0: flo
 
 def refine_fold(probe, target, along: Axis, fold: Axis, point: dict, pair, q: int, kind: int,
                 bracket: tuple[float, float], tol: float, cells: int) -> Fold:
-    """A fold of the branch ``pair``, ``q`` inside ``bracket`` (fold-axis unit coordinates)."""
-    fine = tol / 4
+    """A fold of the branch ``pair``, ``q`` inside ``bracket`` (fold-axis unit coordinates).
+
+    The golden section's extreme value is off by up to curvature x sqrt(tol)^2 (its place
+    is only that close), which shifts both level lines alike and so the Richardson
+    place by as much: a second round, from the extreme value at the first round's
+    place, removes it.  The crossings inside are located to tol/16."""
+    fine = tol / 16
     g = _Branch(probe, target, along, fold, point, pair, q, fine, cells)
     w, y = _golden(g, bracket[0], bracket[1], kind, max(math.sqrt(tol), 8 * tol))
     half = 0.5 * (bracket[1] - bracket[0])
-    m1, m2 = (_level_midpoint(probe, target, along, fold, point, w, half, y - kind * d, fine)
-              for d in (FOLD_DELTA, 2 * FOLD_DELTA))
-    refined = math.isfinite(m1) and math.isfinite(m2)
-    if refined:
-        w = min(1.0, max(0.0, 2.0 * m1 - m2))
-        y2 = g(w)
-        refined = math.isfinite(y2)
-        y = y2 if refined else y
+    refined = True
+    for _ in range(2):
+        m1, m2 = (_level_midpoint(probe, target, along, fold, point, w, half, y - kind * d, fine)
+                  for d in (FOLD_DELTA, 2 * FOLD_DELTA))
+        if not (math.isfinite(m1) and math.isfinite(m2)):
+            refined = False
+            break
+        w_new = min(1.0, max(0.0, 2.0 * m1 - m2))
+        y_new = g(w_new)
+        if not math.isfinite(y_new):
+            refined = False
+            break
+        w, y = w_new, y_new
     return Fold(y, w, kind, int(pair[0]), int(pair[1]), refined)
 
 

@@ -1,0 +1,175 @@
+"""critical values (sprag_atlas.trace.critical) against the paper's numbers in closed
+form, and the boundaries / critical commands end to end (files, CF geometry, CSV, bad
+input: one line, exit 2, nothing written)."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+from sprag_atlas.cli import app
+from sprag_atlas.models import boundaries as B
+from sprag_atlas.models import evaluate_points
+from sprag_atlas.scenes import build_scene
+from sprag_atlas.trace.run import check_critical, critical_scene
+
+BOUND = 1e-12
+
+
+def _critical(along, levels=(), fold="auto", tol=1e-12, **scene):
+    run = check_critical(build_scene(max_points=None, **scene), along, list(levels), tol, 1 / 64, fold)
+    return critical_scene(run, tol)
+
+
+def test_fig8_transitions_a_and_b():
+    # Fig. 8 (beta = -1, sigma = 0.3): Im lambda falls to zero at A and B
+    run = _critical("eps", model="1d", eps="-4:2:2", sigma=0.3, beta=-1.0)
+    cr = run.crossings[0]
+    got = run.along.values(cr.u[0])
+    exact = B.transition_eps_1dof(0.3, -1.0, 0.7)
+    assert np.abs(got - exact).max() <= BOUND * run.along.span
+    assert cr.before[0].tolist() == [4, 1] and cr.after[0].tolist() == [1, 4]  # V -> II -> V
+
+
+def test_fig8_transitions_relative_to_their_values_with_a_finer_tol():
+    run = _critical("eps", model="1d", eps="-4:2:2", sigma=0.3, beta=-1.0, tol=2e-15)
+    got = run.along.values(run.crossings[0].u[0])
+    exact = B.transition_eps_1dof(0.3, -1.0, 0.7)
+    assert (np.abs(got - exact) / np.abs(exact)).max() <= BOUND
+
+
+def test_fig13_mode_coupling_mu_star():
+    theta = float(np.degrees(1.8))
+    run = _critical("mu0", model="2d", theta=theta, mu0="0.01:3:2", sigma=1.0, gamma=1.0, beta=0.0, tol=1e-13)
+    (got,) = run.along.values(run.crossings[0].u[0])
+    exact = float(B.mode_coupling_mu_2dof(theta, 1.0, 1.0))
+    assert abs(got - exact) <= BOUND * exact  # 1.12989...
+    assert run.crossings[0].before[0].tolist() == [5] and run.crossings[0].after[0].tolist() == [4]
+
+
+def test_sigma_c_and_eps_c_as_the_fold_of_the_sprag_curve():
+    mu0 = np.array([0.4, 0.7, 2.0])
+    run = _critical("sigma", model="1d", eps="-4:2:41", sigma="log:0.005:3:2", mu0="0.4,0.7,2.0",
+                    beta=-1.0, fold="eps")
+    assert run.fold.name == "eps"
+    for i, m in enumerate(mu0):
+        (fold,) = [f for f in run.folds[0][i] if f.before == 0]
+        sigma_c, eps_c = run.along.values(np.array(fold.value)), run.fold.values(np.array(fold.at))
+        assert fold.kind == 1 and fold.refined
+        assert abs(sigma_c - B.critical_sigma_1dof(m)) <= BOUND * B.critical_sigma_1dof(m)
+        assert abs(eps_c - B.critical_eps_1dof(m)) <= BOUND * abs(B.critical_eps_1dof(m))
+
+
+def test_level_crossings_lie_on_the_level():
+    run = _critical("eps", levels=["growth_rate=0.05"], model="1d", eps="-4:2:2", sigma="0.3,1.0", beta=-0.1)
+    cr = run.crossings[1]
+    assert np.isfinite(cr.u).sum() >= 2
+    for i, s in enumerate((0.3, 1.0)):
+        u = cr.u[i][np.isfinite(cr.u[i])]
+        h = 1e-9
+        for side, sign in ((u - h, -1), (u + h, 1)):
+            g = evaluate_points("1d", ("growth_rate",), eps=run.along.values(side), sigma=np.full(u.size, s),
+                                mu0=np.full(u.size, 0.7), beta=np.full(u.size, -0.1))["growth_rate"]
+            assert np.all(np.isfinite(g))
+        both = [evaluate_points("1d", ("growth_rate",), eps=run.along.values(w), sigma=np.full(u.size, s),
+                                mu0=np.full(u.size, 0.7), beta=np.full(u.size, -0.1))["growth_rate"] - 0.05
+                for w in (u - h, u + h)]
+        assert np.all(both[0] * both[1] < 0)  # the level is crossed between u -+ 1e-9
+
+
+# ------------------------------------------------------------------------- the CLI
+RUNNER = CliRunner()
+
+
+def _run(*args):
+    return RUNNER.invoke(app, list(map(str, args)))
+
+
+def test_boundaries_command_writes_cf_line_geometries(tmp_path, sweeps_dir):
+    out = tmp_path / "b.nc"
+    res = _run("boundaries", sweeps_dir / "fig07.toml", "--x", "eps", "--y", "sigma", "--beta=-1",
+               "--level", "growth_rate=0.5", "--resolution", "0.05", "-o", out)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["Conventions"] == "CF-1.8"
+        g = ds["boundary"].attrs
+        assert g["geometry_type"] == "line" and g["node_coordinates"] == "eps_node sigma_node"
+        assert int(ds["node_count"].sum()) == ds.sizes["node"]
+        assert ds["regime_below"].attrs["geometry"] == "boundary"
+        pairs = {(int(a), int(b)) for a, b in zip(ds.regime_below.values, ds.regime_above.values)}
+        assert {(0, 1), (1, 4)} <= pairs
+        assert "growth_rate" in set(ds.level_variable.values.tolist())
+        # the sprag curve's nodes lie on Eq. 16
+        start = 0
+        for n, lo in zip(ds.node_count.values, ds.regime_below.values):
+            if lo == 0:
+                e, s = ds.eps_node.values[start:start + n], ds.sigma_node.values[start:start + n]
+                inside = e < -1e-3
+                assert np.allclose(s[inside], B.sprag_sigma_1dof(e[inside], 0.7), rtol=1e-9)
+            start += n
+
+
+def test_boundaries_and_critical_as_csv(tmp_path):
+    out = tmp_path / "b.csv"
+    res = _run("boundaries", "--model", "1d", "--eps=-4:2:2", "--sigma", "log:0.005:3:2", "--beta=-1",
+               "--x", "eps", "--y", "sigma", "--resolution", "0.05", "--format", "csv", "-o", out)
+    assert res.exit_code == 0, res.output
+    rows = list(csv.reader(out.open()))
+    assert rows[0][:5] == ["kind", "curve", "node", "eps", "sigma"]
+    assert {r[0] for r in rows[1:]} == {"curve"} and len(rows) > 100
+    out = tmp_path / "c.csv"
+    res = _run("critical", "--model", "1d", "--eps=-4:2:2", "--sigma", "0.3", "--beta=-1", "--along", "eps",
+               "--format", "csv", "-o", out)
+    assert res.exit_code == 0, res.output
+    rows = list(csv.reader(out.open()))
+    values = sorted(float(r[2]) for r in rows[1:] if r[0] == "crossing")
+    assert np.allclose(values, B.transition_eps_1dof(0.3, -1.0, 0.7), rtol=0, atol=1e-11)
+
+
+def test_critical_command_writes_crossings_and_extrema(tmp_path):
+    out = tmp_path / "c.nc"
+    res = _run("critical", "--model", "1d", "--eps=-4:2:31", "--sigma", "log:0.005:3:2", "--beta=-1",
+               "--along", "sigma", "-o", out)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        assert ds.crossing_value.dims == ("eps", "crossing")
+        top = ds.extremum_value.values[ds.extremum_regime_before.values == 0]
+        assert abs(float(top[0]) - B.critical_sigma_1dof(0.7)) <= 1e-12 * B.critical_sigma_1dof(0.7)
+        assert ds.extremum_eps.values[ds.extremum_regime_before.values == 0][0] == pytest.approx(
+            B.critical_eps_1dof(0.7), rel=1e-12)
+
+
+BASE = ["--model", "1d", "--eps=-4:2:2", "--sigma", "log:0.005:3:2", "--beta=-1"]
+
+
+@pytest.mark.parametrize("command, args, field", [
+    ("boundaries", ["--x", "beta", "--y", "sigma"], "x"),
+    ("boundaries", ["--x", "eps", "--y", "eps"], "y"),
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--level", "eig_real=0"], "level"),
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--level", "growth_rate"], "level"),
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--tol", "0"], "tol"),
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--tol=-1e-9"], "tol"),
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--tol", "1e-17"], "tol"),
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--resolution", "2"], "resolution"),
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--format", "json"], "format"),
+    ("critical", ["--along", "gamma"], "along"),
+    ("critical", ["--along", "eps", "--tol", "nan"], "tol"),
+    ("critical", ["--along", "eps", "--fold", "sigma"], "fold"),
+])
+def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, command, args, field):
+    res = _run(command, *BASE, *args, "-o", tmp_path / "out.nc")
+    assert res.exit_code == 2
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {field}: "), res.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_level_on_an_output_the_model_lacks(tmp_path):
+    res = _run("boundaries", "--model", "static", "--theta", "10:170:2", "--mu0", "log:0.1:5:2",
+               "--x", "theta", "--y", "mu0", "--level", "growth_rate=0", "-o", tmp_path / "s.nc")
+    assert res.exit_code == 2 and res.output.startswith("error: level: the static model gives no growth_rate")
+    assert list(tmp_path.iterdir()) == []
