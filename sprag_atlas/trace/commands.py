@@ -89,7 +89,7 @@ def boundaries(
 
     path = check_output(output, fmt, overwrite, inputs=(scene,))
     options = _options(workers, chunk_points, scheduler, scheduler_timeout)
-    sc = _scene(scene, model, dict(eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma))
+    sc = _scene(scene, model, {"eps": eps, "theta": theta, "mu0": mu0, "sigma": sigma, "beta": beta, "gamma": gamma})
     run = check_boundaries(sc, x, y, level, tol, resolution, refine)
     t0 = time.perf_counter()
     trace_scene(run, tol, options)
@@ -141,7 +141,7 @@ def critical(
 
     path = check_output(output, fmt, overwrite, inputs=(scene,))
     options = _options(workers, chunk_points, scheduler, scheduler_timeout)
-    sc = _scene(scene, model, dict(eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma))
+    sc = _scene(scene, model, {"eps": eps, "theta": theta, "mu0": mu0, "sigma": sigma, "beta": beta, "gamma": gamma})
     run = check_critical(sc, along, level, tol, resolution, fold)
     t0 = time.perf_counter()
     critical_scene(run, tol, options)

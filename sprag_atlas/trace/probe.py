@@ -9,6 +9,7 @@ tolerance is relative to the axis' span in that scale.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -161,11 +162,10 @@ class Probe:
         full.update({k: np.ascontiguousarray(v, dtype=np.float64).ravel() for k, v in params.items()})
         if self.executor is None or (n <= self.chunk_points and not self._on_cluster):
             return evaluate_points_task(self.model, outputs, full)
-        cuts = list(range(0, n, self.chunk_points)) + [n]
+        cuts = list(itertools.pairwise([*range(0, n, self.chunk_points), n]))
         futures = [self.executor.submit(evaluate_points_task, self.model, outputs,
-                                        {k: v[a:b] for k, v in full.items()})
-                   for a, b in zip(cuts[:-1], cuts[1:])]
-        parts = [self.executor.result(f, (slice(a, b),)) for f, a, b in zip(futures, cuts[:-1], cuts[1:])]
+                                        {k: v[a:b] for k, v in full.items()}) for a, b in cuts]
+        parts = [self.executor.result(f, (slice(a, b),)) for f, (a, b) in zip(futures, cuts)]
         return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
     def labels(self, target: Target, params: Mapping[str, np.ndarray]) -> np.ndarray:

@@ -22,8 +22,15 @@ from ..errors import InputError
 from ..scenes import Scene
 from .critical import Fold, branch_extrema, crossings_along, refine_fold
 from .probe import Axis, Probe, Target, axis_from_scene, parse_level
-from .tracer import DEFAULT_REFINE, DEFAULT_RESOLUTION, DEFAULT_TOL, SliceTrace, check_tol, \
-    check_trace_options, trace_slice
+from .tracer import (
+    DEFAULT_REFINE,
+    DEFAULT_RESOLUTION,
+    DEFAULT_TOL,
+    SliceTrace,
+    check_tol,
+    check_trace_options,
+    trace_slice,
+)
 
 #: Facets (combinations of the other axes) a ``boundaries`` run traces at most.
 MAX_FACETS = 1024
@@ -143,7 +150,7 @@ def check_critical(scene: Scene, along: str | None, levels: Sequence[str], tol: 
                              f"({', '.join(k for k, v in others.items() if v.size >= 3) or 'none'})")
         fold_axis = _axis(scene, fold, "fold")
         check_tol(tol, (fold_axis,))
-    cells = int(math.ceil(1.0 / resolution - 1e-9))
+    cells = math.ceil(1.0 / resolution - 1e-9)
     n = math.prod(v.size for v in others.values()) * (cells + 1)
     if n > MAX_CRITICAL_EVALUATIONS:
         raise InputError("resolution", f"{n} first-pass evaluations (the other axes' points times "

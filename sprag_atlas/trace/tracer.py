@@ -399,7 +399,7 @@ def check_trace_options(resolution: float, refine: int, tol: float, x: Axis, y: 
     if not (isinstance(refine, int) and 0 <= refine <= 6):
         raise InputError("refine", f"must be an integer in 0..6, got {refine!r}")
     check_tol(tol, (x, y))
-    return int(math.ceil(1.0 / resolution - 1e-9))
+    return math.ceil(1.0 / resolution - 1e-9)
 
 
 def check_tol(tol: float, axes) -> float:
