@@ -47,7 +47,9 @@ from typing import Callable, Optional
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK45, Radau, solve_ivp
 
+from sprag_atlas.costs import format_bytes
 from sprag_atlas.errors import InputError
+from sprag_atlas.vocabulary import check_number
 from sprag_atlas.simulate.realise import Realisation, linearised_eigenvalues
 
 SMOOTH_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
@@ -108,15 +110,6 @@ def sample_count(t_end: float, output_step: float) -> int:
 def sample_bytes(model: str, samples: int) -> int:
     """Bytes of the time series of a result with ``samples`` samples (exact)."""
     return samples * (8 * _FLOAT_SERIES[model] + 1)
-
-
-def _format_bytes(n: int) -> str:
-    if n >= 10**300:
-        return f"about 10^{len(str(n)) - 1} B"
-    for unit, size in (("TB", 10**12), ("GB", 10**9), ("MB", 10**6), ("kB", 10**3)):
-        if n >= size:
-            return f"{n / size:.3g} {unit}"
-    return f"{n} B"
 
 
 def _format_count(n: int) -> str:
@@ -424,18 +417,15 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
     """Validate the run options (before anything is allocated)."""
     if method not in METHODS:
         raise InputError("method", f"must be one of {', '.join(METHODS)}; got {method!r}")
-    try:
-        rtol = float(rtol)
-    except (TypeError, ValueError):
-        raise InputError("rtol", f"must be a number, got {rtol!r}") from None
+    rtol = check_number("rtol", rtol)
     if not (1e-13 <= rtol <= 1e-1):
         raise InputError("rtol", f"must be in [1e-13, 0.1], got {rtol!r}")
-    for name, val in (("t_end", t_end), ("output_step", output_step)):
-        if not (math.isfinite(val) and val > 0):
-            raise InputError(name, f"must be a finite number > 0, got {val!r}")
+    t_end = check_number("t_end", t_end, positive=True)
+    output_step = check_number("output_step", output_step, positive=True)
     if not math.isfinite(t_end * real.time_scale):
         raise InputError("t_end", f"t_end = {t_end:g} tau is {t_end * real.time_scale:g} s: too long")
-    if not (math.isfinite(perturbation) and 0.0 < abs(perturbation) < 1.0):
+    perturbation = check_number("perturbation", perturbation)
+    if not 0.0 < abs(perturbation) < 1.0:
         raise InputError("perturbation", f"must satisfy 0 < |perturbation| < 1 (a fraction of V), got {perturbation!r}")
     if output_step > t_end:
         raise InputError("output_step", f"must not exceed t_end = {t_end:g}")
@@ -447,7 +437,7 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
         raise InputError(
             "output_step",
             f"t_end = {t_end:g} at output_step = {output_step:g} gives {_format_count(samples)} samples "
-            f"({_format_bytes(sample_bytes(real.model, samples))} of time series), more than max_samples = "
+            f"({format_bytes(sample_bytes(real.model, samples))} of time series), more than max_samples = "
             f"{max_samples}; " + (f"use --output-step {_round_up(need):g} or more, " if need is not None else "")
             + "shorten --t-end, or raise --max-samples",
         )

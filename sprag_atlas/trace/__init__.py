@@ -4,5 +4,5 @@
 outputs) into ordered polylines with codimension-2 points; :mod:`.critical` finds the
 crossings along one axis and their folds; :mod:`.bisect` the crossing search both use;
 :mod:`.probe` what they evaluate; :mod:`.run` scenes to runs through the engine's
-executor; :mod:`.store` the CF files; :mod:`.commands` the CLI glue.
+executor; :mod:`.store` the CF files (the CLI glue: :mod:`sprag_atlas.commands.trace`).
 """

@@ -17,7 +17,7 @@ import typer
 
 from .. import vocabulary as V
 from ..engine import DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
-from .tracer import DEFAULT_REFINE, DEFAULT_RESOLUTION, DEFAULT_TOL
+from ..trace.tracer import DEFAULT_REFINE, DEFAULT_RESOLUTION, DEFAULT_TOL
 
 _AXIS = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
 _LEVEL = ("A level set of a continuous output to trace, VAR=VALUE (growth_rate, frequency or "
@@ -39,10 +39,10 @@ def _history() -> str:
 
 
 def _options(workers, chunk_points, scheduler, scheduler_timeout):
-    from ..engine import _check_run_options
-    from .run import RunOptions
+    from ..engine import check_run_options
+    from ..trace.run import RunOptions
 
-    _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
+    check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     return RunOptions(workers, chunk_points, scheduler, scheduler_timeout)
 
 
@@ -84,8 +84,8 @@ def boundaries(
       sprag-atlas boundaries --model 2d --eps=-4:6:2 --sigma log:0.01:10:2 --beta 0.5 --x eps --y sigma --level growth_rate=0.05 -o b.nc
       sprag-atlas boundaries sweeps/fig07.toml --x eps --y sigma --beta=-1 --format csv -o b.csv
     """
-    from .run import check_boundaries, trace_scene
-    from .store import boundaries_dataset, boundary_rows, check_output, write
+    from ..trace.run import check_boundaries, trace_scene
+    from ..trace.store import boundaries_dataset, boundary_rows, check_output, write
 
     path = check_output(output, fmt, overwrite, inputs=(scene,))
     options = _options(workers, chunk_points, scheduler, scheduler_timeout)
@@ -136,8 +136,8 @@ def critical(
       sprag-atlas critical --model 1d --eps=-4:2:61 --sigma log:0.005:3:2 --along sigma -o sigma_c.nc
       sprag-atlas critical --model 2d --theta 103.1324 --mu0 0.01:3:2 --sigma 1 --along mu0 -o mu_star.csv --format csv
     """
-    from .run import check_critical, critical_scene
-    from .store import check_output, critical_dataset, critical_rows, write
+    from ..trace.run import check_critical, critical_scene
+    from ..trace.store import check_output, critical_dataset, critical_rows, write
 
     path = check_output(output, fmt, overwrite, inputs=(scene,))
     options = _options(workers, chunk_points, scheduler, scheduler_timeout)
