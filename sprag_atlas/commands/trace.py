@@ -7,11 +7,12 @@ evaluated or written; the package CLI turns it into one line and exit code 2.
 
 from __future__ import annotations
 
+import inspect
 import shlex
 import sys
 import time
 from pathlib import Path
-from typing import List, Optional
+from typing import Any, List, Optional
 
 import typer
 
@@ -46,6 +47,46 @@ def _options(workers, chunk_points, scheduler, scheduler_timeout):
     return RunOptions(workers, chunk_points, scheduler, scheduler_timeout)
 
 
+def _parameter(name: str, annotation, option) -> inspect.Parameter:
+    return inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=option, annotation=annotation)
+
+
+#: The options both commands share (the scene's parameters, the output, how the work runs).
+_COMMON = [
+    _parameter("model", Optional[str], typer.Option(None, help="Model: static, 1d or 2d [default: the scene's, else 1d].")),
+    *[_parameter(n, Optional[str], typer.Option(None, help=V.PARAMETERS[n].cli_help(_AXIS if n in V.GEOMETRY else "")))
+      for n in V.PARAMETERS],
+    _parameter("overwrite", bool, typer.Option(False, "--overwrite", help="Replace an existing output file.")),
+    _parameter("workers", int, typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}.")),
+    _parameter("chunk_points", Optional[int], typer.Option(None, help="Points a task [default 65536].")),
+    _parameter("scheduler", Optional[str], typer.Option(None, help="Address of a dask.distributed scheduler.")),
+    _parameter("scheduler_timeout", float, typer.Option(DEFAULT_SCHEDULER_TIMEOUT,
+                                                        help="Seconds to wait for the scheduler.")),
+]
+
+
+def _with_common(fn):
+    """``fn(..., **common)`` as Typer sees it: its own parameters, then those of _COMMON."""
+    own = [p for p in inspect.signature(fn).parameters.values() if p.kind is not inspect.Parameter.VAR_KEYWORD]
+    fn.__signature__ = inspect.Signature(own + _COMMON, return_annotation=None)
+    return fn
+
+
+def _prepare(scene, output, fmt, common: dict):
+    """The checked output path, run options and scene of either command."""
+    path = check_output_path(output, fmt, common["overwrite"], scene)
+    options = _options(common["workers"], common["chunk_points"], common["scheduler"], common["scheduler_timeout"])
+    sc = _scene(scene, common["model"], {n: common[n] for n in V.PARAMETERS})
+    return path, options, sc
+
+
+def check_output_path(output, fmt, overwrite, scene):
+    from ..trace.store import check_output
+
+    return check_output(output, fmt, overwrite, inputs=(scene,))
+
+
+@_with_common
 def boundaries(
     scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
     output: Path = typer.Option(..., "-o", "--output", help="File to write (.nc, or .csv with --format csv)."),
@@ -59,18 +100,7 @@ def boundaries(
     refine: int = typer.Option(DEFAULT_REFINE, "--refine", help="Fine cells per coarse cell where "
                                "labels change: 2^REFINE along each axis (the polylines' node spacing)."),
     fmt: str = typer.Option("nc", "--format", help="nc (CF-1.8 line geometries) or csv (a flat table)."),
-    model: Optional[str] = typer.Option(None, help="Model: static, 1d or 2d [default: the scene's, else 1d]."),
-    eps: Optional[str] = typer.Option(None, help=V.PARAMETERS["eps"].cli_help(_AXIS)),
-    theta: Optional[str] = typer.Option(None, help=V.PARAMETERS["theta"].cli_help(_AXIS)),
-    mu0: Optional[str] = typer.Option(None, help=V.PARAMETERS["mu0"].cli_help()),
-    sigma: Optional[str] = typer.Option(None, help=V.PARAMETERS["sigma"].cli_help()),
-    beta: Optional[str] = typer.Option(None, help=V.PARAMETERS["beta"].cli_help()),
-    gamma: Optional[str] = typer.Option(None, help=V.PARAMETERS["gamma"].cli_help()),
-    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
-    workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
-    chunk_points: Optional[int] = typer.Option(None, help="Points a task [default 65536]."),
-    scheduler: Optional[str] = typer.Option(None, help="Address of a dask.distributed scheduler."),
-    scheduler_timeout: float = typer.Option(DEFAULT_SCHEDULER_TIMEOUT, help="Seconds to wait for the scheduler."),
+    **common: Any,
 ) -> None:
     """Trace every regime boundary (and each --level) of a 2-D slice of a scene, to --tol.
 
@@ -85,21 +115,20 @@ def boundaries(
       sprag-atlas boundaries sweeps/fig07.toml --x eps --y sigma --beta=-1 --format csv -o b.csv
     """
     from ..trace.run import check_boundaries, trace_scene
-    from ..trace.store import boundaries_dataset, boundary_rows, check_output, write
+    from ..trace.store import boundaries_dataset, boundary_rows, write
 
-    path = check_output(output, fmt, overwrite, inputs=(scene,))
-    options = _options(workers, chunk_points, scheduler, scheduler_timeout)
-    sc = _scene(scene, model, {"eps": eps, "theta": theta, "mu0": mu0, "sigma": sigma, "beta": beta, "gamma": gamma})
+    path, options, sc = _prepare(scene, output, fmt, common)
     run = check_boundaries(sc, x, y, level, tol, resolution, refine)
     t0 = time.perf_counter()
     trace_scene(run, tol, options)
     ds = boundaries_dataset(run, tol, _history())
-    write(ds, path, fmt, overwrite, lambda: boundary_rows(ds))
+    write(ds, path, fmt, common["overwrite"], lambda: boundary_rows(ds))
     typer.echo(f"wrote {path}: {ds.sizes.get('curve', 0)} curves, {ds.sizes.get('codim2', 0)} codimension-2 "
                f"points, {ds.sizes.get('flagged', 0)} flagged cells; {run.evaluations} evaluations in "
                f"{time.perf_counter() - t0:.2f} s")
 
 
+@_with_common
 def critical(
     scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
     output: Path = typer.Option(..., "-o", "--output", help="File to write (.nc, or .csv with --format csv)."),
@@ -112,18 +141,7 @@ def critical(
         "Node spacing of the first pass along the axis (relative to its span): intervals of one "
         "regime at least this long are found.")),
     fmt: str = typer.Option("nc", "--format", help="nc or csv (a flat table)."),
-    model: Optional[str] = typer.Option(None, help="Model: static, 1d or 2d [default: the scene's, else 1d]."),
-    eps: Optional[str] = typer.Option(None, help=V.PARAMETERS["eps"].cli_help(_AXIS)),
-    theta: Optional[str] = typer.Option(None, help=V.PARAMETERS["theta"].cli_help(_AXIS)),
-    mu0: Optional[str] = typer.Option(None, help=V.PARAMETERS["mu0"].cli_help()),
-    sigma: Optional[str] = typer.Option(None, help=V.PARAMETERS["sigma"].cli_help()),
-    beta: Optional[str] = typer.Option(None, help=V.PARAMETERS["beta"].cli_help()),
-    gamma: Optional[str] = typer.Option(None, help=V.PARAMETERS["gamma"].cli_help()),
-    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
-    workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
-    chunk_points: Optional[int] = typer.Option(None, help="Points a task [default 65536]."),
-    scheduler: Optional[str] = typer.Option(None, help="Address of a dask.distributed scheduler."),
-    scheduler_timeout: float = typer.Option(DEFAULT_SCHEDULER_TIMEOUT, help="Seconds to wait for the scheduler."),
+    **common: Any,
 ) -> None:
     """The values of --along at which the regime changes, for every point of the other axes, to --tol.
 
@@ -137,16 +155,14 @@ def critical(
       sprag-atlas critical --model 2d --theta 103.1324 --mu0 0.01:3:2 --sigma 1 --along mu0 -o mu_star.csv --format csv
     """
     from ..trace.run import check_critical, critical_scene
-    from ..trace.store import check_output, critical_dataset, critical_rows, write
+    from ..trace.store import critical_dataset, critical_rows, write
 
-    path = check_output(output, fmt, overwrite, inputs=(scene,))
-    options = _options(workers, chunk_points, scheduler, scheduler_timeout)
-    sc = _scene(scene, model, {"eps": eps, "theta": theta, "mu0": mu0, "sigma": sigma, "beta": beta, "gamma": gamma})
+    path, options, sc = _prepare(scene, output, fmt, common)
     run = check_critical(sc, along, level, tol, resolution, fold)
     t0 = time.perf_counter()
     critical_scene(run, tol, options)
     ds = critical_dataset(run, tol, _history())
-    write(ds, path, fmt, overwrite, lambda: critical_rows(ds))
+    write(ds, path, fmt, common["overwrite"], lambda: critical_rows(ds))
     typer.echo(f"wrote {path}: crossings along {run.along.name} at {max(1, int(ds['crossing_value'].size // max(1, ds.sizes.get('crossing', 1))))} "
                f"points; {run.evaluations} evaluations in {time.perf_counter() - t0:.2f} s")
 
