@@ -18,7 +18,7 @@ from sprag_atlas.trace.bisect import bisect_segments
 from sprag_atlas.trace.probe import Axis, Probe, Target
 from sprag_atlas.trace.run import RunOptions, check_boundaries, trace_scene
 from sprag_atlas.trace.store import boundaries_dataset
-from sprag_atlas.trace.tracer import trace_slice
+from sprag_atlas.trace.tracer import lattice_coordinates, trace_slice
 
 #: The acceptance bound of issue 13: every vertex within 1e-12 of the true curve,
 #: relative to the spans (the tracer places them within tol/2 = 5e-13).
@@ -166,11 +166,25 @@ def test_two_crossing_curves_give_a_four_regime_point():
 
 
 def test_a_curve_tangent_to_a_grid_line():
-    r = 0.1  # the circle touches the grid line v = 0.5 (a node line of every lattice)
-    tr = trace_slice(Shapes(lambda u, v: np.hypot(u - 0.5123, v - 0.5 - r) <= r), Target(), UX, UY)
+    # the circle touches a node line of the lattice (the default 64 x 8 fine lines)
+    r, line = 0.1, float(lattice_coordinates(64, 8)[256])
+    tr = trace_slice(Shapes(lambda u, v: np.hypot(u - 0.5123, v - line - r) <= r), Target(), UX, UY)
     (c,) = tr.curves
-    assert c.closed and np.abs(np.hypot(c.u - 0.5123, c.v - 0.5 - r) - r).max() <= BOUND
-    assert c.v.min() >= 0.5 - BOUND
+    assert c.closed and np.abs(np.hypot(c.u - 0.5123, c.v - line - r) - r).max() <= BOUND
+    assert c.v.min() >= line - BOUND
+
+
+def test_sprag_curve_meets_beta_zero_in_one_point_of_five_regimes():
+    # Fig. 5's eps-beta plane at sigma = 0.05: Cases I-V meet where the sprag curve
+    # (Eq. 16) crosses beta = 0; a symmetric beta span puts beta = 0 mid-slice
+    for beta_span in ((-2.0, 2.0), (-2.0, 1.7)):
+        x, y = Axis("eps", -3.0, 1.0), Axis("beta", *beta_span)
+        tr = trace_slice(Probe("1d", {"mu0": 0.7, "sigma": 0.05}), Target(), x, y)
+        (pt,) = tr.points
+        assert pt.labels == (0, 1, 2, 3, 4)
+        eps_high = B.sprag_eps_1dof(0.05, 0.7)[1]
+        assert abs(pt.u - x.unit(eps_high)) <= BOUND and abs(pt.v - y.unit(0.0)) <= BOUND
+        assert sorted((c.below, c.above) for c in tr.curves) == [(0, 1), (0, 2), (1, 4), (2, 3), (3, 4)]
 
 
 def test_a_curve_through_the_edges_and_one_edge_crossed_twice():

@@ -2,9 +2,11 @@
 
 The method, in unit coordinates (u, v) in [0, 1]^2 (each axis in its own scale):
 
-1. **Coarse pass.** The labels at the nodes of an n x n grid of cells (n = ceil(1 /
-   resolution)).  A region of one label that contains a square of side
-   ``resolution`` contains a node, so it is seen: that is the guarantee.
+1. **Coarse pass.** The labels at the nodes of an n x n grid of cells, each side at
+   most ``resolution`` (the nodes are moved slightly off the slice's round values,
+   :data:`WARP`).  A region of one label that contains a square of side
+   ``resolution`` contains a node, so it is seen: that is the guarantee.  A region
+   thinner than that everywhere (an island, a tongue) may be missed.
 2. **Refinement where labels change.** A cell whose corners differ is cut into k x k
    fine cells (k = 2^refine) and every fine node evaluated; a neighbouring cell is
    refined too as soon as a fine node on its edge differs from its corners (a curve
@@ -45,6 +47,12 @@ FLAG_REASONS = ("junction_not_resolved", "curve_ends_inside", "sharp_turn", "lev
 SHARP_TURN = 0.5 * math.pi
 #: Coarse cells at most (a 4096^2 coarse grid).
 MAX_COARSE_CELLS = 4096
+#: The lattice's nodes are moved off the round values of the slice (eps = 1, beta = 0,
+#: theta = 90 degrees on a symmetric span), where a model's label can hold on a line of
+#: zero width only (marginal at beta = 0): u = t + WARP sin(pi t) for node t = I / (n k),
+#: the slice's edges kept.  Cells are then up to 1 + pi WARP = 1.0063 times their nominal
+#: side, which the coarse count allows for.
+WARP = 0.002 * (math.sqrt(5.0) - 1.0)
 
 
 @dataclass(frozen=True)
@@ -103,10 +111,19 @@ class _Lattice:
 
     def __post_init__(self) -> None:
         self.lab = np.full((self.n * self.k + 1,) * 2, -1, np.int8)
+        self.coord = lattice_coordinates(self.n, self.k)
 
     @property
     def size(self) -> int:
         return self.n * self.k
+
+
+def lattice_coordinates(n: int, k: int) -> np.ndarray:
+    """Unit coordinates of the lattice's node lines 0 .. n k (the same along both axes)."""
+    t = np.arange(n * k + 1) / (n * k)
+    u = t + WARP * np.sin(np.pi * t)
+    u[0], u[-1] = 0.0, 1.0
+    return u
 
 
 class _Slice:
@@ -128,7 +145,7 @@ def _eval_nodes(sl: _Slice, lat: _Lattice, mask: np.ndarray) -> None:
     need = mask & (lat.lab < 0)
     ii, jj = np.nonzero(need)
     if ii.size:
-        lat.lab[ii, jj] = sl.labels(ii / lat.size, jj / lat.size)
+        lat.lab[ii, jj] = sl.labels(lat.coord[ii], lat.coord[jj])
 
 
 def _node_mask(lat: _Lattice, cells: np.ndarray) -> np.ndarray:
@@ -188,9 +205,17 @@ def _fine_edges(lat: _Lattice) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     return i0, j0, horizontal, np.stack([start, end]), hi.size
 
 
+def _along(c: np.ndarray, i: np.ndarray, j: np.ndarray, hz: np.ndarray, t: np.ndarray):
+    """Unit coordinates at t along the lattice edges from node (i, j), horizontal or not."""
+    m = c.size - 1
+    u = np.where(hz, c[i] + t * (c[np.minimum(i + 1, m)] - c[i]), c[i])
+    v = np.where(hz, c[j], c[j] + t * (c[np.minimum(j + 1, m)] - c[j]))
+    return u, v
+
+
 def _crossings(sl: _Slice, lat: _Lattice, tol: float):
     i0, j0, horizontal, (start, end), _ = _fine_edges(lat)
-    m = float(lat.size)
+    c = lat.coord
     if sl.target.is_level:
         # a level is not traced into the points without a value (no steady sliding), where
         # the models' exact arbitration is at its costliest: it ends within a fine cell of them
@@ -198,12 +223,11 @@ def _crossings(sl: _Slice, lat: _Lattice, tol: float):
 
     def labels_at(seg: np.ndarray, t: np.ndarray) -> np.ndarray:
         hz = horizontal[seg]
-        return sl.labels((i0[seg] + np.where(hz, t, 0.0)) / m, (j0[seg] + np.where(hz, 0.0, t)) / m)
+        return sl.labels(*_along(c, i0[seg], j0[seg], hz, t))
 
-    cr = bisect_segments(labels_at, start, end, 1.0 / m, tol)
-    hz = horizontal[cr.segment]
-    u = (i0[cr.segment] + np.where(hz, cr.t, 0.0)) / m
-    v = (j0[cr.segment] + np.where(hz, 0.0, cr.t)) / m
+    length = np.where(horizontal, c[np.minimum(i0 + 1, lat.size)] - c[i0], c[np.minimum(j0 + 1, lat.size)] - c[j0])
+    cr = bisect_segments(labels_at, start, end, length, tol)
+    u, v = _along(c, i0[cr.segment], j0[cr.segment], horizontal[cr.segment], cr.t)
     return (i0, j0, horizontal), cr, u, v
 
 
@@ -261,7 +285,9 @@ def _join_saddles(sl: _Slice, lat: _Lattice, perims: dict, saddles: list, juncti
     if not saddles:
         return []
     ij = np.array(saddles, dtype=np.float64)
-    centre = sl.labels((ij[:, 0] + 0.5) / lat.size, (ij[:, 1] + 0.5) / lat.size)
+    i, j = ij[:, 0].astype(np.int64), ij[:, 1].astype(np.int64)
+    c = lat.coord
+    centre = sl.labels(0.5 * (c[i] + c[i + 1]), 0.5 * (c[j] + c[j + 1]))
     joined = []
     for cell, mid in zip(saddles, centre.tolist()):
         perim = perims[cell]
@@ -292,43 +318,52 @@ def _meets(c: np.ndarray) -> np.ndarray:
 _CHILD = ((0, 0), (1, 0), (0, 1), (1, 1))
 
 
+def _quarters(ids, x0, y0, corners, hx, hy, new) -> tuple[np.ndarray, ...]:
+    """The four quarters of each cell (ids, corners) from its 3 x 3 node labels, those
+    that may hold a meeting point, at most four a point (on their common corner)."""
+    g = np.empty((ids.size, 3, 3), np.int8)
+    g[:, 0, 0], g[:, 2, 0], g[:, 0, 2], g[:, 2, 2] = corners.T
+    for (a, b), lab in zip(_MIDS, new):
+        g[:, a, b] = lab
+    kids = [(ids, x0 + a * hx, y0 + b * hy, np.stack([g[:, a + da, b + db] for da, db in _CHILD], axis=1))
+            for a, b in _CHILD]
+    ids, x0, y0, corners = (np.concatenate(p) for p in zip(*kids))
+    keep = _meets(corners)
+    order = np.lexsort((np.arange(int(keep.sum())), ids[keep]))
+    ids, x0, y0, corners = (arr[keep][order] for arr in (ids, x0, y0, corners))
+    first = np.r_[True, ids[1:] != ids[:-1]]
+    rank = np.arange(ids.size) - np.maximum.accumulate(np.where(first, np.arange(ids.size), 0))
+    return tuple(arr[rank < 4] for arr in (ids, x0, y0, corners))
+
+
+_MIDS = ((1, 1), (1, 0), (1, 2), (0, 1), (2, 1))
+
+
 def _descend(sl: _Slice, lat: _Lattice, cells: list, tol: float) -> list[tuple[float, float, float, bool]]:
     """Codimension-2 points in ``cells`` (fine cells): halve into the quarters that
-    still may hold a meeting point, down to tol.  (u, v, size, resolved) per cell."""
-    m = lat.size
+    still may hold a meeting point, until the centre is within tol of every point of
+    the quarter.  (u, v, size, resolved) per cell."""
     ij = np.array(cells, dtype=np.int64).reshape(-1, 2)
+    c = lat.coord
     ids = np.arange(len(cells))
-    x0, y0 = ij[:, 0] / m, ij[:, 1] / m
+    x0, y0 = c[ij[:, 0]], c[ij[:, 1]]
+    bx, by = c[ij[:, 0] + 1] - x0, c[ij[:, 1] + 1] - y0  # each cell's sides
     corners = np.stack([lat.lab[ij[:, 0] + di, ij[:, 1] + dj] for di, dj in _CHILD], axis=1)
-    size = 1.0 / m
-    last = {int(k): (float(a + size / 2), float(b + size / 2), size) for k, a, b in zip(ids, x0, y0)}
-    resolved = np.zeros(len(cells), bool)
-    while ids.size and size > math.sqrt(2.0) * tol:
-        h = size / 2
-        # the 3 x 3 nodes of each cell: corners known, five new
-        g = np.empty((ids.size, 3, 3), np.int8)
-        g[:, 0, 0], g[:, 2, 0], g[:, 0, 2], g[:, 2, 2] = corners.T
-        pos = [(1, 1), (1, 0), (1, 2), (0, 1), (2, 1)]
-        u = np.concatenate([x0 + a * h for a, _ in pos])
-        v = np.concatenate([y0 + b * h for _, b in pos])
-        new = sl.labels(u, v).reshape(len(pos), ids.size)
-        for (a, b), lab in zip(pos, new):
-            g[:, a, b] = lab
-        kids = [(ids, x0 + a * h, y0 + b * h, np.stack([g[:, a + da, b + db] for da, db in _CHILD], axis=1))
-                for a, b in _CHILD]
-        ids, x0, y0, corners = (np.concatenate(p) for p in zip(*kids))
-        keep = _meets(corners)
-        ids, x0, y0, corners = ids[keep], x0[keep], y0[keep], corners[keep]
-        order = np.lexsort((np.arange(ids.size), ids))
-        ids, x0, y0, corners = ids[order], x0[order], y0[order], corners[order]
-        first = np.r_[True, ids[1:] != ids[:-1]]
-        rank = np.arange(ids.size) - np.maximum.accumulate(np.where(first, np.arange(ids.size), 0))
-        cap = rank < 4  # at most four quarters a point (it sits on their common corner)
-        ids, x0, y0, corners = ids[cap], x0[cap], y0[cap], corners[cap]
-        size = h
+    last = {k: (float(x0[k] + bx[k] / 2), float(y0[k] + by[k] / 2), float(max(bx[k], by[k])))
+            for k in range(len(cells))}
+    scale = 1.0
+    while ids.size and float(np.hypot(bx[ids], by[ids]).max()) * scale / 2 > tol:
+        hx, hy = bx[ids] * scale / 2, by[ids] * scale / 2
+        u = np.concatenate([x0 + a * hx for a, _ in _MIDS])
+        v = np.concatenate([y0 + b * hy for _, b in _MIDS])
+        new = sl.labels(u, v).reshape(len(_MIDS), ids.size)
+        ids, x0, y0, corners = _quarters(ids, x0, y0, corners, hx, hy, new)
+        scale /= 2
         for k in np.unique(ids).tolist():
             sel = ids == k
-            last[k] = (float(np.mean(x0[sel]) + h / 2), float(np.mean(y0[sel]) + h / 2), h)
+            sx, sy = bx[k] * scale, by[k] * scale
+            last[k] = (float(np.mean(x0[sel]) + sx / 2), float(np.mean(y0[sel]) + sy / 2), float(max(sx, sy)))
+    resolved = np.zeros(len(cells), bool)
     resolved[np.unique(ids)] = True
     return [(*last[k], bool(resolved[k])) for k in range(len(cells))]
 
@@ -399,7 +434,7 @@ def check_trace_options(resolution: float, refine: int, tol: float, x: Axis, y: 
     if not (isinstance(refine, int) and 0 <= refine <= 6):
         raise InputError("refine", f"must be an integer in 0..6, got {refine!r}")
     check_tol(tol, (x, y))
-    return math.ceil(1.0 / resolution - 1e-9)
+    return math.ceil((1.0 + math.pi * WARP) / resolution - 1e-9)
 
 
 def check_tol(tol: float, axes) -> float:
@@ -476,7 +511,7 @@ def trace_slice(probe: Probe, target: Target, x: Axis, y: Axis, *, tol: float = 
     refined = _refine(sl, lat)
     edges, cr, u, v = _crossings(sl, lat, tol)
     flags: list[Flag] = []
-    fine = 1.0 / lat.size
+    fine = float(np.max(np.diff(lat.coord)))
     _level_jumps(sl, cr, u, v, tol, flags, fine)
     perims = _cell_perimeters(lat, edges, cr)
     joined, saddles, junctions = _classify(perims)
