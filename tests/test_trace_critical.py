@@ -64,6 +64,24 @@ def test_sigma_c_and_eps_c_as_the_fold_of_the_sprag_curve():
         assert abs(eps_c - B.critical_eps_1dof(m)) <= BOUND * abs(B.critical_eps_1dof(m))
 
 
+def test_two_dof_sigma_c_over_gamma_fig12():
+    # the top of the 2-DOF sprag curve (Eq. 35) for each gamma, against its maximum
+    # found at 40 digits (mpmath: the root of d sigma / d eps)
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 40
+    gammas = (0.4, 1.0, 3.0)
+    run = _critical("sigma", model="2d", eps="-5:0.5:41", sigma="log:0.001:1:2", gamma="0.4,1,3", beta=0.0,
+                    fold="eps")
+    for i, g in enumerate(gammas):
+        def s(e, g=g):
+            c2 = mp.mpf("0.49") / (mp.mpf("0.49") + (1 - e) ** 2)
+            return -g * e * c2 / (g + 1 - c2)
+        e_star = mp.findroot(lambda e, s=s: mp.diff(s, e), -1.2)
+        (fold,) = [f for f in run.folds[0][i] if f.before == 0]
+        assert abs(run.along.values(np.array(fold.value)) - float(s(e_star))) <= BOUND * float(s(e_star))
+        assert abs(run.fold.values(np.array(fold.at)) - float(e_star)) <= BOUND * abs(float(e_star))
+
+
 def test_level_crossings_lie_on_the_level():
     run = _critical("eps", levels=["growth_rate=0.05"], model="1d", eps="-4:2:2", sigma="0.3,1.0", beta=-0.1)
     cr = run.crossings[1]
@@ -111,6 +129,23 @@ def test_boundaries_command_writes_cf_line_geometries(tmp_path, sweeps_dir):
                 inside = e < -1e-3
                 assert np.allclose(s[inside], B.sprag_sigma_1dof(e[inside], 0.7), rtol=1e-9)
             start += n
+
+
+def test_boundaries_read_with_cf_xarray_geometry(tmp_path):
+    pytest.importorskip("cf_xarray")
+    pytest.importorskip("shapely")
+    from cf_xarray.geometry import cf_to_shapely
+
+    out = tmp_path / "b.nc"
+    res = _run("boundaries", *BASE, "--x", "eps", "--y", "sigma", "--resolution", "0.05", "-o", out)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out) as ds:
+        lines = cf_to_shapely(ds, container="boundary")
+        assert lines.dims == ("curve",) and lines.size == ds.sizes["curve"]
+        first = np.asarray(lines.values[0].coords)
+        n = int(ds.node_count[0])
+        assert lines.values[0].geom_type == "LineString" and first.shape == (n, 2)
+        assert np.array_equal(first[:, 0], ds.eps_node.values[:n])
 
 
 def test_boundaries_and_critical_as_csv(tmp_path):
