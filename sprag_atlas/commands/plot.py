@@ -35,6 +35,8 @@ def plot(
     x: Optional[str] = typer.Option(None, "--x", help="Axis along x [default: the first swept axis]."),
     y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),
     facet: Optional[str] = typer.Option(None, "--facet", help="Axis drawn as one panel per value."),
+    boundaries: Optional[Path] = typer.Option(None, "--boundaries", help="Draw the traced boundaries of "
+                                              "this file (from `sprag-atlas boundaries`) over each map."),
 ) -> None:
     """Draw an atlas file: a regime or continuous map, a line for one axis, facets for a third.
 
@@ -52,12 +54,17 @@ def plot(
     _check_suffix(out)
     check_target(out, IMAGES_REPLACED, inputs=(file,))
     selections = parse_selections(sel)
+    overlay = None
+    if boundaries is not None:
+        from ..plot.overlay import boundary_overlay
+
+        overlay = boundary_overlay(boundaries)
     ds = open_atlas(file)
     try:
         if var == "regime" and "regime" in ds:
             regime_counts(ds, file)  # codes outside the flags, a corrupt chunk: one line
         try:
-            fig = plot_dataset(ds, var=var, sel=selections, x=x, y=y, facet=facet)
+            fig = plot_dataset(ds, var=var, sel=selections, x=x, y=y, facet=facet, overlay=overlay)
         except RuntimeError as exc:  # netCDF4 reading a corrupt chunk of another variable
             if "NetCDF" not in str(exc) and "HDF" not in str(exc):
                 raise

@@ -376,13 +376,16 @@ def plot_dataset(
     facet: str | None = None,
     fig: Figure | None = None,
     max_facets: int = 12,
+    overlay=None,
 ) -> Figure:
-    """Draw one variable of an atlas Dataset: a map, a line, or facets of either."""
+    """Draw one variable of an atlas Dataset: a map, a line, or facets of either;
+    ``overlay(ax, panel, x, y)`` draws over each map panel (traced boundaries,
+    :mod:`sprag_atlas.plot.overlay`)."""
     with mpl.rc_context(STYLE):
-        return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets)
+        return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlay)
 
 
-def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
+def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlay=None):
     da = select(ds, var, sel or {})
     # drop length-1 dims so they show as fixed values
     da = da.squeeze(drop=False)
@@ -427,6 +430,8 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
             regime_map(ax, sub, x, y)
         else:
             mappable = continuous_map(ax, sub, x, y, var, norm=continuous_limits(var, da.values)[0])
+        if overlay is not None and y is not None:
+            overlay(ax, sub, x, y)
         if p is not None:
             ax.set_title(f"${SYMBOLS.get(facet, facet)}$ = {float(sub[facet]):.4g}", fontsize="medium")
         if not ax.get_subplotspec().is_last_row():

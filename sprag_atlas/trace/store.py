@@ -208,7 +208,7 @@ def _fmt(v) -> str:
 def boundary_rows(ds: xr.Dataset):
     """The boundaries dataset as a flat table: one row a node, codimension-2 point or flag."""
     x, y = ds.attrs["x_axis"], ds.attrs["y_axis"]
-    facets = [n for n in ds.data_vars if ds[n].dims == ("curve",) and n not in (
+    facets = [str(n) for n in ds.variables if ds[n].dims == ("curve",) and n not in (
         "node_count", "regime_below", "regime_above", "level_variable", "level_value", "closed")]
     yield ["kind", "curve", "node", *facets, x, y, "regime_below", "regime_above", "level_variable",
            "level_value", "regimes", "reason"]

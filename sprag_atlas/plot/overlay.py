@@ -1,0 +1,80 @@
+"""Traced boundaries (a ``sprag-atlas boundaries`` file) drawn over regime maps.
+
+:func:`boundary_overlay` reads the file once and returns the function
+:func:`~sprag_atlas.plot.maps.plot_dataset` calls for every map panel: it draws the
+curves (regime boundaries solid, levels dashed) and the codimension-2 points whose
+facet values are those of the panel and whose axes are the panel's (either way round).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.axes import Axes
+
+from ..errors import InputError
+from .maps import CURVE_COLORS, overlay_curve
+
+#: Two facet values are the same panel within this (relative).
+SAME = 1e-9
+_CURVE_VARS = ("node_count", "regime_below", "regime_above", "level_variable", "level_value", "closed")
+
+
+def read_boundaries(path: str | Path) -> xr.Dataset:
+    """The boundaries file in memory, or InputError("boundaries", ...)."""
+    try:
+        with xr.open_dataset(path) as ds:
+            ds = ds.load()
+    except (OSError, ValueError) as exc:
+        raise InputError("boundaries", f"cannot read {str(path)!r}: {exc}") from None
+    if ds.get("boundary") is None or ds["boundary"].attrs.get("geometry_type") != "line":
+        raise InputError("boundaries", f"{str(path)!r} is not a file of 'sprag-atlas boundaries'")
+    return ds
+
+
+def _matches(values: np.ndarray, wanted: float) -> np.ndarray:
+    return np.abs(values - wanted) <= SAME * max(1.0, abs(wanted))
+
+
+def boundary_overlay(path: str | Path):
+    """The panel function for ``plot_dataset(..., overlay=...)``."""
+    bds = read_boundaries(path)
+    bx, by = bds.attrs["x_axis"], bds.attrs["y_axis"]
+    facets = [str(n) for n in bds.variables if bds[n].dims == ("curve",) and n not in _CURVE_VARS]
+    starts = np.concatenate([[0], np.cumsum(bds["node_count"].values)])
+
+    def draw(ax: Axes, sub: xr.DataArray, x: str, y: str) -> None:
+        if {x, y} != {bx, by}:
+            return
+        keep = np.ones(bds.sizes["curve"], bool)
+        for f in facets:
+            if f in sub.coords and sub[f].ndim == 0:
+                keep &= _matches(bds[f].values, float(sub[f]))
+        xs, ys = bds[f"{bx}_node"].values, bds[f"{by}_node"].values
+        for c in np.flatnonzero(keep):
+            a, b = starts[c], starts[c + 1]
+            level = bool(str(bds["level_variable"].values[c]))
+            px, py = (xs[a:b], ys[a:b]) if x == bx else (ys[a:b], xs[a:b])
+            overlay_curve(ax, px, py, color=CURVE_COLORS[1] if level else "black",
+                          ls="--" if level else "-", lw=1.0)
+        _points(ax, bds, sub, facets, x == bx, bx, by)
+
+    return draw
+
+
+def _points(ax: Axes, bds: xr.Dataset, sub, facets, straight: bool, bx: str, by: str) -> None:
+    if not bds.sizes.get("codim2"):
+        return
+    keep = np.ones(bds.sizes["codim2"], bool)
+    for f in facets:
+        if f in sub.coords and sub[f].ndim == 0 and f"codim2_{f}" in bds:
+            keep &= _matches(bds[f"codim2_{f}"].values, float(sub[f]))
+    px, py = bds[f"codim2_{bx}"].values[keep], bds[f"codim2_{by}"].values[keep]
+    if not straight:
+        px, py = py, px
+    xlim, ylim = ax.get_xlim(), ax.get_ylim()
+    ax.plot(px, py, ls="none", marker="o", ms=4, mfc="white", mec="black", mew=1.0)
+    ax.set_xlim(xlim)
+    ax.set_ylim(ylim)
