@@ -1,6 +1,8 @@
-"""The paper's Figs. 4-13: one scene (``sweeps/figNN.toml``) and one drawing recipe each.
+"""The paper's Figs. 4-13 (and fig18, beyond the paper): one scene (``sweeps/figNN.toml``)
+and one drawing recipe each.
 
-``FIGURES`` maps ``"fig04"`` ... ``"fig13"`` to :class:`~sprag_atlas.plot.spec.FigureSpec`.
+``FIGURES`` maps ``"fig04"`` ... ``"fig13"``, ``"fig18"`` to :class:`~sprag_atlas.plot.spec.FigureSpec`.
+fig18 has no closed-form boundaries: it draws those :mod:`sprag_atlas.trace` traces.
 A figure's ``render(out, quality)`` sweeps its scene (:func:`sprag_atlas.sweep`) on the
 grid that ``quality`` picks, draws the result with :mod:`sprag_atlas.plot.maps`, lays
 the exact boundaries of :mod:`sprag_atlas.models.boundaries` over it and writes one
@@ -402,6 +404,56 @@ def _draw_fig13(fig: Figure, ds: xr.Dataset) -> None:
     _fig_legend(fig, handles)
 
 
+# ---------------------------------------------------------------- Fig. 18
+MARGIN = 0.05  # the growth-rate level drawn as a stability margin
+TRACED_STYLE = dict(color="#000000", lw=1.2)
+MARGIN_STYLE = dict(color="#FFFFFF", lw=1.2, ls="--",
+                    path_effects=[patheffects.withStroke(linewidth=2.4, foreground="#000000")])
+
+
+def _traced(ds: xr.Dataset, beta: float, target):
+    """The boundaries (or a level) of the panel at ``beta``, traced to 1e-12 over the
+    grid's ranges (the figure draws what ``sprag-atlas boundaries`` writes)."""
+    from ..trace.probe import Axis, Probe
+    from ..trace.tracer import trace_slice
+
+    eps, sigma = ds.eps.values, ds.sigma.values
+    x = Axis("eps", float(eps.min()), float(eps.max()))
+    y = Axis("sigma", float(sigma.min()), float(sigma.max()), log=maps.is_log_spaced(sigma))
+    fixed = {"mu0": float(ds.mu0), "gamma": float(ds.gamma), "beta": float(beta)}
+    resolution = 1 / 64 if eps.size > 100 else 1 / 32
+    return x, y, trace_slice(Probe("2d", fixed), target, x, y, resolution=resolution)
+
+
+def _draw_fig18(fig: Figure, ds: xr.Dataset) -> None:
+    from ..trace.probe import Target
+
+    axes = fig.subplots(1, 2, sharex=True, sharey=True, squeeze=False).ravel()
+    for i, (ax, beta) in enumerate(zip(axes, ds.beta.values)):
+        maps.regime_map(ax, ds.regime.sel(beta=beta), "eps", "sigma")
+        x, y, tr = _traced(ds, beta, Target())
+        for c in tr.curves:
+            maps.overlay_curve(ax, x.values(c.u), y.values(c.v), **TRACED_STYLE)
+        for c in _traced(ds, beta, Target("growth_rate", MARGIN))[2].curves:
+            maps.overlay_curve(ax, x.values(c.u), y.values(c.v), **MARGIN_STYLE)
+        if tr.points:
+            lim = ax.get_xlim(), ax.get_ylim()
+            ax.plot(x.values(np.array([p.u for p in tr.points])), y.values(np.array([p.v for p in tr.points])),
+                    "o", ms=4.5, mfc="#FFFFFF", mec="#000000", mew=1.0)
+            ax.set_xlim(lim[0])
+            ax.set_ylim(lim[1])
+        _panel_title(ax, "ab"[i], rf"$\beta$ = {beta:g}")
+        if i:
+            ax.set_ylabel("")
+    fig.suptitle(rf"2-DOF regimes with damping, $\gamma$ = {float(ds.gamma):g}, $\mu_0$ = {float(ds.mu0):g}")
+    handles = maps.regime_handles(_regime_codes(ds.regime), "2d") + [
+        _curve_handle("traced boundary (to 1e-12)", **TRACED_STYLE),
+        _curve_handle(f"growth rate = {MARGIN:g}", **MARGIN_STYLE),
+        _curve_handle("regimes meet", ls="none", marker="o", ms=4.5, mfc="#FFFFFF", mec="#000000", mew=1.0),
+    ]
+    _fig_legend(fig, handles)
+
+
 # ---------------------------------------------------------------- the table
 RECIPES: dict[str, Recipe] = {
     r.name: r
@@ -475,6 +527,15 @@ RECIPES: dict[str, Recipe] = {
             "(thick) the modes merge into flutter at μ* = 1.130, β = −1 (thin) shifts and splits them.",
             {"test": {"mu0": 61}, "draft": {"mu0": 251}},
             _draw_fig13, (6.4, 5.6),
+        ),
+        Recipe(
+            "fig18",
+            "Beyond the paper: 2-DOF regimes with damping, β = −0.5 and +0.5 (γ = 1, μ0 = 0.7), with "
+            "the boundaries traced to 1e-12 (no closed form: the rightmost root's type changes on the "
+            "quartic's discriminant), the points where regimes meet, and the growth-rate level 0.05 "
+            "(dashed) as a stability margin (at β = −0.5 every steady sliding grows faster: no margin).",
+            {"test": {"eps": 37, "sigma": 31}, "draft": {"eps": 161, "sigma": 121}},
+            _draw_fig18, (9.0, 3.8),
         ),
     ]
 }
