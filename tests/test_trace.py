@@ -114,6 +114,8 @@ def test_sprag_curve_on_random_slices(mu0, beta, lo, hi):
 class Shapes:
     """A stand-in for a Probe: labels from a function of the unit coordinates."""
 
+    model = "static"  # (no continuous output to watch)
+
     def __init__(self, fn):
         self.fn, self.count = fn, 0
 
@@ -244,3 +246,38 @@ def test_bit_identical_on_the_distributed_scheduler():
                                   host="127.0.0.1", dashboard_address=None) as cluster:
         remote = _traced(RunOptions(scheduler=cluster.scheduler_address, chunk_points=4096))
     _same(reference, remote)
+
+
+class Smooth(Shapes):
+    """A stand-in Probe with one continuous output, ``growth_rate`` = fn(u, v)."""
+
+    model = "smooth"
+
+    def evaluate(self, outputs, params):
+        u, v = np.asarray(params["x"], float), np.asarray(params["y"], float)
+        self.count += u.size
+        return {"growth_rate": self.fn(u, v)}
+
+    def labels(self, target, params):
+        return target.labels(self.evaluate(target.outputs, params))
+
+
+def test_a_level_island_between_the_coarse_nodes_is_found():
+    # a maximum just above the level: its island (radius 0.005) holds no coarse node, but
+    # the corner values come near the level, so the cell is refined and the island traced
+    c = lattice_coordinates(65, 8)[::8]
+    a, b = 0.5 * (c[30] + c[31]), 0.5 * (c[40] + c[41])
+
+    def bump(u, v):
+        return 0.05 + 5e-5 - 2.0 * ((u - a) ** 2 + (v - b) ** 2)
+
+    tr = trace_slice(Smooth(bump), Target("growth_rate", 0.05), UX, UY)
+    (curve,) = tr.curves
+    assert curve.closed and (curve.below, curve.above) == (0, 2)
+    assert np.abs(np.hypot(curve.u - a, curve.v - b) - 0.005).max() <= BOUND
+    assert tr.fine_cells < 40 * 64  # the cells around the maximum only
+
+
+def test_a_plane_far_from_the_level_refines_nothing():
+    tr = trace_slice(Smooth(lambda u, v: 0.3 + 0.1 * u - 0.2 * v), Target("growth_rate", 0.05), UX, UY)
+    assert tr.curves == [] and tr.flags == [] and tr.fine_cells == 0

@@ -11,6 +11,8 @@ The method, in unit coordinates (u, v) in [0, 1]^2 (each axis in its own scale):
    fine cells (k = 2^refine) and every fine node evaluated; a neighbouring cell is
    refined too as soon as a fine node on its edge differs from its corners (a curve
    that bulges through an edge between two equal corners), until nothing changes.
+   For a level, also every cell whose corner values come near the level
+   (:func:`_near_level`): a level that only touches a maximum inside a cell.
 3. **Crossings.** Every fine edge whose end labels differ is bisected on the exact
    label (:mod:`.bisect`) to ``tol``: each vertex lies within tol/2 of the true curve.
 4. **Cells to curves.** Around each fine cell the crossings pair up by the regimes
@@ -135,10 +137,10 @@ class _Slice:
     def labels(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         return self.probe.labels(self.target, {self.x.name: self.x.values(u), self.y.name: self.y.values(v)})
 
-    def values(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        res = self.probe.evaluate(self.target.outputs, {self.x.name: self.x.values(u),
-                                                        self.y.name: self.y.values(v)})
-        return np.asarray(res[self.target.variable], np.float64)
+    def values(self, u: np.ndarray, v: np.ndarray, variable: str | None = None) -> np.ndarray:
+        variable = variable or self.target.variable
+        res = self.probe.evaluate((variable,), {self.x.name: self.x.values(u), self.y.name: self.y.values(v)})
+        return np.asarray(res[variable], np.float64)
 
 
 def _eval_nodes(sl: _Slice, lat: _Lattice, mask: np.ndarray) -> None:
@@ -181,7 +183,7 @@ def _refine(sl: _Slice, lat: _Lattice) -> np.ndarray:
     _eval_nodes(sl, lat, coarse)
     c = lat.lab[::lat.k, ::lat.k]
     corners = np.stack([c[:-1, :-1], c[1:, :-1], c[:-1, 1:], c[1:, 1:]])
-    todo = np.any(corners != corners[0], axis=0)
+    todo = np.any(corners != corners[0], axis=0) | _near_level(sl, lat)
     done = np.zeros_like(todo)
     while todo.any():
         _eval_nodes(sl, lat, _node_mask(lat, todo))
@@ -486,6 +488,31 @@ def _curves(chains, n_cross: int, u, v, cr: Crossings, horizontal, target: Targe
     return out
 
 
+def _near_level(sl: _Slice, lat: _Lattice) -> np.ndarray:
+    """For a level: the coarse cells whose corner values come within the bilinear
+    interpolation's error estimate (an eighth of the second differences around them) of
+    the level, refined as if their labels changed: a smooth output can reach the level
+    between the nodes there (a level just touching a maximum, an island smaller than a
+    cell) without a node showing it.  (For regimes the growth rate's zero was tried as
+    such a proxy: its kinks and the singular damping near the sprag curve gave cells
+    where nothing was near.)"""
+    if not sl.target.is_level:
+        return np.zeros((lat.n, lat.n), bool)
+    level = sl.target.value
+    c = lat.coord[::lat.k]
+    uu, vv = np.meshgrid(c, c, indexing="ij")
+    f = sl.values(uu.ravel(), vv.ravel()).reshape(uu.shape)
+    corners = np.stack([f[:-1, :-1], f[1:, :-1], f[:-1, 1:], f[1:, 1:]])
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    with np.errstate(invalid="ignore"):
+        du = np.pad(np.abs(f[2:, :] - 2 * f[1:-1, :] + f[:-2, :]), ((1, 1), (0, 0)), mode="edge")
+        dv = np.pad(np.abs(f[:, 2:] - 2 * f[:, 1:-1] + f[:, :-2]), ((0, 0), (1, 1)), mode="edge")
+        bend = np.maximum.reduce([du[:-1, :-1], du[1:, :-1], du[:-1, 1:], du[1:, 1:]]) \
+            + np.maximum.reduce([dv[:-1, :-1], dv[1:, :-1], dv[:-1, 1:], dv[1:, 1:]])
+        near = (lo - bend / 8 <= level) & (level <= hi + bend / 8) & ~((lo == level) & (hi == level))
+    return near & np.isfinite(bend)
+
+
 def _level_jumps(sl: _Slice, cr: Crossings, u, v, tol: float, flags: list, size: float) -> np.ndarray:
     """For a level: the crossings where the value jumps instead of passing the level
     (a switch of the leading eigenvalue); flagged, and True where the crossing is kept."""
@@ -509,8 +536,8 @@ def trace_slice(probe: Probe, target: Target, x: Axis, y: Axis, *, tol: float = 
     n = check_trace_options(resolution, refine, tol, x, y)
     sl, lat = _Slice(probe, target, x, y), _Lattice(n, 2 ** refine)
     refined = _refine(sl, lat)
-    edges, cr, u, v = _crossings(sl, lat, tol)
     flags: list[Flag] = []
+    edges, cr, u, v = _crossings(sl, lat, tol)
     fine = float(np.max(np.diff(lat.coord)))
     _level_jumps(sl, cr, u, v, tol, flags, fine)
     perims = _cell_perimeters(lat, edges, cr)
