@@ -64,6 +64,17 @@ def test_sigma_c_and_eps_c_as_the_fold_of_the_sprag_curve():
         assert abs(eps_c - B.critical_eps_1dof(m)) <= BOUND * abs(B.critical_eps_1dof(m))
 
 
+def test_sigma_c_and_eps_c_where_the_two_sprag_angles_merge():
+    # along eps over sigma: eps_low and eps_high of Eq. 16 meet at (eps_c, sigma_c) and vanish
+    run = _critical("eps", model="1d", eps="-4:2:2", sigma="log:0.005:3:41", beta=-1.0, fold="sigma")
+    (fold,) = [f for f in run.folds[0][0] if f.merge and 0 in (f.before, f.after)]
+    assert fold.refined and fold.kind == 1
+    sigma_c, eps_c = run.fold.values(np.array(fold.at)), run.along.values(np.array(fold.value))
+    assert abs(sigma_c - B.critical_sigma_1dof(0.7)) <= BOUND * B.critical_sigma_1dof(0.7)
+    assert abs(eps_c - B.critical_eps_1dof(0.7)) <= BOUND * abs(B.critical_eps_1dof(0.7))
+    assert all(f.refined for f in run.folds[0][0])  # the edge exits were not taken for folds
+
+
 def test_two_dof_sigma_c_over_gamma_fig12():
     # the top of the 2-DOF sprag curve (Eq. 35) for each gamma, against its maximum
     # found at 40 digits (mpmath: the root of d sigma / d eps)

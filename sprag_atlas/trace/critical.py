@@ -73,8 +73,11 @@ def crossings_along(probe: Probe, target: Target, along: Axis, points: dict[str,
 
 @dataclass(frozen=True)
 class Fold:
-    """A fold: the extreme crossing value (unit coordinate along the axis), its place
-    on the fold axis (unit), +1 for a maximum or -1 a minimum, and the two labels."""
+    """A fold: the crossing value (unit coordinate along the axis) and its place on the
+    fold axis (unit), +1 for a maximum or -1 a minimum, and the two labels.  A branch's
+    fold (``merge`` False) is an extreme of the crossing value over the fold axis; a
+    merge (True), where two crossings meet and vanish, an extreme of the fold axis'
+    value along the curve."""
 
     value: float
     at: float
@@ -82,6 +85,7 @@ class Fold:
     before: int
     after: int
     refined: bool
+    merge: bool = False
 
 
 class _Branch:
@@ -196,3 +200,58 @@ def branch_extrema(u: np.ndarray, before: np.ndarray, after: np.ndarray) -> list
                 idx = idx[np.r_[True, np.diff(idx) > 1]] if idx.size else idx  # a plateau once
                 found += [(int(i), pair, q, kind) for i in idx]
     return found
+
+
+def branch_merges(u: np.ndarray, before: np.ndarray, after: np.ndarray) -> list[tuple]:
+    """Folds where two neighbouring crossings (a -> b, then b -> a along the axis) vanish
+    together between two values of the fold axis (axis 0): (index with them, index
+    without, the pair (a, b) of the first, the midpoint and gap of the two there)."""
+    found = []
+    for i in range(u.shape[0] - 1):
+        for here, there in ((i, i + 1), (i + 1, i)):
+            ok = np.isfinite(u[here])
+            y, b, a = u[here][ok], before[here][ok], after[here][ok]
+            for k in range(y.size - 1):
+                pair = (int(b[k]), int(a[k]))
+                if (int(b[k + 1]), int(a[k + 1])) != pair[::-1]:
+                    continue
+                n_here = int(np.sum((b == pair[0]) & (a == pair[1])))
+                n_there = int(np.sum((before[there] == pair[0]) & (after[there] == pair[1])))
+                if n_there == n_here - 1:
+                    found.append((here, there, pair, 0.5 * (y[k] + y[k + 1]), y[k + 1] - y[k]))
+    return found
+
+
+def refine_merge(probe, target, along: Axis, fold: Axis, point: dict, pair, w_with: float, w_without: float,
+                 y0: float, gap: float, tol: float) -> Fold:
+    """Where two crossings of ``pair`` (the region between them labelled pair[1]) merge
+    between ``w_with`` and ``w_without`` on the fold axis: the fold axis' value by
+    bisection on the label inside the region, at its midpoint followed as it shrinks;
+    the axis' value by the Richardson step on the midpoints at two offsets."""
+    fine = tol / 16
+    inside = pair[1]
+
+    def label(w: float, y: float) -> int:
+        params = {k: np.array([v]) for k, v in point.items()}
+        params[fold.name], params[along.name] = fold.values(np.array([w])), along.values(np.array([y]))
+        return int(probe.labels(target, params)[0])
+
+    def midpoint(w: float, y: float, half: float) -> float:
+        return _level_midpoint(probe, target, fold, along, point, y, half, w, fine)
+
+    while abs(w_without - w_with) > fine:
+        w = 0.5 * (w_with + w_without)
+        if label(w, y0) == inside:
+            w_with, m = w, midpoint(w, y0, 2.0 * gap)
+            if not math.isfinite(m):
+                break
+            gap = 2.0 * abs(m - y0) + math.sqrt(abs(w_without - w_with))
+            y0 = m
+        else:
+            w_without = w
+    step = math.copysign(1.0, w_with - w_without)
+    m1, m2 = (midpoint(w_without + step * d, y0, 4 * math.sqrt(d) + gap) for d in (FOLD_DELTA, 2 * FOLD_DELTA))
+    refined = math.isfinite(m1) and math.isfinite(m2)
+    y = 2.0 * m1 - m2 if refined else y0
+    kind = 1 if w_with < w_without else -1  # the region exists below (a maximum of the fold axis)
+    return Fold(y, 0.5 * (w_with + w_without), kind, int(pair[0]), int(pair[1]), refined, merge=True)

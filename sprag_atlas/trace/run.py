@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..scenes import Scene
-from .critical import Fold, branch_extrema, crossings_along, refine_fold
+from .critical import Fold, branch_extrema, branch_merges, crossings_along, refine_fold, refine_merge
 from .probe import Axis, Probe, Target, axis_from_scene, parse_level
 from .tracer import (
     DEFAULT_REFINE,
@@ -179,11 +179,15 @@ def _folds_of(run: CriticalRun, probe: Probe, target: Target, cr, tol: float) ->
     out: dict[int, list[Fold]] = {}
     for flat, idx in enumerate(np.ndindex(*u.shape[1:-1])):
         point = {n: float(run.others[n][i]) for n, i in zip(rest, idx)}
-        found = branch_extrema(u[(slice(None),) + idx], before[(slice(None),) + idx],
-                               after[(slice(None),) + idx])
+        series = (u[(slice(None),) + idx], before[(slice(None),) + idx], after[(slice(None),) + idx])
         out[flat] = [refine_fold(probe, target, run.along, run.fold, point, pair, q, kind,
                                  (float(w[i - 1]), float(w[i + 1])), tol, run.cells)
-                     for i, pair, q, kind in found]
+                     for i, pair, q, kind in branch_extrema(*series)]
+        merges = [refine_merge(probe, target, run.along, run.fold, point, pair, float(w[i]), float(w[j]),
+                               y0, gap, tol) for i, j, pair, y0, gap in branch_merges(*series)]
+        # (two crossings also vanish together where one leaves through the slice's edge:
+        # no fold, and the merge cannot be refined there)
+        out[flat] += [f for f in merges if f.refined]
     return out
 
 

@@ -19,7 +19,8 @@ curve may have been missed: ``flagged_<x>``, ``flagged_<y>``, ``flagged_size``,
 ``level_crossing_value`` over ``level``, the other axes and ``level_crossing``, with
 ``level_side_before`` (int8: 0 below, 1 equal, 2 above); the folds over the fold axis
 as ``extremum_value``, ``extremum_<fold>``, ``extremum_kind`` (+1 maximum, -1
-minimum), ``extremum_refined`` (0 where only the golden section placed it, to about
+minimum), ``extremum_merge`` (1 where two crossings meet and vanish: the fold axis' value is
+the extreme one), ``extremum_refined`` (0 where only the golden section placed it, to about
 sqrt(tol)), ``extremum_regime_before``/``_after`` over the remaining axes and ``extremum``.
 """
 
@@ -282,11 +283,12 @@ def _fold_vars(run, shape: tuple) -> dict:
     width = max([len(f) for f in folds.values()] + [0])
     n = int(np.prod(rest_shape)) if rest_shape else 1
     val, at = np.full((n, width), np.nan), np.full((n, width), np.nan)
-    kind, refined, before, after = (np.full((n, width), -1 if k else 0, np.int8) for k in (0, 0, 1, 1))
+    kind, refined, merge, before, after = (np.full((n, width), -1 if k else 0, np.int8) for k in (0, 0, 0, 1, 1))
     for p, fl in folds.items():
         for j, f in enumerate(fl):
             val[p, j], at[p, j] = run.along.values(np.array(f.value)), run.fold.values(np.array(f.at))
             kind[p, j], before[p, j], after[p, j], refined[p, j] = f.kind, f.before, f.after, int(f.refined)
+            merge[p, j] = int(f.merge)
     d = tuple(names) + ("extremum",)
     s = rest_shape + (width,)
     return {
@@ -295,6 +297,9 @@ def _fold_vars(run, shape: tuple) -> dict:
         "extremum_kind": xr.Variable(d, kind.reshape(s), {"long_name": "1 a maximum, -1 a minimum of the crossing",
                                                           "flag_values": np.array([-1, 0, 1], np.int8),
                                                           "flag_meanings": "minimum none maximum"}),
+        "extremum_merge": xr.Variable(d, merge.reshape(s), {
+            "long_name": "1 where two crossings along the axis meet and vanish (the fold axis' value is "
+                         "extreme), 0 where a crossing's value is extreme over the fold axis"}),
         "extremum_refined": xr.Variable(d, refined.reshape(s), {
             "long_name": "1 where the extremum's place was located to tol (0: to about sqrt(tol) only)"}),
         "extremum_regime_before": xr.Variable(d, before.reshape(s), _flags(long_name="regime before the crossing")),
