@@ -20,7 +20,14 @@ import numpy as np
 
 from ..errors import InputError
 from ..scenes import Scene
-from .critical import Fold, branch_extrema, branch_merges, crossings_along, refine_fold, refine_merge
+from .critical import (
+    Fold,
+    branch_extrema,
+    branch_merges,
+    crossings_along,
+    refine_fold,
+    refine_merge,
+)
 from .probe import Axis, Probe, Target, axis_from_scene, parse_level
 from .tracer import (
     DEFAULT_REFINE,
