@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import inspect
 import shlex
-import sys
 import time
 from pathlib import Path
 from typing import Any, List, Optional
@@ -34,9 +33,10 @@ def _scene(scene, model, params):
 
 
 def _history() -> str:
+    from .. import cli
     from ..store import history_line
 
-    return history_line(shlex.join(["sprag-atlas", *map(str, sys.argv[1:])]))
+    return history_line(shlex.join(["sprag-atlas", *map(str, cli._INVOCATION)]))
 
 
 def _options(workers, chunk_points, scheduler, scheduler_timeout):
