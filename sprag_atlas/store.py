@@ -43,6 +43,7 @@ import numpy as np
 
 from . import vocabulary as V
 from .errors import InputError
+from .models import verdict
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
 from .outputs import check_target, discard, new_temp, publish, write_error
 from .scenes import Scene
@@ -135,6 +136,8 @@ def global_attrs(scene: Scene, history: str) -> dict[str, str]:
 def _flag_attrs(name: str) -> dict[str, Any]:
     if name == "regime":
         return {"flag_values": FLAG_VALUES, "flag_meanings": FLAG_MEANINGS}
+    if name == "stability":
+        return {"flag_values": verdict.FLAG_VALUES, "flag_meanings": verdict.FLAG_MEANINGS}
     if name == "ill_conditioned":
         return {
             "flag_values": np.array([0, 1], dtype=np.int8),

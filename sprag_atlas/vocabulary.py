@@ -157,8 +157,9 @@ class Array:
     """One array the kernels compute (one NetCDF data variable).
 
     ``per_root``: it has a trailing ``root`` dimension; ``from_roots``: computing it
-    needs the eigenvalues; ``flag``: an int8 label, else a float (float64 from the
-    kernels, float64 or float32 in a file)."""
+    needs the eigenvalues; ``derived``: formed after the kernels from their other
+    arrays, only when asked for; ``flag``: an int8 label, else a float (float64 from
+    the kernels, float64 or float32 in a file)."""
 
     name: str
     long_name: str
@@ -167,6 +168,7 @@ class Array:
     per_root: bool = False
     from_roots: bool = False
     comment: str | None = None
+    derived: bool = False
 
     @property
     def dtype(self) -> type:
@@ -197,11 +199,20 @@ ARRAYS: dict[str, Array] = {
               comment="0 no steady sliding (paper Case I / I_2D); 1-4 the 1-DOF Cases II-V "
               "(source, sink, spiral_in, spiral_out); 5 marginal (a centre: beta = 0, II_2D); "
               "2-DOF mode-coupling flutter (III_2D) is spiral_out"),
+        Array("stability", "stability verdict of steady sliding and the mechanism of its loss",
+              None, flag=True,
+              comment="0 stable, 1 marginal, 2 no_steady_sliding; unstable: 3 divergence (leading "
+              "root real > 0), 4 mode_coupling (the undamped system flutters, Disc < 0, Eq. 52), "
+              "5 negative_damping (beta < 0, Disc >= 0), 6 damping_destabilised (beta > 0, "
+              "Disc >= 0); where two apply the lower code wins"),
         Array("growth_rate", f"largest real part of the eigenvalues, {_TIME_NOTE}",
               from_roots=True),
         Array("frequency",
               f"|imaginary part| of the leading eigenvalue (angular frequency {_TIME_NOTE})",
               from_roots=True),
+        Array("damping_ratio",
+              "damping ratio -Re/|lambda| of the leading eigenvalue (negative where unstable)",
+              from_roots=True, derived=True),
         Array("normal_force_ratio",
               "normal contact force over pre-load N/L at steady sliding (Eqs. 1, 17, 36)"),
         Array("eig_real", f"real parts of the eigenvalues, {_TIME_NOTE}", per_root=True,
@@ -232,8 +243,11 @@ OUTPUTS: dict[str, Output] = {
     o.name: o
     for o in (
         Output("regime", ("regime",), "regime label (int8 code)"),
+        Output("stability", ("stability",), "stability verdict and mechanism (int8 code)"),
         Output("growth_rate", ("growth_rate", "ill_conditioned"), "largest Re of the eigenvalues"),
         Output("frequency", ("frequency", "ill_conditioned"), "|Im| of the leading eigenvalue"),
+        Output("damping_ratio", ("damping_ratio", "ill_conditioned"),
+               "damping ratio of the leading eigenvalue"),
         Output("eigenvalues", ("eig_real", "eig_imag", "ill_conditioned"), "every eigenvalue"),
         Output("normal_force_ratio", ("normal_force_ratio",), "N/L at steady sliding"),
     )
@@ -269,7 +283,8 @@ class Model:
         the growth rate, frequency and flags (the roots themselves only when asked)."""
         names = set(arrays_for(outputs)) | {"regime"}
         if self.n_roots and needs_roots(outputs):
-            names |= {a.name for a in ARRAYS.values() if a.from_roots and not a.per_root}
+            names |= {a.name for a in ARRAYS.values()
+                      if a.from_roots and not a.per_root and not a.derived}
         return tuple(a for a in ARRAYS if a in names)
 
     def bytes_per_point(self, outputs) -> int:
@@ -277,9 +292,9 @@ class Model:
         return sum(ARRAYS[a].bytes_per_point(self.n_roots) for a in self.computed_arrays(outputs))
 
 
-_STATIC_OUTPUTS = ("regime", "normal_force_ratio")
+_STATIC_OUTPUTS = ("regime", "stability", "normal_force_ratio")
 _DYNAMIC_OUTPUTS = tuple(OUTPUTS)
-_DYNAMIC_DEFAULTS = ("regime", "growth_rate", "frequency", "normal_force_ratio")
+_DYNAMIC_DEFAULTS = ("regime", "stability", "growth_rate", "frequency", "normal_force_ratio")
 
 MODELS: dict[str, Model] = {
     m.name: m

@@ -25,6 +25,10 @@ from conftest import assert_bitwise_equal
 from sprag_atlas import engine
 from sprag_atlas.models import OUTPUTS_BY_MODEL, PARAMETERS
 from sprag_atlas.models.regimes import regime_name
+from sprag_atlas.models.verdict import stability_name
+
+#: the int8 labels, compared as the words ``point`` gives
+LABELS = {"regime": regime_name, "stability": stability_name}
 from sprag_atlas.scenes import build_scene
 
 # small grids that cross several regimes of each model (the scenes of test_engine.py)
@@ -46,10 +50,12 @@ def expected_at(scene, index, dtype="float64"):
     params.update(scene.fixed)
     p = sprag_atlas.point(scene.model, **params)
     ft = np.dtype(dtype).type
-    out = {"regime": p["regime"], "normal_force_ratio": ft(p["normal_force_ratio"])}
+    out = {"regime": p["regime"], "stability": p["stability"],
+           "normal_force_ratio": ft(p["normal_force_ratio"])}
     if scene.model != "static":
         eig = np.array(p["eigenvalues"], dtype=np.float64)
         out.update(growth_rate=ft(p["growth_rate"]), frequency=ft(p["frequency"]),
+                   damping_ratio=ft(p["damping_ratio"]),
                    eig_real=eig[:, 0].astype(ft), eig_imag=eig[:, 1].astype(ft),
                    ill_conditioned=np.int8(p["ill_conditioned"]))
     return out
@@ -60,8 +66,8 @@ def assert_agrees_with_point(ds, scene, indices, dtype="float64"):
         want = expected_at(scene, index, dtype)
         for name in ds.data_vars:
             got = ds[name].values[tuple(index)]
-            if name == "regime":
-                assert regime_name(int(got)) == want["regime"], (index, name)
+            if name in LABELS:
+                assert LABELS[name](int(got)) == want[name], (index, name)
             else:  # bit for bit, NaN (no steady sliding) included
                 assert np.asarray(got).tobytes() == np.asarray(want[name]).tobytes(), (index, name, got, want[name])
 
@@ -90,8 +96,8 @@ def test_every_output_subset_at_every_chunking_and_worker_count(model, reference
             for ix, w in want.items():
                 for name in ds.data_vars:
                     got = ds[name].values[ix]
-                    if name == "regime":
-                        assert regime_name(int(got)) == w["regime"], (outputs, ix)
+                    if name in LABELS:
+                        assert LABELS[name](int(got)) == w[name], (outputs, ix, name)
                     else:
                         assert np.asarray(got).tobytes() == np.asarray(w[name]).tobytes(), (
                             outputs, chunk_points, workers, ix, name)

@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import vocabulary as V
 from ..errors import InputError
-from . import exact, one_dof, two_dof
+from . import exact, one_dof, two_dof, verdict
 from . import regimes as R
 from .geometry import (
     GEOMETRY_EPS,
@@ -212,8 +212,20 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                 _after_arbitration(model, kind, p, int(regime[flat]), flat, nl, growth, freq,
                                    rre, rim, ill, want_nl, want_roots, me)
 
+    if size["stability"]:
+        out["stability"][:] = verdict.stability_codes(model, kind, regime, _values_at(vals, dims, shape_arr))
+    if size["damping_ratio"]:
+        verdict.damping_ratio(growth, freq, out=out["damping_ratio"])
     names = arrays if outputs else ("regime",)
     return {name: out[name] if V.ARRAYS[name].flag else _stored(out[name], dtype) for name in names}
+
+
+def _values_at(vals, dims, shape):
+    """A function: flat indices -> the parameters' values at those points (one array each)."""
+    def at(flat):
+        index = np.unravel_index(flat, shape)
+        return [v[index[d]] if d != FIXED else np.full(flat.size, v[0]) for v, d in zip(vals, dims)]
+    return at
 
 
 def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill, want_nl,
@@ -279,6 +291,7 @@ def point(model: str = "1d", **params) -> dict:
     out = {
         "model": model,
         "regime": R.regime_name(int(res["regime"][()])),
+        "stability": verdict.stability_name(int(res["stability"][()])),
         "normal_force_ratio": float(res["normal_force_ratio"][()]),
         "theta_deg": theta,
         "eps": eps,
@@ -297,6 +310,7 @@ def point(model: str = "1d", **params) -> dict:
         out["eigenvalues"] = [[float(a), float(b)] for a, b in zip(er, ei)]
         out["growth_rate"] = float(res["growth_rate"][()])
         out["frequency"] = float(res["frequency"][()])
+        out["damping_ratio"] = float(res["damping_ratio"][()])
         out["ill_conditioned"] = bool(res["ill_conditioned"][()])
     return out
 

@@ -123,9 +123,7 @@ def regime_2d(kind: int, g: float, mu0: float, sigma: float, beta: float, gamma:
         if x.sign(s2v, scale) <= 0:
             return R.NO_STEADY_SLIDING
         if beta == 0:
-            disc = (1 + gm - sg) ** 2 + 4 * sg * x.c2 - 4 * gm * x.epsc2
-            dscale = (1 + gm + sg) ** 2 + 4 * sg * x.c2 + 4 * gm * (abs(x.c2) + abs(x.mu0 * x.sc))
-            return R.SPIRAL_OUT if x.sign(disc, dscale) < 0 else R.MARGINAL
+            return R.SPIRAL_OUT if _disc_sign(x, sg, gm) < 0 else R.MARGINAL
         if beta > 0:
             cs = x.sign(x.sc, 1) * x.sign(x.sc + x.mu0 * gm, abs(x.sc) + x.mu0 * gm)
             if cs < 0:
@@ -136,6 +134,24 @@ def regime_2d(kind: int, g: float, mu0: float, sigma: float, beta: float, gamma:
     if beta < 0:
         return R.SOURCE if real else R.SPIRAL_OUT
     return R.SINK if real else R.SPIRAL_IN
+
+
+def _disc_sign(x: _Exact, sg, gm) -> int:
+    """Exact sign of Disc = (1 + gamma - sigma)^2 + 4 sigma c2 - 4 gamma epsc2: the left
+    side of Eq. 52, (1 + gamma - sigma)^2 + 4 sigma (sigma - gamma eps) delta, with
+    delta = c2/sigma."""
+    with mpmath.workdps(_MP_DPS):
+        disc = (1 + gm - sg) ** 2 + 4 * sg * x.c2 - 4 * gm * x.epsc2
+        dscale = (1 + gm + sg) ** 2 + 4 * sg * x.c2 + 4 * gm * (abs(x.c2) + abs(x.mu0 * x.sc))
+        return x.sign(disc, dscale)
+
+
+def undamped_flutter_2d(kind: int, g: float, mu0: float, sigma: float, gamma: float) -> bool:
+    """Is the undamped (beta = 0) 2-DOF system at this point flutter-unstable, Disc < 0
+    (Eq. 52)?  Exact / 100-digit arithmetic; Disc = 0 (a double frequency) is not."""
+    x = _Exact(kind, g, mu0)
+    with mpmath.workdps(_MP_DPS):
+        return _disc_sign(x, x.num(sigma), x.num(gamma)) < 0
 
 
 def leading_root_is_real(coef) -> bool:
