@@ -344,6 +344,10 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
     inv_s2 = 1.0 / s2v
     nl = gamma * (sigma + c2) * inv_s2
     code = R.UNDECIDED
+    # beta > 0 with the sign of C = K12 K21 within rounding: stable or not is open, and
+    # the root-type tests below (which take the stability from beta's sign) cannot
+    # close it -- left UNDECIDED, for exact arbitration
+    c_open = False
     if sg == 1:
         if beta == 0.0:
             dv, de = mode_coupling_discriminant(sigma, gamma, c2, epsc2, epsc2_err)
@@ -358,6 +362,7 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
                 code = R.SPIRAL_OUT
             elif cs == EXACT_ZERO:
                 code = R.MARGINAL
+            c_open = cs == 0
     kappa_a0 = (sigma * gamma + gamma * scale_epsc2 + sigma * s2) * abs(inv_s2) + 2.0
     if code == R.UNDECIDED and sg == 1 and beta != 0.0:
         # the rightmost root's type: certain without roots when all four roots are
@@ -375,10 +380,14 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
                 code = R.SOURCE if unstable else R.SINK
             elif lr == -1:
                 code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
-    if not (want_roots or (code == R.UNDECIDED and sg == 1)):
+    if c_open:
+        code = R.UNDECIDED
+    if not (want_roots or (code == R.UNDECIDED and sg == 1 and not c_open)):
         return code, nl, 0, False, none
     code, ill, roots = roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code,
                                 sg, kind)
+    if c_open:
+        code = R.UNDECIDED
     return code, nl, ill, want_roots, roots
 
 
