@@ -266,12 +266,12 @@ def sweep(
       sprag-atlas sweep --eps=-3:1:100000 --sigma log:0.01:10:100000 --dry-run
     """
     from .engine import sweep_to_file
-    from .outputs import check_target
+    from .outputs import check_netcdf_name, check_target
     from .scenes import build_scene
     from .store import history_line
 
     if output is not None:  # checked first (with --dry-run too); never the scene file itself
-        check_target(output, overwrite, inputs=(scene,))
+        check_target(check_netcdf_name(output), overwrite, inputs=(scene,))
     sc = build_scene(
         scene,
         model=model,
@@ -414,6 +414,8 @@ def summarize(path: Path) -> dict[str, Any]:
                 name: {"count": int(c), "fraction": (c / total if total else 0.0)}
                 for name, c in zip(REGIME_NAMES, counts)
             }
+        if "stability" in ds:
+            out.update(_verdict.stability_summary(ds, path))
         return out
     finally:
         ds.close()
@@ -425,6 +427,10 @@ def info(
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of text."),
     scene: bool = typer.Option(
         False, "--scene", help="Print only the scene (TOML) that made the file: a re-runnable input."
+    ),
+    intervals: Optional[str] = typer.Option(
+        None, "--intervals", metavar="AXIS", help="Also list the stable intervals along AXIS at each "
+        "combination of the other axes, each end located by bisection on the exact verdict."
     ),
 ) -> None:
     """What an atlas holds: model, axes and their ranges, fixed values, regime fractions.
@@ -445,6 +451,8 @@ def info(
         typer.echo(text, nl=False)
         return
     s = summarize(file)
+    if intervals is not None:
+        s["intervals"] = _verdict.intervals_of_file(file, intervals)
     if as_json:
         typer.echo(json.dumps(_json_safe(s), allow_nan=False))
         return
@@ -464,9 +472,14 @@ def info(
         typer.echo(f"regimes   ({s['points']} points)")
         for name, r in s["regimes"].items():
             typer.echo(f"  {name:<18}{r['fraction']:8.2%}  {r['count']}")
+    for line in _verdict.info_lines(s):
+        typer.echo(line)
 
 
 # Commands of other modules: one line each.
+from . import verdict_commands as _verdict  # noqa: E402
+
+_verdict.register(app)
 from .plot.commands import register as _register_plot  # noqa: E402
 
 _register_plot(app)

@@ -41,6 +41,7 @@ import numpy as np
 
 from . import vocabulary as V
 from .errors import InputError
+from .outputs import check_netcdf_name
 from .progress import Progress
 from .scenes import Scene, build_scene
 from .store import (
@@ -543,7 +544,7 @@ def sweep_to_file(
     _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
-    path = check_target(output, overwrite)
+    path = check_target(check_netcdf_name(output), overwrite)
     block = _blocks_of(scene, chunk_points, workers)
     with connect(scheduler, scheduler_timeout) as client:  # fails before any file
         with AtlasWriter(

@@ -129,6 +129,21 @@ def check_target(
     return p
 
 
+#: the names a NetCDF output (an atlas, a simulation) may end in
+NETCDF_SUFFIXES = (".nc", ".nc4", ".netcdf")
+
+
+def check_netcdf_name(path: str | Path, *, field: str = "output") -> Path:
+    """``path`` if it ends in a NetCDF suffix, else ``InputError(field, ...)`` naming
+    ``export`` as the way to CSV (a NetCDF file is never written under another name)."""
+    p = Path(path)
+    if p.suffix.lower() not in NETCDF_SUFFIXES:
+        stem = p.with_suffix(".nc").name
+        raise InputError(field, f"{str(p)!r}: this writes NetCDF, so the name must end in .nc; for CSV "
+                         f"write {stem!r}, then run 'sprag-atlas export {stem} -o {p.with_suffix('.csv').name}'")
+    return p
+
+
 def check_folder(folder: str | Path, *, field: str = "output") -> Path:
     """``folder`` exists, is a directory and is writable, or ``InputError(field, ...)``."""
     d = Path(folder)

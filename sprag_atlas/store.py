@@ -424,15 +424,17 @@ def check_atlas(ds, path: str | Path) -> None:
         )
 
 
-def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22) -> np.ndarray:
-    """Points of each regime code (index = code), read in bounded blocks.
+def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22, name: str = "regime",
+                  flag_values=FLAG_VALUES) -> np.ndarray:
+    """Points of each regime code (index = code), read in bounded blocks; or of the
+    codes of another label variable ``name`` (``stability``) with its ``flag_values``.
 
     ``InputError("file", ...)`` for codes outside ``flag_values`` or a block that
     cannot be read (a corrupt chunk).
     """
-    codes = np.asarray(FLAG_VALUES, dtype=np.int64)
+    codes = np.asarray(flag_values, dtype=np.int64)
     counts = np.zeros(int(codes.max()) + 1, dtype=np.int64)
-    reg = ds["regime"]
+    reg = ds[name]
     lead = reg.dims[0]
     row = int(np.prod(reg.shape[1:], dtype=np.int64)) or 1
     step = max(1, block_bytes // row)  # bounded memory whatever the file size
@@ -442,7 +444,7 @@ def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22) -> np.ndarr
             bad = block[(block < 0) | (block >= counts.size)][0]
             raise InputError(
                 "file",
-                f"{str(path)!r}: 'regime' holds code {int(bad)}, outside its flag_values "
+                f"{str(path)!r}: {name!r} holds code {int(bad)}, outside its flag_values "
                 f"{', '.join(map(str, codes))}",
             )
         counts += np.bincount(block.astype(np.int64), minlength=counts.size)

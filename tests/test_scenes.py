@@ -88,14 +88,14 @@ def test_defaults_when_flags_alone():
     assert s.dims == ("eps", "sigma")
     assert s.fixed == {"mu0": DEFAULTS["mu0"], "beta": DEFAULTS["beta"], "gamma": DEFAULTS["gamma"]}
     assert DEFAULTS["mu0"] == 0.7  # the paper's example throughout Figs. 5-12
-    assert s.outputs == ("regime", "growth_rate", "frequency", "normal_force_ratio")
+    assert s.outputs == ("regime", "stability", "growth_rate", "frequency", "normal_force_ratio")
 
 
 def test_default_model_is_1d_and_static_has_no_sigma():
     assert build_scene(eps="0:1:3").model == "1d"
     s = build_scene(model="static", theta="10:80:8")
     assert s.fixed == {"mu0": 0.7}
-    assert s.outputs == ("regime", "normal_force_ratio")
+    assert s.outputs == ("regime", "stability", "normal_force_ratio")
 
 
 def test_file_order_is_kept_and_new_axes_go_after(tmp_path):
@@ -366,7 +366,7 @@ def test_max_points_is_a_limit_that_can_be_raised_or_lifted():
     flags = dict(model="1d", eps="0:1:3", sigma="1,2")
     assert build_scene(**flags, max_points=6).n_points == 6
     with pytest.raises(InputError, match=r"the grid has 6 points \(eps 3 x sigma 2\), more than "
-                                         r"--max-points 5; pass --max-points 6 to run it \(under 1 s, 156 B of output\)"):
+                                         r"--max-points 5; pass --max-points 6 to run it \(under 1 s, 162 B of output\)"):
         build_scene(**flags, max_points=5)
     assert build_scene(**flags, max_points=None).n_points == 6
     for bad in (0, -1, 2.5, True, "10"):

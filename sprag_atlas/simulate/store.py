@@ -30,7 +30,7 @@ import numpy as np
 import xarray as xr
 
 from sprag_atlas.errors import InputError
-from sprag_atlas.outputs import atomic_output
+from sprag_atlas.outputs import atomic_output, check_netcdf_name
 from sprag_atlas.outputs import check_target as _check_output_target
 from sprag_atlas.store import history_line
 from sprag_atlas.simulate.integrate import SimulationResult
@@ -45,10 +45,7 @@ def check_target(path: str | Path, overwrite: bool, inputs=()) -> Path:
 
     The checks of every output (:func:`sprag_atlas.outputs.check_target`), and a NetCDF suffix.
     """
-    p = Path(path)
-    if p.suffix.lower() not in (".nc", ".nc4", ".netcdf"):
-        raise InputError("output", f"{str(p)!r} must end in .nc")
-    return _check_output_target(p, overwrite, inputs=inputs)
+    return _check_output_target(check_netcdf_name(path), overwrite, inputs=inputs)
 
 
 def _clean_attrs(attrs: dict) -> dict:
