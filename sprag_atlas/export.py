@@ -19,6 +19,7 @@ along the leading dimension, so memory stays bounded.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -65,9 +66,9 @@ def _format(values: np.ndarray, da) -> list[str]:
     if np.issubdtype(values.dtype, np.datetime64):  # a decoded CF time: seconds from t = 0
         values = (values - np.datetime64(0, "ns")) / np.timedelta64(1, "s")
     if values.dtype == np.float32:
-        return ["" if v != v else f"{v:.9g}" for v in values.tolist()]
+        return ["" if math.isnan(v) else f"{v:.9g}" for v in values.tolist()]
     if np.issubdtype(values.dtype, np.floating):
-        return ["" if v != v else repr(v) for v in values.tolist()]
+        return ["" if math.isnan(v) else repr(v) for v in values.tolist()]
     return [str(v) for v in values.tolist()]
 
 

@@ -6,9 +6,10 @@ Schema (a contract other tools read):
   ``sigma``, ``beta``, ``gamma``) in the scene's order, each with ``units`` and
   ``long_name``; the fixed parameters as 0-d coordinates (listed in every data
   variable's ``coordinates`` attribute, so xarray reads them as coordinates);
-* ``regime`` int8 with CF ``flag_values`` / ``flag_meanings`` and no ``_FillValue``;
-* ``growth_rate``, ``frequency``, ``normal_force_ratio`` (float64 or float32, NaN
-  where there is no steady sliding, ``_FillValue`` NaN);
+* ``regime`` and ``stability`` (the verdict, :mod:`sprag_atlas.models.verdict`) int8
+  with CF ``flag_values`` / ``flag_meanings`` and no ``_FillValue``;
+* ``growth_rate``, ``frequency``, ``damping_ratio``, ``normal_force_ratio`` (float64 or
+  float32, NaN where there is no steady sliding, ``_FillValue`` NaN);
 * with the eigenvalues: ``eig_real``, ``eig_imag`` over a trailing dimension
   ``root`` (2 for the 1-DOF model, 4 for the 2-DOF one), sorted by descending real
   part, then descending imaginary part, and ``ill_conditioned`` (int8 0/1);

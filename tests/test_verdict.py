@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import math
 
+import dimensional as D
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-import dimensional as D
 import sprag_atlas
 from sprag_atlas.models import boundaries as B
 from sprag_atlas.models import evaluate_grid, evaluate_points, verdict
@@ -60,8 +60,8 @@ def oracle(model, p):
 
 
 def atlas_point(model, p):
-    eps, mu0, sigma, beta, gamma, theta = D.atlas_coordinates(p)
-    kw = dict(theta=theta, mu0=mu0, sigma=sigma, beta=beta)
+    _eps, mu0, sigma, beta, gamma, theta = D.atlas_coordinates(p)
+    kw = {"theta": theta, "mu0": mu0, "sigma": sigma, "beta": beta}
     if model == "2d":
         kw["gamma"] = gamma
     return sprag_atlas.point(model, **kw)
@@ -117,7 +117,7 @@ def test_every_verdict_is_met_by_the_random_sets_and_agrees():
 def test_the_verdict_follows_the_regime_and_the_undamped_regime():
     # over a grid: the verdict's flutter test is the beta = 0 regime's, point for point
     axes = [("eps", np.linspace(-3, 6, 61)), ("sigma", np.geomspace(0.02, 5, 41))]
-    fixed = dict(mu0=0.7, gamma=1.0)
+    fixed = {"mu0": 0.7, "gamma": 1.0}
     undamped = evaluate_grid("2d", axes, dict(fixed, beta=0.0), ("regime", "stability"))["regime"]
     flutter = undamped == REGIME_NAMES.index("spiral_out")
     assert 0 < flutter.mean() < 1

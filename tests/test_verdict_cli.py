@@ -9,9 +9,9 @@ import json
 import numpy as np
 import pytest
 import xarray as xr
+from conftest import listing
 from typer.testing import CliRunner
 
-from conftest import listing
 from sprag_atlas import engine
 from sprag_atlas import export as E
 from sprag_atlas.cli import app

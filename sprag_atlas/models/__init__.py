@@ -213,7 +213,8 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                                    rre, rim, ill, want_nl, want_roots, me)
 
     if size["stability"]:
-        out["stability"][:] = verdict.stability_codes(model, kind, regime, _values_at(vals, dims, shape_arr))
+        out["stability"][:] = verdict.stability_codes(model, kind, regime, (vals, dim_arr, shape_arr),
+                                                      _values_at(vals, dims, shape_arr))
     if size["damping_ratio"]:
         verdict.damping_ratio(growth, freq, out=out["damping_ratio"])
     names = arrays if outputs else ("regime",)

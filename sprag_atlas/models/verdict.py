@@ -46,7 +46,7 @@ from numba import njit
 from . import exact
 from . import regimes as R
 from .criteria import certain_sign
-from .geometry import geometry
+from .kernels import FIXED, NDIM, geometry_table
 from .two_dof import mode_coupling_discriminant
 
 STABLE = 0
@@ -91,44 +91,62 @@ def stability_name(code: int) -> str:
     return STABILITY_NAMES[int(code)]
 
 
+#: kernel-internal: Disc within rounding of 0 at a spiral_out point, arbitrated exactly
+_OPEN = -1
+
+
 @njit(nogil=True, cache=True)
-def flutter_signs(kind, g, mu0, sigma, gamma):
-    """Certain sign of Disc (Eq. 52) at each point: -1 (undamped flutter), +1 (Disc >= 0,
-    exact zero included) or 0 (within rounding: arbitrate exactly)."""
-    out = np.empty(g.shape[0], np.int8)
-    for i in range(g.shape[0]):
-        c2, _sc, _s2, epsc2, err, _scale = geometry(kind, g[i], mu0[i])
-        v, e = mode_coupling_discriminant(sigma[i], gamma[i], c2, epsc2, err)
-        s = certain_sign(v, e)
-        out[i] = -1 if s == -1 else (0 if s == 0 else 1)
-    return out
+def grid_stability_2d(kind, gv, mv, sv, bv, cv, dims, shape, regime, out):
+    """The 2-DOF verdict over a block (the kernels' grid layout: parameter p read at the
+    index of dimension ``dims[p]``), from the exact ``regime``; Disc (Eq. 52) formed
+    only at spiral_out points, from the block's geometry table (no trigonometry per
+    point); ``_OPEN`` where its sign is within rounding."""
+    paired = dims[0] == dims[1] and dims[0] != FIXED
+    table = geometry_table(kind, gv, mv, paired)
+    idx = np.zeros(NDIM + 1, np.int64)
+    for i in range(regime.shape[0]):
+        code = _FROM_REGIME[regime[i]]
+        if regime[i] == R.SPIRAL_OUT:
+            ig, im = idx[dims[0]], (0 if paired else idx[dims[1]])
+            beta = bv[idx[dims[3]]]
+            v, e = mode_coupling_discriminant(sv[idx[dims[2]]], cv[idx[dims[4]]], table[0, ig, im],
+                                              table[3, ig, im], table[4, ig, im])
+            sd = certain_sign(v, e)
+            if sd == -1 or beta == 0.0:  # beta = 0 and spiral_out is Disc < 0 itself
+                code = MODE_COUPLING
+            elif sd == 0:
+                code = _OPEN
+            else:
+                code = DAMPING_DESTABILISED if beta > 0.0 else NEGATIVE_DAMPING
+        out[i] = code
+        k = NDIM - 1  # the next point in C order
+        while k >= 0:
+            idx[k] += 1
+            if idx[k] < shape[k]:
+                break
+            idx[k] = 0
+            k -= 1
 
 
-def undamped_flutter(kind: int, g, mu0, sigma, gamma) -> np.ndarray:
-    """Boolean array: Disc < 0 at each point (float filter, exact arbitration)."""
-    args = [np.ascontiguousarray(a, dtype=np.float64) for a in (g, mu0, sigma, gamma)]
-    signs = flutter_signs(kind, *args)
-    for i in np.flatnonzero(signs == 0):
-        p = [float(a[i]) for a in args]
-        signs[i] = -1 if exact.undamped_flutter_2d(kind, *p) else 1
-    return signs < 0
+def stability_codes(model: str, kind: int, regime: np.ndarray, grid, point_values) -> np.ndarray:
+    """The verdict (int8) at each point of a block from its exact ``regime`` codes.
 
-
-def stability_codes(model: str, kind: int, regime: np.ndarray, point_values) -> np.ndarray:
-    """The verdict (int8) at each point from its exact ``regime`` code.
-
-    ``point_values(indices)`` returns the parameters (g, mu0, sigma, beta, gamma) at
-    the given flat indices: only the 2-DOF spiral_out points need them."""
-    codes = _FROM_REGIME[regime]
+    ``grid`` = (vals, dims, shape) of the block (2-DOF); ``point_values(indices)`` the
+    parameters (g, mu0, sigma, beta, gamma) at flat indices, for the few points whose
+    Disc is arbitrated exactly (:func:`.exact.undamped_flutter_2d`)."""
     if model != "2d":
-        return codes
-    todo = np.flatnonzero(regime == R.SPIRAL_OUT)
+        return _FROM_REGIME[regime]
+    vals, dims, shape = grid
+    codes = np.empty(regime.shape[0], np.int8)
+    grid_stability_2d(kind, *vals, dims, shape, regime, codes)
+    todo = np.flatnonzero(codes == _OPEN)
     if todo.size:
         g, mu0, sigma, beta, gamma = point_values(todo)
-        flutter = undamped_flutter(kind, g, mu0, sigma, gamma)
-        damped = np.where(beta > 0, DAMPING_DESTABILISED, NEGATIVE_DAMPING).astype(np.int8)
-        # beta = 0 and spiral_out is Disc < 0 itself (Eq. 52)
-        codes[todo] = np.where(flutter | (beta == 0), MODE_COUPLING, damped)
+        for j, i in enumerate(todo):
+            if exact.undamped_flutter_2d(kind, g[j], mu0[j], sigma[j], gamma[j]):
+                codes[i] = MODE_COUPLING
+            else:
+                codes[i] = DAMPING_DESTABILISED if beta[j] > 0 else NEGATIVE_DAMPING
     return codes
 
 
