@@ -41,7 +41,6 @@ import numpy as np
 
 from . import vocabulary as V
 from .errors import InputError
-from .outputs import check_netcdf_name
 from .progress import Progress
 from .scenes import Scene, build_scene
 from .store import (
@@ -50,7 +49,7 @@ from .store import (
     MemoryStore,
     check_compression,
     check_dtype,
-    check_target,
+    check_netcdf_target,
     history_line,
     open_atlas,
 )
@@ -544,7 +543,7 @@ def sweep_to_file(
     _check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
-    path = check_target(check_netcdf_name(output), overwrite)
+    path = check_netcdf_target(output, overwrite)
     block = _blocks_of(scene, chunk_points, workers)
     with connect(scheduler, scheduler_timeout) as client:  # fails before any file
         with AtlasWriter(
