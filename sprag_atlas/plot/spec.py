@@ -16,8 +16,10 @@ from typing import Callable
 from ..errors import InputError
 from ..vocabulary import ARRAYS, OUTPUTS
 
-#: The outputs that are one array without a root dimension, in the vocabulary's order.
-PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root)
+#: The outputs that are one array without a root dimension, in the vocabulary's order
+#: (of the int8 labels only the regime, which the maps draw as categories).
+PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root
+                  and (o == "regime" or not ARRAYS[o].flag))
 #: "regime, growth_rate, frequency or normal_force_ratio" (messages and --var help)
 PLOTTABLE_TEXT = ", ".join(PLOTTABLE[:-1]) + " or " + PLOTTABLE[-1]
 
