@@ -12,8 +12,10 @@ docs/architecture.md says where each thing lives)::
     outputs, store          how files are written; the NetCDF schemas (atlas, time series)
     engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
     api                     sweep and point
+    intervals, export       stable intervals by bisection on the exact verdict; CSV export
     plot/                   maps, figures, gallery
-    cli                     the command line (plot/commands.py, simulate/commands.py)
+    cli                     the command line (plot/commands.py, simulate/commands.py,
+                            verdict_commands.py)
 """
 
 from importlib.metadata import PackageNotFoundError, version

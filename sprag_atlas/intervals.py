@@ -138,8 +138,12 @@ def stable_intervals(ds, path, axis: str) -> list[dict]:
         params = {n: np.array([rows[b[0]]["at"][n] for b in brackets]) for n in others}
         params.update({n: np.full(len(brackets), v) for n, v in fixed.items()})
         label = _stability_label(ds.attrs["model"], axis, params)
-        ins, outs, beyond = locate_boundary(label, [b[3] for b in brackets], [b[4] for b in brackets],
-                                            atol=RTOL * float(values[-1] - values[0]))
+        try:
+            ins, outs, beyond = locate_boundary(label, [b[3] for b in brackets], [b[4] for b in brackets],
+                                                atol=RTOL * float(values[-1] - values[0]))
+        except ValueError:  # the file's labels are not this version's at its own grid points
+            raise InputError("file", f"{str(path)!r}: its 'stability' differs from this version's "
+                             "verdict at its grid points; sweep it again") from None
         for (r, k, side, *_), lo, hi, code in zip(brackets, ins, outs, beyond):
             rows[r]["intervals"][k][side] = End(float(0.5 * (lo + hi)), True, stability_name(code))
     return rows

@@ -21,7 +21,7 @@ import sprag_atlas
 PACKAGE = Path(sprag_atlas.__file__).resolve().parent
 
 #: CLI glue that lives beside its layer (typer, registered by sprag_atlas.cli)
-COMMANDS = {"sprag_atlas.simulate.commands", "sprag_atlas.plot.commands"}
+COMMANDS = {"sprag_atlas.simulate.commands", "sprag_atlas.plot.commands", "sprag_atlas.verdict_commands"}
 ABOVE_PLOT = ("sprag_atlas.cli", *sorted(COMMANDS))
 #: what the physics layers may not import, beyond the package's upper layers
 DRAWING_AND_CLI = ("matplotlib", "typer", "click")

@@ -15,6 +15,7 @@ from typer.testing import CliRunner
 from sprag_atlas import engine
 from sprag_atlas import export as E
 from sprag_atlas.cli import app
+from sprag_atlas.errors import InputError
 from sprag_atlas.intervals import locate_boundary, stable_intervals
 from sprag_atlas.models import boundaries as B
 from sprag_atlas.models import evaluate_points
@@ -84,6 +85,14 @@ def test_interval_ends_are_the_exact_boundaries_to_1e_12():
             # the verdict met on the far side: marginal where a step lands on C = 0 itself
             assert end.located and end.beyond in ("damping_destabilised", "marginal")
             assert abs(end.value - want) <= 1e-12 * want, (end, want)
+
+
+def test_intervals_of_a_file_whose_labels_are_not_this_versions_are_refused():
+    ds = engine.sweep(build_scene(model="1d", eps="-1:1:5", sigma="0.3", beta="-0.1,0.1,0.2"))
+    assert stable_intervals(ds, "a.nc", "beta")[1]["intervals"][0][1].value == 0.2
+    ds["stability"][1, 2] = 5  # negative_damping at beta = 0.2: not what the criteria say
+    with pytest.raises(InputError, match="differs from this version's verdict"):
+        stable_intervals(ds, "a.nc", "beta")
 
 
 def test_locate_boundary_on_the_sprag_curve_and_at_beta_zero():
