@@ -121,10 +121,12 @@ def test_the_verdict_follows_the_regime_and_the_undamped_regime():
     undamped = evaluate_grid("2d", axes, dict(fixed, beta=0.0), ("regime", "stability"))["regime"]
     flutter = undamped == REGIME_NAMES.index("spiral_out")
     assert 0 < flutter.mean() < 1
-    for beta in (-0.3, 0.0, 0.3):
+    for beta in (-10.0, -0.3, 0.0, 0.3):
         r = evaluate_grid("2d", axes, dict(fixed, beta=beta), ("regime", "stability"))
         s, reg = r["stability"], r["regime"]
         source = reg == REGIME_NAMES.index("source")
+        if beta == -10:  # the precedence: a real rightmost root is divergence, flutter or not
+            assert (flutter & source).sum() > 100 and (s[flutter & source] == verdict.DIVERGENCE).all()
         sliding = reg != REGIME_NAMES.index("no_steady_sliding")
         assert ((s == verdict.MODE_COUPLING) == (flutter & sliding & ~source)).all()
         if beta > 0:  # the Hurwitz verdict: stable iff C > 0
