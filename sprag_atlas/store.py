@@ -500,10 +500,11 @@ _SERIES_FIELDS = {"vertical_displacement": "vertical"}
 
 def check_netcdf_target(path: str | Path, overwrite: bool, inputs=()) -> Path:
     """The output path of a NetCDF file, or InputError("output", ...): call before any
-    computation.  The checks of every output (:func:`sprag_atlas.outputs.check_target`),
-    and a NetCDF suffix (:func:`sprag_atlas.outputs.check_netcdf_name`, which names
-    ``export`` as the way to CSV)."""
-    return check_target(check_netcdf_name(path), overwrite, inputs=inputs)
+    computation.  The checks of every output (:func:`sprag_atlas.outputs.check_target`:
+    first, so that an input given as the output is named as such), then a NetCDF
+    suffix (:func:`sprag_atlas.outputs.check_netcdf_name`, which names ``export`` as the
+    way to CSV)."""
+    return check_netcdf_name(check_target(path, overwrite, inputs=inputs))
 
 
 def _attr_values(attrs: Mapping[str, Any]) -> dict[str, Any]:
