@@ -14,8 +14,7 @@ docs/architecture.md says where each thing lives)::
     api                     sweep and point
     intervals, export       stable intervals by bisection on the exact verdict; CSV export
     plot/                   maps, figures, gallery
-    cli                     the command line (plot/commands.py, simulate/commands.py,
-                            verdict_commands.py)
+    cli, commands/          the command line: the app and its command modules
 """
 
 from importlib.metadata import PackageNotFoundError, version

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from .models.verdict import MECHANISM_WORDS, STABILITY_NAMES
+from ..models.verdict import MECHANISM_WORDS, STABILITY_NAMES
 
 EXPORT_HELP = """Write an atlas or a simulation file as CSV: one row a grid point (or sample).
 
@@ -47,8 +47,8 @@ def verdict_sentence(fractions: dict[str, float]) -> str:
 
 def stability_summary(ds, path) -> dict:
     """``info``'s ``stability`` (count and fraction of each verdict) and ``verdict`` (words)."""
-    from .models.verdict import FLAG_VALUES
-    from .store import regime_counts
+    from ..models.verdict import FLAG_VALUES
+    from ..store import regime_counts
 
     counts = regime_counts(ds, path, name="stability", flag_values=FLAG_VALUES)[list(FLAG_VALUES)]
     total = int(counts.sum())
@@ -59,8 +59,8 @@ def stability_summary(ds, path) -> dict:
 
 def intervals_of_file(path: Path, axis: str) -> dict:
     """``info --intervals AXIS``: the stable intervals of the atlas at ``path`` (JSON-ready)."""
-    from .intervals import stable_intervals
-    from .store import open_atlas
+    from ..intervals import stable_intervals
+    from ..store import open_atlas
 
     with open_atlas(path) as ds:
         rows = stable_intervals(ds, path, axis)
@@ -99,7 +99,7 @@ def export(
     output: Path = typer.Option(..., "-o", "--output", help="The CSV file to write (.csv)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
 ) -> None:
-    from .export import export_csv
+    from ..export import export_csv
 
     path, rows = export_csv(file, output, overwrite=overwrite)
     typer.echo(f"wrote {path}: {rows} rows")
@@ -107,6 +107,6 @@ def export(
 
 def register(app: typer.Typer) -> None:
     """Add the ``export`` command to ``app``."""
-    from .export import MAX_ROWS
+    from ..export import MAX_ROWS
 
     app.command(help=EXPORT_HELP.format(max_rows=f"{MAX_ROWS:,}"))(export)
