@@ -6,6 +6,10 @@ Schema (a contract other tools read):
   ``sigma``, ``beta``, ``gamma``) in the scene's order, each with ``units`` and
   ``long_name``; the fixed parameters as 0-d coordinates (listed in every data
   variable's ``coordinates`` attribute, so xarray reads them as coordinates);
+* on a grid swept in ``eps`` at one mu0 the auxiliary coordinate ``theta`` [degree]
+  along it, on one swept in ``theta`` the auxiliary ``eps`` (-inf or +inf at theta =
+  90 exactly): the other geometry axis, from
+  :func:`sprag_atlas.models.geometry.companion_axis`, listed in ``coordinates`` too;
 * ``regime`` int8 with CF ``flag_values`` / ``flag_meanings`` and no ``_FillValue``;
 * ``growth_rate``, ``frequency``, ``normal_force_ratio`` (float64 or float32, NaN
   where there is no steady sliding, ``_FillValue`` NaN);
@@ -43,6 +47,7 @@ import numpy as np
 
 from . import vocabulary as V
 from .errors import InputError
+from .models.geometry import companion_axis
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
 from .outputs import check_target, discard, new_temp, publish, write_error
 from .scenes import Scene
@@ -152,7 +157,8 @@ def _var_dtype(name: str, dtype: type) -> type:
 
 
 def _coordinates_attr(scene: Scene) -> str | None:
-    return " ".join(scene.fixed) or None
+    companion = companion_axis(scene.axes, scene.fixed)
+    return " ".join([*scene.fixed, *([companion[0]] if companion else [])]) or None
 
 
 class AtlasWriter:
@@ -237,6 +243,12 @@ class AtlasWriter:
             var = ds.createVariable(name, "f8", (), fill_value=False)
             var.setncatts(COORDINATE_ATTRS[name])
             var.assignValue(value)
+        companion = companion_axis(scene.axes, scene.fixed)
+        if companion:  # the other geometry axis, an auxiliary coordinate (theta of eps, eps of theta)
+            name, dim, values = companion
+            var = ds.createVariable(name, "f8", (dim,), fill_value=False)
+            var.setncatts(COORDINATE_ATTRS[name])
+            var[:] = values
         nroot = _n_roots(scene)
         if _has_roots(self.variables):
             ds.createDimension("root", nroot)
@@ -337,6 +349,9 @@ class MemoryStore:
             coords[name] = xr.Variable((name,), np.array(values), COORDINATE_ATTRS[name])
         for name, value in scene.fixed.items():
             coords[name] = xr.Variable((), np.float64(value), COORDINATE_ATTRS[name])
+        companion = companion_axis(scene.axes, scene.fixed)
+        if companion:
+            coords[companion[0]] = xr.Variable((companion[1],), companion[2], COORDINATE_ATTRS[companion[0]])
         if _has_roots(self.variables):
             coords["root"] = xr.Variable(
                 ("root",),

@@ -121,7 +121,7 @@ def test_netcdf_level_metadata(tmp_path):
         assert nc["eig_real"].chunking() == [4, 7, 2]
         assert reg.filters()["zlib"] and reg.filters()["shuffle"]  # the default
         assert np.isnan(nc["growth_rate"].getncattr("_FillValue"))
-        assert nc["growth_rate"].getncattr("coordinates") == "mu0 beta"
+        assert nc["growth_rate"].getncattr("coordinates") == "mu0 beta theta"  # theta: the eps axis's companion
 
 
 @pytest.mark.parametrize("compression", ["none", "zlib", "zstd"])

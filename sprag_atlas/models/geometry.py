@@ -160,3 +160,28 @@ def eps_from_thetas(theta_deg, mu0):
     """:func:`eps_from_theta` over arrays: eps = 1 - mu0 tan(theta) (Eq. 12), exact to
     rounding through theta = 90 deg (where it is -inf or +inf)."""
     return np.vectorize(eps_from_theta, otypes=[float])(theta_deg, mu0)
+
+
+# ------------------------------------------------------------ the other geometry axis
+#: the other way of giving the inclination (Eq. 12 links the two through mu0)
+COMPANION = {"eps": "theta", "theta": "eps"}
+
+
+def companion_axis(axes, fixed):
+    """The other geometry coordinate of a grid swept in eps or theta: ``(name, dim, values)``.
+
+    ``axes`` maps the swept parameters to their 1-D values, ``fixed`` the others to one
+    value.  A grid swept in eps gets theta [deg] in [0, 180) (:func:`thetas_from_eps`),
+    one swept in theta gets eps = 1 - mu0 tan(theta) (Eq. 12, :func:`eps_from_thetas`:
+    -inf or +inf at theta = 90 deg exactly), both along the geometry axis.  None when
+    the geometry is not swept, or mu0 is swept too: the companion would then vary
+    over two axes and weigh as much as an output (a plot derives it once mu0 is
+    selected, through the same function).
+    """
+    names = [n for n in axes if n in COMPANION]
+    if not names or "mu0" not in fixed:
+        return None
+    name = names[0]
+    convert = thetas_from_eps if name == "eps" else eps_from_thetas
+    values = np.asarray(convert(np.asarray(axes[name], dtype=float), float(fixed["mu0"])), dtype=float)
+    return COMPANION[name], name, values
