@@ -126,7 +126,8 @@ def test_overlay_keeps_the_map_limits():
 
 # ---------------------------------------------------------------- whole figures
 def test_plot_dataset_facets_and_legend():
-    fig = maps.plot_dataset(_one_dof_cube(), "regime", facet="beta")
+    # the regime entries alone (the overlays' entries: test_plot_overlays.py)
+    fig = maps.plot_dataset(_one_dof_cube(), "regime", facet="beta", overlays=False)
     visible = [a for a in fig.axes if a.get_visible()]
     assert len(visible) == 3
     assert [a.get_title() for a in visible] == [r"$\beta$ = -1", r"$\beta$ = 0", r"$\beta$ = 1"]

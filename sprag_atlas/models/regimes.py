@@ -47,7 +47,7 @@ CASE_LABELS_2D = {
     SPIRAL_OUT: "III_2D",
     SOURCE: "source",
     SINK: "sink",
-    SPIRAL_IN: "spiral-in",
+    SPIRAL_IN: "spiral in",  # the regime's own words, as the other labels use
 }
 
 

@@ -28,11 +28,11 @@ def _check_suffix(path: Path) -> None:
 
 
 def plot(
-    file: Path = typer.Argument(..., help="An atlas NetCDF file (from `sprag-atlas sweep`)."),
+    file: Path = typer.Argument(..., help="An atlas NetCDF file (from `sprag-atlas sweep`) or a simulation file."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Image to write (.png, .svg, .pdf) [default: FILE with .png]."),
-    var: str = typer.Option("regime", "--var", help=f"{PLOTTABLE_TEXT}."),
+    var: Optional[str] = typer.Option(None, "--var", help=f"{PLOTTABLE_TEXT}."),
     sel: List[str] = typer.Option([], "--sel", help="Fix an axis: AXIS=VALUE (nearest grid value); repeatable."),
-    x: Optional[str] = typer.Option(None, "--x", help="Axis along x [default: the first swept axis]."),
+    x: Optional[str] = typer.Option(None, "--x", help="Axis along x (eps or theta on either geometry) [default: the first swept axis]."),
     y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),
     facet: Optional[str] = typer.Option(None, "--facet", help="Axis drawn as one panel per value."),
 ) -> None:
@@ -43,21 +43,26 @@ def plot(
       sprag-atlas plot atlas_1d.nc -o regimes.png --facet beta
       sprag-atlas plot atlas_1d.nc --var normal_force_ratio --sel beta=-1 -o nl.svg
       sprag-atlas plot atlas_1d.nc --var frequency --sel beta=-1 --sel sigma=0.3 -o f.pdf
+      sprag-atlas plot design.nc --x theta --var stability
+      sprag-atlas plot sim.nc --var relative_velocity     (time series and phase plane)
+
+    --var defaults to regime (atlas) or velocity (simulation); any int8 flag variable
+    (CF flag_values / flag_meanings) is drawn as categories. --sel outside the grid's
+    range is refused; a value between grid points takes the nearest and says which.
     """
     from ..outputs import atomic_output, check_target
-    from ..store import open_atlas, regime_counts
-    from .maps import parse_selections, plot_dataset, save_figure
+    from ..store import check_atlas, open_atlas
+    from .maps import parse_selections, save_figure
 
     out = output if output is not None else file.with_suffix(".png")
     _check_suffix(out)
     check_target(out, IMAGES_REPLACED, inputs=(file,))
     selections = parse_selections(sel)
-    ds = open_atlas(file)
+    ds = open_atlas(file, check=False)
     try:
-        if var == "regime" and "regime" in ds:
-            regime_counts(ds, file)  # codes outside the flags, a corrupt chunk: one line
+        check_atlas(ds, file) if not _is_simulation(ds) else None
         try:
-            fig = plot_dataset(ds, var=var, sel=selections, x=x, y=y, facet=facet)
+            fig = _draw(ds, file, var, selections, x, y, facet)
         except RuntimeError as exc:  # netCDF4 reading a corrupt chunk of another variable
             if "NetCDF" not in str(exc) and "HDF" not in str(exc):
                 raise
@@ -67,6 +72,34 @@ def plot(
     finally:
         ds.close()
     typer.echo(str(out))
+
+
+def _is_simulation(ds) -> bool:
+    from .timeseries import is_simulation
+
+    return is_simulation(ds)
+
+
+def _draw(ds, file: Path, var, selections, x, y, facet):
+    """The figure of an atlas (its notes on --sel echoed) or of a simulation file."""
+    from ..store import regime_counts
+    from .maps import plot_dataset, snap_selections
+
+    if _is_simulation(ds):
+        from ..simulate.store import open_simulation
+        from .timeseries import plot_simulation
+
+        if selections or x or y or facet:
+            raise InputError("--sel", "a simulation file has one time axis; --sel, --x, --y and --facet are for atlases")
+        with open_simulation(file) as sim:
+            return plot_simulation(sim, var)
+    var = var or "regime"
+    if var == "regime" and "regime" in ds:
+        regime_counts(ds, file)  # codes outside the flags, a corrupt chunk: one line
+    exact, notes = snap_selections(ds, selections)
+    for note in notes:
+        typer.echo(note, err=True)
+    return plot_dataset(ds, var=var, sel=exact, x=x, y=y, facet=facet)
 
 
 def figure(

@@ -80,11 +80,18 @@ def model_of(obj: xr.Dataset | xr.DataArray) -> str:
     return "2d" if "gamma" in obj.coords else "1d"
 
 
-def regime_label(code: int, model: str) -> str:
-    """Legend text: the paper's case label and the regime name, e.g. "II: source"."""
+def regime_label(code: int, model: str, paper_cases: bool = True) -> str:
+    """Legend text: the paper's case label and the regime name, e.g. "II: source".
+
+    ``paper_cases=False`` gives the plain names for a 2-DOF slice at beta != 0, where
+    the paper's Cases II_2D / III_2D (undamped, Eqs. 50-52) do not apply: spiral out
+    there need not be mode coupling.
+    """
     name = REGIME_NAMES[int(code)].replace("_", " ")
     if model == "static":
         return {0: "no steady sliding", 5: "steady sliding"}.get(int(code), name)
+    if not paper_cases and model == "2d" and int(code) != 0:
+        return name
     labels = CASE_LABELS_2D if model == "2d" else CASE_LABELS_1D
     case = labels.get(int(code), name)
     if case.replace("-", " ").startswith(name):
@@ -147,16 +154,17 @@ def _half_cell(v, end):
     return 0.5 * float(d[0] if end == 0 else d[-1])
 
 
-def regime_map(ax: Axes, da: xr.DataArray, x: str, y: str) -> mpl.collections.QuadMesh:
-    """A categorical map of regime codes (2-D ``da`` over ``x`` and ``y``)."""
-    cmap, norm = _regime_cmap()
+def regime_map(ax: Axes, da: xr.DataArray, x: str, y: str, colors: Mapping[int, str] | None = None):
+    """A categorical map of regime codes (2-D ``da`` over ``x`` and ``y``); ``colors``
+    by code for another flag variable (default: the regime palette)."""
+    cmap, norm = _regime_cmap() if colors is None else _flag_cmap(colors)
     return _mesh(ax, da, x, y, cmap=cmap, norm=norm)
 
 
-def regime_handles(codes: Iterable[int], model: str) -> list[mpatches.Patch]:
+def regime_handles(codes: Iterable[int], model: str, paper_cases: bool = True) -> list[mpatches.Patch]:
     """Legend patches for the given regime codes, labelled with the paper's cases."""
     return [
-        mpatches.Patch(facecolor=REGIME_COLORS[int(c)], edgecolor="none", label=regime_label(c, model))
+        mpatches.Patch(facecolor=REGIME_COLORS[int(c)], edgecolor="none", label=regime_label(c, model, paper_cases))
         for c in sorted(set(int(c) for c in codes))
     ]
 
@@ -204,8 +212,9 @@ def colorbar(fig: Figure, mappable, ax, label: str, extend: str = "neither"):
     return cbar
 
 
-def regime_strip(ax: Axes, da: xr.DataArray, x: str):
+def regime_strip(ax: Axes, da: xr.DataArray, x: str, colors: Mapping[int, str] | None = None):
     """A 1-D regime sweep as coloured bands along ``x``; returns the spans."""
+    colors = REGIME_COLORS if colors is None else colors
     xs = da[x].values
     codes = da.values.astype(int)
     edges = np.concatenate([[xs[0]], 0.5 * (xs[1:] + xs[:-1]), [xs[-1]]])
@@ -213,7 +222,7 @@ def regime_strip(ax: Axes, da: xr.DataArray, x: str):
     start = 0
     for i in range(1, len(xs) + 1):
         if i == len(xs) or codes[i] != codes[start]:
-            spans.append(ax.axvspan(edges[start], edges[i], color=REGIME_COLORS[codes[start]], lw=0))
+            spans.append(ax.axvspan(edges[start], edges[i], color=colors[codes[start]], lw=0))
             start = i
     if is_log_spaced(xs):
         ax.set_xscale("log")
@@ -326,21 +335,96 @@ def _fixed_text(obj) -> str:
     return ", ".join(parts)
 
 
+def plottable_variables(ds: xr.Dataset) -> list[str]:
+    """What ``--var`` can draw from this file: the vocabulary's outputs first, then the
+    file's other numeric variables without a root dimension, in file order."""
+    own = [str(v) for v in ds.data_vars
+           if ds[v].ndim >= 1 and "root" not in ds[v].dims and np.issubdtype(ds[v].dtype, np.number)]
+    return [v for v in PLOTTABLE if v in own] + [v for v in own if v not in PLOTTABLE]
+
+
+def _selectable(ds, name: str):
+    """The 1-D coordinate ``--sel NAME`` picks along: a swept axis or a coordinate along one."""
+    if name in ds.dims and name in ds.coords and name != "root":
+        return ds[name]
+    coord = ds.coords.get(name)
+    if coord is not None and coord.ndim == 1:
+        return coord
+    axes = [str(d) for d in ds.dims if d != "root"]
+    raise InputError("--sel", f"{name!r} is not a swept axis; axes: {', '.join(axes)}")
+
+
+def snap_selections(ds, sel: Mapping[str, float]) -> tuple[dict[str, float], list[str]]:
+    """Each ``--sel`` value moved to its grid value, and a note for each that was between points.
+
+    A value outside the coordinate's range is ``InputError("--sel", ...)``: the grid
+    says nothing there.  The nearest grid value is taken otherwise; the notes say which.
+    """
+    exact: dict[str, float] = {}
+    notes = []
+    for name, value in sel.items():
+        coord = _selectable(ds, name)
+        if not np.isfinite(value):
+            raise InputError("--sel", f"{name}: value must be finite")
+        v = np.asarray(coord.values, dtype=float)
+        finite = v[np.isfinite(v)]
+        lo, hi = float(finite.min()), float(finite.max())
+        slack = 1e-9 * max(abs(lo), abs(hi), hi - lo)
+        if not lo - slack <= value <= hi + slack:
+            raise InputError("--sel", f"{name}={value:g} is outside the grid's range {lo:g} to {hi:g}")
+        took = float(finite[np.argmin(np.abs(finite - value))])
+        exact[name] = took
+        if abs(took - value) > slack:
+            notes.append(f"--sel {name}={value:g}: between grid values, took the nearest, {name} = {took:.6g}")
+    return exact, notes
+
+
 def select(ds: xr.Dataset, var: str, sel: Mapping[str, float]) -> xr.DataArray:
     """The variable with ``sel`` applied (nearest grid value); clear errors for bad input."""
     if var not in ds.data_vars:
-        allowed = ", ".join(v for v in PLOTTABLE if v in ds.data_vars) or "none"
+        allowed = ", ".join(plottable_variables(ds)) or "none"
         raise InputError("--var", f"{var!r} is not in the file; available: {allowed}")
     da = ds[var]
-    for name, value in sel.items():
-        if name not in da.dims:
-            raise InputError("--sel", f"{name!r} is not a swept axis; axes: {', '.join(map(str, da.dims))}")
-        if not np.isfinite(value):
-            raise InputError("--sel", f"{name}: value must be finite")
-    if sel:
-        da = da.sel({k: v for k, v in sel.items()}, method="nearest")
+    exact, _ = snap_selections(ds, sel)
+    for name, value in exact.items():
+        coord = _selectable(da, name)
+        idx = int(np.flatnonzero(np.asarray(coord.values, dtype=float) == value)[0])
+        da = da.isel({coord.dims[0]: idx})
     if "root" in da.dims:
         raise InputError("--var", f"{var!r} has a root dimension; plot {PLOTTABLE_TEXT}")
+    return da
+
+
+def _derived_companion(da: xr.DataArray, name: str, flag: str):
+    """theta of an eps axis (or eps of a theta axis) at the slice's one mu0 (Eq. 12), or None."""
+    from ..models.geometry import COMPANION, companion_axis
+
+    geom = COMPANION.get(name)
+    if geom is None or geom not in da.dims:
+        return None
+    if "mu0" not in da.coords or da["mu0"].ndim != 0:
+        raise InputError(flag, f"{name!r} varies with mu0 too on this grid; fix mu0 with --sel mu0=VALUE")
+    _, dim, values = companion_axis({geom: da[geom].values}, {"mu0": float(da["mu0"])})
+    return xr.DataArray(values, dims=(dim,), attrs={"units": "degree" if name == "theta" else "1"})
+
+
+def with_axes(da: xr.DataArray, named: Mapping[str, str | None]) -> xr.DataArray:
+    """``da`` drawn along the coordinates ``named`` ({flag: name}) asks for, e.g. theta on an eps grid.
+
+    A coordinate along a swept axis (the file's own, or the other geometry axis derived
+    through :mod:`sprag_atlas.models.geometry`) replaces that axis, sorted ascending;
+    its non-finite values (eps at theta = 90 deg exactly) are left out.
+    """
+    for flag, name in named.items():
+        if name is None or name in da.dims:
+            continue
+        coord = da.coords.get(name)
+        if coord is None or coord.ndim != 1:
+            coord = _derived_companion(da, name, flag)
+        if coord is None or coord.dims[0] not in da.dims:
+            continue  # choose_axes names the axes there are
+        da = da.assign_coords({name: coord}).swap_dims({coord.dims[0]: name})
+        da = da.isel({name: np.flatnonzero(np.isfinite(da[name].values))}).sortby(name)
     return da
 
 
@@ -376,75 +460,178 @@ def plot_dataset(
     facet: str | None = None,
     fig: Figure | None = None,
     max_facets: int = 12,
+    overlays: bool = True,
 ) -> Figure:
-    """Draw one variable of an atlas Dataset: a map, a line, or facets of either."""
+    """Draw one variable of an atlas Dataset: a map, a line, or facets of either.
+
+    ``overlays`` draws the gallery's closed-form curves where they apply to the slice
+    (:mod:`sprag_atlas.plot.overlays`).
+    """
     with mpl.rc_context(STYLE):
-        return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets)
+        return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays)
 
 
-def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets):
-    da = select(ds, var, sel or {})
-    # drop length-1 dims so they show as fixed values
-    da = da.squeeze(drop=False)
-    y_given = y is not None
-    x, y, facet = choose_axes(da, x, y, facet)
+#: flag colours by meaning (Okabe-Ito), for int8 flag variables other than regime;
+#: meanings not listed take the palette's colours in order
+FLAG_COLORS: dict[str, str] = {
+    "no_steady_sliding": REGIME_COLORS[0],
+    "stable": "#0072B2",
+    "marginal": REGIME_COLORS[5],
+    "divergence": "#D55E00",
+    "mode_coupling": "#CC79A7",
+    "negative_damping": "#E69F00",
+    "damping_destabilised": "#F0E442",
+    "well_conditioned": "#56B4E9",
+    "ill_conditioned": "#D55E00",
+}
+_PALETTE = ("#56B4E9", "#E69F00", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7", "#000000")
+
+
+def is_flag(da: xr.DataArray) -> bool:
+    """An integer variable with CF ``flag_values`` and ``flag_meanings`` (drawn as categories)."""
+    return np.issubdtype(da.dtype, np.integer) and "flag_values" in da.attrs and "flag_meanings" in da.attrs
+
+
+def flag_categories(da: xr.DataArray, model: str, paper_cases: bool = True) -> tuple[dict[int, str], dict[int, str]]:
+    """(colours, legend labels) by code: the regime palette and the paper's cases for
+    ``regime``, :data:`FLAG_COLORS` and the meanings' words for any other flag variable."""
+    if da.name == "regime":
+        codes = range(len(REGIME_NAMES))
+        return dict(REGIME_COLORS), {c: regime_label(c, model, paper_cases) for c in codes}
+    values = [int(v) for v in np.atleast_1d(da.attrs["flag_values"])]
+    meanings = str(da.attrs["flag_meanings"]).split()
+    colors, labels = {}, {}
+    for i, (v, m) in enumerate(zip(values, meanings)):
+        colors[v] = FLAG_COLORS.get(m, _PALETTE[i % len(_PALETTE)])
+        labels[v] = m.replace("_", " ")
+    return colors, labels
+
+
+def _flag_cmap(colors: Mapping[int, str]):
+    codes = sorted(colors)
+    cmap = mcolors.ListedColormap([colors[c] for c in codes])
+    edges = np.concatenate([[codes[0] - 0.5], 0.5 * (np.array(codes[1:]) + np.array(codes[:-1])), [codes[-1] + 0.5]])
+    return cmap, mcolors.BoundaryNorm(edges, cmap.N)
+
+
+def _two_dof_paper_cases(da: xr.DataArray) -> bool:
+    """The paper's 2-DOF Cases (undamped, beta = 0) name the regimes only where beta = 0."""
+    return "beta" not in da.coords or bool(np.all(np.asarray(da["beta"].values) == 0.0))
+
+
+#: what the default title calls each variable
+MODEL_TEXT = {"static": "static", "1d": "1-DOF", "2d": "2-DOF"}
+
+
+def plot_title(ds: xr.Dataset, da: xr.DataArray, var: str, model: str, width: int) -> str:
+    """The scene's title, or "2-DOF regimes" for a generic one, with the fixed values."""
+    title = str(ds.attrs.get("title", ""))
+    if not title or title.startswith("sprag-atlas "):  # the default of an untitled sweep
+        what = {"regime": "regimes"}.get(var, var.replace("_", " "))
+        title = f"{MODEL_TEXT.get(model, model)} {what}"
+    title = textwrap.fill(title, width)
+    fixed = _fixed_text(da)
+    if not fixed:
+        return title
+    return f"{title}, {fixed}" if len(title) + len(fixed) < width and "\n" not in title else f"{title}\n{fixed}"
+
+
+def _layout(da, var, categorical, x, y, facet, y_given):
+    """(y, facet, hue): a short second axis reads better as panels (categories) or lines."""
     hue = None
     if y is not None and not y_given and da.sizes[y] <= SHORT_AXIS:
-        # a short second axis reads better as panels (regimes) or as one line per value
-        if var == "regime" and facet is None:
+        if categorical and facet is None:
             facet, y = y, None
-        elif var != "regime":
+        elif not categorical:
             hue, y = y, None
+    return y, facet, hue
+
+
+def _new_figure_for(npanels, y, categorical, hue, strip):
+    ncols = min(npanels, 4)
+    nrows = int(np.ceil(npanels / ncols))
+    return new_figure(
+        width=4.6 * ncols + (2.6 if (y or categorical or hue) else 0.8),
+        height=(1.6 if strip else 3.7) * nrows + (1.0 if strip else 0.8),
+    ), nrows, ncols
+
+
+def _draw_panel(ax, sub, var, x, y, hue, categorical, colors, norm):
+    """One panel: a strip, a line (or lines), or a map; returns a colour mappable or None."""
+    if y is None:
+        if categorical:
+            regime_strip(ax, sub, x, colors)
+        elif hue is None:
+            line_plot(ax, sub, x, color=CURVE_COLORS[0])
+        else:
+            for i in range(sub.sizes[hue]):
+                line = sub.isel({hue: i})
+                label = f"${SYMBOLS.get(hue, hue)}$ = {float(line[hue]):.4g}"
+                line_plot(ax, line, x, color=CURVE_COLORS[i % len(CURVE_COLORS)], label=label)
+        return None
+    if categorical:
+        regime_map(ax, sub, x, y, colors)
+        return None
+    return continuous_map(ax, sub, x, y, var, norm=norm)
+
+
+def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays):
+    da = select(ds, var, sel or {})
+    # drop length-1 dims so they show as fixed values
+    da = with_axes(da.squeeze(drop=False), {"--x": x, "--y": y, "--facet": facet})
+    categorical = var == "regime" or is_flag(da)
+    y_given = y is not None
+    x, y, facet = choose_axes(da, x, y, facet)
+    y, facet, hue = _layout(da, var, categorical, x, y, facet, y_given)
     model = model_of(ds)
+    colors, labels = flag_categories(da, model, _two_dof_paper_cases(da)) if categorical else ({}, {})
     panels = [None] if facet is None else list(range(da.sizes[facet]))
     if len(panels) > max_facets:
         raise InputError("--facet", f"{facet} has {len(panels)} values; at most {max_facets} panels (use --sel)")
-    ncols = min(len(panels), 4)
-    nrows = int(np.ceil(len(panels) / ncols))
     if fig is None:
-        strip = y is None and var == "regime"
-        fig = new_figure(
-            width=3.2 * ncols + (1.6 if (y or var == "regime" or hue) else 0.6),
-            height=(1.3 if strip else 2.9) * nrows + (0.9 if strip else 0.5),
-        )
+        fig, nrows, ncols = _new_figure_for(len(panels), y, categorical, hue, y is None and categorical)
+    else:
+        ncols = min(len(panels), 4)
+        nrows = int(np.ceil(len(panels) / ncols))
     axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
     for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
-    mappable = None
+    mappable, curves = None, {}
+    norm = None if categorical else continuous_limits(var, da.values)[0]
     for ax, p in zip(axes.flat, panels):
         sub = da if p is None else da.isel({facet: p})
-        if y is None:
-            if var == "regime":
-                regime_strip(ax, sub, x)
-            elif hue is None:
-                line_plot(ax, sub, x, color=CURVE_COLORS[0])
-            else:
-                for i in range(sub.sizes[hue]):
-                    line = sub.isel({hue: i})
-                    label = f"${SYMBOLS.get(hue, hue)}$ = {float(line[hue]):.4g}"
-                    line_plot(ax, line, x, color=CURVE_COLORS[i % len(CURVE_COLORS)], label=label)
-        elif var == "regime":
-            regime_map(ax, sub, x, y)
-        else:
-            mappable = continuous_map(ax, sub, x, y, var, norm=continuous_limits(var, da.values)[0])
+        mappable = _draw_panel(ax, sub, var, x, y, hue, categorical, colors, norm) or mappable
+        if overlays:  # (imported here: overlays reads the figures' styles, which import maps)
+            from .overlays import draw_overlays
+
+            curves.update(draw_overlays(ax, sub, model, x, y))
         if p is not None:
             ax.set_title(f"${SYMBOLS.get(facet, facet)}$ = {float(sub[facet]):.4g}", fontsize="medium")
         if not ax.get_subplotspec().is_last_row():
             ax.set_xlabel("")
         if not ax.get_subplotspec().is_first_col():
             ax.set_ylabel("")
-    if hue is not None:
-        fig.legend(handles=axes.flat[0].get_lines(), loc="outside right center", fontsize="small")
-    title = str(ds.attrs.get("title", "")) or var
-    fixed = _fixed_text(da)
     # wrap to the figure's width (about 11 characters per inch at this size)
-    width = max(30, int(11 * fig.get_figwidth()))
-    title = textwrap.fill(title, width)
-    fig.suptitle(title + (f"\n{fixed}" if fixed else ""), fontsize="medium")
-    if var == "regime":
+    fig.suptitle(plot_title(ds, da, var, model, max(30, int(11 * fig.get_figwidth()))), fontsize="medium")
+    _legends(fig, axes, da, var, categorical, colors, labels, hue, curves, mappable)
+    return fig
+
+
+def _legends(fig, axes, da, var, categorical, colors, labels, hue, curves, mappable):
+    from matplotlib.lines import Line2D
+
+    curve_handles = [Line2D([], [], label=label, **style) for label, style in curves.items()]
+    if categorical:
         codes = np.unique(da.values[np.isfinite(da.values)]).astype(int) if da.size else []
-        fig.legend(handles=regime_handles(codes, model), loc="outside right center", fontsize="small")
-    elif mappable is not None:
+        patches = [mpatches.Patch(facecolor=colors[int(c)], edgecolor="none", label=labels[int(c)])
+                   for c in sorted({int(c) for c in codes}) if int(c) in colors]
+        fig.legend(handles=patches + curve_handles, loc="outside right center", fontsize="small")
+        return
+    if hue is not None:
+        fig.legend(handles=axes.flat[0].get_lines()[:da.sizes[hue]] + curve_handles,
+                   loc="outside right center", fontsize="small")
+    elif curve_handles:
+        axes.flat[0].legend(handles=curve_handles, loc="best", fontsize="small", framealpha=0.9)
+    if mappable is not None:
         _, _, extend = continuous_limits(var, da.values)
         colorbar(fig, mappable, axes, VARIABLE_LABELS.get(var, var), extend)
-    return fig
