@@ -20,6 +20,7 @@ from sprag_atlas.errors import InputError
 from sprag_atlas.progress import Progress
 from sprag_atlas.simulate import integrate
 from sprag_atlas.simulate.realise import DEFAULT_ALPHA, SimulationScene, load_simulation_scene
+from sprag_atlas.simulate.settle import DEFAULT_MAX_T_END, simulate_until_settled
 from sprag_atlas.simulate.store import check_target, history_line, write_simulation
 
 EXIT_INTEGRATION_FAILED = 1
@@ -32,6 +33,11 @@ system with the friction law of Eq. 53 (mu(V) = mu0, slope giving beta); the
 realisation, the method and the tolerance are stored as attributes, with the limit
 cycle's period, amplitude and stick_fraction once one is found. Loss of contact
 (N <= 0) stops the run there, with a message.
+
+By default a run goes on until it settles -- steady sliding, a limit cycle, or contact
+lost -- with --t-end as the maximum (lengths 300, 600, 1200, ... tau, each from the
+start); one that has not settled by then says so and suggests the --t-end that would
+do. --no-settle runs exactly --t-end.
 
 Runs are bounded: sigma, gamma and |beta| (or beta = 0) must lie in [1e-8, 1e8];
 t_end/output_step + 1 samples at most --max-samples; at most --max-steps integrator
@@ -84,8 +90,10 @@ def _progress_bar(t_end: float) -> Progress:
                     describe=lambda done, total, elapsed: f"t = {done:.4g} / {total:.4g} tau  {elapsed:.0f} s")
 
 
-def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, progress: bool = False):
-    """Realise and integrate one point: the scene's values with ``point``/``law``/``run`` on top."""
+def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, progress: bool = False,
+                   settle: bool = False):
+    """Realise and integrate one point: the scene's values with ``point``/``law``/``run`` on top;
+    with ``settle``, until the motion settles (``t_end`` the maximum, ``result.settling`` how)."""
     geometry = {"eps": "theta", "theta": "eps"}
     for key in point:  # a flag replaces the scene's value, or its axis, or the other geometry
         scene.axes.pop(key, None)
@@ -102,9 +110,13 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, pr
         raise InputError("eps", "give the geometry: --eps or --theta")
     real = scene.realise()
     opts = dict(scene.run)
-    bar = _progress_bar(float(opts.get("t_end", integrate.DEFAULT_T_END))) if progress else None
+    bar = _progress_bar(float(opts.get("t_end", DEFAULT_MAX_T_END if settle else integrate.DEFAULT_T_END))
+                        ) if progress else None
     try:
-        result = integrate.simulate(real, **opts, progress=None if bar is None else bar.set)
+        if settle:  # t_end the maximum (simulate/settle.py)
+            result, result.settling = simulate_until_settled(real, **opts, progress=None if bar is None else bar.set)
+        else:
+            result = integrate.simulate(real, **opts, progress=None if bar is None else bar.set)
     except BaseException:
         if bar is not None:
             bar.clear()  # the error is then the only line
@@ -126,6 +138,9 @@ def simulate(
     beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
     gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
     t_end: Optional[float] = typer.Option(None, "--t-end", help=f"Run length in tau = t sqrt(k2/m) [default {integrate.DEFAULT_T_END:g}]."),
+    settle: bool = typer.Option(True, "--settle/--no-settle", help=f"Run until the motion settles (steady sliding, "
+                                f"a limit cycle, contact lost), --t-end the maximum [default {DEFAULT_MAX_T_END:g}]; "
+                                "--no-settle runs exactly --t-end."),
     method: Optional[str] = typer.Option(
         None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default {integrate.DEFAULT_METHOD}]."
     ),
@@ -160,7 +175,7 @@ def simulate(
            **{k: _count_or_none(k, v) for k, v in (("max_steps", max_steps), ("max_samples", max_samples))
               if v is not None}}
     try:
-        real, result = run_simulation(scene, point, law, run, progress=True)
+        real, result = run_simulation(scene, point, law, run, progress=True, settle=settle)
     except integrate.IntegrationError as exc:
         typer.echo(f"error: integration: {' '.join(str(exc).split())}", err=True)
         raise typer.Exit(EXIT_INTEGRATION_FAILED)
@@ -173,6 +188,8 @@ def simulate(
     _print_report(target, real, result, report)
     if result.status != integrate.STATUS_COMPLETED:
         typer.echo(f"warning: {result.message}", err=True)
+    elif result.settling is not None and not result.settling.settled:
+        typer.echo(f"warning: {result.settling.message}", err=True)
 
 
 def _scene(scene_path: Optional[Path], model: Optional[str]) -> SimulationScene:
@@ -207,6 +224,7 @@ def _report(target: Path, real, result) -> dict:
         "stick_fraction_total": result.stick_fraction_total,
         "cpu_time": result.cpu_time,
         "steps": result.steps,
+        "settling": None if result.settling is None else result.settling.to_dict(),
     }
 
 
@@ -226,6 +244,8 @@ def _print_report(target: Path, real, result, report: dict) -> None:
                    f"stick fraction {cycle.stick_fraction:.4g}")
     else:
         typer.echo("  no limit cycle detected")
+    if result.settling is not None:
+        typer.echo(f"  {result.settling.message}")
 
 
 def register(app: typer.Typer) -> None:

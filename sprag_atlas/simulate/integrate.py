@@ -242,6 +242,8 @@ class SimulationResult:
     cpu_time: float
     linear_eigenvalues: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
     steps: int = 0  # integrator steps counted against max_steps
+    #: how the run settled, when run until it does (:class:`sprag_atlas.simulate.settle.Settling`)
+    settling: object | None = None
 
     @property
     def stick_fraction_total(self) -> float:
@@ -596,6 +598,28 @@ class _Run:
     eigenvalues: np.ndarray  # of the linearisation at steady sliding [1/tau]
 
 
+def _max_step(real: Realisation, method: str, lam: np.ndarray) -> float:
+    """The step cap [s]: a quarter of the fastest oscillation's period, so that no event is stepped over."""
+    omega = _cap_frequency(real, method, lam) / real.time_scale  # [rad/s]
+    return 0.25 * 2 * math.pi / omega
+
+
+def check_run(real: Realisation, *, method: str = DEFAULT_METHOD, rtol: float = DEFAULT_RTOL,
+              t_end: float = DEFAULT_T_END, perturbation: float = 0.01, output_step: float = DEFAULT_OUTPUT_STEP,
+              max_steps: int = DEFAULT_MAX_STEPS, max_samples: int = DEFAULT_MAX_SAMPLES, **_ignored) -> None:
+    """The up-front refusals of :func:`simulate` for these options (InputError), without running.
+
+    The options, the samples against ``max_samples`` and the lower bound on the steps
+    against ``max_steps``: what a run of length ``t_end`` would be refused for before it
+    starts.  Other keywords of :func:`simulate` are accepted and ignored.
+    """
+    options = _check_options(real, method, rtol, float(t_end), float(perturbation), float(output_step), max_steps,
+                             max_samples)
+    lam = linearised_eigenvalues(real)
+    _check_step_bound(real, options.method, options.t_end * real.time_scale, _max_step(real, options.method, lam),
+                      options.max_steps)
+
+
 def _prepare(real: Realisation, options: _Options, progress) -> _Run:
     """The tolerances, the initial state, the step cap (refused up front if the steps cannot
     fit in the budget) and the output times of a run."""
@@ -612,8 +636,7 @@ def _prepare(real: Realisation, options: _Options, progress) -> _Run:
     else:
         atol = (rtol * x_scale, rtol * v_scale)
     lam = linearised_eigenvalues(real)
-    omega = _cap_frequency(real, options.method, lam) / ts  # [rad/s]
-    max_step = 0.25 * 2 * math.pi / omega
+    max_step = _max_step(real, options.method, lam)
     _check_step_bound(real, options.method, t_stop, max_step, options.max_steps)
     budget = _StepBudget(options.max_steps, ts, options.t_end, progress, _stiffness_hint(options.method, lam))
     t_eval = np.arange(options.samples) * (options.output_step * ts)

@@ -1,0 +1,184 @@
+"""Simulations that finish what they start: run until the motion settles (issue 12, part 6).
+
+A run has *settled* when it
+
+* lost contact (N <= 0, where the model stops) or stuck for good (status ``stuck``);
+* found a limit cycle (:func:`~.integrate.detect_limit_cycle`);
+* returned to steady sliding: over the last tenth of the run |x - x0| and |dx/dt|
+  stay below :data:`SETTLED_DEVIATION` times |x0| and V (the level below which
+  :func:`~.integrate.detect_limit_cycle` calls an amplitude decayed).
+
+:func:`simulate_until_settled` runs the lengths t1 = min(DEFAULT_T_END, maximum), 2 t1,
+4 t1, ... up to the maximum, each from the start, and returns the first that settled
+(so its result is exactly the run of that length, reproducible with ``--t-end``), at
+most twice the work of the last run.  If the maximum is reached unsettled, the
+returned :class:`Settling` says so and suggests the length that would do
+(:func:`suggest_t_end`).  Lengths are in tau = t sqrt(k2/m), as ``--t-end``.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import pairwise
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from sprag_atlas.errors import InputError
+from sprag_atlas.simulate import integrate
+
+#: The maximum run length [tau] when none is given: ten default runs.
+DEFAULT_MAX_T_END = 10 * integrate.DEFAULT_T_END
+#: Relative deviation from steady sliding below which a run has returned to it.
+SETTLED_DEVIATION = 1e-6
+#: A suggested length is the extrapolated one times this margin, rounded up to 2 digits.
+SUGGESTION_MARGIN = 1.25
+
+
+@dataclass(frozen=True)
+class Settling:
+    """How a run ended up: ``state`` is ``limit_cycle``, ``steady_sliding``,
+    ``loss_of_contact``, ``stuck`` or ``not_settled``; ``t_end`` the length run [tau];
+    for ``not_settled``, ``suggested_t_end`` [tau] and the ``reason``."""
+
+    state: str
+    t_end: float
+    suggested_t_end: float | None = None
+    reason: str = ""
+    extended: bool = False  # run longer than the first length to settle
+
+    @property
+    def settled(self) -> bool:
+        return self.state != "not_settled"
+
+    @property
+    def message(self) -> str:
+        """One line for the report."""
+        if self.settled:
+            words = self.state.replace("_", " ")
+            return f"settled: {words} by t = {self.t_end:g} tau" + (" (run extended until it settled)"
+                                                                     if self.extended else "")
+        hint = f"; try --t-end {self.suggested_t_end:g}" if self.suggested_t_end else ""
+        return f"not settled by t = {self.t_end:g} tau: {self.reason}{hint}"
+
+    def to_dict(self) -> dict:
+        return {"state": self.state, "settled": self.settled, "t_end": self.t_end,
+                "suggested_t_end": self.suggested_t_end, "reason": self.reason}
+
+
+def run_lengths(first: float, maximum: float) -> list[float]:
+    """``first``, doubled until the next would pass ``maximum``, then ``maximum``."""
+    lengths = [min(first, maximum)]
+    while lengths[-1] < maximum:
+        lengths.append(min(2.0 * lengths[-1], maximum))
+    return lengths
+
+
+def deviation(result: integrate.SimulationResult, tenth: int = 1) -> float:
+    """Largest relative distance from steady sliding over the last tenth of the run
+    (``tenth=2``: the tenth before it): max |x - x0|/|x0| and |dx/dt|/V."""
+    real = result.realisation
+    n = result.time.size
+    size = max(2, n // 10)
+    tail = slice(max(0, n - tenth * size), n - (tenth - 1) * size)
+    x0 = abs(real.steady_displacement) or 1.0
+    dx = np.max(np.abs(result.displacement[tail] - real.steady_displacement)) / x0
+    dv = np.max(np.abs(result.velocity[tail])) / real.belt_speed
+    return float(max(dx, dv))
+
+
+def _cycle_changes(result: integrate.SimulationResult):
+    """(end times [s], relative change of period and amplitude from the cycle before)."""
+    sec = np.asarray(result.section_times, float)
+    et, ex = np.asarray(result.extremum_times, float), np.asarray(result.extremum_values, float)
+    amps = []
+    for a, b in pairwise(sec):
+        inside = ex[(et >= a) & (et < b)]
+        amps.append(np.ptp(inside) if inside.size >= 2 else np.nan)
+    amps, periods = np.array(amps), np.diff(sec)
+    if periods.size < 2:
+        return np.empty(0), np.empty(0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        change = np.maximum(np.abs(periods[1:] / periods[:-1] - 1.0), np.abs(amps[1:] / amps[:-1] - 1.0))
+    keep = np.isfinite(change) & (change > 0)
+    return sec[2:][keep], change[keep]
+
+
+def _round_up(x: float) -> float:
+    """Up to two significant digits (1234 -> 1300)."""
+    scale = 10.0 ** (math.floor(math.log10(x)) - 1)
+    return math.ceil(x / scale) * scale
+
+
+def suggest_t_end(result: integrate.SimulationResult, tolerance: float = integrate.LIMIT_CYCLE_TOLERANCE):
+    """(length [tau] that would settle the run, why it has not yet), from its trend.
+
+    A decay to steady sliding (Re(lambda) < 0 and the deviation falling) is
+    extrapolated at the linear growth rate to the time the deviation reaches
+    :data:`SETTLED_DEVIATION`; an oscillation whose cycle-to-cycle change of period
+    and amplitude falls geometrically (a least-squares line through ln(change) over the
+    later half of the cycles) to the time the change is below tolerance/4; anything
+    else (growing, irregular, or an extrapolation past 100 times the run) gets twice
+    the length run.
+    """
+    ts = result.realisation.time_scale
+    t_now = result.stop_time / ts
+    dev = deviation(result)
+    growth = float(result.linear_eigenvalues[0].real) if result.linear_eigenvalues.size else 0.0
+    if growth < 0 and deviation(result, 2) > dev > SETTLED_DEVIATION:  # decaying to steady sliding
+        t_star = t_now + math.log(dev / SETTLED_DEVIATION) / -growth
+        return _round_up(SUGGESTION_MARGIN * t_star), (
+            f"still decaying to steady sliding (deviation {dev:.1e}, growth rate {growth:.3g} /tau)")
+    ends, change = _cycle_changes(result)
+    if change.size >= 4:
+        late = slice(change.size // 2, None)
+        slope, icpt = np.polyfit(ends[late], np.log(change[late]), 1)
+        t_star = (math.log(tolerance / 4.0) - icpt) / slope / ts if slope < 0 else math.inf
+        if t_star < 100 * t_now:
+            return _round_up(SUGGESTION_MARGIN * max(t_star, t_now)), (
+                f"the cycle is still converging (period and amplitude change by {change[-1]:.1e} a cycle, "
+                f"a limit cycle needs {tolerance:g})")
+        return _round_up(2.0 * t_now), (
+            f"the oscillation has not converged to a cycle over its last {change[late].size} cycles "
+            "(quasi-periodic or chaotic?)")
+    return _round_up(2.0 * t_now), f"the motion is still growing or irregular (deviation {dev:.1e})"
+
+
+def settling(result: integrate.SimulationResult, tolerance: float = integrate.LIMIT_CYCLE_TOLERANCE) -> Settling:
+    """Whether ``result`` settled, and how (a suggestion when it did not)."""
+    t_end = result.stop_time / result.realisation.time_scale
+    if result.status != integrate.STATUS_COMPLETED:
+        return Settling(result.status, t_end)
+    if result.limit_cycle is not None:
+        return Settling("limit_cycle", t_end)
+    if deviation(result) <= SETTLED_DEVIATION:
+        return Settling("steady_sliding", t_end)
+    suggestion, reason = suggest_t_end(result, tolerance)
+    return Settling("not_settled", t_end, suggestion, reason)
+
+
+def simulate_until_settled(real, *, t_end: float | None = None, progress=None, **options):
+    """:func:`~.integrate.simulate` until it settles, ``t_end`` [tau] the maximum.
+
+    ``t_end`` None means :data:`DEFAULT_MAX_T_END`; then a longer run that its limits
+    refuse (``max_steps``, ``max_samples``) ends the extension there, with the reason.
+    A given ``t_end`` is checked up front as a run of that length would be.  Returns
+    ``(result, settling)``.
+    """
+    tolerance = options.get("cycle_tolerance", integrate.LIMIT_CYCLE_TOLERANCE)
+    maximum = DEFAULT_MAX_T_END if t_end is None else float(t_end)
+    if t_end is not None:
+        integrate.check_run(real, t_end=maximum, **options)
+    lengths = run_lengths(integrate.DEFAULT_T_END, maximum)
+    result, state = None, None
+    for length in lengths:
+        try:
+            result = integrate.simulate(real, t_end=length, progress=progress, **options)
+        except InputError as exc:
+            if result is None or exc.field not in ("max_steps", "output_step"):
+                raise
+            return result, replace(state, reason=f"{state.reason}; a longer run is refused: {exc.message}")
+        state = settling(result, tolerance)
+        if state.settled:
+            return result, replace(state, extended=length > lengths[0])
+    return result, state
