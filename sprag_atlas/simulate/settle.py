@@ -19,8 +19,8 @@ returned :class:`Settling` says so and suggests the length that would do
 from __future__ import annotations
 
 import math
-from itertools import pairwise
 from dataclasses import dataclass, replace
+from itertools import pairwise
 
 import numpy as np
 
