@@ -1,0 +1,138 @@
+"""Physical units: a design given dimensionally, as the atlas's coordinates, and back.
+
+A design is given by the physical parameters of the paper's models (Figs. 1(b), 3):
+
+=========  ================================================  ==========
+name       meaning                                           units
+=========  ================================================  ==========
+m          mass                                              kg
+k          stiffness of the inclined spring                  N m-1
+k2         stiffness of the lateral spring                   N m-1
+kc         contact stiffness (2-DOF only)                    N m-1
+L          normal pre-load                                   N
+theta      inclination of the spring, 0 < theta < 180        degree
+mu0        friction coefficient at the sliding speed         1
+C_mu       friction-velocity slope d mu/d V_rel at V (Eq. 9)  s m-1
+V          belt speed (simulations only)                     m s-1
+=========  ================================================  ==========
+
+They map point by point (arrays broadcast) to the atlas's coordinates by the paper's
+definitions:
+
+    eps   = 1 - mu0 tan(theta)          (Eq. 12; kept as theta, which the models take
+                                         exactly, with eps beside it from geometry.py)
+    sigma = k2 / k                      (Eq. 33)
+    gamma = kc / k                      (Eq. 34)
+    beta  = C_mu L / sqrt(m k2)         (Eq. 14)
+
+and the dimensionless time tau = t sqrt(k2/m) (above Eqs. 10 and 29) gives the time
+scale T = sqrt(m/k2) [s]: an eigenvalue lambda per unit tau is lambda/T per second, so
+
+    growth_rate_per_s = max Re(lambda) / T             [s-1]
+    frequency_hz      = |Im(lambda)| / (2 pi T)        [Hz]
+    normal_force      = (N/L) L                        [N]   (Eqs. 17, 36)
+
+V does not enter the linear analysis (C_mu is the slope at V_rel = V, Eq. 9); it is
+passed through for simulations.  Pure numpy: no scenes, files or plots.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import InputError
+from .geometry import eps_from_thetas
+
+#: name -> (meaning, units) of each dimensional parameter, in the order of the table above
+PARAMETERS: dict[str, tuple[str, str]] = {
+    "m": ("mass", "kg"),
+    "k": ("stiffness of the inclined spring", "N m-1"),
+    "k2": ("stiffness of the lateral spring", "N m-1"),
+    "kc": ("contact stiffness (2-DOF only)", "N m-1"),
+    "L": ("normal pre-load", "N"),
+    "theta": ("inclination of the spring, 0 < theta < 180", "degree"),
+    "mu0": ("friction coefficient at the sliding speed", "1"),
+    "C_mu": ("friction-velocity slope d mu/d V_rel at V (Eq. 9)", "s m-1"),
+    "V": ("belt speed (simulations only)", "m s-1"),
+}
+#: the parameters that must be > 0
+POSITIVE = ("m", "k", "k2", "kc", "L", "mu0", "V")
+
+
+def check(name: str, values) -> np.ndarray:
+    """``values`` of dimensional parameter ``name`` as float64, or ``InputError(name, ...)``:
+    finite; > 0 for :data:`POSITIVE`; 0 < theta < 180 degrees."""
+    if name not in PARAMETERS:
+        raise InputError(name, f"not a dimensional parameter; allowed: {', '.join(PARAMETERS)}")
+    v = np.asarray(values, dtype=np.float64)
+    flat = v.ravel()
+    bad = ~np.isfinite(flat)
+    what = "finite"
+    if name in POSITIVE:
+        bad |= ~(flat > 0)
+        what = f"finite and > 0 [{PARAMETERS[name][1]}]"
+    elif name == "theta":
+        bad |= ~((flat > 0) & (flat < 180))
+        what = "in (0, 180) degrees"
+    if bad.any():
+        raise InputError(name, f"must be {what}, got {flat[np.argmax(bad)]!r}")
+    return v
+
+
+def time_scale(m, k2):
+    """T = sqrt(m/k2) [s], the unit of the dimensionless time tau = t sqrt(k2/m)."""
+    return np.sqrt(check("m", m) / check("k2", k2))
+
+
+def atlas_coordinates(*, m, k, k2, L, theta, mu0, C_mu, kc=None) -> dict[str, np.ndarray]:
+    """The atlas's coordinates of a dimensional design (Eqs. 12, 14, 33, 34), point by point.
+
+    Returns ``theta`` [deg], ``mu0``, ``sigma``, ``beta``, ``gamma`` (with ``kc``), ``eps``
+    (from theta, Eq. 12: -inf or +inf at 90 deg exactly) and ``time_scale`` [s], all
+    broadcast to one shape.
+    """
+    m, k, k2, L = (check(n, v) for n, v in (("m", m), ("k", k), ("k2", k2), ("L", L)))
+    theta, mu0, c_mu = check("theta", theta), check("mu0", mu0), check("C_mu", C_mu)
+    out = {
+        "theta": theta,
+        "mu0": mu0,
+        "sigma": k2 / k,  # Eq. 33
+        "beta": c_mu * L / np.sqrt(m * k2),  # Eq. 14
+        "time_scale": np.sqrt(m / k2),  # tau = t sqrt(k2/m)
+    }
+    if kc is not None:
+        out["gamma"] = check("kc", kc) / k  # Eq. 34
+    shape = np.broadcast_shapes(*(np.shape(v) for v in out.values()))
+    out = {n: np.broadcast_to(v, shape).astype(np.float64) for n, v in out.items()}
+    out["eps"] = np.asarray(eps_from_thetas(out["theta"], out["mu0"]), dtype=np.float64).reshape(shape)
+    return out
+
+
+def growth_rate_per_s(growth_rate, time_scale_s):
+    """max Re(lambda) [1/s] from the atlas's growth rate [1/tau]: divided by T = sqrt(m/k2)."""
+    return np.asarray(growth_rate, dtype=np.float64) / time_scale_s
+
+
+def frequency_hz(frequency, time_scale_s):
+    """|Im(lambda)| / (2 pi) [Hz] from the atlas's frequency [rad per unit tau]."""
+    return np.asarray(frequency, dtype=np.float64) / (2.0 * math.pi * np.asarray(time_scale_s, dtype=np.float64))
+
+
+def normal_force(normal_force_ratio, L):
+    """N [N] from N/L (Eqs. 17, 36) and the pre-load L [N]."""
+    return np.asarray(normal_force_ratio, dtype=np.float64) * check("L", L)
+
+
+def design_from_atlas(*, sigma, beta, mu0, theta, gamma=None, m=1.0, k2=1.0, L=1.0):
+    """A dimensional design with the given atlas coordinates: m, k2 and L chosen (default
+    1 kg, 1 N/m, 1 N), k = k2/sigma, kc = gamma k, C_mu = beta sqrt(m k2)/L (the inverse
+    of :func:`atlas_coordinates`)."""
+    m, k2, L = check("m", m), check("k2", k2), check("L", L)
+    k = k2 / np.asarray(sigma, dtype=np.float64)
+    out = {"m": m, "k": k, "k2": k2, "L": L, "theta": check("theta", theta), "mu0": check("mu0", mu0),
+           "C_mu": np.asarray(beta, dtype=np.float64) * np.sqrt(m * k2) / L}
+    if gamma is not None:
+        out["kc"] = np.asarray(gamma, dtype=np.float64) * k
+    return out
