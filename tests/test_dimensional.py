@@ -10,7 +10,12 @@ import math
 import numpy as np
 import pytest
 from dimensional import atlas_coordinates as oracle_coordinates
-from dimensional import dimensionless_eigenvalues, normal_force_ratio, random_parameters, root_set_distance
+from dimensional import (
+    dimensionless_eigenvalues,
+    normal_force_ratio,
+    random_parameters,
+    root_set_distance,
+)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -66,7 +71,7 @@ def test_coordinates_are_the_papers_definitions():
     for _ in range(20):
         p = random_parameters(rng, with_kc=True)
         c = dim.atlas_coordinates(**_design(p))
-        eps, mu0, sigma, beta, gamma, theta = oracle_coordinates(p)
+        eps, _, sigma, beta, gamma, _ = oracle_coordinates(p)
         assert float(c["sigma"]) == pytest.approx(sigma, rel=1e-15)  # Eq. 33
         assert float(c["beta"]) == pytest.approx(beta, rel=1e-14)  # Eq. 14
         assert float(c["gamma"]) == pytest.approx(gamma, rel=1e-15)  # Eq. 34
