@@ -24,7 +24,7 @@ from sprag_atlas.errors import InputError
 from sprag_atlas.models import boundaries as bd
 from sprag_atlas.models import geometry
 from sprag_atlas.plot import maps, overlays
-from sprag_atlas.plot.commands import register
+from sprag_atlas.commands.plot import register
 
 # the designer's session of issue 12: mu0 = 0.5, gamma = 2, beta = -0.2, 2-DOF
 DESIGN = {"model": "2d", "mu0": 0.5, "gamma": 2.0, "beta": -0.2, "sigma": "0.01:2:9"}
@@ -244,7 +244,7 @@ def sim_file(tmp_path_factory):
 
 def test_plot_on_a_simulation_file_draws_time_series_and_phase_plane(app, sim_file, tmp_path):
     from sprag_atlas.plot.timeseries import plot_simulation
-    from sprag_atlas.simulate.store import open_simulation
+    from sprag_atlas.store import open_series as open_simulation
 
     with open_simulation(sim_file) as ds:
         fig = plot_simulation(ds)

@@ -1,6 +1,6 @@
 """``sprag-atlas plot`` on a simulation file: the time series and the phase plane.
 
-A simulation file (:mod:`sprag_atlas.simulate.store`) has a ``time`` dimension [s
+A simulation file (:func:`sprag_atlas.store.write_series`) has a ``time`` dimension [s
 since the run's start]; its own variables along it are what ``--var`` may name (the
 default is the velocity).  The figure has two panels: the variable against time,
 and the phase plane dx/dt against x - x0 (the steady-sliding deformation removed),

@@ -14,7 +14,7 @@ from typing import List, Optional
 import typer
 
 from ..errors import InputError
-from .spec import PLOTTABLE_TEXT, check_quality
+from ..plot.spec import PLOTTABLE_TEXT, check_quality
 
 #: an existing image (a regular file) is replaced, as matplotlib's savefig does;
 #: anything else at the path is refused (:func:`sprag_atlas.outputs.check_target`)
@@ -22,7 +22,7 @@ IMAGES_REPLACED = True
 
 
 def _check_suffix(path: Path) -> None:
-    from .maps import check_suffix  # matplotlib only once a command runs, not for --help
+    from ..plot.maps import check_suffix  # matplotlib only once a command runs, not for --help
 
     check_suffix(path)
 
@@ -51,8 +51,8 @@ def plot(
     range is refused; a value between grid points takes the nearest and says which.
     """
     from ..outputs import atomic_output, check_target
+    from ..plot.maps import parse_selections, save_figure
     from ..store import check_atlas, open_atlas
-    from .maps import parse_selections, save_figure
 
     out = output if output is not None else file.with_suffix(".png")
     _check_suffix(out)
@@ -75,7 +75,7 @@ def plot(
 
 
 def _is_simulation(ds) -> bool:
-    from .timeseries import is_simulation
+    from ..plot.timeseries import is_simulation
 
     return is_simulation(ds)
 
@@ -83,15 +83,15 @@ def _is_simulation(ds) -> bool:
 def _draw(ds, file: Path, var, selections, x, y, facet):
     """The figure of an atlas (its notes on --sel echoed) or of a simulation file."""
     from ..store import regime_counts
-    from .maps import plot_dataset, snap_selections
+    from ..plot.maps import plot_dataset, snap_selections
 
     if _is_simulation(ds):
-        from ..simulate.store import open_simulation
-        from .timeseries import plot_simulation
+        from ..plot.timeseries import plot_simulation
+        from ..store import open_series
 
         if selections or x or y or facet:
             raise InputError("--sel", "a simulation file has one time axis; --sel, --x, --y and --facet are for atlases")
-        with open_simulation(file) as sim:
+        with open_series(file) as sim:
             return plot_simulation(sim, var)
     var = var or "regime"
     if var == "regime" and "regime" in ds:
@@ -115,7 +115,7 @@ def figure(
       sprag-atlas figure fig10 --quality fine -o fig10.pdf
     """
     from ..outputs import atomic_output, check_target
-    from .gallery import get_figure
+    from ..plot.gallery import get_figure
 
     check_quality(quality)
     spec = get_figure(name)
@@ -142,7 +142,7 @@ def atlas(
       sprag-atlas atlas -o atlas-fine --quality fine
       sprag-atlas atlas -o some --only fig07 --only fig10
     """
-    from .gallery import render_atlas
+    from ..plot.gallery import render_atlas
 
     check_quality(quality)
     suffix = "." + image_format.lower().lstrip(".")
