@@ -473,6 +473,9 @@ _register_plot(app)
 from .commands.simulate import register as _register_simulate  # noqa: E402
 
 _register_simulate(app)
+from .commands.design import register as _register_design  # noqa: E402
+
+_register_design(app)
 
 
 def main() -> None:

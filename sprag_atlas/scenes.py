@@ -73,10 +73,11 @@ __all__ = ["DEFAULTS", "KINDS", "PARAMETERS", "MODELS", "OUTPUTS", "Scene", "Sim
 #: (the same parameters, the same axis syntax); an atlas adds ``outputs``, a simulation
 #: the tables [law] and [simulate].  A file without ``kind`` is read as the kind of the
 #: command it is given to.
-KINDS: tuple[str, ...] = ("atlas", "simulation")
+#: (``"design"``: physical parameters, :mod:`sprag_atlas.design`, read there.)
+KINDS: tuple[str, ...] = ("atlas", "simulation", "design")
 _COMMON_KEYS = ("name", "title", "description", "kind", "model", "axes", "fixed")
-_KIND_KEYS = {"atlas": ("outputs",), "simulation": ("law", "simulate")}
-_COMMAND = {"atlas": "sprag-atlas sweep", "simulation": "sprag-atlas simulate"}
+_KIND_KEYS = {"atlas": ("outputs",), "simulation": ("law", "simulate"), "design": ("outputs",)}
+_COMMAND = {"atlas": "sprag-atlas sweep", "simulation": "sprag-atlas simulate", "design": "sprag-atlas design"}
 
 _SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
 

@@ -41,6 +41,8 @@ KINDS = {
     "simulate-1d-loss-of-contact": ["simulate", "--eps", "0.5", "--beta", "-0.1"],
     "simulate-2d": ["simulate", "--model", "2d", "--gamma", "20", "--eps", "0.9", "--beta", "-0.1",
                     "--t-end", "60"],
+    "design-2d": ["design", "--model", "2d", "--m", "0.5", "--k", "log:1e4:1e6:5", "--k2", "2e5", "--kc", "4e5",
+                  "--L", "1000", "--mu0", "0.5", "--C-mu=-0.01", "--theta", "10:170:9"],
 }
 
 

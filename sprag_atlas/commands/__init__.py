@@ -1,3 +1,3 @@
 """The command modules of the CLI layer: each has a ``register(app)`` that
 :mod:`sprag_atlas.cli` calls (``plot``, ``figure``, ``atlas``: :mod:`.plot`;
-``simulate``: :mod:`.simulate`)."""
+``simulate``: :mod:`.simulate`; ``design``: :mod:`.design`)."""

@@ -25,6 +25,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..errors import InputError
+from ..models.dimensional import PARAMETERS as DIMENSIONAL
 from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
 from ..vocabulary import MODELS
 from .spec import PLOTTABLE, PLOTTABLE_TEXT
@@ -59,7 +60,12 @@ SYMBOLS: dict[str, str] = {
     "beta": r"\beta",
     "gamma": r"\gamma",
 }
+#: the physical parameters of a design (sprag_atlas.design), with their units
+AXIS_LABELS.update({n: f"{n} [{units}]" for n, (_, units) in DIMENSIONAL.items() if n not in AXIS_LABELS})
 VARIABLE_LABELS: dict[str, str] = {
+    "growth_rate_per_s": r"growth rate  max Re$\,\lambda$ [1/s]",
+    "frequency_hz": "frequency of the leading root [Hz]",
+    "normal_force": "normal force N [N]",
     "regime": "regime",
     "growth_rate": r"growth rate  max Re$\,\lambda$",
     "frequency": r"frequency  |Im$\,\lambda$| of the leading root",
@@ -186,7 +192,7 @@ def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str, str]:
         if hi <= lo:
             lo, hi = lo / 2.0, hi * 2.0
         return mcolors.LogNorm(lo, hi), "viridis", "both"
-    if var in ("growth_rate", "eig_real"):
+    if var in ("growth_rate", "eig_real", "growth_rate_per_s"):
         m = float(np.percentile(np.abs(v), 98.0)) if v.size else 1.0
         m = m if m > 0 else 1.0
         return mcolors.Normalize(-m, m), "RdBu_r", "both"
@@ -332,6 +338,9 @@ def _fixed_text(obj) -> str:
     for name, coord in obj.coords.items():
         if coord.ndim == 0 and name in SYMBOLS:
             parts.append(f"${SYMBOLS[name]}$ = {float(coord.values):.4g}")
+        elif coord.ndim == 0 and name in DIMENSIONAL:  # a design's physical parameter
+            units = DIMENSIONAL[name][1]
+            parts.append(f"{name} = {float(coord.values):.4g}" + (f" {units}" if units != "1" else ""))
     return ", ".join(parts)
 
 

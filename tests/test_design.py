@@ -1,0 +1,116 @@
+"""Issue 12, part 2: designs in physical units (sprag_atlas.design and the ``design`` command).
+
+The reference is the direct eigen-solve of the dimensional equations of motion
+(tests/dimensional.py: complex-step Jacobian of Eqs. 24-25 in SI units, eigvals).
+"""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from dimensional import dimensionless_eigenvalues
+from typer.testing import CliRunner
+
+from sprag_atlas.cli import app
+from sprag_atlas.design import build_design, design_dataset
+from sprag_atlas.errors import InputError
+
+# a brake-pad-like design: m = 0.5 kg, k2 = 2e5 N/m (T = sqrt(m/k2) = 1.58 ms), beta = -0.0316
+DESIGN_TOML = """
+kind = "design"
+name = "pad"
+model = "2d"
+[axes]
+theta = "20:160:8"
+k = [5e4, 1e5, 4e5]
+[fixed]
+m = 0.5
+k2 = 2e5
+kc = 4e5
+L = 1000.0
+mu0 = 0.5
+C_mu = -0.01
+"""
+
+
+def _si_eigenvalues(p):
+    """Eigenvalues [1/s] of the linearised Eqs. 24-25 at the physical parameters ``p``."""
+    q = {"m": p["m"], "k": p["k"], "k2": p["k2"], "kc": p["kc"], "L": p["L"], "mu0": p["mu0"],
+         "c_mu": p["C_mu"], "theta": math.radians(p["theta"]), "V": 1.0}
+    return dimensionless_eigenvalues("2d", q) * math.sqrt(q["k2"] / q["m"])
+
+
+@pytest.fixture(scope="module")
+def pad(tmp_path_factory):
+    d = tmp_path_factory.mktemp("design")
+    scene = d / "pad.toml"
+    scene.write_text(DESIGN_TOML)
+    out = d / "pad.nc"
+    res = CliRunner().invoke(app, ["design", str(scene), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    return scene, out, res.output
+
+
+def test_a_dimensional_scene_gives_growth_rates_per_second_and_hertz(pad):
+    # Done when: "growth rates in 1/s and frequencies in Hz from a dimensional scene"
+    _, out, text = pad
+    assert "growth_rate_per_s" in text and "1/s" in text and "Hz" in text
+    with xr.open_dataset(out) as ds:
+        assert ds.growth_rate_per_s.attrs["units"] == "s-1" and ds.frequency_hz.attrs["units"] == "Hz"
+        assert ds.normal_force.attrs["units"] == "N" and ds.k.attrs["units"] == "N m-1"
+        assert ds.growth_rate_per_s.dims == ("theta", "k")
+        fixed = {n: float(ds[n]) for n in ("m", "k2", "kc", "L", "mu0", "C_mu")}
+        for i, theta in enumerate(ds.theta.values):
+            for j, k in enumerate(ds.k.values):
+                if ds.regime.values[i, j] == 0:
+                    continue
+                lam = _si_eigenvalues(fixed | {"theta": float(theta), "k": float(k)})
+                lead = lam[np.argmax(lam.real)]
+                assert ds.growth_rate_per_s.values[i, j] == pytest.approx(lead.real, rel=1e-7, abs=1e-9)
+                assert ds.frequency_hz.values[i, j] == pytest.approx(abs(lead.imag) / (2 * math.pi), rel=1e-7)
+        # the derived atlas coordinates ride along (beta is one value: L, m, k2 fixed)
+        assert float(ds.beta) == pytest.approx(-0.01 * 1000 / math.sqrt(0.5 * 2e5))
+        np.testing.assert_allclose(ds.sigma.values[0], 2e5 / ds.k.values)
+
+
+def test_flags_override_and_sweep_any_parameter(pad):
+    scene, _, _ = pad
+    d = build_design(scene, L="500:2000:4", k=1e5)
+    assert d.dims == ("theta", "L") and d.fixed["k"] == 1e5 and d.n_points == 32
+    ds = design_dataset(d)
+    # N scales with L at fixed atlas coordinates (N/L depends on sigma, gamma, theta only)
+    ratio = ds.normal_force.values / ds.L.values[None, :]
+    np.testing.assert_allclose(ratio, ratio[:, :1] * np.ones((1, 4)), rtol=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"model": "1d", "kc": 1.0}, "kc"),  # kc is 2-DOF only
+    ({"m": "0"}, "m"),
+    ({"theta": "0:90:3"}, "theta"),
+    ({"model": "3d"}, "model"),
+])
+def test_bad_designs_are_refused_naming_the_field(pad, kwargs, field):
+    with pytest.raises(InputError) as info:
+        build_design(pad[0], **kwargs)
+    assert info.value.field == field
+
+
+def test_missing_parameters_and_derived_ranges_are_named():
+    with pytest.raises(InputError) as info:
+        build_design(None, model="1d", m=1, k=1, k2=1, L=1, theta=30, mu0=0.5)
+    assert info.value.field == "C_mu" and "s m-1" in info.value.message
+    d = build_design(None, model="1d", m=1, k=1e-13, k2=1e3, L=1, theta=30, mu0=0.5, C_mu=0)
+    with pytest.raises(InputError) as info:
+        design_dataset(d)  # sigma = k2/k = 1e16 is beyond the atlas's supported range
+    assert info.value.field == "sigma" and "k2/k" in info.value.message
+
+
+def test_sweep_refuses_a_design_file_and_plot_reads_one(pad, tmp_path):
+    scene, out, _ = pad
+    res = CliRunner().invoke(app, ["sweep", str(scene), "-o", str(tmp_path / "x.nc")])
+    assert res.exit_code == 2 and "sprag-atlas design" in res.output
+    png = tmp_path / "g.png"
+    res = CliRunner().invoke(app, ["plot", str(out), "--var", "growth_rate_per_s", "-o", str(png)])
+    assert res.exit_code == 0, res.output
+    assert png.stat().st_size > 10_000
