@@ -114,3 +114,11 @@ def test_sweep_refuses_a_design_file_and_plot_reads_one(pad, tmp_path):
     res = CliRunner().invoke(app, ["plot", str(out), "--var", "growth_rate_per_s", "-o", str(png)])
     assert res.exit_code == 0, res.output
     assert png.stat().st_size > 10_000
+
+
+def test_the_shipped_design_file_reads():
+    from pathlib import Path
+
+    d = build_design(Path(__file__).resolve().parents[1] / "sweeps" / "design_pad.toml")
+    assert (d.model, d.dims, d.n_points) == ("2d", ("theta", "k"), 81 * 41)
+    assert d.fixed["C_mu"] == -0.01

@@ -48,7 +48,7 @@ def design(
     Examples:
       sprag-atlas design --model 2d --m 0.5 --k 1e5 --k2 2e5 --kc 4e5 --L 1000 --mu0 0.5 \\
           --C-mu=-0.01 --theta 10:170:81 -o pad.nc
-      sprag-atlas design sweeps/example_design.toml -o pad.nc
+      sprag-atlas design sweeps/design_pad.toml -o pad.nc
       sprag-atlas plot pad.nc --var growth_rate_per_s
     """
     from ..design import build_design, write_design
