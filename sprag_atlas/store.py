@@ -45,7 +45,10 @@ The time series of one simulation has a schema of its own, here too
   realisation (``realisation_*``, ``law_*``); ``method``, ``rtol``, ``atol``,
   ``perturbation``; ``status`` and ``status_message``; ``linear_growth_rate`` and
   ``linear_frequency`` [1/tau] of the atlas at this point; and, once a limit cycle is
-  found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1];
+  found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1]; for a run until
+  it settles (:mod:`sprag_atlas.simulate.settle`), ``settling`` (limit_cycle,
+  steady_sliding, loss_of_contact, stuck or not_settled), ``settling_message`` and,
+  when not settled, ``suggested_t_end`` [tau];
 * ``scene``: the TOML text of the run setup, when it came from one.
 
 Compression: ``zlib`` (level 1, with the shuffle filter) is the default: on atlas
@@ -597,6 +600,8 @@ def _series_attrs(result, history: str | None) -> dict[str, Any]:
     attrs.update(real.to_attrs())
     if result.limit_cycle is not None:
         attrs.update(result.limit_cycle.to_attrs())
+    if result.settling is not None:  # a run until it settles (simulate/settle.py)
+        attrs.update(result.settling.to_attrs())
     return attrs
 
 

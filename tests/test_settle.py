@@ -7,6 +7,7 @@ from typer.testing import CliRunner
 
 from sprag_atlas.cli import app
 from sprag_atlas.simulate import integrate, settle
+from sprag_atlas.store import open_series
 from sprag_atlas.commands.simulate import run_simulation
 from sprag_atlas.scenes import SimulationScene
 
@@ -34,6 +35,8 @@ def test_the_designers_run_finds_its_cycle_without_a_hand_set_t_end(tmp_path):
     assert report["limit_cycle"]["period"] == pytest.approx(5.49, abs=0.01)
     assert report["settling"]["state"] == "limit_cycle" and report["settling"]["settled"]
     assert integrate.DEFAULT_T_END < report["settling"]["t_end"] <= settle.DEFAULT_MAX_T_END
+    with open_series(tmp_path / "s.nc") as ds:  # and the file says so
+        assert ds.attrs["settling"] == "limit_cycle" and "period" in ds.attrs
 
 
 def test_an_unsettled_run_says_so_and_its_suggestion_settles(tmp_path):
@@ -43,6 +46,8 @@ def test_an_unsettled_run_says_so_and_its_suggestion_settles(tmp_path):
     assert len(warning) == 1 and "not settled by t = 100 tau: the cycle is still converging" in warning[0]
     suggested = float(warning[0].rsplit("--t-end ", 1)[1])
     assert 300 < suggested < 1500
+    with open_series(tmp_path / "a.nc") as ds:
+        assert ds.attrs["settling"] == "not_settled" and ds.attrs["suggested_t_end"] == suggested
     res = _run("simulate", *DESIGN, "--t-end", suggested, "--no-settle", "--json", "-o", tmp_path / "b.nc")
     assert json.loads(res.stdout)["limit_cycle"]["period"] == pytest.approx(5.4875, abs=1e-3)
 

@@ -112,7 +112,8 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, pr
                         ) if progress else None
     try:
         if settle:  # t_end the maximum (simulate/settle.py)
-            result, result.settling = simulate_until_settled(real, **opts, progress=None if bar is None else bar.set)
+            result, settling = simulate_until_settled(real, **opts, progress=None if bar is None else bar.set)
+            result.settling = settling
         else:
             result = integrate.simulate(real, **opts, progress=None if bar is None else bar.set)
     except BaseException:

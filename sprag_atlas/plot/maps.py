@@ -377,6 +377,8 @@ def snap_selections(ds, sel: Mapping[str, float]) -> tuple[dict[str, float], lis
             raise InputError("--sel", f"{name}: value must be finite")
         v = np.asarray(coord.values, dtype=float)
         finite = v[np.isfinite(v)]
+        if finite.size == 0:
+            raise InputError("--sel", f"{name!r} has no finite values to select from")
         lo, hi = float(finite.min()), float(finite.max())
         slack = 1e-9 * max(abs(lo), abs(hi), hi - lo)
         if not lo - slack <= value <= hi + slack:

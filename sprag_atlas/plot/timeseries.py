@@ -57,6 +57,8 @@ def status_text(ds: xr.Dataset) -> str:
     text = str(ds.attrs.get("status", ""))
     if "period" in ds.attrs:
         text += f", period {float(ds.attrs['period']):.4g} s"
+    if "settling_message" in ds.attrs:
+        text += f"; {ds.attrs['settling_message']}"
     return text
 
 

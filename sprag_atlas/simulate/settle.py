@@ -61,6 +61,13 @@ class Settling:
         hint = f"; try --t-end {self.suggested_t_end:g}" if self.suggested_t_end else ""
         return f"not settled by t = {self.t_end:g} tau: {self.reason}{hint}"
 
+    def to_attrs(self) -> dict:
+        """File attributes: ``settling`` (the state), ``settling_message``, ``suggested_t_end`` [tau]."""
+        attrs = {"settling": self.state, "settling_message": self.message}
+        if self.suggested_t_end is not None:
+            attrs["suggested_t_end"] = self.suggested_t_end
+        return attrs
+
     def to_dict(self) -> dict:
         return {"state": self.state, "settled": self.settled, "t_end": self.t_end,
                 "suggested_t_end": self.suggested_t_end, "reason": self.reason}
