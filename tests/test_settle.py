@@ -6,10 +6,10 @@ import pytest
 from typer.testing import CliRunner
 
 from sprag_atlas.cli import app
-from sprag_atlas.simulate import integrate, settle
-from sprag_atlas.store import open_series
 from sprag_atlas.commands.simulate import run_simulation
 from sprag_atlas.scenes import SimulationScene
+from sprag_atlas.simulate import integrate, settle
+from sprag_atlas.store import open_series
 
 # the designer's run of issue 12: "no limit cycle detected" at the old default t_end = 300,
 # while --t-end 1500 found the cycle, period 5.49 s (m = 1 kg, k2 = 1 N/m: tau = t)
