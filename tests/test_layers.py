@@ -185,7 +185,7 @@ LAYERS = (
     ("sprag_atlas.costs",),
     ("sprag_atlas.scenes", "sprag_atlas.outputs", "sprag_atlas.progress"),
     ("sprag_atlas.store",),
-    ("sprag_atlas.engine", "sprag_atlas.plan", "sprag_atlas.simulate"),
+    ("sprag_atlas.engine", "sprag_atlas.plan", "sprag_atlas.simulate", "sprag_atlas.design"),
     ("sprag_atlas.api",),
     ("sprag_atlas.plot",),
     ("sprag_atlas.commands", "sprag_atlas.cli"),

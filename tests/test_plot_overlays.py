@@ -100,10 +100,14 @@ def test_x_theta_draws_the_same_cells_as_eps(design_files):
         ax = fig.axes[0]
         assert ax.get_xlabel() == maps.AXIS_LABELS["theta"]
         mesh = ax.collections[0]
-        # the columns are the eps grid in ascending theta (eps falls as theta grows)
+        # the columns are the eps grid in ascending theta (eps falls as theta grows), and one
+        # empty column where theta jumps from below 90 deg (eps < 1) to above (eps > 1)
         order = np.argsort(ds.theta.values)
-        cells = np.asarray(mesh.get_array()).reshape(ds.sizes["sigma"], ds.sizes["eps"])
-        np.testing.assert_array_equal(cells, ds.regime.values[order].T)
+        cells = np.ma.filled(np.asarray(mesh.get_array(), dtype=float), np.nan).reshape(ds.sizes["sigma"], -1)
+        assert cells.shape[1] == ds.sizes["eps"] + 1
+        empty = np.isnan(cells).all(axis=0)
+        assert empty.sum() == 1 and 80 < np.asarray(ax.collections[0].get_coordinates())[0, np.argmax(empty), 0] < 145
+        np.testing.assert_array_equal(cells[:, ~empty], ds.regime.values[order].T)
 
 
 def test_x_theta_needs_one_mu0():

@@ -133,6 +133,13 @@ def label_axes(ax: Axes, x: str, y: str | None = None) -> None:
 def _mesh(ax: Axes, da: xr.DataArray, x: str, y: str, **kwargs):
     data = da.transpose(y, x).values
     xs, ys = da[x].values, da[y].values
+    if CELL_EDGES in da[x].attrs or CELL_EDGES in da[y].attrs:  # a mapped axis with gaps
+        xe, ye = (da[n].attrs.get(CELL_EDGES, _edges(da[n].values)) for n in (x, y))
+        mesh = ax.pcolormesh(xe, ye, data, shading="flat", rasterized=True, **kwargs)
+        ax.set_xlim(xe[0], xe[-1])
+        ax.set_ylim(ye[0], ye[-1])
+        label_axes(ax, x, y)
+        return mesh
     mesh = ax.pcolormesh(xs, ys, data, shading="nearest", rasterized=True, **kwargs)
     if is_log_spaced(xs):
         _log_axis(ax.xaxis, ax.set_xscale)
@@ -142,6 +149,15 @@ def _mesh(ax: Axes, da: xr.DataArray, x: str, y: str, **kwargs):
     ax.set_ylim(ys.min() - _half_cell(ys, 0), ys.max() + _half_cell(ys, -1))
     label_axes(ax, x, y)
     return mesh
+
+
+def _edges(v) -> np.ndarray:
+    """Cell edges of ascending centres: the midpoints, and half a spacing past each end."""
+    v = np.asarray(v, dtype=float)
+    if v.size < 2:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[1.5 * v[0] - 0.5 * v[1]], mid, [1.5 * v[-1] - 0.5 * v[-2]]])
 
 
 def _log_axis(axis, set_scale):
@@ -222,13 +238,15 @@ def regime_strip(ax: Axes, da: xr.DataArray, x: str, colors: Mapping[int, str] |
     """A 1-D regime sweep as coloured bands along ``x``; returns the spans."""
     colors = REGIME_COLORS if colors is None else colors
     xs = da[x].values
-    codes = da.values.astype(int)
+    values = np.asarray(da.values, dtype=float)
+    codes = np.where(np.isfinite(values), values, -1).astype(int)  # -1: an empty (gap) cell
     edges = np.concatenate([[xs[0]], 0.5 * (xs[1:] + xs[:-1]), [xs[-1]]])
     spans = []
     start = 0
     for i in range(1, len(xs) + 1):
         if i == len(xs) or codes[i] != codes[start]:
-            spans.append(ax.axvspan(edges[start], edges[i], color=colors[codes[start]], lw=0))
+            if codes[start] >= 0:
+                spans.append(ax.axvspan(edges[start], edges[i], color=colors[codes[start]], lw=0))
             start = i
     if is_log_spaced(xs):
         ax.set_xscale("log")
@@ -435,8 +453,44 @@ def with_axes(da: xr.DataArray, named: Mapping[str, str | None]) -> xr.DataArray
         if coord is None or coord.dims[0] not in da.dims:
             continue  # choose_axes names the axes there are
         da = da.assign_coords({name: coord}).swap_dims({coord.dims[0]: name})
-        da = da.isel({name: np.flatnonzero(np.isfinite(da[name].values))}).sortby(name)
+        keep = np.flatnonzero(np.isfinite(da[name].values))
+        order = keep[np.argsort(da[name].values[keep], kind="stable")]
+        da = _with_gaps(da.isel({name: order}), name, order)
     return da
+
+
+#: the coordinate attribute holding explicit cell edges (where a mapped axis has gaps)
+CELL_EDGES = "cell_edges"
+
+
+def _with_gaps(da: xr.DataArray, name: str, order: np.ndarray) -> xr.DataArray:
+    """Empty (NaN) cells where neighbours along ``name`` were not neighbours on the grid.
+
+    theta of an eps grid that spans eps = 1 jumps from below 90 deg to above (eps > 1 is
+    theta > 90): nothing was computed in between, so the mapped axis gets a NaN cell
+    there, and explicit cell edges (``attrs[CELL_EDGES]``: midpoints, and half the
+    neighbouring spacing on each side of a gap) so that no cell is drawn across it.
+    """
+    breaks = np.flatnonzero(np.abs(np.diff(order)) != 1)
+    c = np.asarray(da[name].values, dtype=float)
+    if breaks.size == 0 or c.size < 3:
+        return da
+    edges = [1.5 * c[0] - 0.5 * c[1]]
+    centres = [c[0]]
+    for i in range(1, c.size):
+        left = c[i - 1] - c[i - 2] if i >= 2 else c[i] - c[i - 1]
+        right = c[i + 1] - c[i] if i + 1 < c.size else c[i] - c[i - 1]
+        if i - 1 in breaks:  # a gap between c[i-1] and c[i]: its own empty cell
+            edges += [c[i - 1] + 0.5 * left, c[i] - 0.5 * right]
+            centres.append(0.5 * (c[i - 1] + c[i]))
+        else:
+            edges.append(0.5 * (c[i - 1] + c[i]))
+        centres.append(c[i])
+    edges.append(1.5 * c[-1] - 0.5 * c[-2])
+    out = da.reindex({name: np.array(centres)})  # NaN in the gap cells
+    out[name].attrs.update(da[name].attrs)
+    out[name].attrs[CELL_EDGES] = np.array(edges)
+    return out
 
 
 def choose_axes(da: xr.DataArray, x: str | None, y: str | None, facet: str | None):
