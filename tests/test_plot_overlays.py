@@ -20,11 +20,11 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import sprag_atlas
+from sprag_atlas.commands.plot import register
 from sprag_atlas.errors import InputError
 from sprag_atlas.models import boundaries as bd
 from sprag_atlas.models import geometry
 from sprag_atlas.plot import maps, overlays
-from sprag_atlas.commands.plot import register
 
 # the designer's session of issue 12: mu0 = 0.5, gamma = 2, beta = -0.2, 2-DOF
 DESIGN = {"model": "2d", "mu0": 0.5, "gamma": 2.0, "beta": -0.2, "sigma": "0.01:2:9"}
