@@ -261,3 +261,13 @@ def test_plot_on_a_simulation_file_draws_time_series_and_phase_plane(app, sim_fi
     result = CliRunner().invoke(app, ["plot", str(sim_file), "--var", "regime", "-o", str(tmp_path / "r.png")])
     assert isinstance(result.exception, InputError) and result.exception.field == "--var"
     assert "velocity [m s-1]" in result.exception.message and "displacement [m]" in result.exception.message
+
+
+def test_a_curve_through_eps_1_is_cut_in_theta():
+    # |beta| > 2: the Im lambda = 0 curve runs from eps -> +inf down to 0, through eps = 1,
+    # which is theta 0 = 180 deg: in theta it must not be joined across the panel
+    ds = sprag_atlas.sweep(model="1d", theta="1:179:37", sigma="0.01:1:9", beta=-3.0, mu0=0.7, progress=False)
+    fig = maps.plot_dataset(ds, "regime")
+    (curve,) = [ln for ln in _curve_lines(fig.axes[0]) if ln.get_linestyle() == "--"]
+    steps = np.diff(np.asarray(curve.get_xdata(), dtype=float))  # NaN where the line is cut
+    assert np.isnan(steps).any() and np.all(np.abs(steps[np.isfinite(steps)]) < 90)

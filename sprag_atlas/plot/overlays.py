@@ -71,6 +71,10 @@ class _Drawer:
 
     def curve(self, eps, other, label: str, style: dict) -> None:
         g = _to_axis(eps, self.geom, self.mu0)
+        other = np.broadcast_to(np.asarray(other, dtype=float), g.shape)
+        if self.geom == "theta":  # eps = 1 is theta 0 = 180 deg: no line across the panel there
+            cut = np.flatnonzero(np.abs(np.diff(g)) > 90.0) + 1
+            g, other = np.insert(g, cut, np.nan), np.insert(other, cut, np.nan)
         xs, ys = (g, other) if self.x == self.geom else (other, g)
         if np.isfinite(xs).any() and np.isfinite(ys).any():
             maps.overlay_curve(self.ax, xs, ys, **style)
