@@ -6,6 +6,10 @@ Schema (a contract other tools read):
   ``sigma``, ``beta``, ``gamma``) in the scene's order, each with ``units`` and
   ``long_name``; the fixed parameters as 0-d coordinates (listed in every data
   variable's ``coordinates`` attribute, so xarray reads them as coordinates);
+* on a grid swept in ``eps`` at one mu0 the auxiliary coordinate ``theta`` [degree]
+  along it, on one swept in ``theta`` the auxiliary ``eps`` (-inf or +inf at theta =
+  90 exactly): the other geometry axis, from
+  :func:`sprag_atlas.models.geometry.companion_axis`, listed in ``coordinates`` too;
 * ``regime`` and ``stability`` (the verdict, :mod:`sprag_atlas.models.verdict`) int8
   with CF ``flag_values`` / ``flag_meanings`` and no ``_FillValue``;
 * ``growth_rate``, ``frequency``, ``damping_ratio``, ``normal_force_ratio`` (float64 or
@@ -42,7 +46,10 @@ The time series of one simulation has a schema of its own, here too
   realisation (``realisation_*``, ``law_*``); ``method``, ``rtol``, ``atol``,
   ``perturbation``; ``status`` and ``status_message``; ``linear_growth_rate`` and
   ``linear_frequency`` [1/tau] of the atlas at this point; and, once a limit cycle is
-  found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1];
+  found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1]; for a run until
+  it settles (:mod:`sprag_atlas.simulate.settle`), ``settling`` (limit_cycle,
+  steady_sliding, loss_of_contact, stuck or not_settled), ``settling_message`` and,
+  when not settled, ``suggested_t_end`` [tau];
 * ``scene``: the TOML text of the run setup, when it came from one.
 
 Compression: ``zlib`` (level 1, with the shuffle filter) is the default: on atlas
@@ -64,6 +71,7 @@ import numpy as np
 from . import vocabulary as V
 from .errors import InputError
 from .models import verdict
+from .models.geometry import companion_axis
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
 from .outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
 from .scenes import Scene
@@ -175,7 +183,8 @@ def _var_dtype(name: str, dtype: type) -> type:
 
 
 def _coordinates_attr(scene: Scene) -> str | None:
-    return " ".join(scene.fixed) or None
+    companion = companion_axis(scene.axes, scene.fixed)
+    return " ".join([*scene.fixed, *([companion[0]] if companion else [])]) or None
 
 
 class AtlasWriter:
@@ -260,6 +269,12 @@ class AtlasWriter:
             var = ds.createVariable(name, "f8", (), fill_value=False)
             var.setncatts(COORDINATE_ATTRS[name])
             var.assignValue(value)
+        companion = companion_axis(scene.axes, scene.fixed)
+        if companion:  # the other geometry axis, an auxiliary coordinate (theta of eps, eps of theta)
+            name, dim, values = companion
+            var = ds.createVariable(name, "f8", (dim,), fill_value=False)
+            var.setncatts(COORDINATE_ATTRS[name])
+            var[:] = values
         nroot = _n_roots(scene)
         if _has_roots(self.variables):
             ds.createDimension("root", nroot)
@@ -360,6 +375,9 @@ class MemoryStore:
             coords[name] = xr.Variable((name,), np.array(values), COORDINATE_ATTRS[name])
         for name, value in scene.fixed.items():
             coords[name] = xr.Variable((), np.float64(value), COORDINATE_ATTRS[name])
+        companion = companion_axis(scene.axes, scene.fixed)
+        if companion:
+            coords[companion[0]] = xr.Variable((companion[1],), companion[2], COORDINATE_ATTRS[companion[0]])
         if _has_roots(self.variables):
             coords["root"] = xr.Variable(
                 ("root",),
@@ -585,6 +603,8 @@ def _series_attrs(result, history: str | None) -> dict[str, Any]:
     attrs.update(real.to_attrs())
     if result.limit_cycle is not None:
         attrs.update(result.limit_cycle.to_attrs())
+    if result.settling is not None:  # a run until it settles (simulate/settle.py)
+        attrs.update(result.settling.to_attrs())
     return attrs
 
 
