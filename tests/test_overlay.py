@@ -22,7 +22,7 @@ def test_each_panel_gets_the_curves_of_its_facet(tmp_path):
     with xr.open_dataset(traced) as b:
         per_beta = {float(v): int(np.sum(b.beta.values == v)) for v in (-1.0, -2.0)}
     with xr.open_dataset(atlas) as ds:
-        fig = plot_dataset(ds, facet="beta", overlay=boundary_overlay(traced))
+        fig = plot_dataset(ds, facet="beta", overlays=False, overlay=boundary_overlay(traced))
     panels = [ax for ax in fig.axes if ax.get_visible() and ax.get_title()]
     drawn = [sum(1 for line in ax.lines if line.get_linestyle() != "None") for ax in panels]
     assert drawn == [per_beta[-1.0], per_beta[-2.0]] and min(drawn) >= 2

@@ -19,6 +19,9 @@ from .maps import CURVE_COLORS, overlay_curve
 
 #: Two facet values are the same panel within this (relative).
 SAME = 1e-9
+TRACED_STYLE = {"color": "#000000", "lw": 1.0}
+LEVEL_STYLE = {"color": CURVE_COLORS[1], "lw": 1.0, "ls": "--"}
+POINT_STYLE = {"ls": "none", "marker": "o", "ms": 4, "mfc": "#FFFFFF", "mec": "#000000", "mew": 1.0}
 _CURVE_VARS = ("node_count", "regime_below", "regime_above", "level_variable", "level_value", "closed")
 
 
@@ -45,28 +48,33 @@ def boundary_overlay(path: str | Path):
     facets = [str(n) for n in bds.variables if bds[n].dims == ("curve",) and n not in _CURVE_VARS]
     starts = np.concatenate([[0], np.cumsum(bds["node_count"].values)])
 
-    def draw(ax: Axes, sub: xr.DataArray, x: str, y: str) -> None:
+    def draw(ax: Axes, sub: xr.DataArray, x: str, y: str) -> dict:
         if {x, y} != {bx, by}:
-            return
+            return {}
         keep = np.ones(bds.sizes["curve"], bool)
         for f in facets:
             if f in sub.coords and sub[f].ndim == 0:
                 keep &= _matches(bds[f].values, float(sub[f]))
         xs, ys = bds[f"{bx}_node"].values, bds[f"{by}_node"].values
+        legend = {}
         for c in np.flatnonzero(keep):
             a, b = starts[c], starts[c + 1]
-            level = bool(str(bds["level_variable"].values[c]))
+            level = str(bds["level_variable"].values[c])
             px, py = (xs[a:b], ys[a:b]) if x == bx else (ys[a:b], xs[a:b])
-            overlay_curve(ax, px, py, color=CURVE_COLORS[1] if level else "black",
-                          ls="--" if level else "-", lw=1.0)
-        _points(ax, bds, sub, facets, x == bx, bx, by)
+            style = LEVEL_STYLE if level else TRACED_STYLE
+            overlay_curve(ax, px, py, **style)
+            name = f"traced {level} = {float(bds['level_value'].values[c]):g}" if level else "traced boundary"
+            legend[name] = style
+        if _points(ax, bds, sub, facets, x == bx, bx, by):
+            legend["regimes meet"] = POINT_STYLE
+        return legend
 
     return draw
 
 
-def _points(ax: Axes, bds: xr.Dataset, sub, facets, straight: bool, bx: str, by: str) -> None:
+def _points(ax: Axes, bds: xr.Dataset, sub, facets, straight: bool, bx: str, by: str) -> bool:
     if not bds.sizes.get("codim2"):
-        return
+        return False
     keep = np.ones(bds.sizes["codim2"], bool)
     for f in facets:
         if f in sub.coords and sub[f].ndim == 0 and f"codim2_{f}" in bds:
@@ -75,6 +83,7 @@ def _points(ax: Axes, bds: xr.Dataset, sub, facets, straight: bool, bx: str, by:
     if not straight:
         px, py = py, px
     xlim, ylim = ax.get_xlim(), ax.get_ylim()
-    ax.plot(px, py, ls="none", marker="o", ms=4, mfc="white", mec="black", mew=1.0)
+    ax.plot(px, py, **POINT_STYLE)
     ax.set_xlim(xlim)
     ax.set_ylim(ylim)
+    return bool(px.size)
