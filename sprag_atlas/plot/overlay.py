@@ -20,7 +20,7 @@ from .maps import CURVE_COLORS, overlay_curve
 #: Two facet values are the same panel within this (relative).
 SAME = 1e-9
 TRACED_STYLE = {"color": "#000000", "lw": 1.0}
-LEVEL_STYLE = {"color": CURVE_COLORS[1], "lw": 1.0, "ls": "--"}
+LEVEL_STYLE = {"color": "#0072B2", "lw": 1.2, "ls": "--"}  # (not the Im lambda = 0 overlay's pink)
 POINT_STYLE = {"ls": "none", "marker": "o", "ms": 4, "mfc": "#FFFFFF", "mec": "#000000", "mew": 1.0}
 _CURVE_VARS = ("node_count", "regime_below", "regime_above", "level_variable", "level_value", "closed")
 
