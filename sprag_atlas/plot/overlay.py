@@ -15,7 +15,7 @@ import xarray as xr
 from matplotlib.axes import Axes
 
 from ..errors import InputError
-from .maps import CURVE_COLORS, overlay_curve
+from .maps import overlay_curve
 
 #: Two facet values are the same panel within this (relative).
 SAME = 1e-9
