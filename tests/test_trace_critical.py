@@ -174,6 +174,19 @@ def test_boundaries_and_critical_as_csv(tmp_path):
     rows = list(csv.reader(out.open()))
     values = sorted(float(r[2]) for r in rows[1:] if r[0] == "crossing")
     assert np.allclose(values, B.transition_eps_1dof(0.3, -1.0, 0.7), rtol=0, atol=1e-11)
+    assert all(len(r) == len(rows[0]) for r in rows)
+    out = tmp_path / "f.csv"
+    res = _run("critical", "--model", "1d", "--eps=-4:2:2", "--sigma", "log:0.005:3:21", "--beta=-1",
+               "--along", "eps", "--format", "csv", "-o", out)
+    assert res.exit_code == 0, res.output
+    rows = list(csv.reader(out.open()))
+    head = rows[0]
+    tips = [dict(zip(head, r)) for r in rows[1:] if r[0] == "extremum" and r[head.index("before")] == "source"
+            and r[head.index("after")] == "no_steady_sliding"]
+    (tip,) = tips  # the two sprag angles merge at (eps_c, sigma_c)
+    assert tip["extremum_merge"] == "1" and tip["extremum_refined"] == "1" and tip["extremum_kind"] == "1"
+    assert float(tip["extremum_sigma"]) == pytest.approx(B.critical_sigma_1dof(0.7), rel=1e-12)
+    assert float(tip["eps"]) == pytest.approx(B.critical_eps_1dof(0.7), rel=1e-12)
 
 
 def test_critical_command_writes_crossings_and_extrema(tmp_path):

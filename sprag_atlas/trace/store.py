@@ -312,7 +312,8 @@ def critical_rows(ds: xr.Dataset):
     others = [d for d in ds.coords if ds[d].dims == (d,)]
     along = ds.attrs["along"]
     yield ["kind", *others, "index", along, "before", "after", "level_variable", "level_value",
-           f"extremum_{ds.attrs['fold']}" if ds.attrs["fold"] else "extremum_at"]
+           f"extremum_{ds.attrs['fold']}" if ds.attrs["fold"] else "extremum_at", "extremum_kind",
+           "extremum_merge", "extremum_refined"]
     def cells(var, dims):
         arr = ds[var].transpose(*dims).values
         return arr.reshape(-1, arr.shape[-1])
@@ -322,7 +323,8 @@ def critical_rows(ds: xr.Dataset):
         for p, idx in enumerate(grid):
             head = [_fmt(ds[d].values[i]) for d, i in zip(others, idx)]
             for k in np.flatnonzero(~np.isnan(val[p])):
-                yield ["crossing", *head, k, _fmt(val[p, k]), REGIME_NAMES[b[p, k]], REGIME_NAMES[a[p, k]], "", "", ""]
+                yield ["crossing", *head, k, _fmt(val[p, k]), REGIME_NAMES[b[p, k]], REGIME_NAMES[a[p, k]], "", "", "",
+                       "", "", ""]
     for li in range(ds.sizes.get("level", 0)):
         sub = ds.isel(level=li)
         val = sub["level_crossing_value"].transpose(*others, "level_crossing").values.reshape(len(grid), -1)
@@ -331,11 +333,12 @@ def critical_rows(ds: xr.Dataset):
             head = [_fmt(ds[d].values[i]) for d, i in zip(others, idx)]
             for k in np.flatnonzero(~np.isnan(val[p])):
                 yield ["level_crossing", *head, k, _fmt(val[p, k]), LEVEL_SIDES[side[p, k]], "",
-                       str(sub["level_variable"].values), _fmt(sub["level_value"].values), ""]
+                       str(sub["level_variable"].values), _fmt(sub["level_value"].values), "", "", "", ""]
     if "extremum_value" in ds:
         fold = ds.attrs["fold"]
         rest = [d for d in others if d != fold]
-        flat = ds[["extremum_value", f"extremum_{fold}", "extremum_regime_before", "extremum_regime_after"]]
+        flat = ds[["extremum_value", f"extremum_{fold}", "extremum_regime_before", "extremum_regime_after",
+                   "extremum_kind", "extremum_merge", "extremum_refined"]]
         for idx in (list(np.ndindex(*[ds.sizes[d] for d in rest])) or [()]):
             sub = flat.isel({d: i for d, i in zip(rest, idx)})
             head = {d: _fmt(ds[d].values[i]) for d, i in zip(rest, idx)}
@@ -343,4 +346,5 @@ def critical_rows(ds: xr.Dataset):
                 yield ["extremum", *[head.get(d, "") for d in others], k, _fmt(sub["extremum_value"].values[k]),
                        REGIME_NAMES[int(sub["extremum_regime_before"].values[k])],
                        REGIME_NAMES[int(sub["extremum_regime_after"].values[k])], "", "",
-                       _fmt(sub[f"extremum_{fold}"].values[k])]
+                       _fmt(sub[f"extremum_{fold}"].values[k]),
+                       *(int(sub[v].values[k]) for v in ("extremum_kind", "extremum_merge", "extremum_refined"))]
