@@ -469,6 +469,9 @@ _register_simulate(app)
 from .commands.design import register as _register_design  # noqa: E402
 
 _register_design(app)
+from .commands.trace import register as _register_trace  # noqa: E402
+
+_register_trace(app)
 
 
 def main() -> None:

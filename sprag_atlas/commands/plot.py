@@ -35,6 +35,8 @@ def plot(
     x: Optional[str] = typer.Option(None, "--x", help="Axis along x (eps or theta on either geometry) [default: the first swept axis]."),
     y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),
     facet: Optional[str] = typer.Option(None, "--facet", help="Axis drawn as one panel per value."),
+    boundaries: Optional[Path] = typer.Option(None, "--boundaries", help="Draw the traced boundaries of "
+                                              "this file (from `sprag-atlas boundaries`) over each map."),
 ) -> None:
     """Draw an atlas file: a regime or continuous map, a line for one axis, facets for a third.
 
@@ -58,11 +60,16 @@ def plot(
     _check_suffix(out)
     check_target(out, IMAGES_REPLACED, inputs=(file,))
     selections = parse_selections(sel)
+    overlay = None
+    if boundaries is not None:
+        from ..plot.overlay import boundary_overlay
+
+        overlay = boundary_overlay(boundaries)
     ds = open_atlas(file, check=False)
     try:
         check_atlas(ds, file) if not _is_simulation(ds) else None
         try:
-            fig = _draw(ds, file, var, selections, x, y, facet)
+            fig = _draw(ds, file, var, selections, x, y, facet, overlay)
         except RuntimeError as exc:  # netCDF4 reading a corrupt chunk of another variable
             if "NetCDF" not in str(exc) and "HDF" not in str(exc):
                 raise
@@ -80,7 +87,7 @@ def _is_simulation(ds) -> bool:
     return is_simulation(ds)
 
 
-def _draw(ds, file: Path, var, selections, x, y, facet):
+def _draw(ds, file: Path, var, selections, x, y, facet, overlay=None):
     """The figure of an atlas (its notes on --sel echoed) or of a simulation file."""
     from ..store import regime_counts
     from ..plot.maps import plot_dataset, snap_selections
@@ -99,7 +106,7 @@ def _draw(ds, file: Path, var, selections, x, y, facet):
     exact, notes = snap_selections(ds, selections)
     for note in notes:
         typer.echo(note, err=True)
-    return plot_dataset(ds, var=var, sel=exact, x=x, y=y, facet=facet)
+    return plot_dataset(ds, var=var, sel=exact, x=x, y=y, facet=facet, overlay=overlay)
 
 
 def figure(

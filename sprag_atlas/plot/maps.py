@@ -526,14 +526,16 @@ def plot_dataset(
     fig: Figure | None = None,
     max_facets: int = 12,
     overlays: bool = True,
+    overlay=None,
 ) -> Figure:
     """Draw one variable of an atlas Dataset: a map, a line, or facets of either.
 
     ``overlays`` draws the gallery's closed-form curves where they apply to the slice
-    (:mod:`sprag_atlas.plot.overlays`).
+    (:mod:`sprag_atlas.plot.overlays`); ``overlay(ax, panel, x, y)`` draws more over each
+    map panel and returns its legend entries (traced boundaries: :mod:`sprag_atlas.plot.overlay`).
     """
     with mpl.rc_context(STYLE):
-        return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays)
+        return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays, overlay)
 
 
 #: flag colours by meaning (Okabe-Ito), for int8 flag variables other than regime;
@@ -640,7 +642,7 @@ def _draw_panel(ax, sub, var, x, y, hue, categorical, colors, norm):
     return continuous_map(ax, sub, x, y, var, norm=norm)
 
 
-def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays):
+def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays, overlay=None):
     da = select(ds, var, sel or {})
     # drop length-1 dims so they show as fixed values
     da = with_axes(da.squeeze(drop=False), {"--x": x, "--y": y, "--facet": facet})
@@ -670,6 +672,8 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays):
             from .overlays import draw_overlays
 
             curves.update(draw_overlays(ax, sub, model, x, y))
+        if overlay is not None and y is not None:
+            curves.update(overlay(ax, sub, x, y) or {})
         if p is not None:
             ax.set_title(f"${SYMBOLS.get(facet, facet)}$ = {float(sub[facet]):.4g}", fontsize="medium")
         if not ax.get_subplotspec().is_last_row():
