@@ -122,3 +122,51 @@ def test_the_shipped_design_file_reads():
     d = build_design(Path(__file__).resolve().parents[1] / "sweeps" / "design_pad.toml")
     assert (d.model, d.dims, d.n_points) == ("2d", ("theta", "k"), 81 * 41)
     assert d.fixed["C_mu"] == -0.01
+
+
+# ---------------------------------------------------------------- simulations (V)
+def test_the_decay_rate_is_solved_for_the_slope_at_v():
+    from sprag_atlas.scenes import SimulationScene
+    from sprag_atlas.simulate.design import decay_rate_for
+    from sprag_atlas.simulate.realise import realise_scene
+
+    # the realisation's default law (decay rate 1 s/m) has slope C_mu at V: solved back
+    real = realise_scene(SimulationScene(point={"eps": 0.9, "beta": -0.1, "sigma": 0.3, "mu0": 0.7}))
+    assert decay_rate_for(0.7, real.friction_slope, real.belt_speed) == pytest.approx(1.0, rel=1e-12)
+    with pytest.raises(InputError) as info:  # far steeper than Eq. 53 can fall at V = 1 m/s
+        decay_rate_for(0.5, -5.0, 1.0)
+    assert info.value.field == "C_mu" and "has slopes from" in info.value.message
+
+
+def test_a_design_simulation_is_the_atlas_points_run(tmp_path):
+    from sprag_atlas.scenes import SimulationScene
+    from sprag_atlas.simulate.realise import realise_scene
+    from sprag_atlas.store import open_series
+
+    point = {"eps": 0.9, "beta": -0.1, "sigma": 0.3, "mu0": 0.7}
+    real = realise_scene(SimulationScene(point=point))
+    runner = CliRunner()
+    atlas_run = tmp_path / "atlas.nc"
+    res = runner.invoke(app, ["simulate", "--eps", "0.9", "--beta=-0.1", "--sigma", "0.3", "--mu0", "0.7",
+                              "-o", str(atlas_run)])
+    assert res.exit_code == 0, res.output
+    design_run = tmp_path / "design.nc"
+    flags = {"--m": real.mass, "--k": real.inclined_stiffness, "--k2": real.lateral_stiffness, "--L": real.preload,
+             "--theta": real.theta_deg, "--mu0": 0.7, "--C-mu": real.friction_slope, "--V": real.belt_speed}
+    res = runner.invoke(app, ["design", "--simulate", "-o", str(design_run)]
+                        + [f"{k}={v!r}" for k, v in flags.items()])
+    assert res.exit_code == 0, res.output
+    with open_series(atlas_run) as a, open_series(design_run) as d:
+        assert d.attrs["realisation_preload"] == pytest.approx(real.preload, rel=1e-12)
+        assert d.attrs["period"] == pytest.approx(a.attrs["period"], rel=1e-6)
+        assert d.attrs["amplitude"] == pytest.approx(a.attrs["amplitude"], rel=1e-6)
+
+
+def test_design_simulation_input_is_checked(tmp_path):
+    base = ["design", "--m", "1", "--k", "1", "--k2", "1", "--L", "1", "--mu0", "0.5", "--C-mu=-0.05",
+            "-o", str(tmp_path / "x.nc")]
+    for extra, field in ((["--theta", "30", "--simulate"], "V"), (["--theta", "10:30:3", "--simulate", "--V", "1"],
+                                                                   "theta"), (["--theta", "30", "--V", "1"], "V")):
+        res = CliRunner().invoke(app, base + extra)
+        assert res.exit_code == 2 and f"error: {field}:" in res.output, (extra, res.output)
+    assert not (tmp_path / "x.nc").exists()

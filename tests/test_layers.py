@@ -21,7 +21,7 @@ import sprag_atlas
 PACKAGE = Path(sprag_atlas.__file__).resolve().parent
 
 #: CLI glue that lives beside its layer (typer, registered by sprag_atlas.cli)
-COMMANDS = {"sprag_atlas.commands.simulate", "sprag_atlas.commands.plot"}
+COMMANDS = {"sprag_atlas.commands.simulate", "sprag_atlas.commands.plot", "sprag_atlas.commands.design"}
 ABOVE_PLOT = ("sprag_atlas.cli", *sorted(COMMANDS))
 #: what the physics layers may not import, beyond the package's upper layers
 DRAWING_AND_CLI = ("matplotlib", "typer", "click")

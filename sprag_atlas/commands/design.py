@@ -12,6 +12,7 @@ from typing import Optional
 import numpy as np
 import typer
 
+from ..errors import InputError
 from ..models import dimensional as D
 
 _AXIS = "a number (fixed), a list a,b,c, or a range start:stop:num / log:start:stop:num"
@@ -37,6 +38,11 @@ def design(
     vars_: Optional[str] = typer.Option(None, "--vars", help="Outputs: regime, growth_rate_per_s, frequency_hz, "
                                         "normal_force [default: all]."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
+    simulate: bool = typer.Option(False, "--simulate", help="Integrate the nonlinear model at the design's one point "
+                                  "(all parameters fixed, --V given) and write its time series, as `simulate` does."),
+    v: Optional[float] = typer.Option(None, "--V", help=_help("V").replace(_AXIS, "one number") + " With --simulate."),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help="With --simulate: the longest run, in tau = t "
+                                          "sqrt(k2/m) (the run goes on until it settles)."),
 ) -> None:
     """Sweep a design given in physical units and write it (growth rate in 1/s, frequency in Hz, N in N).
 
@@ -50,6 +56,12 @@ def design(
           --C-mu=-0.01 --theta 10:170:81 -o pad.nc
       sprag-atlas design sweeps/design_pad.toml -o pad.nc
       sprag-atlas plot pad.nc --var growth_rate_per_s
+      sprag-atlas design --model 2d --m 0.5 --k 1e5 --k2 2e5 --kc 4e5 --L 1000 --mu0 0.5 \
+          --C-mu=-0.01 --theta 120 --V 2 --simulate -o run.nc
+
+    With --simulate the one point is integrated (until it settles, --t-end the maximum)
+    with m, k2, L and V as given and Eq. 53's decay rate solved so that its slope at V
+    is C_mu; the time series is written as by `simulate`.
     """
     from ..design import build_design, write_design
     from ..outputs import check_target
@@ -57,8 +69,30 @@ def design(
     check_target(output, overwrite, inputs=(scene,) if scene else ())
     d = build_design(scene, model=model, outputs=vars_, m=m, k=k, k2=k2, kc=kc, L=L, theta=theta, mu0=mu0,
                      C_mu=c_mu)
+    if simulate:
+        _simulate(d, v, t_end, output, overwrite)
+        return
+    if v is not None or t_end is not None:
+        raise InputError("V" if v is not None else "t_end", "is for --simulate (a design sweep is linear: no V)")
     path = write_design(d, output, overwrite=overwrite)
     typer.echo(_summary(path, d))
+
+
+def _simulate(d, v, t_end, output: Path, overwrite: bool) -> None:
+    """``--simulate``: the design's one point run as `simulate` runs an atlas point."""
+    from ..simulate.design import design_scene, realise_design
+    from ..store import check_netcdf_target
+    from .simulate import run_and_report
+
+    if d.axes:
+        raise InputError(next(iter(d.axes)), "--simulate runs one point: give every parameter one value")
+    if v is None:
+        raise InputError("V", f"--simulate needs the belt speed --V [{D.PARAMETERS['V'][1]}]")
+    target = check_netcdf_target(output, overwrite)
+    scene = design_scene(model=d.model, **d.fixed, V=v)
+    realise_design(scene, k=d.fixed["k"], L=d.fixed["L"], V=v, kc=d.fixed.get("kc"))  # L, k, kc, V as given
+    run = {} if t_end is None else {"t_end": float(t_end)}
+    run_and_report(scene, {}, {}, run, target, overwrite=overwrite, as_json=False, settle=True)
 
 
 def _summary(path: Path, d) -> str:

@@ -173,6 +173,13 @@ def simulate(
            **_floats(rtol=rtol, perturbation=perturbation, output_step=output_step),
            **{k: _count_or_none(k, v) for k, v in (("max_steps", max_steps), ("max_samples", max_samples))
               if v is not None}}
+    run_and_report(scene, point, law, run, target, overwrite=overwrite, as_json=as_json, settle=settle)
+
+
+def run_and_report(scene: SimulationScene, point: dict, law: dict, run: dict, target: Path, *, overwrite: bool,
+                   as_json: bool, settle: bool) -> None:
+    """Run the scene's point (:func:`run_simulation`), write its series to ``target`` and
+    report it (also the ``design --simulate`` command's)."""
     try:
         real, result = run_simulation(scene, point, law, run, progress=True, settle=settle)
     except integrate.IntegrationError as exc:

@@ -9,6 +9,8 @@ each axis labelled with the file's units.  No physics here: only what the file h
 
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib as mpl
 import numpy as np
 import xarray as xr
@@ -85,5 +87,6 @@ def plot_simulation(ds: xr.Dataset, var: str | None = None) -> Figure:
         ax_p.set_ylabel(f"dx/dt [{_units(ds['velocity'])}]")
         ax_p.set_title("phase plane", fontsize="medium")
         width = max(30, int(11 * fig.get_figwidth()))
-        fig.suptitle(f"{ds.attrs.get('title', 'simulation')}\n{status_text(ds)}"[: 2 * width], fontsize="medium")
+        fig.suptitle(f"{ds.attrs.get('title', 'simulation')}\n{textwrap.fill(status_text(ds), width)}",
+                     fontsize="medium")
     return fig
