@@ -50,7 +50,7 @@ from .store import (
     MemoryStore,
     check_compression,
     check_dtype,
-    check_target,
+    check_netcdf_target,
     history_line,
     open_atlas,
 )
@@ -542,7 +542,7 @@ def sweep_to_file(
     check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
-    path = check_target(output, overwrite)
+    path = check_netcdf_target(output, overwrite)
     block = _blocks_of(scene, chunk_points, workers)
     with connect(scheduler, scheduler_timeout) as client:  # fails before any file
         with AtlasWriter(
