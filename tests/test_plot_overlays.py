@@ -271,3 +271,15 @@ def test_a_curve_through_eps_1_is_cut_in_theta():
     (curve,) = [ln for ln in _curve_lines(fig.axes[0]) if ln.get_linestyle() == "--"]
     steps = np.diff(np.asarray(curve.get_xdata(), dtype=float))  # NaN where the line is cut
     assert np.isnan(steps).any() and np.all(np.abs(steps[np.isfinite(steps)]) < 90)
+
+
+def test_the_stability_verdict_plots_as_categories_without_more_code():
+    # the verdict of issue 12 part 1 (an int8 CF flag variable) through the generic path
+    ds = sprag_atlas.sweep(model="2d", mu0=0.5, gamma=2.0, beta=0.2, sigma="0.3:2:6", theta="100:170:8",
+                           outputs="regime,stability", progress=False)
+    fig = maps.plot_dataset(ds, "stability")
+    texts = _legend_texts(fig)
+    meanings = str(ds.stability.attrs["flag_meanings"]).split()
+    present = {meanings[int(c)].replace("_", " ") for c in np.unique(ds.stability.values)}
+    assert present <= set(texts) and "mode coupling" in present
+    assert any(t.startswith("mode coupling Disc = 0") for t in texts)  # the overlays too
