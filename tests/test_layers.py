@@ -22,7 +22,7 @@ PACKAGE = Path(sprag_atlas.__file__).resolve().parent
 
 #: CLI glue that lives beside its layer (typer, registered by sprag_atlas.cli)
 COMMANDS = {"sprag_atlas.commands.simulate", "sprag_atlas.commands.plot", "sprag_atlas.commands.verdict",
-            "sprag_atlas.commands.trace"}
+            "sprag_atlas.commands.trace", "sprag_atlas.commands.design"}
 ABOVE_PLOT = ("sprag_atlas.cli", *sorted(COMMANDS))
 #: what the physics layers may not import, beyond the package's upper layers
 DRAWING_AND_CLI = ("matplotlib", "typer", "click")
