@@ -12,6 +12,7 @@ docs/architecture.md says where each thing lives)::
     outputs, store          how files are written; the NetCDF schemas (atlas, time series)
     engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
     api                     sweep and point
+    intervals, export       stable intervals by bisection on the exact verdict; CSV export
     plot/                   maps, figures, gallery
     cli, commands/          the command line: the app and its command modules
 """

@@ -16,12 +16,22 @@ from . import vocabulary as V
 
 #: The nonlinear outputs that need the ladder of large disturbances (6 runs a point, not 1).
 _LADDER = ("coexistence", "basin_fraction")
-#: The output sets whose rates were measured, per model, by cost: regime only;
-#: with N/L; the default outputs (growth rate and frequency: the eigenvalues are
-#: formed everywhere); every output (the roots stored too).
+
+
+def _linear(m: V.Model) -> tuple[str, ...]:
+    return tuple(o for o in m.outputs if o not in V.NONLINEAR_OUTPUTS)
+
+
+#: The output sets whose rates were measured, per model, by cost: the labels only;
+#: with N/L; the outputs of one eigenvalue (growth rate and frequency: the eigenvalues
+#: are formed everywhere); every output (the roots stored too); for the 1-DOF model the
+#: nonlinear runs, one a point or (coexistence) 2 + rungs a point.  The stability label
+#: and the damping ratio came after the measurements below: the verdict adds about
+#: 8 ns a point to a 2-DOF sweep (1-DOF: 4), the damping ratio 8 bytes a point to
+#: write, both within the rates' own spread; the bytes of an estimate are exact.
 OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
-    m.name: {"regime": ("regime",), "nfr": ("regime", "normal_force_ratio")}
-    | ({"eigen": m.default_outputs, "all": tuple(o for o in m.outputs if o not in V.NONLINEAR_OUTPUTS)}
+    m.name: {"regime": ("regime", "stability"), "nfr": ("regime", "stability", "normal_force_ratio")}
+    | ({"eigen": tuple(o for o in _linear(m) if o != "eigenvalues"), "all": _linear(m)}
        if m.n_roots else {})
     | ({"nonlinear": tuple(o for o in V.NONLINEAR_OUTPUTS if o not in _LADDER),
         "coexistence": V.NONLINEAR_OUTPUTS} if set(V.NONLINEAR_OUTPUTS) <= set(m.outputs) else {})

@@ -6,9 +6,14 @@ Schema (a contract other tools read):
   ``sigma``, ``beta``, ``gamma``) in the scene's order, each with ``units`` and
   ``long_name``; the fixed parameters as 0-d coordinates (listed in every data
   variable's ``coordinates`` attribute, so xarray reads them as coordinates);
-* ``regime`` int8 with CF ``flag_values`` / ``flag_meanings`` and no ``_FillValue``;
-* ``growth_rate``, ``frequency``, ``normal_force_ratio`` (float64 or float32, NaN
-  where there is no steady sliding, ``_FillValue`` NaN);
+* on a grid swept in ``eps`` at one mu0 the auxiliary coordinate ``theta`` [degree]
+  along it, on one swept in ``theta`` the auxiliary ``eps`` (-inf or +inf at theta =
+  90 exactly): the other geometry axis, from
+  :func:`sprag_atlas.models.geometry.companion_axis`, listed in ``coordinates`` too;
+* ``regime`` and ``stability`` (the verdict, :mod:`sprag_atlas.models.verdict`) int8
+  with CF ``flag_values`` / ``flag_meanings`` and no ``_FillValue``;
+* ``growth_rate``, ``frequency``, ``damping_ratio``, ``normal_force_ratio`` (float64 or
+  float32, NaN where there is no steady sliding, ``_FillValue`` NaN);
 * with the eigenvalues: ``eig_real``, ``eig_imag`` over a trailing dimension
   ``root`` (2 for the 1-DOF model, 4 for the 2-DOF one), sorted by descending real
   part, then descending imaginary part, and ``ill_conditioned`` (int8 0/1);
@@ -41,7 +46,10 @@ The time series of one simulation has a schema of its own, here too
   realisation (``realisation_*``, ``law_*``); ``method``, ``rtol``, ``atol``,
   ``perturbation``; ``status`` and ``status_message``; ``linear_growth_rate`` and
   ``linear_frequency`` [1/tau] of the atlas at this point; and, once a limit cycle is
-  found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1];
+  found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1]; for a run until
+  it settles (:mod:`sprag_atlas.simulate.settle`), ``settling`` (limit_cycle,
+  steady_sliding, loss_of_contact, stuck or not_settled), ``settling_message`` and,
+  when not settled, ``suggested_t_end`` [tau];
 * ``scene``: the TOML text of the run setup, when it came from one.
 
 Compression: ``zlib`` (level 1, with the shuffle filter) is the default: on atlas
@@ -62,8 +70,10 @@ import numpy as np
 
 from . import vocabulary as V
 from .errors import InputError
+from .models import verdict
+from .models.geometry import companion_axis
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
-from .outputs import atomic_output, check_target, discard, new_temp, publish, write_error
+from .outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
 from .scenes import Scene
 
 COMPRESSIONS = ("none", "zlib", "zstd")
@@ -154,6 +164,8 @@ def global_attrs(scene: Scene, history: str) -> dict[str, str]:
 def _flag_attrs(name: str) -> dict[str, Any]:
     if name == "regime":
         return {"flag_values": FLAG_VALUES, "flag_meanings": FLAG_MEANINGS}
+    if name == "stability":
+        return {"flag_values": verdict.FLAG_VALUES, "flag_meanings": verdict.FLAG_MEANINGS}
     if name == "ill_conditioned":
         return {
             "flag_values": np.array([0, 1], dtype=np.int8),
@@ -174,7 +186,8 @@ def _var_dtype(name: str, dtype: type) -> type:
 
 
 def _coordinates_attr(scene: Scene) -> str | None:
-    return " ".join(scene.fixed) or None
+    companion = companion_axis(scene.axes, scene.fixed)
+    return " ".join([*scene.fixed, *([companion[0]] if companion else [])]) or None
 
 
 class AtlasWriter:
@@ -259,6 +272,12 @@ class AtlasWriter:
             var = ds.createVariable(name, "f8", (), fill_value=False)
             var.setncatts(COORDINATE_ATTRS[name])
             var.assignValue(value)
+        companion = companion_axis(scene.axes, scene.fixed)
+        if companion:  # the other geometry axis, an auxiliary coordinate (theta of eps, eps of theta)
+            name, dim, values = companion
+            var = ds.createVariable(name, "f8", (dim,), fill_value=False)
+            var.setncatts(COORDINATE_ATTRS[name])
+            var[:] = values
         nroot = _n_roots(scene)
         if _has_roots(self.variables):
             ds.createDimension("root", nroot)
@@ -359,6 +378,9 @@ class MemoryStore:
             coords[name] = xr.Variable((name,), np.array(values), COORDINATE_ATTRS[name])
         for name, value in scene.fixed.items():
             coords[name] = xr.Variable((), np.float64(value), COORDINATE_ATTRS[name])
+        companion = companion_axis(scene.axes, scene.fixed)
+        if companion:
+            coords[companion[0]] = xr.Variable((companion[1],), companion[2], COORDINATE_ATTRS[companion[0]])
         if _has_roots(self.variables):
             coords["root"] = xr.Variable(
                 ("root",),
@@ -443,15 +465,17 @@ def check_atlas(ds, path: str | Path) -> None:
         )
 
 
-def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22) -> np.ndarray:
-    """Points of each regime code (index = code), read in bounded blocks.
+def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22, name: str = "regime",
+                  flag_values=FLAG_VALUES) -> np.ndarray:
+    """Points of each regime code (index = code), read in bounded blocks; or of the
+    codes of another label variable ``name`` (``stability``) with its ``flag_values``.
 
     ``InputError("file", ...)`` for codes outside ``flag_values`` or a block that
     cannot be read (a corrupt chunk).
     """
-    codes = np.asarray(FLAG_VALUES, dtype=np.int64)
+    codes = np.asarray(flag_values, dtype=np.int64)
     counts = np.zeros(int(codes.max()) + 1, dtype=np.int64)
-    reg = ds["regime"]
+    reg = ds[name]
     lead = reg.dims[0]
     row = int(np.prod(reg.shape[1:], dtype=np.int64)) or 1
     step = max(1, block_bytes // row)  # bounded memory whatever the file size
@@ -461,7 +485,7 @@ def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22) -> np.ndarr
             bad = block[(block < 0) | (block >= counts.size)][0]
             raise InputError(
                 "file",
-                f"{str(path)!r}: 'regime' holds code {int(bad)}, outside its flag_values "
+                f"{str(path)!r}: {name!r} holds code {int(bad)}, outside its flag_values "
                 f"{', '.join(map(str, codes))}",
             )
         counts += np.bincount(block.astype(np.int64), minlength=counts.size)
@@ -481,8 +505,6 @@ def read_values(da, path: str | Path) -> np.ndarray:
 # ------------------------------------------------------------ one simulation's series
 #: units of the ``time`` coordinate: seconds since the run's start (see :func:`series_dataset`)
 TIME_UNITS = "s since 1970-01-01 00:00:00"
-#: The suffixes of a NetCDF output.
-NETCDF_SUFFIXES = (".nc", ".nc4", ".netcdf")
 #: The float series of a run: (units, long_name); the 2-DOF model adds the last two.
 SERIES_ATTRS: dict[str, tuple[str, str]] = {
     "displacement": ("m", "displacement x of the mass along the belt"),
@@ -499,12 +521,11 @@ _SERIES_FIELDS = {"vertical_displacement": "vertical"}
 
 def check_netcdf_target(path: str | Path, overwrite: bool, inputs=()) -> Path:
     """The output path of a NetCDF file, or InputError("output", ...): call before any
-    computation.  The checks of every output (:func:`sprag_atlas.outputs.check_target`),
-    and a NetCDF suffix."""
-    p = Path(path)
-    if p.suffix.lower() not in NETCDF_SUFFIXES:
-        raise InputError("output", f"{str(p)!r} must end in .nc")
-    return check_target(p, overwrite, inputs=inputs)
+    computation.  The checks of every output (:func:`sprag_atlas.outputs.check_target`:
+    first, so that an input given as the output is named as such), then a NetCDF
+    suffix (:func:`sprag_atlas.outputs.check_netcdf_name`, which names ``export`` as the
+    way to CSV)."""
+    return check_netcdf_name(check_target(path, overwrite, inputs=inputs))
 
 
 def _attr_values(attrs: Mapping[str, Any]) -> dict[str, Any]:
@@ -585,6 +606,8 @@ def _series_attrs(result, history: str | None) -> dict[str, Any]:
     attrs.update(real.to_attrs())
     if result.limit_cycle is not None:
         attrs.update(result.limit_cycle.to_attrs())
+    if result.settling is not None:  # a run until it settles (simulate/settle.py)
+        attrs.update(result.settling.to_attrs())
     return attrs
 
 

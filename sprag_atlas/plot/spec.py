@@ -17,8 +17,10 @@ from ..errors import InputError
 from ..vocabulary import ARRAYS, OUTPUTS
 
 #: The outputs that are one array without a root dimension, in the vocabulary's order
-#: (the nonlinear outputs are drawn by fig19, not yet by ``plot --var``).
-PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root and not ARRAYS[o].nonlinear)
+#: (of the int8 labels only the regime, which the maps draw as categories; the nonlinear
+#: outputs are drawn by fig19, not yet by ``plot --var``).
+PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root
+                  and (o == "regime" or not ARRAYS[o].flag) and not ARRAYS[o].nonlinear)
 #: "regime, growth_rate, frequency or normal_force_ratio" (messages and --var help)
 PLOTTABLE_TEXT = ", ".join(PLOTTABLE[:-1]) + " or " + PLOTTABLE[-1]
 
