@@ -76,7 +76,7 @@ def throughput(n: int, repeat: int) -> list[dict]:
     for name, point in POINTS.items():
         rows = _rows(point, n, 300.0)
         _run(rows[:4], options, 1)  # load the compiled kernels
-        rates = {t: n / _median_seconds(lambda t=t: _run(rows, options, t), repeat) * 60.0 for t in (1, 2)}
+        rates = {t: n / _median_seconds(lambda t=t, rows=rows: _run(rows, options, t), repeat) * 60.0 for t in (1, 2)}
         real = realise(**point)
         ref = simulate(real, rtol=1e-10).limit_cycle
         mid = _run(_rows(point, 1, 300.0), options, 1)[0]  # the unjittered point
@@ -97,7 +97,7 @@ def costs(n: int, repeat: int) -> list[dict]:
         rows = _rows(point, n, t_end)
         for stop in (None, 0.0):
             options = BatchOptions(t_end=t_end, stop_tolerance=stop)
-            s = _median_seconds(lambda o=options: _run(rows, o, 1), repeat)
+            s = _median_seconds(lambda o=options, rows=rows: _run(rows, o, 1), repeat)
             out.append({"t_end": t_end, "rtol": 1e-6, "early_stop": stop is None, "us_per_run": 1e6 * s / n})
     rows = _rows(point, n, 300.0)
     for rtol in (1e-4, 1e-6, 1e-8, 1e-10):
