@@ -168,3 +168,24 @@ def test_sampled_velocity_is_simulates_time_series(point):
     np.testing.assert_array_equal(velocity[0, sticking], real.belt_speed)
     with pytest.raises(InputError, match="output_step"):
         sampled_rows(params, small_perturbation_starts(params), BatchOptions(t_end=60.0), 100.0)
+
+
+def test_contact_loss_as_simulate():
+    """Case II below eps ~ 0.28 loses contact (the fig17 scene's note): both paths stop at
+    N = 0, at the same time to 10 rtol, with min N/L = 0."""
+    real = realise(mu0=0.7, beta=-2.0, sigma=0.3, eps=0.2)
+    ref = simulate(real)
+    batch = simulate_batch([real])
+    assert ref.status == "loss_of_contact" and batch.response[0] == RESPONSE_CODES["contact_lost"]
+    assert abs(batch.rows[0, K.R_STOP_TIME] / ref.stop_time - 1) < 1e-5
+    assert batch.min_normal_force_ratio[0] == 0.0
+
+
+def test_a_stick_that_never_ends_is_stuck():
+    """K - mu_s P <= 0 <= K + mu_s P: the static friction mu_s N grows as fast as the spring
+    force, so a stick started on the belt never reaches the cone's edge."""
+    params, starts = classical_rows(1.0, 1.0, 1.0, 0.5, 0.6, 0.3, t_end=50.0)
+    params[0, K.P_P] = 2.0  # K - mu_s P = 1 - 1.2 < 0, K + mu_s P > 0
+    got = run_rows(params, starts, BatchOptions(t_end=1.0))
+    assert got.response[0] == RESPONSE_CODES["stuck"]
+    assert got.rows[0, K.R_STOP_TIME] == params[0, K.P_T_STOP]
