@@ -18,7 +18,8 @@ from ..vocabulary import ARRAYS, OUTPUTS
 
 #: The outputs that are one array without a root dimension, in the vocabulary's order
 #: (of the int8 labels only the regime, which the maps draw as categories; the nonlinear
-#: outputs are drawn by fig19, not yet by ``plot --var``).
+#: outputs are left out of this list -- the --var help and messages of linear atlases --
+#: though ``plot FILE --var cycle_period`` (or ``response``, by its flag_meanings) draws them).
 PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root
                   and (o == "regime" or not ARRAYS[o].flag) and not ARRAYS[o].nonlinear)
 #: "regime, growth_rate, frequency or normal_force_ratio" (messages and --var help)
