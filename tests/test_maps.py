@@ -176,21 +176,23 @@ def test_plot_dataset_bad_choices(kwargs, field):
 
 def test_the_plottable_outputs_come_from_the_vocabulary():
     # the outputs that are one array without a root dimension; "eigenvalues" is not
+    # (the stability verdict is one: a flag variable, drawn as categories)
     from sprag_atlas.plot import spec
     from sprag_atlas.commands.plot import plot
 
-    assert spec.PLOTTABLE == ("regime", "growth_rate", "frequency", "damping_ratio", "normal_force_ratio")
+    assert spec.PLOTTABLE == ("regime", "stability", "growth_rate", "frequency", "damping_ratio",
+                              "normal_force_ratio")
     ds = _one_dof_cube()
     ds["eig_real"] = ds["growth_rate"].expand_dims(root=[0, 1], axis=-1)
     with pytest.raises(InputError) as info:
         maps.select(ds, "eig_real", {})
-    assert info.value.message == ("'eig_real' has a root dimension; plot regime, growth_rate, "
+    assert info.value.message == ("'eig_real' has a root dimension; plot regime, stability, growth_rate, "
                                   "frequency, damping_ratio or normal_force_ratio")
     with pytest.raises(InputError) as info:
         maps.select(ds, "nope", {})
     assert info.value.message == "'nope' is not in the file; available: regime, growth_rate, normal_force_ratio"
     var_help = plot.__defaults__[2].help
-    assert var_help == "regime, growth_rate, frequency, damping_ratio or normal_force_ratio."
+    assert var_help == "regime, stability, growth_rate, frequency, damping_ratio or normal_force_ratio."
 
 
 def test_too_many_axes_asks_for_a_selection():

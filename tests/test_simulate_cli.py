@@ -298,6 +298,8 @@ def test_help_states_the_defaults_the_run_uses():
     from sprag_atlas.commands import simulate as commands
 
     helps = {n: p.default.help for n, p in inspect.signature(commands.simulate).parameters.items()}
-    assert helps["t_end"] == "Run length in tau = t sqrt(k2/m) [default 300]."
+    # a run goes on until it settles, --t-end its maximum (issue 12): both defaults named
+    assert helps["t_end"] == ("Longest run in tau = t sqrt(k2/m) [default 3000]; "
+                              "with --no-settle the run's length [default 300].")
     assert helps["output_step"] == "Sampling step in tau [default 0.05]."
     assert helps["alpha"] == "Eq. 53's regularisation rate [s/m] [default 100]."

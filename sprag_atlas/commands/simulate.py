@@ -136,7 +136,8 @@ def simulate(
     sigma: Optional[float] = typer.Option(None, "--sigma", help="Stiffness ratio k2/k > 0."),
     beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
     gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
-    t_end: Optional[float] = typer.Option(None, "--t-end", help=f"Run length in tau = t sqrt(k2/m) [default {integrate.DEFAULT_T_END:g}]."),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help=f"Longest run in tau = t sqrt(k2/m) [default {DEFAULT_MAX_T_END:g}]; "
+                                                                   f"with --no-settle the run's length [default {integrate.DEFAULT_T_END:g}]."),
     settle: bool = typer.Option(True, "--settle/--no-settle", help=f"Run until the motion settles (steady sliding, "
                                 f"a limit cycle, contact lost), --t-end the maximum [default {DEFAULT_MAX_T_END:g}]; "
                                 "--no-settle runs exactly --t-end."),

@@ -18,9 +18,9 @@ from ..vocabulary import ARRAYS, OUTPUTS
 
 #: The outputs that are one array without a root dimension, in the vocabulary's order
 #: (of the int8 labels only the regime, which the maps draw as categories).
-PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root
-                  and (o == "regime" or not ARRAYS[o].flag))
-#: "regime, growth_rate, frequency or normal_force_ratio" (messages and --var help)
+PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root)
+#: "regime, stability, growth_rate, ... or normal_force_ratio" (messages and --var help;
+#: a flag variable is drawn as categories, a float one with a colour bar)
 PLOTTABLE_TEXT = ", ".join(PLOTTABLE[:-1]) + " or " + PLOTTABLE[-1]
 
 #: How finely a figure is computed: tiny deterministic grids and short runs for the
