@@ -14,16 +14,27 @@ from dataclasses import dataclass
 from . import vocabulary as V
 
 
+#: The nonlinear outputs that need the ladder of large disturbances (6 runs a point, not 1).
+_LADDER = ("coexistence", "basin_fraction")
+
+
+def _linear(m: V.Model) -> tuple[str, ...]:
+    return tuple(o for o in m.outputs if o not in V.NONLINEAR_OUTPUTS)
+
+
 #: The output sets whose rates were measured, per model, by cost: the labels only;
 #: with N/L; the outputs of one eigenvalue (growth rate and frequency: the eigenvalues
-#: are formed everywhere); every output (the roots stored too).  The stability label
+#: are formed everywhere); every output (the roots stored too); for the 1-DOF model the
+#: nonlinear runs, one a point or (coexistence) 2 + rungs a point.  The stability label
 #: and the damping ratio came after the measurements below: the verdict adds about
 #: 8 ns a point to a 2-DOF sweep (1-DOF: 4), the damping ratio 8 bytes a point to
 #: write, both within the rates' own spread; the bytes of an estimate are exact.
 OUTPUT_CLASSES: dict[str, dict[str, tuple[str, ...]]] = {
     m.name: {"regime": ("regime", "stability"), "nfr": ("regime", "stability", "normal_force_ratio")}
-    | ({"eigen": tuple(o for o in m.outputs if o != "eigenvalues"), "all": m.outputs}
+    | ({"eigen": tuple(o for o in _linear(m) if o != "eigenvalues"), "all": _linear(m)}
        if m.n_roots else {})
+    | ({"nonlinear": tuple(o for o in V.NONLINEAR_OUTPUTS if o not in _LADDER),
+        "coexistence": V.NONLINEAR_OUTPUTS} if set(V.NONLINEAR_OUTPUTS) <= set(m.outputs) else {})
     for m in V.MODELS.values()
 }
 
@@ -48,6 +59,12 @@ NS_PER_POINT: dict[tuple[str, str], float] = {
     ("2d", "nfr"): 390,
     ("2d", "eigen"): 1300,
     ("2d", "all"): 4880,
+    # nonlinear runs (event-driven, t_end 300, rtol 1e-6): benchmarks/bench_batch.py's
+    # 200 x 200 map over eps x beta at (mu0, sigma) = (0.7, 0.3), 2 workers, 3.0 s in a
+    # quiet moment (75 us a point), doubled for a loaded machine as the rates above;
+    # coexistence runs 2 + rungs (4) = 6 runs a point
+    ("1d", "nonlinear"): 150_000,
+    ("1d", "coexistence"): 900_000,
 }
 #: The rates above are for this many local workers (the CLI's default); fewer take
 #: up to proportionally longer (the kernels scale 1.3-2.0x from 1 worker to 2 here),
@@ -58,6 +75,10 @@ RATE_WORKERS = 2
 def output_class(model: str, outputs: tuple[str, ...]) -> str:
     """The measured output set (a key of :data:`OUTPUT_CLASSES`) that costs at least
     as much as ``outputs``."""
+    if any(o in _LADDER for o in outputs):
+        return "coexistence"
+    if any(o in V.NONLINEAR_OUTPUTS for o in outputs):
+        return "nonlinear"
     if V.MODELS[model].n_roots and V.needs_roots(outputs):
         return "all" if "eigenvalues" in outputs else "eigen"
     return "nfr" if "normal_force_ratio" in outputs else "regime"

@@ -76,7 +76,7 @@ __all__ = ["DEFAULTS", "KINDS", "PARAMETERS", "MODELS", "OUTPUTS", "Scene", "Sim
 #: (``"design"``: physical parameters, :mod:`sprag_atlas.design`, read there.)
 KINDS: tuple[str, ...] = ("atlas", "simulation", "design")
 _COMMON_KEYS = ("name", "title", "description", "kind", "model", "axes", "fixed")
-_KIND_KEYS = {"atlas": ("outputs",), "simulation": ("law", "simulate"), "design": ("outputs",)}
+_KIND_KEYS = {"atlas": ("outputs", "nonlinear"), "simulation": ("law", "simulate"), "design": ("outputs",)}
 _COMMAND = {"atlas": "sprag-atlas sweep", "simulation": "sprag-atlas simulate", "design": "sprag-atlas design"}
 
 _SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
@@ -301,6 +301,9 @@ class Scene:
     title: str = ""
     description: str = ""
     specs: dict[str, Any] = field(default_factory=dict)
+    #: the checked ``[nonlinear]`` table (:func:`vocabulary.check_nonlinear`) where the
+    #: scene has one or asks for a nonlinear output, else empty
+    nonlinear: dict[str, Any] = field(default_factory=dict)
 
     @property
     def dims(self) -> tuple[str, ...]:
@@ -334,6 +337,8 @@ class Scene:
         d["outputs"] = list(self.outputs)
         d["axes"] = axes
         d["fixed"] = {k: float(v) for k, v in self.fixed.items()}
+        if self.nonlinear:
+            d["nonlinear"] = dict(self.nonlinear)
         return d
 
     def to_toml(self) -> str:
@@ -424,6 +429,7 @@ def build_scene(
     title: str | None = None,
     outputs_field: str = "outputs",
     max_points: int | None = DEFAULT_MAX_POINTS,
+    nonlinear: Mapping[str, Any] | None = None,
     **params: Any,
 ) -> Scene:
     """A validated :class:`Scene` from a scene file (or table, or Scene) and overrides.
@@ -432,6 +438,7 @@ def build_scene(
     ``beta``, ``gamma``); each is a string in the axis syntax, a number (fixes the
     parameter) or a sequence of numbers (sweeps it); ``None`` means "not given".
     ``outputs_field`` names the outputs in error messages (the CLI passes ``"vars"``).
+    ``nonlinear``: keys of the ``[nonlinear]`` table replacing the scene's.
     ``max_points``: the largest grid allowed (default :data:`DEFAULT_MAX_POINTS`;
     None: no limit but numpy's). The grid's size is checked, in exact integers,
     before any axis is built.
@@ -458,7 +465,16 @@ def build_scene(
         description=parts["description"] or "",
         specs={nm: value.strip() if isinstance(value, str) else arrays[nm].tolist()
                for nm, (value, _) in axes.items()},
+        nonlinear=_nonlinear({**(parts.get("nonlinear") or {}), **(nonlinear or {})}, outs),
     )
+
+
+def _nonlinear(table: Mapping[str, Any] | None, outputs: tuple[str, ...]) -> dict[str, Any]:
+    """The scene's ``[nonlinear]`` table checked (defaults filled in), where it has one or
+    asks for a nonlinear output; else empty."""
+    if not table and not any(o in V.NONLINEAR_OUTPUTS for o in outputs):
+        return {}
+    return V.check_nonlinear(dict(table or {}))
 
 
 def _raw_table(scene: str | Path | Mapping[str, Any] | Scene | None) -> dict[str, Any]:

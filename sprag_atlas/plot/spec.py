@@ -17,8 +17,10 @@ from ..errors import InputError
 from ..vocabulary import ARRAYS, OUTPUTS
 
 #: The outputs that are one array without a root dimension, in the vocabulary's order
-#: (of the int8 labels only the regime, which the maps draw as categories).
-PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root)
+#: (of the int8 labels only the regime, which the maps draw as categories).  The nonlinear
+#: outputs are left out of this list (the --var help and messages), though
+#: ``plot FILE --var cycle_period`` (or ``response``, by its flag_meanings) draws them.
+PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root and not ARRAYS[o].nonlinear)
 #: "regime, stability, growth_rate, ... or normal_force_ratio" (messages and --var help;
 #: a flag variable is drawn as categories, a float one with a colour bar)
 PLOTTABLE_TEXT = ", ".join(PLOTTABLE[:-1]) + " or " + PLOTTABLE[-1]
