@@ -16,10 +16,10 @@ from typing import Callable
 from ..errors import InputError
 from ..vocabulary import ARRAYS, OUTPUTS
 
-#: The outputs that are one array without a root dimension, in the vocabulary's order
-#: (of the int8 labels only the regime, which the maps draw as categories).  The nonlinear
-#: outputs are left out of this list (the --var help and messages), though
-#: ``plot FILE --var cycle_period`` (or ``response``, by its flag_meanings) draws them.
+#: The linear outputs that are one array without a root dimension, in the vocabulary's
+#: order (flag variables are drawn as categories).  ``--var`` takes any other variable
+#: of the file as well (a nonlinear atlas's ``response``, ``cycle_period``, a design's
+#: ``growth_rate_per_s``); this list names the usual ones in the help and messages.
 PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root and not ARRAYS[o].nonlinear)
 #: "regime, stability, growth_rate, ... or normal_force_ratio" (messages and --var help;
 #: a flag variable is drawn as categories, a float one with a colour bar)
