@@ -516,6 +516,16 @@ def _is_int(v: Any) -> bool:
     return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
 
+def _check_realisable(scene: Scene) -> None:
+    """A scene asking for nonlinear outputs whose law realises none of its points is an
+    InputError before any block runs (one point that cannot be realised is a flag)."""
+    if any(o in V.NONLINEAR_OUTPUTS for o in scene.outputs):
+        from .simulate.grid import check_realisable
+
+        betas = scene.axes["beta"] if "beta" in scene.axes else [scene.fixed["beta"]]
+        check_realisable(scene.nonlinear, betas)
+
+
 def check_run_options(workers: int, chunk_points: int | None, scheduler: str | None,
                        scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> None:
     """InputError for a bad option, before anything is computed or connected."""
@@ -557,6 +567,7 @@ def sweep_to_file(
     ``scheduler_timeout`` [s] bounds every wait on a scheduler (see :func:`run`).
     """
     check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
+    _check_realisable(scene)
     check_compression(compression, complevel)
     dt = np.dtype(check_dtype(dtype)).name
     path = check_netcdf_target(output, overwrite)
@@ -619,6 +630,7 @@ def sweep(
                       compression=compression, dtype=dtype, history=history)
         return open_atlas(output)
     check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
+    _check_realisable(scene)
     dt = np.dtype(check_dtype(dtype)).name
     store = MemoryStore(scene, dtype=dt, history=history)
     block = _blocks_of(scene, chunk_points, workers)

@@ -5,6 +5,7 @@ linear atlas, and bad input refused."""
 from __future__ import annotations
 
 import numpy as np
+import xarray as xr
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -161,3 +162,26 @@ def test_nonlinear_sweep_on_a_local_cluster(tmp_path):
         for name in ("response", "cycle_period", "coexistence"):
             assert a[name].values.tobytes() == b[name].values.tobytes()
         assert int(a["coexistence"].sel(eps=0.9, beta=0.2)) == 1
+
+
+def test_a_law_that_realises_no_point_of_the_scene_is_one_line_and_nothing_written(tmp_path):
+    # issue 14 section 7: a whole-scene realisation failure is an error, a point-wise one a
+    # flag (before: a file of nothing but no_realisation flags was written)
+    from typer.testing import CliRunner
+
+    from sprag_atlas.cli import app
+
+    args = ["sweep", "--eps", "0.3:1.2:5", "--vars", "response", "--nonlinear", "kinetic_ratio=1",
+            "--no-progress", "-o"]
+    none = tmp_path / "none.nc"
+    result = CliRunner().invoke(app, [*args[:3], "--beta=-1,-0.5", *args[3:], str(none)])
+    assert result.exit_code == 2 and not none.exists() and list(tmp_path.iterdir()) == []
+    line = result.stderr.strip()
+    assert "\n" not in line and line.startswith("error: nonlinear: the eq53 law realises no point of the scene")
+    some = tmp_path / "some.nc"
+    result = CliRunner().invoke(app, [*args[:3], "--beta=-1,0.5", *args[3:], str(some)])
+    assert result.exit_code == 0, result.stderr
+    with xr.open_dataset(some) as ds:
+        names = ds.response.attrs["flag_meanings"].split()
+        by_beta = {float(b): {names[int(c)] for c in ds.response.sel(beta=b).values} for b in ds.beta.values}
+    assert by_beta[-1.0] == {"no_realisation"} and "no_realisation" not in by_beta[0.5]

@@ -192,7 +192,7 @@ def test_the_plottable_outputs_come_from_the_vocabulary():
         maps.select(ds, "nope", {})
     assert info.value.message == "'nope' is not in the file; available: regime, growth_rate, normal_force_ratio"
     var_help = plot.__defaults__[2].help
-    assert var_help == "regime, stability, growth_rate, frequency, damping_ratio or normal_force_ratio."
+    assert "regime, stability, growth_rate, frequency, damping_ratio or normal_force_ratio, or any other" in var_help
 
 
 def test_too_many_axes_asks_for_a_selection():

@@ -30,7 +30,9 @@ def _check_suffix(path: Path) -> None:
 def plot(
     file: Path = typer.Argument(..., help="An atlas NetCDF file (from `sprag-atlas sweep`) or a simulation file."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Image to write (.png, .svg, .pdf) [default: FILE with .png]."),
-    var: Optional[str] = typer.Option(None, "--var", help=f"{PLOTTABLE_TEXT}."),
+    var: Optional[str] = typer.Option(None, "--var", help=f"The variable to draw: {PLOTTABLE_TEXT}, or any other of the file's "
+                                     "(a nonlinear atlas's response or cycle_period, a design's, a simulation's) "
+                                     "[default: regime; velocity for a simulation]."),
     sel: List[str] = typer.Option([], "--sel", help="Fix an axis: AXIS=VALUE (nearest grid value); repeatable."),
     x: Optional[str] = typer.Option(None, "--x", help="Axis along x (eps or theta on either geometry) [default: the first swept axis]."),
     y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),

@@ -81,11 +81,18 @@ def branches(options: dict) -> dict[float, _Branch | str]:
     return out
 
 
-def check_realisable(options: dict) -> None:
-    """InputError if the law realises no sign of beta at all (a whole-scene failure)."""
+def check_realisable(nonlinear: dict | None, betas) -> None:
+    """InputError if the law realises no point of a scene whose beta takes ``betas``
+    (a whole-scene failure: the realisation depends on the point only through the sign
+    of beta); a law that realises some of them leaves the others to the flag
+    ``no_realisation``."""
+    options = V.check_nonlinear(nonlinear)
     found = branches(options)
-    if all(isinstance(b, str) for b in found.values()):
-        raise InputError("nonlinear", f"the {options['law']} law realises no point: {found[-1.0]}")
+    signs = sorted({float(np.sign(b)) for b in np.asarray(betas, float).ravel()})
+    if signs and all(isinstance(found[s], str) for s in signs):
+        where = " and ".join({-1.0: "< 0", 0.0: "= 0", 1.0: "> 0"}[s] for s in signs)
+        raise InputError("nonlinear", f"the {options['law']} law realises no point of the scene "
+                                      f"(beta {where}): {found[signs[0]]}")
 
 
 def _trig(kind: str, geometry: np.ndarray, mu0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
