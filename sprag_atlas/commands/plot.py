@@ -64,7 +64,7 @@ def plot(
     selections = parse_selections(sel)
     overlay = None
     if boundaries is not None:
-        from ..plot.overlay import boundary_overlay
+        from ..plot.traced import boundary_overlay
 
         overlay = boundary_overlay(boundaries)
     ds = open_atlas(file, check=False)

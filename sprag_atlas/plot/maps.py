@@ -532,7 +532,7 @@ def plot_dataset(
 
     ``overlays`` draws the gallery's closed-form curves where they apply to the slice
     (:mod:`sprag_atlas.plot.overlays`); ``overlay(ax, panel, x, y)`` draws more over each
-    map panel and returns its legend entries (traced boundaries: :mod:`sprag_atlas.plot.overlay`).
+    map panel and returns its legend entries (traced boundaries: :mod:`sprag_atlas.plot.traced`).
     """
     with mpl.rc_context(STYLE):
         return _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays, overlay)

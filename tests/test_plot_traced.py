@@ -1,4 +1,4 @@
-"""plot --boundaries (sprag_atlas.plot.overlay): traced curves over each map panel, by facet."""
+"""plot --boundaries (sprag_atlas.plot.traced): traced curves over each map panel, by facet."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 from sprag_atlas.cli import app
 from sprag_atlas.plot.maps import plot_dataset
-from sprag_atlas.plot.overlay import boundary_overlay
+from sprag_atlas.plot.traced import boundary_overlay
 
 
 def test_each_panel_gets_the_curves_of_its_facet(tmp_path):
