@@ -43,6 +43,7 @@ import math
 import numpy as np
 
 from ..errors import InputError
+from .. import vocabulary as V
 from .geometry import eps_from_thetas
 
 #: name -> (meaning, units) of each dimensional parameter, in the order of the table above
@@ -77,7 +78,7 @@ def check(name: str, values) -> np.ndarray:
         bad |= ~((flat > 0) & (flat < 180))
         what = "in (0, 180) degrees"
     if bad.any():
-        raise InputError(name, f"must be {what}, got {flat[np.argmax(bad)]!r}")
+        raise InputError(name, f"must be {what}, got {V.format_value(float(flat[np.argmax(bad)]))}")
     return v
 
 
