@@ -91,7 +91,6 @@ def _is_simulation(ds) -> bool:
 
 def _draw(ds, file: Path, var, selections, x, y, facet, overlay=None):
     """The figure of an atlas (its notes on --sel echoed) or of a simulation file."""
-    from ..store import regime_counts
     from ..plot.maps import plot_dataset, snap_selections
 
     if _is_simulation(ds):
@@ -103,8 +102,6 @@ def _draw(ds, file: Path, var, selections, x, y, facet, overlay=None):
         with open_series(file) as sim:
             return plot_simulation(sim, var)
     var = var or "regime"
-    if var == "regime" and "regime" in ds:
-        regime_counts(ds, file)  # codes outside the flags, a corrupt chunk: one line
     exact, notes = snap_selections(ds, selections)
     for note in notes:
         typer.echo(note, err=True)

@@ -559,6 +559,18 @@ def is_flag(da: xr.DataArray) -> bool:
     return np.issubdtype(da.dtype, np.integer) and "flag_values" in da.attrs and "flag_meanings" in da.attrs
 
 
+def check_codes(da: xr.DataArray) -> None:
+    """InputError("file", ...) if the slice drawn holds a code outside its flag_values
+    (the slice is read once, here: nothing else of the file is)."""
+    allowed = np.atleast_1d(da.attrs.get("flag_values", np.arange(len(REGIME_NAMES))))
+    values = np.asarray(da.values)
+    codes = np.unique(values[np.isfinite(values)] if values.dtype.kind == "f" else values)  # (gaps are NaN)
+    bad = np.setdiff1d(codes, allowed)
+    if bad.size:
+        raise InputError("file", f"{da.name!r} holds code {int(bad[0])}, outside its flag_values "
+                                 f"{', '.join(str(int(v)) for v in allowed)}")
+
+
 def flag_categories(da: xr.DataArray, model: str, paper_cases: bool = True) -> tuple[dict[int, str], dict[int, str]]:
     """(colours, legend labels) by code: the regime palette and the paper's cases for
     ``regime``, :data:`FLAG_COLORS` and the meanings' words for any other flag variable."""
@@ -647,6 +659,8 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays, overlay=
     # drop length-1 dims so they show as fixed values
     da = with_axes(da.squeeze(drop=False), {"--x": x, "--y": y, "--facet": facet})
     categorical = var == "regime" or is_flag(da)
+    if categorical:
+        check_codes(da)
     y_given = y is not None
     x, y, facet = choose_axes(da, x, y, facet)
     y, facet, hue = _layout(da, var, categorical, x, y, facet, y_given)
