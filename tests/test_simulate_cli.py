@@ -41,6 +41,11 @@ def test_writes_the_time_series(app, tmp_path):
         assert 3.0 < a["period"] < 4.0 and a["amplitude"] > 0 and 0 < a["stick_fraction"] < 1
         assert a["status"] == "completed" and a["Conventions"].startswith("CF")
         np.testing.assert_allclose(ds["relative_velocity"], a["realisation_belt_speed"] - ds["velocity"])
+    # the public reader: the same file, time in plain seconds (not decoded to dates)
+    import sprag_atlas
+
+    with sprag_atlas.open_simulation(out) as sim, xr.open_dataset(out, decode_times=False) as raw:
+        assert sim.time.dtype == np.float64 and float(sim.time[-1]) == float(raw.time[-1])
 
 
 def test_scene_file_with_flag_override_and_json(app, tmp_path):
