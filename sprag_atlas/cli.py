@@ -13,7 +13,6 @@ from __future__ import annotations
 import errno
 import json
 import math
-import shlex
 import signal
 import sys
 import threading
@@ -38,10 +37,6 @@ from .errors import InputError, Terminated
 from .scenes import DEFAULT_MAX_POINTS
 
 EXIT_BAD_INPUT = 2
-
-#: the arguments of the running command, for the ``history`` attribute
-_INVOCATION: list[str] = []
-
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
@@ -117,8 +112,9 @@ class _OneLineErrors(TyperGroup):
             raise _Stopped(exc) from None
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        global _INVOCATION
-        _INVOCATION = list(sys.argv[1:] if args is None else args)
+        from .store import record_invocation
+
+        record_invocation(sys.argv[1:] if args is None else args)
         caught: list = []
         try:
             with _terminate_like_ctrl_c(), warnings.catch_warnings(record=True) as caught:
@@ -302,7 +298,7 @@ def sweep(
     path = sweep_to_file(sc, output, overwrite=overwrite, workers=workers, chunk_points=chunk_points,
                          scheduler=scheduler, scheduler_timeout=scheduler_timeout, progress=progress,
                          compression=compression, dtype=dtype,
-                         history=history_line(shlex.join(["sprag-atlas", *map(str, _INVOCATION)])))
+                         history=history_line())
     dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
     typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
 

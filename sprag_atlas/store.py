@@ -62,6 +62,7 @@ of their write time; ``zstd`` (level 1) needs a netCDF4 build with zstd support;
 from __future__ import annotations
 
 import datetime as _dt
+import shlex
 import sys
 from pathlib import Path
 from typing import Any, Mapping
@@ -140,10 +141,27 @@ def check_dtype(dtype: Any) -> type:
     return DTYPES[key]
 
 
+#: The arguments of this process's ``sprag-atlas`` run, as the CLI received them
+#: (:func:`record_invocation`); None outside the CLI.
+_invocation: list[str] | None = None
+
+
+def record_invocation(args) -> None:
+    """Remember the command line a CLI run was given (``sprag_atlas.cli`` calls it), so
+    that every file it writes names it in ``history`` -- also when the app is invoked
+    with ``args`` (tests, another program) rather than from ``sys.argv``."""
+    global _invocation
+    _invocation = [str(a) for a in args]
+
+
 def history_line(command: str | None = None) -> str:
+    """``"<UTC time>: <command>"``; the command defaults to the CLI's invocation
+    (:func:`record_invocation`), else this process's ``sys.argv``."""
     now = _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
-    cmd = command if command is not None else " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])
-    return f"{now}: {cmd}"
+    if command is None:
+        argv = ["sprag-atlas", *_invocation] if _invocation is not None else [Path(sys.argv[0]).name, *sys.argv[1:]]
+        command = shlex.join(argv)
+    return f"{now}: {command}"
 
 
 def global_attrs(scene: Scene, history: str) -> dict[str, str]:

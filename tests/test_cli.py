@@ -366,3 +366,25 @@ def test_2d_sprag_region_tends_to_the_1d_one_as_gamma_grows(tmp_path):
         np.testing.assert_array_equal(stiff, one_d)
         # a softer contact needs a smaller sigma to sprag: its region lies inside (Sec. 3.2)
         assert soft.sum() < one_d.sum() and not (soft & ~one_d).any()
+
+
+def test_every_command_names_its_own_command_line_in_history(tmp_path):
+    # one mechanism for all (store.history_line reads what the CLI was given): before,
+    # simulate and design wrote this process's sys.argv (pytest's, here), sweep and the
+    # tracer their own copies of the invocation
+    from sprag_atlas.store import open_series
+
+    runs = {
+        "sweep": ["sweep", *SMALL, "--no-progress", "-o", tmp_path / "a.nc"],
+        "simulate": ["simulate", "--eps", "0.9", "--beta=-0.1", "--t-end", "40", "--no-settle",
+                     "-o", tmp_path / "s.nc"],
+        "critical": ["critical", "--model", "1d", "--eps=-4:2:2", "--sigma", "0.3", "--beta=-1",
+                     "--along", "eps", "-o", tmp_path / "c.nc"],
+    }
+    for name, args in runs.items():
+        r = invoke(*args)
+        assert r.exit_code == 0, (name, r.stderr)
+        opener = open_series if name == "simulate" else xr.open_dataset
+        with opener(args[-1]) as ds:
+            history = ds.attrs["history"]
+        assert history.split(": ", 1)[1] == "sprag-atlas " + " ".join(str(a) for a in args), history

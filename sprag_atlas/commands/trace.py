@@ -8,7 +8,6 @@ evaluated or written; the package CLI turns it into one line and exit code 2.
 from __future__ import annotations
 
 import inspect
-import shlex
 import time
 from pathlib import Path
 from typing import Any, List, Optional
@@ -17,6 +16,7 @@ import typer
 
 from .. import vocabulary as V
 from ..engine import DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
+from ..store import history_line
 from ..trace.tracer import DEFAULT_REFINE, DEFAULT_RESOLUTION, DEFAULT_TOL
 
 _AXIS = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
@@ -30,13 +30,6 @@ def _scene(scene, model, params):
     from ..scenes import build_scene
 
     return build_scene(scene, model=model, max_points=None, **params)
-
-
-def _history() -> str:
-    from .. import cli
-    from ..store import history_line
-
-    return history_line(shlex.join(["sprag-atlas", *map(str, cli._INVOCATION)]))
 
 
 def _options(workers, chunk_points, scheduler, scheduler_timeout):
@@ -121,7 +114,7 @@ def boundaries(
     run = check_boundaries(sc, x, y, level, tol, resolution, refine)
     t0 = time.perf_counter()
     trace_scene(run, tol, options)
-    ds = boundaries_dataset(run, tol, _history())
+    ds = boundaries_dataset(run, tol, history_line())
     write(ds, path, fmt, common["overwrite"], lambda: boundary_rows(ds))
     typer.echo(f"wrote {path}: {ds.sizes.get('curve', 0)} curves, {ds.sizes.get('codim2', 0)} codimension-2 "
                f"points, {ds.sizes.get('flagged', 0)} flagged cells; {run.evaluations} evaluations in "
@@ -161,7 +154,7 @@ def critical(
     run = check_critical(sc, along, level, tol, resolution, fold)
     t0 = time.perf_counter()
     critical_scene(run, tol, options)
-    ds = critical_dataset(run, tol, _history())
+    ds = critical_dataset(run, tol, history_line())
     write(ds, path, fmt, common["overwrite"], lambda: critical_rows(ds))
     typer.echo(f"wrote {path}: crossings along {run.along.name} at {max(1, int(ds['crossing_value'].size // max(1, ds.sizes.get('crossing', 1))))} "
                f"points; {run.evaluations} evaluations in {time.perf_counter() - t0:.2f} s")
