@@ -41,7 +41,7 @@ import numpy as np
 from .errors import InputError
 from .models import dimensional as D
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
-from .scenes import parse, read_scene_file
+from .scenes import parse, read_scene_file, scene_parts
 
 KIND = "design"
 MODELS = ("1d", "2d")
@@ -65,7 +65,6 @@ DERIVED: dict[str, tuple[str, str]] = {
 }
 #: largest design grid (every point's coordinates and outputs are held in memory)
 DEFAULT_MAX_POINTS = 4_000_000
-_KEYS = ("kind", "name", "title", "description", "model", "outputs", "axes", "fixed")
 
 
 @dataclass(frozen=True)
@@ -99,19 +98,11 @@ class Design:
 
 
 def _raw(scene) -> dict[str, Any]:
+    """The raw table of a design file (or table), checked as every scene is
+    (:func:`sprag_atlas.scenes.scene_parts`: kind, keys, tables), with the physical
+    parameters as the names allowed under [axes] and [fixed] (V is for simulations)."""
     raw = dict(scene) if isinstance(scene, Mapping) else (read_scene_file(scene) if scene is not None else {})
-    if raw.get("kind", KIND) != KIND:
-        raise InputError("scene", f"this is a {raw['kind']} scene, not a design: run it with "
-                                  f"sprag-atlas {'simulate' if raw['kind'] == 'simulation' else 'sweep'}")
-    for key in raw:
-        if key not in _KEYS:
-            raise InputError("scene", f"unknown key {key!r} in a design; allowed: {', '.join(_KEYS)}")
-    for table in ("axes", "fixed"):
-        for name in raw.get(table, {}):
-            if name not in D.PARAMETERS or name == "V":
-                allowed = ", ".join(n for n in D.PARAMETERS if n != "V")
-                raise InputError(table, f"unknown design parameter {name!r}; allowed: {allowed} "
-                                        "(V is for simulations)")
+    scene_parts(raw, KIND, parameters=tuple(n for n in D.PARAMETERS if n != "V"))
     return raw
 
 

@@ -392,8 +392,11 @@ def _check_kind(raw: Mapping[str, Any], kind: str) -> None:
         raise InputError("scene", f"unknown key {key!r}{where}; allowed: {', '.join(allowed)}")
 
 
-def _from_raw(raw: Mapping[str, Any], kind: str = "atlas") -> dict[str, Any]:
-    """Check the shape of a raw scene table of ``kind``; returns its parts (not yet validated)."""
+def scene_parts(raw: Mapping[str, Any], kind: str = "atlas",
+                parameters: Sequence[str] = PARAMETERS) -> dict[str, Any]:
+    """Check the shape of a raw scene table of ``kind`` (its kind, keys, tables, the
+    names under [axes] and [fixed] among ``parameters``: a design's are the physical
+    ones); returns its parts (not yet validated)."""
     _check_kind(raw, kind)
     for key in ("name", "title", "description", "model"):
         if key in raw and not isinstance(raw[key], str):
@@ -405,9 +408,9 @@ def _from_raw(raw: Mapping[str, Any], kind: str = "atlas") -> dict[str, Any]:
     axes, fixed = tables["axes"], tables["fixed"]
     for key, table in (("axes", axes), ("fixed", fixed)):
         for name in table:
-            if name not in PARAMETERS:
+            if name not in parameters:
                 what = "axis" if key == "axes" else "parameter"
-                raise InputError(key, f"unknown {what} {name!r}; allowed: {', '.join(PARAMETERS)}")
+                raise InputError(key, f"unknown {what} {name!r}; allowed: {', '.join(parameters)}")
     for name, value in fixed.items():
         if not _is_scalar_toml(value):
             if not (isinstance(value, str) and parse(name, value).scalar):
@@ -445,7 +448,7 @@ def build_scene(
     Every bad input raises :class:`InputError` naming the field.
     """
     _check_max_points(max_points)
-    parts = _from_raw(_raw_table(scene))
+    parts = scene_parts(_raw_table(scene))
     mdl = check_model(model if model is not None else parts["model"] or "1d")
     axes, fixed = _entries(mdl, parts, params)
     if outputs is not None:
@@ -657,7 +660,7 @@ def load_simulation_scene(path: str | Path) -> SimulationScene:
     """
     p = Path(path)
     text = read_scene_text(p)
-    parts = _from_raw(_scene_dict_from_text(text, repr(str(p))), "simulation")
+    parts = scene_parts(_scene_dict_from_text(text, repr(str(p))), "simulation")
     scene = SimulationScene(text=text, name=parts["name"] or p.stem,
                             title=parts["title"] or "", description=parts["description"] or "",
                             model=parts["model"] or "1d")
@@ -667,7 +670,7 @@ def load_simulation_scene(path: str | Path) -> SimulationScene:
     for table, allowed, target in (("fixed", PARAMETERS, scene.point), ("axes", PARAMETERS, scene.axes),
                                    ("law", V.LAW_KEYS, scene.law), ("simulate", V.RUN_KEYS, scene.run)):
         for key, value in parts[table].items():
-            if key not in allowed:  # (the parameters' names were checked by _from_raw)
+            if key not in allowed:  # (the parameters' names were checked by scene_parts)
                 raise InputError(table, f"unknown key {key!r}; allowed: {', '.join(allowed)}")
             target[key] = _run_value(table, key, value)
     if len(scene.axes) > 1:

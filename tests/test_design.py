@@ -170,3 +170,24 @@ def test_design_simulation_input_is_checked(tmp_path):
         res = CliRunner().invoke(app, base + extra)
         assert res.exit_code == 2 and f"error: {field}:" in res.output, (extra, res.output)
     assert not (tmp_path / "x.nc").exists()
+
+
+def test_a_design_file_is_checked_as_every_scene_is(tmp_path):
+    # the scene format's one check (scenes.scene_parts) with the physical parameters; before,
+    # design.py had a reader of its own, and a list under [fixed] silently took its first value
+    from sprag_atlas.design import build_design
+
+    path = tmp_path / "d.toml"
+    body = 'kind = "design"\nmodel = "2d"\n[axes]\ntheta = "10:170:5"\n[fixed]\n'
+    given = "m = 0.5\nk2 = 2e5\nkc = 4e5\nL = 1000\nmu0 = 0.5\nC_mu = -0.01\n"
+    for extra, field, words in (("k = [1e4, 2e4]\n", "k", "a fixed value must be one number"),
+                                ("k = 1e4\nV = 1\n", "fixed", "unknown parameter 'V'"),
+                                ("k = 1e4\n[law]\nalpha = 3\n", "scene", "'law' belongs in a simulation scene")):
+        path.write_text(body + given + extra)
+        with pytest.raises(InputError) as err:
+            build_design(path)
+        assert err.value.field == field and words in err.value.message
+    path.write_text(body.replace('"design"', '"simulation"') + given + "k = 1e4\n")
+    with pytest.raises(InputError) as err:
+        build_design(path)
+    assert err.value.field == "scene" and "sprag-atlas simulate" in err.value.message

@@ -35,7 +35,7 @@ import xarray as xr
 from .. import vocabulary as V
 from ..errors import InputError
 from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES, REGIME_NAMES
-from ..outputs import atomic_output, check_target
+from ..outputs import NETCDF_SUFFIXES, atomic_output, check_target
 from .probe import LEVEL_SIDES
 from .tracer import FLAG_REASONS
 
@@ -48,7 +48,7 @@ def check_output(path: str | Path, fmt: str, overwrite: bool, inputs=()) -> Path
     if fmt not in FORMATS:
         raise InputError("format", f"unknown format {fmt!r}; allowed: {', '.join(FORMATS)}")
     p = Path(path)
-    want = (".nc", ".nc4", ".netcdf") if fmt == "nc" else (".csv",)
+    want = NETCDF_SUFFIXES if fmt == "nc" else (".csv",)
     if p.suffix.lower() not in want:
         raise InputError("output", f"{str(p)!r} must end in {want[0]} for --format {fmt}")
     return check_target(p, overwrite, inputs=inputs)
