@@ -83,8 +83,7 @@ class BatchOptions:
             raise InputError("method", f"must be one of {', '.join(BATCH_METHODS)}; got {self.method!r}")
         if not (1e-13 <= self.rtol <= 1e-1):
             raise InputError("rtol", f"must be in [1e-13, 0.1], got {self.rtol!r}")
-        if not (math.isfinite(self.t_end) and self.t_end > 0.0):
-            raise InputError("t_end", f"must be a finite number > 0, got {self.t_end!r}")
+        V.check_number("t_end", self.t_end, positive=True)
         if not (isinstance(self.cycles, int) and 1 <= self.cycles <= K.MAX_CYCLES):
             raise InputError("cycles", f"must be an integer in 1 ... {K.MAX_CYCLES}, got {self.cycles!r}")
         if not (isinstance(self.max_steps, int) and self.max_steps >= 1):

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.vocabulary import check_number
 from sprag_atlas.simulate import _batch_kernels as K
 
 
@@ -55,8 +56,7 @@ class ClassicalCycle:
 def _check(mass, stiffness, preload, belt_speed, mu_static, mu_kinetic):
     for name, value in (("mass", mass), ("stiffness", stiffness), ("preload", preload),
                         ("belt_speed", belt_speed), ("mu_kinetic", mu_kinetic)):
-        if not (math.isfinite(value) and value > 0.0):
-            raise InputError(name, f"must be a finite number > 0, got {value!r}")
+        check_number(name, value, positive=True)
     if not (math.isfinite(mu_static) and mu_static > mu_kinetic):
         raise InputError("mu_static", f"must exceed mu_kinetic = {mu_kinetic!r} (a stick-slip cycle), got {mu_static!r}")
 

@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from sprag_atlas.errors import InputError
+from sprag_atlas.vocabulary import check_number
 from sprag_atlas.simulate.friction import first_peak
 from sprag_atlas.simulate.realise import (
     DEFAULT_ALPHA,
@@ -57,13 +58,6 @@ LAW_NAMES = ("eq53", "stribeck")
 RISING_SPEED_FACTOR = 1.2
 
 
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise InputError(name, f"must be a finite number > 0, got {value!r}")
-    return value
-
-
 @dataclass(frozen=True)
 class StribeckLaw:
     """The Stribeck-type law of the module docstring (SI units: v_s [m/s], c and alpha [s/m])."""
@@ -76,7 +70,7 @@ class StribeckLaw:
 
     def __post_init__(self):
         for name in ("mu_static", "mu_kinetic", "stribeck_speed", "alpha"):
-            _positive(name, getattr(self, name))
+            check_number(name, getattr(self, name), positive=True)
         if not (math.isfinite(self.viscous) and self.viscous >= 0.0):
             raise InputError("viscous", f"must be a finite number >= 0, got {self.viscous!r}")
 
@@ -162,13 +156,13 @@ def realise_stribeck(*, mu0: float, beta: float, sigma: float, eps: float | None
     (run on its default Eq. 53 law); the law, V, L and what depends on L are replaced:
     x0 = mu0 L/(k eps cos^2 + k2) (Eq. 11) is linear in L, and N0/L (Eq. 17) does not
     depend on it."""
-    stribeck_speed = _positive("stribeck_speed", stribeck_speed)
-    viscous_ratio = _positive("viscous_ratio", viscous_ratio)
-    kinetic_ratio = _positive("kinetic_ratio", kinetic_ratio)
+    stribeck_speed = check_number("stribeck_speed", stribeck_speed, positive=True)
+    viscous_ratio = check_number("viscous_ratio", viscous_ratio, positive=True)
+    kinetic_ratio = check_number("kinetic_ratio", kinetic_ratio, positive=True)
     if not kinetic_ratio < 1.0:
         raise InputError("kinetic_ratio", f"the Stribeck law needs mu_k/mu_s < 1, got {kinetic_ratio!r}")
     if belt_speed is not None:
-        belt_speed = _positive("belt_speed", belt_speed)
+        belt_speed = check_number("belt_speed", belt_speed, positive=True)
     base = realise(mu0=mu0, beta=beta, sigma=sigma, eps=eps, theta=theta, mass=mass,
                      lateral_stiffness=lateral_stiffness, alpha=alpha, preload=preload)
     shape = StribeckLaw(1.0, kinetic_ratio, stribeck_speed, viscous_ratio / stribeck_speed, base.law.alpha)
