@@ -653,7 +653,7 @@ def point_executor(workers: int = DEFAULT_WORKERS, scheduler: Any = None,
                    scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> Iterator[Any]:
     """The executor of :func:`run` (local threads, or a dask.distributed cluster with every
     wait bounded) for tasks of scattered points (:func:`evaluate_points_task`): ``submit``,
-    ``first_done``, ``result`` as in :func:`run`."""
+    ``wait``, ``result`` as in :func:`run`."""
     check_run_options(workers, None, scheduler, scheduler_timeout)
     with connect(scheduler, scheduler_timeout) as client, \
             _executor(client, int(workers), scheduler_timeout, 2) as ex:

@@ -19,6 +19,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from conftest import listing
@@ -302,3 +303,21 @@ def test_losing_one_worker_of_two_gives_the_same_file(tmp_path):
     got = store.dataset()
     for name in reference.data_vars:
         assert got[name].values.tobytes() == reference[name].values.tobytes(), name
+
+
+def test_tracing_on_a_cluster_that_loses_its_workers_fails_within_the_timeout():
+    # the tracers' scattered points wait on the cluster as the sweeps' blocks do; before,
+    # the probe took each result without the bounded wait and hung on a cluster gone empty
+    from sprag_atlas.trace.probe import Probe
+
+    with scheduler() as (address, _), workers(address, 1) as (proc,):
+        with engine.point_executor(2, address, 2.0) as ex:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(10)
+            probe = Probe("1d", {"mu0": 0.7, "sigma": 0.3, "beta": -1.0}, ex, chunk_points=1000)
+            t0 = time.monotonic()
+            with pytest.raises(InputError) as info:
+                probe.evaluate(("regime",), {"eps": np.linspace(-3.0, 1.0, 5000)})
+            took = time.monotonic() - t0
+    assert info.value.field == "scheduler" and "workers" in info.value.message
+    assert took < 20, took

@@ -165,7 +165,10 @@ class Probe:
         cuts = list(itertools.pairwise([*range(0, n, self.chunk_points), n]))
         futures = [self.executor.submit(evaluate_points_task, self.model, outputs,
                                         {k: v[a:b] for k, v in full.items()}) for a, b in cuts]
-        parts = [self.executor.result(f, (slice(a, b),)) for f, (a, b) in zip(futures, cuts)]
+        parts = []
+        for f, (a, b) in zip(futures, cuts):
+            self.executor.wait(f)  # bounded on a cluster: one that loses its workers is an InputError
+            parts.append(self.executor.result(f, (slice(a, b),)))
         return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
     def labels(self, target: Target, params: Mapping[str, np.ndarray]) -> np.ndarray:
