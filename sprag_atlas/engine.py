@@ -11,8 +11,8 @@ written in grid order, so the file's bytes do not depend on which block finished
 
 The executor is a :class:`concurrent.futures.Executor` in both cases:
 
-* local (default): a thread pool of ``workers`` threads (the pool Dask's threaded
-  scheduler runs on; the compiled kernels release the GIL), or none for a one-block
+* local (default): Dask's threaded-scheduler pool of ``workers`` threads (the
+  compiled kernels release the GIL), or Dask's synchronous executor for a one-block
   sweep (computed in the calling thread).  A written block's arrays are handed to a
   later block to overwrite (:func:`sprag_atlas.models.evaluate_grid_into`): fresh
   memory pages cost about as much as the kernels' own writes;
@@ -242,7 +242,7 @@ def _executor(client: Any, workers: int, timeout: float, blocks: int) -> Iterato
     if client is not None:
         ex = _Cluster(client, timeout)
     else:
-        ex = _Threads(workers) if blocks > 1 else _Inline()
+        ex = _Threads(workers, blocks)
     try:
         yield ex
     finally:
@@ -250,12 +250,22 @@ def _executor(client: Any, workers: int, timeout: float, blocks: int) -> Iterato
 
 
 class _Threads:
-    """Local threads: a :class:`concurrent.futures.ThreadPoolExecutor` of ``workers``."""
+    """Local threads: Dask's own executors, the ones its local schedulers run on --
+    the threaded scheduler's pool (:class:`dask.threaded.ContextAwareThreadPoolExecutor`,
+    ``workers`` threads), or for a one-block sweep the synchronous scheduler's
+    (:class:`dask.local.SynchronousExecutor`: the block computed in the calling
+    thread, no thread started; measured on the atlas's small sweeps, paired rounds:
+    a pool started for every sweep took 1.18x the time)."""
 
-    def __init__(self, workers: int) -> None:
-        self.pool = cf.ThreadPoolExecutor(int(workers), thread_name_prefix="sprag-worker")
-        self.in_flight = IN_FLIGHT_PER_THREAD * int(workers)
-        self.reuses_arrays = True
+    def __init__(self, workers: int, blocks: int) -> None:
+        from dask.local import SynchronousExecutor
+        from dask.threaded import ContextAwareThreadPoolExecutor
+
+        if blocks > 1:
+            self.pool = ContextAwareThreadPoolExecutor(int(workers), thread_name_prefix="sprag-worker")
+            self.in_flight, self.reuses_arrays = IN_FLIGHT_PER_THREAD * int(workers), True
+        else:
+            self.pool, self.in_flight, self.reuses_arrays = SynchronousExecutor(), 1, False
 
     def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
         return self.pool.submit(fn, *args, **kwargs)
@@ -270,26 +280,6 @@ class _Threads:
         # a run stopped early (an error while writing): the queued blocks are dropped
         # and the running ones awaited, so no block of this run computes after it
         self.pool.shutdown(wait=True, cancel_futures=True)
-
-
-class _Inline(_Threads):
-    """A one-block run: the block computed in the calling thread, no thread started
-    (measured on the atlas's small sweeps, paired rounds: 1.56x the time of the old
-    engine's kept pools with a pool started for every sweep, 1.18x so)."""
-
-    def __init__(self) -> None:
-        self.in_flight, self.reuses_arrays = 1, False
-
-    def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
-        fut: cf.Future = cf.Future()
-        try:
-            fut.set_result(fn(*args, **kwargs))
-        except BaseException as exc:
-            fut.set_exception(exc)
-        return fut
-
-    def close(self) -> None:
-        pass
 
 
 class _Cluster:

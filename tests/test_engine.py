@@ -190,6 +190,39 @@ def test_blocks_in_flight_are_bounded(monkeypatch):
         scene, tuple(slice(0, n) for n in scene.shape), "float64"))["regime"]).all()
 
 
+def test_local_blocks_run_on_dasks_own_executors(monkeypatch):
+    """Several blocks run in the threads of Dask's threaded-scheduler pool; a one-block
+    sweep runs in the calling thread, through Dask's synchronous executor."""
+    from dask.local import SynchronousExecutor
+    from dask.threaded import ContextAwareThreadPoolExecutor
+
+    made, ran_in = [], []
+    original = engine.evaluate_block
+    for cls in (ContextAwareThreadPoolExecutor, SynchronousExecutor):
+        monkeypatch.setattr(cls, "submit", _recording(cls.submit, made), raising=True)
+
+    def where(*args, **kwargs):
+        ran_in.append(threading.current_thread())
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(engine, "evaluate_block", where)
+    scene = build_scene(model="1d", eps="-3:1:40", sigma="0.1:1:50", beta=-1.0, outputs="regime")
+    engine.run(scene, MemoryStore(scene), block=engine.block_shape(scene.shape, 100),
+               workers=2, progress=False)
+    assert set(made) == {"ContextAwareThreadPoolExecutor"} and len(ran_in) == 20
+    assert {t.name.split("_")[0] for t in ran_in} == {"sprag-worker"}
+    made.clear(), ran_in.clear()
+    engine.run(scene, MemoryStore(scene), block=scene.shape, workers=2, progress=False)
+    assert made == ["SynchronousExecutor"] and ran_in == [threading.current_thread()]
+
+
+def _recording(submit, made):
+    def recorded(self, fn, *args, **kwargs):
+        made.append(type(self).__name__)
+        return submit(self, fn, *args, **kwargs)
+    return recorded
+
+
 def test_blocks_are_written_in_grid_order_whichever_finishes_first(monkeypatch, tmp_path):
     # before: blocks were written as they finished, so a slow first block put the HDF5
     # chunks in another order and the same sweep gave files of other bytes

@@ -15,7 +15,7 @@ runs over it -- for the 1-DOF model a branch-free loop that LLVM vectorises, whi
 stores each output straight into its array.  Every point goes through the same
 arithmetic whatever the block's shape, so a sub-block gives bit-identical values
 to the same slice of a larger block.  Nothing is allocated per point, no Python
-object is touched, and the GIL is released: a Dask thread pool runs blocks in
+object is touched, and the GIL is released: the pool of Dask's threaded scheduler runs blocks in
 parallel.
 """
 
