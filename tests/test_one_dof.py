@@ -170,3 +170,40 @@ def test_bad_input_names_the_field(params, field):
     with pytest.raises(InputError) as err:
         evaluate_points("1d", ["regime"], **params)
     assert err.value.field == field
+
+
+def test_discriminant_error_constants_cover_their_derivation():
+    """The filter's relative error bounds of D's two terms (one_dof._T1_ERR, _CUBE_ERR),
+    against their step-by-step derivation in exact rational arithmetic."""
+    from fractions import Fraction as F
+
+    from sprag_atlas.models import one_dof
+
+    u = F(2) ** -53
+    gerr = F(one_dof.GEOMETRY_ERROR_ULPS) * u
+    rho_a = u + gerr
+    rho_b = rho_a * (1 + u) + u
+    rho_2 = rho_b * (2 + rho_b) * (1 + u) + u
+    rho_t = rho_2 * (1 + u) + u
+    assert F(one_dof._T1_ERR) >= rho_t
+    assert F(one_dof._CUBE_ERR) >= (2 * u + u * u) / (1 - u) ** 2
+
+
+def test_labels_are_exact_within_ulps_of_critical_damping():
+    """Where D changes sign (|beta| = 2 E^{3/2}/(1 + delta)), beta stepped by single ulps:
+    every label the filter decides agrees with exact arbitration."""
+    rng = np.random.default_rng(11)
+    eps, sigma, mu0 = rng.uniform(-0.9, 0.9, 60), rng.uniform(0.05, 5.0, 60), 0.7
+    c2 = mu0**2 / (mu0**2 + (1 - eps) ** 2)
+    delta = c2 / sigma
+    e = 1 + eps * delta
+    beta_c = 2 * e**1.5 / (1 + delta)
+    steps = np.arange(-24, 25)
+    beta = beta_c[:, None] + steps * np.spacing(beta_c)[:, None]
+    beta = np.concatenate([beta, -beta])
+    eps_b, sigma_b = np.tile(eps[:, None], (2, steps.size)), np.tile(sigma[:, None], (2, steps.size))
+    got = evaluate_points("1d", ["regime"], eps=eps_b, sigma=sigma_b, beta=beta, mu0=mu0)["regime"]
+    want = [exact.regime_1d(GEOMETRY_EPS, float(a), mu0, float(s), float(b))
+            for a, s, b in zip(eps_b.ravel(), sigma_b.ravel(), beta.ravel())]
+    assert got.ravel().tolist() == want
+    assert {R.SOURCE, R.SPIRAL_OUT, R.SINK, R.SPIRAL_IN} <= set(want)  # both sides, both signs

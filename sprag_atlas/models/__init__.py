@@ -244,7 +244,7 @@ def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill,
     """Outputs at point ``i`` from the exactly arbitrated label ``code``."""
     if model == "1d":
         ratio, re0, re1, im0, bad = one_dof.roots_after_arbitration(kind, *p, code)
-        z = (re0, im0, re1, -im0)
+        z = (re0, im0, re1, 0.0 - im0)  # as the kernel: +0.0, not -0.0, for a real pair
     else:
         ratio, z, bad = two_dof.roots_after_arbitration(kind, *p, code)
     if want_nl:

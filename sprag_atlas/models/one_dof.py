@@ -57,6 +57,17 @@ ILL_CONDITIONED_KAPPA = 1.0e3
 _SAFE = 1.0 + 1e-12
 _TINY = 1e-290
 _GERR = GEOMETRY_ERROR_ULPS * U
+# Relative error bound of t1 = fl(fl(bb^2) sigma), bb = fl(beta a), a = fl(sigma + c2),
+# against the exact beta^2 (sigma + c2*)^2 sigma, step by step (round to nearest:
+# |fl(z) - z| <= U |fl(z)|; |c2 - c2*| <= GERR c2, and c2 <= a since sigma > 0):
+#   |a - a*| <= (U + GERR) a = rho_a a
+#   |bb - beta a*| <= (rho_a (1 + U) + U) |bb| = rho_b |bb|
+#   |fl(bb^2) - (beta a*)^2| <= (rho_b (2 + rho_b)(1 + U) + U) fl(bb^2) = rho_2 fl(bb^2)
+#   |t1 - t1*| <= (rho_2 (1 + U) + U) t1 = rho_t t1,  rho_t = 2 GERR + 6 U + O(U^2)
+# _T1_ERR is rho_t rounded up (tests/test_one_dof.py checks it in exact arithmetic).
+_T1_ERR = 2.0 * _GERR + 7.0 * U
+#: relative error bound of fl(fl(s1 s1) s1) against s1^3: (2U + U^2)/(1 - U)^2, rounded up
+_CUBE_ERR = 2.0 * U * (1.0 + 1e-12)
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
@@ -68,6 +79,14 @@ def criteria_1d(c2, epsc2, epsc2_err, sigma, beta):
     roots (Eqs. 40, 42).  Each carries a rigorous rounding-error bound, written out
     inline (as in :mod:`.criteria`) so the caller's loop stays branch-free; where a
     bound straddles zero the code is UNDECIDED, for exact arbitration.
+
+    The bound of D, in few operations (the loop's cost is its instruction count):
+    with |S1 - S1*| <= e1 (e1 as for Case I) and w = |S1| + e1,
+    |S1^3 - S1*^3| <= 3 e1 w^2, and S1^3 is formed with relative error <= _CUBE_ERR;
+    beta^2 (sigma + c2)^2 sigma with relative error <= _T1_ERR (its derivation there).
+    Near D = 0 the roots are a near-double pair whose condition number is far above
+    ILL_CONDITIONED_KAPPA, so a wider undecided band changes no ``ill_conditioned``
+    flag, and the roots of an arbitrated point are formed as the kernel forms them.
     """
     s1 = sigma + epsc2
     e1 = epsc2_err + U * abs(s1)
@@ -75,19 +94,12 @@ def criteria_1d(c2, epsc2, epsc2_err, sigma, beta):
     pos = (s1 > e1 * _SAFE) & (s1 > _TINY)
     neg = ((s1 < -e1 * _SAFE) & (s1 < -_TINY)) | ((s1 == 0.0) & (e1 == 0.0))
     a = sigma + c2
-    ea = _GERR * c2 + U * a
     bb = beta * a
-    eb = abs(beta) * ea + U * abs(bb)
-    bb2 = bb * bb
-    eb2 = 2.0 * abs(bb) * eb + eb * eb + U * bb2
-    t1 = bb2 * sigma
-    et1 = sigma * eb2 + U * t1
-    sq1 = s1 * s1
-    es = 2.0 * abs(s1) * e1 + e1 * e1 + U * sq1
-    cu = sq1 * s1
-    ec = sq1 * e1 + abs(s1) * es + es * e1 + U * abs(cu)
+    t1 = (bb * bb) * sigma
+    cu = (s1 * s1) * s1
     d = t1 - 4.0 * cu
-    ed = et1 + 4.0 * ec + U * abs(d)
+    w = abs(s1) + e1
+    ed = _T1_ERR * t1 + 4.0 * (3.0 * e1 * (w * w) + _CUBE_ERR * abs(cu)) + U * abs(d)
     dreal = ((d > ed * _SAFE) & (d > _TINY)) | ((d == 0.0) & (ed == 0.0))
     dcplx = (d < -ed * _SAFE) & (d < -_TINY)
     if beta < 0.0:
