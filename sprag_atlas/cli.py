@@ -32,7 +32,8 @@ except ImportError:  # pragma: no cover - older typer on top of click
 
 from . import __version__
 from . import vocabulary as V
-from .engine import DEFAULT_CHUNK_POINTS, DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
+from .commands.options import MODELS_TEXT, OVERWRITE, RUN, SCENE, with_options
+from .engine import DEFAULT_CHUNK_POINTS
 from .errors import InputError, Terminated
 from .scenes import DEFAULT_MAX_POINTS
 
@@ -190,8 +191,6 @@ def _root(
     pass
 
 
-_AXIS_HELP = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
-_MODELS_TEXT = ", ".join(tuple(V.MODELS)[:-1]) + " or " + tuple(V.MODELS)[-1]
 _NOT_DEFAULT = [o for o in V.OUTPUTS if o not in V.MODELS["1d"].default_outputs]
 _VARS_HELP = (f"Outputs, comma-separated: {', '.join(V.OUTPUTS)} "
               f"[default: the scene's, else all but {', '.join(_NOT_DEFAULT)}].")
@@ -217,37 +216,20 @@ def _key_values(field_name: str, items: Optional[list[str]]) -> dict[str, Any]:
 
 
 @app.command()
+@with_options(RUN, after="chunk_points")
+@with_options(OVERWRITE, after="vars_")
+@with_options(SCENE, after="output")
 def sweep(
     scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
     output: Optional[Path] = typer.Option(
         None, "-o", "--output", help="NetCDF file to write (required unless --dry-run)."
     ),
-    eps: Optional[str] = typer.Option(None, help=_help("eps", _AXIS_HELP)),
-    theta: Optional[str] = typer.Option(None, help=_help("theta", _AXIS_HELP)),
-    mu0: Optional[str] = typer.Option(None, help=_help("mu0")),
-    sigma: Optional[str] = typer.Option(None, help=_help("sigma")),
-    beta: Optional[str] = typer.Option(None, help=_help("beta")),
-    gamma: Optional[str] = typer.Option(None, help=_help("gamma")),
-    model: Optional[str] = typer.Option(None, help=f"Model: {_MODELS_TEXT} [default: the scene's, else 1d]."),
-    vars_: Optional[str] = typer.Option(
-        None,
-        "--vars",
-        help=_VARS_HELP,
-    ),
-    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
-    workers: int = typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}."),
+    vars_: Optional[str] = typer.Option(None, "--vars", help=_VARS_HELP),
     chunk_points: Optional[int] = typer.Option(
         None,
         help="Points per block (and per HDF5 chunk) [default: about 32 MiB of outputs a "
         f"block, a power of two up to {DEFAULT_CHUNK_POINTS}; smaller for grids that would "
         "give fewer than 4 blocks a worker].",
-    ),
-    scheduler: Optional[str] = typer.Option(
-        None, help="Address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786."
-    ),
-    scheduler_timeout: float = typer.Option(
-        DEFAULT_SCHEDULER_TIMEOUT, help="Seconds to wait for the scheduler to answer, and for "
-        "a worker while the cluster has none; then exit 2 with one line."
     ),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on a terminal."),
     compression: str = typer.Option("zlib", help="none, zlib (level 1 + shuffle) or zstd."),
@@ -265,6 +247,7 @@ def sweep(
         help=f"An option of the nonlinear outputs' runs (repeatable; replaces the scene's [nonlinear] "
         f"key): {', '.join(V.NONLINEAR_KEYS)}.",
     ),
+    **common: Any,
 ) -> None:
     """Sweep a scene over its grid and write a NetCDF atlas.
 
@@ -284,11 +267,12 @@ def sweep(
     from .scenes import build_scene
     from .store import check_netcdf_target, history_line
 
+    overwrite, workers = common["overwrite"], common["workers"]
+    scheduler, scheduler_timeout = common["scheduler"], common["scheduler_timeout"]
     if output is not None:  # checked first (with --dry-run too); never the scene file itself
         check_netcdf_target(output, overwrite, inputs=(scene,))
-    sc = build_scene(scene, model=model, outputs=vars_, outputs_field="vars", max_points=max_points,
-                     nonlinear=_key_values("nonlinear", nonlinear),
-                     eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma)
+    sc = build_scene(scene, model=common["model"], outputs=vars_, outputs_field="vars", max_points=max_points,
+                     nonlinear=_key_values("nonlinear", nonlinear), **{n: common[n] for n in V.PARAMETERS})
     if dry_run:
         _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype)
         return
@@ -297,8 +281,7 @@ def sweep(
     t0 = time.perf_counter()
     path = sweep_to_file(sc, output, overwrite=overwrite, workers=workers, chunk_points=chunk_points,
                          scheduler=scheduler, scheduler_timeout=scheduler_timeout, progress=progress,
-                         compression=compression, dtype=dtype,
-                         history=history_line())
+                         compression=compression, dtype=dtype, history=history_line())
     dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
     typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
 
@@ -334,7 +317,7 @@ def _json_safe(value: Any) -> Any:
 
 @app.command()
 def point(
-    model: str = typer.Option("1d", help=f"Model: {_MODELS_TEXT}."),
+    model: str = typer.Option("1d", help=f"Model: {MODELS_TEXT}."),
     eps: Optional[str] = typer.Option(None, help=_help("eps")),
     theta: Optional[str] = typer.Option(None, help=_help("theta")),
     mu0: Optional[str] = typer.Option(None, help=_help("mu0")),

@@ -7,7 +7,6 @@ evaluated or written; the package CLI turns it into one line and exit code 2.
 
 from __future__ import annotations
 
-import inspect
 import time
 from pathlib import Path
 from typing import Any, List, Optional
@@ -15,11 +14,10 @@ from typing import Any, List, Optional
 import typer
 
 from .. import vocabulary as V
-from ..engine import DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
 from ..store import history_line
 from ..trace.tracer import DEFAULT_REFINE, DEFAULT_RESOLUTION, DEFAULT_TOL
+from .options import OVERWRITE, RUN, SCENE, parameter, with_options
 
-_AXIS = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
 _LEVEL = ("A level set of a continuous output to trace, VAR=VALUE (growth_rate, frequency or "
           "normal_force_ratio), e.g. growth_rate=0.05; repeatable.")
 _TOL = ("Every vertex within this of the true curve, relative to the axis' span in its own scale "
@@ -40,29 +38,10 @@ def _options(workers, chunk_points, scheduler, scheduler_timeout):
     return RunOptions(workers, chunk_points, scheduler, scheduler_timeout)
 
 
-def _parameter(name: str, annotation, option) -> inspect.Parameter:
-    return inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=option, annotation=annotation)
-
-
 #: The options both commands share (the scene's parameters, the output, how the work runs).
-_COMMON = [
-    _parameter("model", Optional[str], typer.Option(None, help="Model: static, 1d or 2d [default: the scene's, else 1d].")),
-    *[_parameter(n, Optional[str], typer.Option(None, help=V.PARAMETERS[n].cli_help(_AXIS if n in V.GEOMETRY else "")))
-      for n in V.PARAMETERS],
-    _parameter("overwrite", bool, typer.Option(False, "--overwrite", help="Replace an existing output file.")),
-    _parameter("workers", int, typer.Option(2, help=f"Worker threads (local scheduler), 1..{MAX_WORKERS}.")),
-    _parameter("chunk_points", Optional[int], typer.Option(None, help="Points a task [default 65536].")),
-    _parameter("scheduler", Optional[str], typer.Option(None, help="Address of a dask.distributed scheduler.")),
-    _parameter("scheduler_timeout", float, typer.Option(DEFAULT_SCHEDULER_TIMEOUT,
-                                                        help="Seconds to wait for the scheduler.")),
-]
-
-
-def _with_common(fn):
-    """``fn(..., **common)`` as Typer sees it: its own parameters, then those of _COMMON."""
-    own = [p for p in inspect.signature(fn).parameters.values() if p.kind is not inspect.Parameter.VAR_KEYWORD]
-    fn.__signature__ = inspect.Signature(own + _COMMON, return_annotation=None)
-    return fn
+_with_common = with_options(SCENE, OVERWRITE, [
+    parameter("chunk_points", Optional[int], typer.Option(None, help="Points a task [default 65536].")),
+], RUN)
 
 
 def _prepare(scene, output, fmt, common: dict):
