@@ -9,7 +9,7 @@ docs/architecture.md says where each thing lives)::
     models/                 the paper's models (numpy + numba only)
     costs                   what a sweep costs: bytes and time, from its size
     scenes                  the scene format (atlas and simulation kinds) -> validated scenes
-    outputs, store          how files are written; the NetCDF schemas (atlas, time series)
+    outputs, store/         how files are written; every file schema (atlas, time series, boundaries)
     engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
     api                     sweep and point
     intervals, export       stable intervals by bisection on the exact verdict; CSV export

@@ -310,6 +310,12 @@ OUTPUTS: dict[str, Output] = {
         Output("basin_fraction", ("basin_fraction",), "share of large disturbances ending on stick-slip"),
     )
 }
+#: Traced boundary files (:mod:`sprag_atlas.store.boundaries`): the side of a level a
+#: point is on (the value below, equal to or above the level, or none: no steady
+#: sliding), and why a cell is flagged as not fully resolved.
+LEVEL_SIDES = ("below", "equal", "above", "no_value")
+FLAG_REASONS = ("junction_not_resolved", "curve_ends_inside", "sharp_turn", "level_jump")
+
 #: The outputs of nonlinear runs (1-DOF only).
 NONLINEAR_OUTPUTS = tuple(o.name for o in OUTPUTS.values() if all(ARRAYS[a].nonlinear for a in o.arrays))
 

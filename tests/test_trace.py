@@ -17,7 +17,7 @@ from sprag_atlas.scenes import build_scene
 from sprag_atlas.trace.bisect import bisect_segments
 from sprag_atlas.trace.probe import Axis, Probe, Target
 from sprag_atlas.trace.run import RunOptions, check_boundaries, trace_scene
-from sprag_atlas.trace.store import boundaries_dataset
+from sprag_atlas.store.boundaries import boundaries_dataset
 from sprag_atlas.trace.tracer import lattice_coordinates, trace_slice
 
 #: The acceptance bound of issue 13: every vertex within 1e-12 of the true curve,

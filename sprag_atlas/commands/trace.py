@@ -53,7 +53,7 @@ def _prepare(scene, output, fmt, common: dict):
 
 
 def check_output_path(output, fmt, overwrite, scene):
-    from ..trace.store import check_output
+    from ..store.boundaries import check_output
 
     return check_output(output, fmt, overwrite, inputs=(scene,))
 
@@ -87,7 +87,7 @@ def boundaries(
       sprag-atlas boundaries sweeps/fig07.toml --x eps --y sigma --beta=-1 --format csv -o b.csv
     """
     from ..trace.run import check_boundaries, trace_scene
-    from ..trace.store import boundaries_dataset, boundary_rows, write
+    from ..store.boundaries import boundaries_dataset, boundary_rows, write
 
     path, options, sc = _prepare(scene, output, fmt, common)
     run = check_boundaries(sc, x, y, level, tol, resolution, refine)
@@ -127,7 +127,7 @@ def critical(
       sprag-atlas critical --model 2d --theta 103.1324 --mu0 0.01:3:2 --sigma 1 --along mu0 -o mu_star.csv --format csv
     """
     from ..trace.run import check_critical, critical_scene
-    from ..trace.store import critical_dataset, critical_rows, write
+    from ..store.boundaries import critical_dataset, critical_rows, write
 
     path, options, sc = _prepare(scene, output, fmt, common)
     run = check_critical(sc, along, level, tol, resolution, fold)

@@ -20,10 +20,10 @@ from .. import vocabulary as V
 from ..errors import InputError
 from ..models.regimes import REGIME_NAMES
 
-#: Level-side labels: the value below, equal to or above the level, or no value
-#: (no steady sliding: NaN).  A level curve separates BELOW from ABOVE (or EQUAL).
-BELOW, EQUAL, ABOVE, NO_VALUE = 0, 1, 2, 3
-LEVEL_SIDES = ("below", "equal", "above", "no_value")
+#: Level-side labels, indices into vocabulary.LEVEL_SIDES: the value below, equal to or
+#: above the level, or no value (no steady sliding: NaN).  A level curve separates
+#: BELOW from ABOVE (or EQUAL).
+BELOW, EQUAL, ABOVE, NO_VALUE = range(len(V.LEVEL_SIDES))
 #: The outputs a level can be put on (continuous, one value a point).
 LEVEL_OUTPUTS = ("growth_rate", "frequency", "normal_force_ratio")
 #: Smallest tolerance float64 can honour, in units of the resolution of the axis
@@ -94,7 +94,7 @@ class Target:
     @property
     def names(self) -> tuple[str, ...]:
         """The words of the labels (regime names, or level sides)."""
-        return LEVEL_SIDES if self.is_level else REGIME_NAMES
+        return V.LEVEL_SIDES if self.is_level else REGIME_NAMES
 
     def labels(self, res: Mapping[str, np.ndarray]) -> np.ndarray:
         """int8 labels from a model's outputs."""

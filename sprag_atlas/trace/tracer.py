@@ -43,8 +43,6 @@ DEFAULT_RESOLUTION = 1.0 / 64
 #: Default fine cells per coarse cell along an axis: 2^DEFAULT_REFINE.
 DEFAULT_REFINE = 3
 DEFAULT_TOL = 1e-12
-#: Why a cell is flagged.
-FLAG_REASONS = ("junction_not_resolved", "curve_ends_inside", "sharp_turn", "level_jump")
 #: A polyline turning by more than this [rad] at a vertex may hide a finer feature.
 SHARP_TURN = 0.5 * math.pi
 #: Coarse cells at most (a 4096^2 coarse grid).

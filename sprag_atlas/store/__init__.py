@@ -69,13 +69,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from . import vocabulary as V
-from .errors import InputError
-from .models import verdict
-from .models.geometry import companion_axis
-from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
-from .outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
-from .scenes import Scene
+from .. import vocabulary as V
+from ..errors import InputError
+from ..models import verdict
+from ..models.geometry import companion_axis
+from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES
+from ..outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
+from ..scenes import Scene
 
 COMPRESSIONS = ("none", "zlib", "zstd")
 DEFAULT_COMPRESSION = "zlib"
@@ -165,7 +165,7 @@ def history_line(command: str | None = None) -> str:
 
 
 def global_attrs(scene: Scene, history: str) -> dict[str, str]:
-    from . import __version__
+    from .. import __version__
 
     return {
         "Conventions": CONVENTIONS,
@@ -603,7 +603,7 @@ def _series_variables(result) -> dict:
 
 def _series_attrs(result, history: str | None) -> dict[str, Any]:
     """The global attributes of a run: the point, the realisation, the integration, the cycle."""
-    from . import __version__
+    from .. import __version__
 
     real, lam = result.realisation, result.linear_eigenvalues
     attrs = {

@@ -36,8 +36,6 @@ from .. import vocabulary as V
 from ..errors import InputError
 from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES, REGIME_NAMES
 from ..outputs import NETCDF_SUFFIXES, atomic_output, check_target
-from .probe import LEVEL_SIDES
-from .tracer import FLAG_REASONS
 
 CONVENTIONS = "CF-1.8"
 FORMATS = ("nc", "csv")
@@ -89,11 +87,11 @@ def regime_words(mask: int) -> str:
 
 
 def level_words() -> str:
-    return " ".join(LEVEL_SIDES)
+    return " ".join(V.LEVEL_SIDES)
 
 
 def flag_reason_attrs() -> dict:
-    return {"flag_values": np.arange(len(FLAG_REASONS), dtype=np.int8), "flag_meanings": " ".join(FLAG_REASONS)}
+    return {"flag_values": np.arange(len(V.FLAG_REASONS), dtype=np.int8), "flag_meanings": " ".join(V.FLAG_REASONS)}
 
 
 def _boundary_tables(run) -> tuple[dict, dict, dict]:
@@ -124,7 +122,7 @@ def _boundary_tables(run) -> tuple[dict, dict, dict]:
                 points["facet"].append(combo)
             for f in tr.flags:
                 for key, val in (("u", f.u), ("v", f.v), ("size", f.size),
-                                 ("reason", FLAG_REASONS.index(f.reason)), ("facet", combo), ("target", t)):
+                                 ("reason", V.FLAG_REASONS.index(f.reason)), ("facet", combo), ("target", t)):
                     flags[key].append(val)
     return curves, points, flags
 
@@ -231,7 +229,7 @@ def boundary_rows(ds: xr.Dataset):
     for i in range(ds.sizes.get("flagged", 0)):
         yield ["flagged", "", "", *[_fmt(ds[f"flagged_{f}"].values[i]) for f in facets],
                _fmt(ds[f"flagged_{x}"].values[i]), _fmt(ds[f"flagged_{y}"].values[i]), "", "", "", "", "",
-               FLAG_REASONS[int(ds["flagged_reason"].values[i])]]
+               V.FLAG_REASONS[int(ds["flagged_reason"].values[i])]]
 
 
 def critical_dataset(run, tol: float, history: str) -> xr.Dataset:
@@ -332,7 +330,7 @@ def critical_rows(ds: xr.Dataset):
         for p, idx in enumerate(grid):
             head = [_fmt(ds[d].values[i]) for d, i in zip(others, idx)]
             for k in np.flatnonzero(~np.isnan(val[p])):
-                yield ["level_crossing", *head, k, _fmt(val[p, k]), LEVEL_SIDES[side[p, k]], "",
+                yield ["level_crossing", *head, k, _fmt(val[p, k]), V.LEVEL_SIDES[side[p, k]], "",
                        str(sub["level_variable"].values), _fmt(sub["level_value"].values), "", "", "", ""]
     if "extremum_value" in ds:
         fold = ds.attrs["fold"]
