@@ -36,6 +36,8 @@ FIXED = NDIM  # the index slot that stays 0
 #: 40 KiB, stay in the L2 cache (measured: 128, 256 and 512 run alike)
 TILE = 512
 ROWS_ALL = tuple(range(10))
+#: rows of beta at least this long are walked row by row (see grid_1d)
+BETA_ROW = 8
 # The tile's input rows (names in :mod:`.one_dof`): rows 0 .. GEOMETRY_ROWS - 1 are
 # the geometry table's entries (c2, sc, s2, epsc2, epsc2_err, scale), the rows from
 # ROW_MU0 on the parameters mu0, sigma, beta, gamma, i.e. parameter p = q - ROW_PARAM
@@ -172,29 +174,66 @@ def grid_static(kind, gv, mv, dims, shape, inner, regime, nl, want_nl):
 def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im, growth,
             freq, nl, ill, want_roots, want_nl):
     """Fill regime[n] (and the flattened roots[2 n], growth, frequency, ill[n], N/L[n]
-    when asked), tile by tile; the roots arrays are empty when not asked for."""
+    when asked); the roots arrays are empty when not asked for.
+
+    Where only beta varies along the rows (the last dimension) and they are at least
+    BETA_ROW long, the block is walked row by row, and the row function takes a row's
+    other inputs as numbers: what does not depend on beta (the Case I test, S1^3 and
+    its error bound, E, N/L, their reciprocals and square roots: four of the six
+    divisions and square roots of a point) the compiler then computes once a row,
+    not once a point.  Elsewhere the block is walked in tiles of TILE points laid out
+    as input rows.  The arithmetic of a point is the same either way, and so are the
+    bits of every output.
+    """
     n = regime.shape[0]
-    table = geometry_table(kind, gv, mv, dims[0] == dims[1] and dims[0] != FIXED)
+    paired = dims[0] == dims[1] and dims[0] != FIXED
+    table = geometry_table(kind, gv, mv, paired)
+    nlt = np.empty(TILE)
+    idx = np.zeros(NDIM + 1, np.int64)
+    base = 0
+    beta_rows = dims[3] == inner and dims[0] != inner and dims[1] != inner and dims[2] != inner
+    if beta_rows and shape[inner] >= BETA_ROW:
+        length = shape[inner]
+        while base < n:
+            ig = idx[dims[0]]
+            im = 0 if paired else idx[dims[1]]
+            # the row's inputs in the input rows' order (of which the 1-DOF model
+            # reads c2, epsc2, epsc2_err, scale and sigma)
+            src = (table[0, ig, im], 0.0, 0.0, table[3, ig, im], table[4, ig, im],
+                   table[5, ig, im], 0.0, sv[idx[dims[2]]])
+            for start in range(0, length, TILE):
+                count = min(TILE, length - start)
+                _tile_1d(src, bv[start:start + count], nlt, count, base, regime, roots_re,
+                         roots_im, growth, freq, nl, ill, want_roots, want_nl)
+                base += count
+            _next_row(idx, shape, inner)
+        return
     vals = (gv, mv, sv, bv)
     rows = np.empty((10, TILE))
-    nlt = np.empty(TILE)
-    eigs = roots_re.shape[0] > 0
-    idx = np.zeros(NDIM + 1, np.int64)
     pos = np.zeros(2, np.int64)  # index within the row; 1 once the block is done
-    base = 0
     while base < n:
         count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_1D)
-        if want_roots and eigs:
-            row_1d_roots(rows, nlt, count, base, regime, growth, freq, ill, roots_re, roots_im)
-        elif want_roots:
-            row_1d_full(rows, nlt, count, base, regime, growth, freq, ill)
-        else:
-            row_1d_regime(rows, nlt, count, base, regime)
-        if want_nl:  # unsigned indices, as in _fill_rows
-            b0 = np.uint64(base)
-            for j in range(np.uint64(count)):
-                nl[b0 + j] = nlt[j]
+        _tile_1d(rows, rows, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
+                 want_roots, want_nl)
         base += count
+
+
+@njit(**_OPTS)
+def _tile_1d(src, beta, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
+             want_roots, want_nl):
+    """The 1-DOF row function the outputs ask for, over ``count`` points from ``base``
+    (``src``: the tile's input rows, or a row's inputs as numbers; ``beta``: the input
+    rows or the row's beta values; see :func:`.one_dof.at`)."""
+    if want_roots and roots_re.shape[0] > 0:
+        row_1d_roots(src, beta, nlt, count, base, regime, growth, freq, ill, roots_re, roots_im)
+    elif want_roots:
+        row_1d_full(src, beta, nlt, count, base, regime, growth, freq, ill)
+    else:
+        row_1d_regime(src, beta, nlt, count, base, regime)
+    if want_nl:  # unsigned indices, as in _fill_rows
+        b0 = np.uint64(base)
+        for j in range(np.uint64(count)):
+            nl[b0 + j] = nlt[j]
 
 
 @njit(**_OPTS)

@@ -42,7 +42,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 from . import regimes as R
 from .criteria import U
@@ -118,6 +119,22 @@ ROW_C2, ROW_SC, ROW_S2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_MU0, ROW_SIGMA, ROW_B
 ROWS_1D = (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_SIGMA, ROW_BETA)
 
 
+def at(x, q, j):
+    """Input row ``q`` at point ``j`` of a tile: ``x[q, j]`` for the (10, tile) input
+    rows, ``x[j]`` for a row of its own, ``x[q]`` for a tuple of numbers that hold all
+    along the tile (compiled: see the overload below)."""
+    raise NotImplementedError("compiled only")
+
+
+@overload(at, inline="always")
+def _at(x, q, j):
+    if isinstance(x, types.Array) and x.ndim == 2:
+        return lambda x, q, j: x[q, j]
+    if isinstance(x, types.Array):
+        return lambda x, q, j: x[j]
+    return lambda x, q, j: x[q]
+
+
 # The row functions compute one tile of points in one loop that LLVM vectorises and
 # store every output straight into its array from index ``base`` on, so the stores
 # overlap the arithmetic (a scratch tile copied out afterwards is a separate,
@@ -129,12 +146,12 @@ ROWS_1D = (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_SCALE, ROW_SIGMA, ROW_BETA)
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_regime(rows, nlt, n, base, regime):
-    """Labels and N/L (Eq. 17, into ``nlt``) of one tile."""
+def row_1d_regime(src, beta, nlt, n, base, regime):
+    """Labels and N/L (Eq. 17, into ``nlt``) of one tile (``src``, ``beta``: see :func:`at`)."""
     b0 = np.uint64(base)
     for j in range(np.uint64(n)):
-        code, s1, a = criteria_1d(rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j],
-                                  rows[ROW_SIGMA, j], rows[ROW_BETA, j])
+        code, s1, a = criteria_1d(at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j),
+                                  at(src, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         regime[b0 + j] = code
         exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
         # a * (1/s1) as in _roots_1d, so N/L does not depend on the outputs asked for
@@ -194,14 +211,14 @@ def roots_1d_given(code, s1, a, scale, sigma, beta):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_full(rows, nlt, n, base, regime, growth, freq, ill):
+def row_1d_full(src, beta, nlt, n, base, regime, growth, freq, ill):
     """Labels, growth rate, frequency, ill-conditioning flag and N/L (into ``nlt``)
     of one tile, without the roots themselves."""
     b0 = np.uint64(base)
     for j in range(np.uint64(n)):
         code, ratio, re0, re1, im0, flag = _roots_1d(
-            rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j], rows[ROW_SCALE, j],
-            rows[ROW_SIGMA, j], rows[ROW_BETA, j])
+            at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j), at(src, ROW_SCALE, j),
+            at(src, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         regime[b0 + j] = code
         growth[b0 + j] = re0
         freq[b0 + j] = abs(im0)
@@ -210,7 +227,7 @@ def row_1d_full(rows, nlt, n, base, regime, growth, freq, ill):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_roots(rows, nlt, n, base, regime, growth, freq, ill, roots_re, roots_im):
+def row_1d_roots(src, beta, nlt, n, base, regime, growth, freq, ill, roots_re, roots_im):
     """As :func:`row_1d_full`, and both roots of Eq. 38 (re0 >= re1, im0 >= 0) into
     the flattened (2 n) root arrays."""
     b0 = np.uint64(base)
@@ -218,8 +235,8 @@ def row_1d_roots(rows, nlt, n, base, regime, growth, freq, ill, roots_re, roots_
     one = np.uint64(1)
     for j in range(np.uint64(n)):
         code, ratio, re0, re1, im0, flag = _roots_1d(
-            rows[ROW_C2, j], rows[ROW_EPSC2, j], rows[ROW_ERR, j], rows[ROW_SCALE, j],
-            rows[ROW_SIGMA, j], rows[ROW_BETA, j])
+            at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j), at(src, ROW_SCALE, j),
+            at(src, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         i = b0 + j
         regime[i] = code
         growth[i] = re0
