@@ -26,7 +26,8 @@ from numba import njit
 
 from . import regimes as R
 from .geometry import geometry
-from .one_dof import ROW_MU0, ROWS_1D, row_1d_full, row_1d_regime, row_1d_roots
+from .one_dof import (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_MU0, ROW_SCALE, ROWS_1D, row_1d_full,
+                      row_1d_regime, row_1d_roots)
 from .static import point_static
 from .two_dof import point_2d_geometry
 
@@ -197,10 +198,10 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
         while base < n:
             ig = idx[dims[0]]
             im = 0 if paired else idx[dims[1]]
-            # the row's inputs in the input rows' order (of which the 1-DOF model
-            # reads c2, epsc2, epsc2_err, scale and sigma)
-            src = (table[0, ig, im], 0.0, 0.0, table[3, ig, im], table[4, ig, im],
-                   table[5, ig, im], 0.0, sv[idx[dims[2]]])
+            # the row's inputs as numbers at the input rows' positions (ROW_C2 ..
+            # ROW_SIGMA; the 1-DOF model reads c2, epsc2, epsc2_err, scale and sigma)
+            src = (table[ROW_C2, ig, im], 0.0, 0.0, table[ROW_EPSC2, ig, im],
+                   table[ROW_ERR, ig, im], table[ROW_SCALE, ig, im], 0.0, sv[idx[dims[2]]])
             for start in range(0, length, TILE):
                 count = min(TILE, length - start)
                 _tile_1d(src, bv[start:start + count], nlt, count, base, regime, roots_re,
