@@ -182,9 +182,11 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
     other inputs as numbers: what does not depend on beta (the Case I test, S1^3 and
     its error bound, E, N/L, their reciprocals and square roots: four of the six
     divisions and square roots of a point) the compiler then computes once a row,
-    not once a point.  Elsewhere the block is walked in tiles of TILE points laid out
-    as input rows.  The arithmetic of a point is the same either way, and so are the
-    bits of every output.
+    not once a point.  A row of up to TILE points goes to the row function whole, and
+    the row function is inlined: with a call and a slice of ``bv`` a row, rows of 50
+    points took 1.3x the time (measured).  Elsewhere the block is walked in tiles of
+    TILE points laid out as input rows.  The arithmetic of a point is the same either
+    way, and so are the bits of every output.
     """
     n = regime.shape[0]
     paired = dims[0] == dims[1] and dims[0] != FIXED
@@ -202,11 +204,15 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
             # ROW_SIGMA; the 1-DOF model reads c2, epsc2, epsc2_err, scale and sigma)
             src = (table[ROW_C2, ig, im], 0.0, 0.0, table[ROW_EPSC2, ig, im],
                    table[ROW_ERR, ig, im], table[ROW_SCALE, ig, im], 0.0, sv[idx[dims[2]]])
-            for start in range(0, length, TILE):
-                count = min(TILE, length - start)
-                _tile_1d(src, bv[start:start + count], nlt, count, base, regime, roots_re,
-                         roots_im, growth, freq, nl, ill, want_roots, want_nl)
-                base += count
+            if length <= TILE:  # the whole row: no slice of bv to make (see the docstring)
+                _tile_1d(src, bv, nlt, length, base, regime, roots_re, roots_im, growth, freq,
+                         nl, ill, want_roots, want_nl)
+            else:
+                for start in range(0, length, TILE):
+                    count = min(TILE, length - start)
+                    _tile_1d(src, bv[start:start + count], nlt, count, base + start, regime,
+                             roots_re, roots_im, growth, freq, nl, ill, want_roots, want_nl)
+            base += length
             _next_row(idx, shape, inner)
         return
     vals = (gv, mv, sv, bv)
@@ -219,7 +225,7 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
         base += count
 
 
-@njit(**_OPTS)
+@njit(inline="always", **_OPTS)
 def _tile_1d(src, beta, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
              want_roots, want_nl):
     """The 1-DOF row function the outputs ask for, over ``count`` points from ``base``
