@@ -11,12 +11,13 @@ and compared with:
   4x4 for 2-DOF), timed on every k-th point of the grid (k chosen so the baseline takes
   a few seconds) and quoted per point;
 * for the 1-DOF full case, a numpy fill of the same output arrays the kernel writes
-  (regime, both roots, growth rate, frequency, ill-conditioning): into arrays whose
-  pages are already touched, one thread (the issue's baseline); and pre-touched with
-  two threads, the memory floor of this machine; and a fill of freshly allocated
-  arrays (``np.full``), against a process's first sweep ("cold": after
-  ``engine.release_buffers()`` where the engine has that cache, which older versions
-  kept between sweeps; the engine now allocates every block's arrays afresh);
+  (regime, both roots, growth rate, frequency, ill-conditioning), like for like with
+  the sweep into an in-memory store (:class:`~sprag_atlas.store.MemoryStore`, whose
+  arrays the kernels write into): a fill into arrays whose pages are already touched,
+  one thread (the issue's baseline), against a sweep into a store held from an
+  earlier round; the same fill with two threads, the memory floor of this machine;
+  and a fill of freshly allocated arrays (``np.full``) against a sweep into a new
+  store;
 * for the 2-DOF regime-only case, the full 2-DOF case (labels must be identical).
 
 Then the sweeps a user runs by default, in the same interleaved rounds: the atlas's
@@ -50,6 +51,7 @@ import numpy as np
 from sprag_atlas import engine
 from sprag_atlas.models import evaluate_grid
 from sprag_atlas.scenes import build_scene
+from sprag_atlas.store import MemoryStore
 
 FULL = ("regime", "growth_rate", "frequency", "eigenvalues")
 
@@ -239,14 +241,15 @@ def main(argv=None):
                 n = math.prod(len(v) for _, v in axes)
                 full_1d = model == "1d" and len(outputs) > 1
 
-                def cold():  # a process's first sweep: no arrays kept from earlier runs
-                    getattr(engine, "release_buffers", lambda: None)()
-                    run_engine(model, axes, fixed, outputs, 2)
-
                 contenders = [lambda: run_engine(model, axes, fixed, outputs, 2),
                               lambda: run_engine(model, axes, fixed, outputs, 1)]
-                if full_1d:  # the fills take their turns in the same rounds
-                    contenders += [cold] + fill_baselines(n, fill_pool)
+                if full_1d:  # like for like with the fills, which take turns in the same rounds
+                    held = MemoryStore(build_scene(model=model, outputs=list(outputs),
+                                                   **dict(axes), **fixed))
+                    run_engine(model, axes, fixed, outputs, 2, held)  # its pages touched
+                    contenders += [lambda: run_engine(model, axes, fixed, outputs, 2, held),
+                                   lambda: run_engine(model, axes, fixed, outputs, 2, MemoryStore(held.scene))]
+                    contenders += fill_baselines(n, fill_pool)
                 steal.share()
                 t2, t1, *rest = interleaved_medians(contenders, args.repeat)
                 stolen = steal.share()
@@ -259,15 +262,17 @@ def main(argv=None):
                            ratio_vs_eigvals=te / t2, host_steal_share=stolen)
                 extra = ""
                 if full_1d:
-                    tc, tf, tt, tt2 = rest
+                    th, tm, tf, tt, tt2 = rest
                     rec.update(fill_fresh_seconds=tf, fill_touched_seconds=tt,
-                               fill_touched_2threads_seconds=tt2, seconds_cold=tc,
-                               compute_over_fill_touched=t2 / tt,
-                               compute_over_fill_touched_2threads=t2 / tt2,
-                               cold_compute_over_fill_fresh=tc / tf)
-                    extra = (f"compute/fill {t2 / tt:.2f} (target <= 2; pre-touched arrays, one "
-                             f"thread), {t2 / tt2:.2f} two-thread fill; a first sweep (fresh "
-                             f"pages) {tc * 1e3:.0f} ms: {tc / tf:.2f} a fill of fresh arrays")
+                               fill_touched_2threads_seconds=tt2, seconds_held_store=th,
+                               seconds_fresh_store=tm,
+                               held_store_over_fill_touched=th / tt,
+                               fresh_store_over_fill_fresh=tm / tf,
+                               null_store_over_fill_touched=t2 / tt,
+                               held_store_over_fill_touched_2threads=th / tt2)
+                    extra = (f"compute/fill (target <= 2), like for like: into a store's arrays "
+                             f"{th / tt:.2f} pre-touched ({th / tt2:.2f} of a two-thread fill), "
+                             f"{tm / tf:.2f} fresh; to a null store {t2 / tt:.2f} a pre-touched fill")
                 results[name] = rec
                 if model == "2d" and not beta0 and len(outputs) > 1:
                     reg = results.get("2d beta!=0 regime")

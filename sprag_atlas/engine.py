@@ -13,9 +13,11 @@ The executor is a :class:`concurrent.futures.Executor` in both cases:
 
 * local (default): Dask's threaded-scheduler pool of ``workers`` threads (the
   compiled kernels release the GIL), or Dask's synchronous executor for a one-block
-  sweep (computed in the calling thread).  A written block's arrays are handed to a
-  later block to overwrite (:func:`sprag_atlas.models.evaluate_grid_into`): fresh
-  memory pages cost about as much as the kernels' own writes;
+  sweep (computed in the calling thread).  The kernels write where the store offers
+  (``store.out(index)``: an in-memory store's own arrays, so a block needs no copy),
+  else into the arrays of a block already written
+  (:func:`sprag_atlas.models.evaluate_grid_into`): fresh memory pages cost about as
+  much as the kernels' own writes;
 * ``scheduler="tcp://host:port"``: the scheduler's :class:`dask.distributed.Client`
   as an executor (``Client.get_executor``): each block is a ``Client.submit``.
   Every wait on a cluster is bounded by ``scheduler_timeout`` (connecting, the
@@ -160,8 +162,9 @@ def evaluate_block(
     out: dict[str, np.ndarray] | None = None,
     nonlinear: dict[str, Any] | None = None,
 ) -> dict[str, np.ndarray]:
-    """One task: the model on one block's sub-axes (runs on a worker); ``out``: a
-    written block whose arrays this one may overwrite (local threads only).  Axes that
+    """One task: the model on one block's sub-axes (runs on a worker; the values are
+    the scene's, which :func:`run` checked); ``out``: arrays to overwrite (local
+    threads only), the store's own at this block or a written block's.  Axes that
     arrive read-only (views of the scene's arrays, or of dask.distributed's message
     buffers) are made writable where the kernels are called, in ``models._run``.
     Nonlinear outputs (``nonlinear``: the scene's checked table) are one run a point
@@ -169,7 +172,7 @@ def evaluate_block(
     from .models import evaluate_grid_into
 
     wanted = [o for o in outputs if o not in V.NONLINEAR_OUTPUTS]
-    res = evaluate_grid_into(out, model, axes, fixed, wanted or ("regime",), dtype)
+    res = evaluate_grid_into(out, model, axes, fixed, wanted or ("regime",), dtype, checked=True)
     if len(wanted) < len(outputs):
         from .simulate.grid import evaluate_nonlinear
 
@@ -202,31 +205,42 @@ def run(
     dask.distributed Client.  Blocks are written in the order they were submitted (the
     grid's C order), so a file's bytes do not depend on which block finishes first; at
     most ``IN_FLIGHT_PER_THREAD`` blocks a thread are submitted and not yet written.
+    A store may offer, with ``store.out(index)``, its own arrays at a block for the
+    kernels to write into (or None); then ``store.write`` gets them back.  Otherwise
     ``store.write`` must copy what it keeps: locally, a written block's arrays are
     overwritten by a later block (fresh memory pages cost this machine about as much
     as the kernels' own writes: measured, 1.4-2x on a 1-DOF sweep of all outputs).
     """
+    for name, values in [*scene.axes.items(), *((n, [v]) for n, v in scene.fixed.items())]:
+        V.check_values(name, values)  # once a sweep (a Scene made by hand, too), not a block
     total = n_blocks(scene.shape, block)
     bar = sweep_progress(total, scene.n_points, progress)
     todo = iter_blocks(scene.shape, block)
     extra = {"nonlinear": dict(scene.nonlinear)} if scene.nonlinear else {}  # the nonlinear runs' options
     with connect(scheduler, scheduler_timeout) as client, \
             _executor(client, workers, scheduler_timeout, total) as ex:
-        pending: dict[cf.Future, Block] = {}
+        # where the kernels write: the store's own arrays where it offers them (and the
+        # block runs in this process), else a written block's arrays, else new ones
+        offer = getattr(store, "out", None) if ex.local else None
+        pending: dict[cf.Future, tuple[Block, bool]] = {}  # block, and whether its arrays are the store's
         written: list[dict] = []  # written blocks, whose arrays the next blocks overwrite
         try:
             while True:
                 for ix in itertools.islice(todo, ex.in_flight - len(pending)):
-                    args = _block_args(scene, ix, dtype) + (written.pop() if written else None,)
-                    pending[ex.submit(evaluate_block, *args, **extra)] = ix
+                    out = offer(ix) if offer is not None else None
+                    owned = out is not None
+                    if not owned and written:
+                        out = written.pop()
+                    fut = ex.submit(evaluate_block, *_block_args(scene, ix, dtype), out, **extra)
+                    pending[fut] = ix, owned
                 if not pending:
                     break
                 fut = next(iter(pending))  # the oldest: blocks are written in grid order
                 ex.wait(fut)
-                ix = pending.pop(fut)
+                ix, owned = pending.pop(fut)
                 res = ex.result(fut, ix)
                 store.write(ix, res)
-                if ex.reuses_arrays:
+                if ex.local and not owned:
                     written.append(res)
                 if on_block is not None:
                     on_block(ix)
@@ -257,15 +271,18 @@ class _Threads:
     thread, no thread started; measured on the atlas's small sweeps, paired rounds:
     a pool started for every sweep took 1.18x the time)."""
 
+    #: blocks run in this process: they can write into the store's arrays, or a written block's
+    local = True
+
     def __init__(self, workers: int, blocks: int) -> None:
         from dask.local import SynchronousExecutor
         from dask.threaded import ContextAwareThreadPoolExecutor
 
         if blocks > 1:
             self.pool = ContextAwareThreadPoolExecutor(int(workers), thread_name_prefix="sprag-worker")
-            self.in_flight, self.reuses_arrays = IN_FLIGHT_PER_THREAD * int(workers), True
+            self.in_flight = IN_FLIGHT_PER_THREAD * int(workers)
         else:
-            self.pool, self.in_flight, self.reuses_arrays = SynchronousExecutor(), 1, False
+            self.pool, self.in_flight = SynchronousExecutor(), 1
 
     def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
         return self.pool.submit(fn, *args, **kwargs)
@@ -289,6 +306,9 @@ class _Cluster:
     whenever it has lost them all; a block that kills its workers (out of memory,
     usually) or a lost scheduler ends the run with InputError("scheduler", ...)."""
 
+    #: results arrive as messages: no array of this process is written by a block
+    local = False
+
     def __init__(self, client: Any, timeout: float) -> None:
         self.client, self.timeout = client, float(timeout)
         self.address = client.scheduler.address
@@ -299,7 +319,6 @@ class _Cluster:
             time.sleep(min(POLL_SECONDS, self.timeout / 10))
             threads = self._threads()
         self.in_flight = IN_FLIGHT_PER_THREAD * threads
-        self.reuses_arrays = False  # results arrive as messages: nothing to reuse
         self.pool = client.get_executor(pure=False)
 
     def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:

@@ -15,6 +15,7 @@ import xarray as xr
 from conftest import assert_bitwise_equal, listing
 from sprag_atlas import engine
 from sprag_atlas.errors import InputError
+from sprag_atlas.models import evaluate_grid
 from sprag_atlas.scenes import build_scene
 from sprag_atlas.store import MemoryStore
 
@@ -314,7 +315,7 @@ def test_later_blocks_overwrite_the_arrays_of_written_ones(model, monkeypatch):
         return res
 
     monkeypatch.setattr(engine, "evaluate_block", spy)
-    store = MemoryStore(scene)
+    store = CopyingStore(scene)
     engine.run(scene, store, block=block, workers=2, progress=False)
     assert len(reused) == 21
     # all but the first blocks in flight (2 a worker) and the short last one
@@ -324,6 +325,53 @@ def test_later_blocks_overwrite_the_arrays_of_written_ones(model, monkeypatch):
     engine.run(scene, whole, block=scene.shape, workers=1, progress=False)
     for name, arr in whole.arrays.items():
         assert arr.tobytes() == store.arrays[name].tobytes(), name
+
+
+class CopyingStore(MemoryStore):
+    """An in-memory store that offers no arrays of its own (as the NetCDF writer)."""
+
+    def out(self, index):
+        return None
+
+
+@pytest.mark.parametrize("model", ["1d", "2d"])
+@pytest.mark.parametrize("workers", [1, 2])
+def test_an_in_memory_sweep_computes_into_the_store_arrays(model, workers, monkeypatch):
+    # before: every block was computed into arrays of its own, then copied into the
+    # store's (and those were filled with NaN first): three passes over the bytes
+    kw = dict(model=model, eps="-3:1.5:41", sigma="log:0.01:10:30", beta="-1,0.5", outputs=FULL)
+    if model == "2d":
+        kw["gamma"] = 1.0
+    scene = build_scene(**kw)
+    block = engine.block_shape(scene.shape, 120)
+    store = MemoryStore(scene)
+    in_place = []
+    original = engine.evaluate_block
+
+    def spy(*args):
+        res = original(*args)
+        in_place.append(all(np.shares_memory(res[k], store.arrays[k]) for k in res))
+        return res
+
+    monkeypatch.setattr(engine, "evaluate_block", spy)
+    engine.run(scene, store, block=block, workers=workers, progress=False)
+    assert len(in_place) == 21 and all(in_place)
+    monkeypatch.undo()
+    copied = CopyingStore(scene)
+    engine.run(scene, copied, block=scene.shape, workers=1, progress=False)
+    for name, arr in copied.arrays.items():
+        assert arr.tobytes() == store.arrays[name].tobytes(), name
+
+
+def test_a_float32_store_gets_copies_of_float64_blocks():
+    scene = build_scene(model="1d", eps="-3:1.5:41", sigma="log:0.01:10:30", beta="-1,0.5", outputs=FULL)
+    store = MemoryStore(scene, dtype="float32")
+    assert store.out((slice(0, 1), slice(0, 30), slice(0, 2))) is None
+    engine.run(scene, store, block=engine.block_shape(scene.shape, 120), dtype="float32", workers=2,
+               progress=False)
+    ref = evaluate_grid("1d", list(scene.axes.items()), scene.fixed, FULL.split(","), dtype="float32")
+    for name, arr in store.arrays.items():
+        assert arr.dtype == ref[name].dtype and arr.tobytes() == ref[name].tobytes(), name
 
 
 # ------------------------------------------------------------------------ failures

@@ -90,11 +90,15 @@ def evaluate_grid_into(
     fixed: Mapping[str, float] | None = None,
     outputs: Collection[str] = ("regime",),
     dtype=np.float64,
+    *,
+    checked: bool = False,
 ) -> dict[str, np.ndarray]:
     """:func:`evaluate_grid`, writing into the arrays of ``out`` (numpy-style): each
     array of ``out`` that fits (same name, dtype and size) is overwritten and
-    returned; the others are allocated.  The engine passes a block it has written,
-    so that a sweep does not pay for fresh memory pages block after block."""
+    returned; the others are allocated.  The engine passes the store's own arrays,
+    or a block it has written, so that a sweep does not pay for fresh memory pages
+    block after block.  ``checked``: the values are a checked scene's (the engine
+    checks them once a sweep), so the per-value range checks are skipped."""
     axes = list(axes.items()) if isinstance(axes, Mapping) else list(axes)
     fixed = dict(fixed or {})
     outputs = set(outputs)
@@ -113,14 +117,16 @@ def evaluate_grid_into(
     shape = [1] * 5
     for d, (n, v) in enumerate(axes):
         arr = np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
-        V.check_values(n, arr)
+        if not checked:
+            V.check_values(n, arr)
         values[n], dims[n] = arr, d
         shape[d] = arr.size
     for n, v in fixed.items():
         arr = np.asarray([v], dtype=np.float64).ravel()
         if arr.size != 1:
             raise InputError(n, "a fixed parameter takes one number")
-        V.check_values(n, arr)
+        if not checked:
+            V.check_values(n, arr)
         values[n], dims[n] = arr, FIXED
     out_shape = tuple(shape[: len(axes)])
     # rows run along the last dimension longer than 1 (trailing length-1 dimensions do

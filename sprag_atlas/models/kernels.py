@@ -295,5 +295,8 @@ def _tile_2d(rows, count, base, regime, roots_re, roots_im, growth, freq, nl, il
 
 
 def undecided_indices(regime: np.ndarray) -> np.ndarray:
-    """Flat indices the filter left for exact arbitration."""
+    """Flat indices the filter left for exact arbitration.  UNDECIDED is the largest
+    int8, so one pass of ``max`` (no temporary) rules out the usual case of none."""
+    if regime.size == 0 or regime.max() < R.UNDECIDED:
+        return np.empty(0, np.intp)
     return np.flatnonzero(regime == R.UNDECIDED)

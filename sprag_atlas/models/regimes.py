@@ -18,8 +18,9 @@ SPIRAL_IN = 3
 SPIRAL_OUT = 4
 MARGINAL = 5
 
-#: Kernel-internal code for "the fast filter could not decide; arbitrate exactly".
-UNDECIDED = 127
+#: Kernel-internal code for "the fast filter could not decide; arbitrate exactly";
+#: the largest int8, so that ``regime.max()`` tells whether any point is undecided.
+UNDECIDED = int(np.iinfo(np.int8).max)
 
 REGIME_NAMES: tuple[str, ...] = (
     "no_steady_sliding",

@@ -28,7 +28,8 @@ Ctrl-C, SIGTERM -- it removes the temporary file, so the target is never a parti
 file. :func:`open_atlas` refuses what is not an atlas with one line
 (:func:`check_atlas`); :func:`regime_counts` reads ``regime`` in bounded blocks.
 :class:`MemoryStore` fills the same variables in memory and returns the same schema
-as an :class:`xarray.Dataset`.
+as an :class:`xarray.Dataset`; it offers its own arrays to the kernels
+(:meth:`MemoryStore.out`), so an in-memory sweep writes every byte once.
 
 The time series of one simulation has a schema of its own, here too
 (:func:`series_dataset`, :func:`write_series`, :func:`open_series`):
@@ -380,12 +381,23 @@ class MemoryStore:
         for name in self.variables:
             shape = scene.shape + ((nroot,) if V.ARRAYS[name].per_root else ())
             vtype = _var_dtype(name, self.dtype)
-            fill = 0 if vtype is np.int8 else np.nan
-            self.arrays[name] = np.full(shape, fill, dtype=vtype)
+            # not filled: the blocks tile the grid and each writes every variable
+            self.arrays[name] = np.empty(shape, dtype=vtype)
+
+    def out(self, index: tuple[slice, ...]) -> dict[str, np.ndarray] | None:
+        """The store's own arrays at block ``index``, for the kernels to write into
+        (numpy-style ``out=``, :func:`sprag_atlas.models.evaluate_grid_into`): a block
+        computed there needs no copy.  None where the stored floats are not the
+        kernels' float64."""
+        if np.dtype(self.dtype) != np.float64:
+            return None
+        return {name: a[tuple(index)] for name, a in self.arrays.items()}
 
     def write(self, index: tuple[slice, ...], results: Mapping[str, np.ndarray]) -> None:
         for name in self.variables:
-            self.arrays[name][tuple(index)] = results[name]
+            dst, src = self.arrays[name][tuple(index)], results[name]
+            if src.ctypes.data != dst.ctypes.data or src.shape != dst.shape:  # not computed in place
+                dst[...] = src
 
     def dataset(self):
         import xarray as xr
