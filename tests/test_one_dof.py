@@ -210,24 +210,32 @@ def test_labels_are_exact_within_ulps_of_critical_damping():
 
 
 @pytest.mark.parametrize("geometry", ["eps", "theta"])
-@pytest.mark.parametrize("n_beta", [3, 8, 50, 700])
-def test_rows_along_beta_give_the_bits_of_tiles(geometry, n_beta):
-    """Where beta runs along the rows (the grid's last axis), the kernel computes
-    what does not depend on beta once a row; with beta first, point by point in
-    tiles.  Every output is the same bit for bit, NaNs included, for rows shorter
-    and longer than kernels.BETA_ROW and than a tile, with mu0 swept too."""
-    rng = np.random.default_rng(7 + n_beta)
+@pytest.mark.parametrize("along", ["beta", "sigma"])
+@pytest.mark.parametrize("n_row", [3, 8, 50, 700])
+def test_rows_along_beta_or_sigma_give_the_bits_of_tiles(geometry, along, n_row):
+    """Where only beta, or only sigma, runs along the rows (the grid's last axis), the
+    kernel takes the row's other inputs as numbers (and computes what does not
+    depend on beta once a row); with that axis first, point by point in tiles.
+    Every output is the same bit for bit, NaNs included, for rows shorter and longer
+    than kernels.ROW_MIN and than a tile, with mu0 swept too, and sigma and beta at
+    the ends of their ranges."""
+    rng = np.random.default_rng(7 + n_row)
     g = (np.sort(rng.uniform(-3.0, 1.2, 9)) if geometry == "eps"
          else np.sort(rng.uniform(1.0, 89.9, 9)))
     mu0 = np.array([0.3, 0.7])
     sigma = np.concatenate([[1e-6, 1e6], np.geomspace(0.01, 10.0, 5)])
-    beta = np.concatenate([[0.0, -0.0, 1e-20, -1e12], rng.uniform(-3.0, 3.0, n_beta)])[:n_beta]
+    beta = np.concatenate([[0.0, -0.0, 1e-20, -1e12], rng.uniform(-3.0, 3.0, 3)])
+    if along == "beta":
+        beta = np.concatenate([beta, rng.uniform(-3.0, 3.0, n_row)])[:n_row]
+    else:
+        sigma = np.concatenate([sigma, np.geomspace(1e-6, 1e6, n_row)])[:n_row]
     outputs = ("regime", "growth_rate", "frequency", "eigenvalues", "normal_force_ratio",
                "stability", "damping_ratio")
-    rows = evaluate_grid("1d", [(geometry, g), ("mu0", mu0), ("sigma", sigma), ("beta", beta)],
-                         outputs=outputs)
-    tiles = evaluate_grid("1d", [("beta", beta), (geometry, g), ("mu0", mu0), ("sigma", sigma)],
-                          outputs=outputs)
+    others = [(geometry, g), ("mu0", mu0)] + [(n, v) for n, v in (("sigma", sigma), ("beta", beta))
+                                              if n != along]
+    row_axis = (along, beta if along == "beta" else sigma)
+    rows = evaluate_grid("1d", others + [row_axis], outputs=outputs)
+    tiles = evaluate_grid("1d", [row_axis] + others, outputs=outputs)
     for name, a in rows.items():
         b = np.moveaxis(tiles[name], 0, 3)
         assert np.ascontiguousarray(b).tobytes() == a.tobytes(), name

@@ -12,7 +12,8 @@ order, in tiles of TILE consecutive points (one or more rows of its last varying
 dimension, or parts of one): each tile's parameters are laid out in a small
 (10, TILE) array that stays in the L1 or L2 cache, and the model's row function
 runs over it -- for the 1-DOF model a branch-free loop that LLVM vectorises, which
-stores each output straight into its array.  Every point goes through the same
+stores each output straight into its array (or, where only beta or only sigma varies
+along the rows, over a whole row with the row's other inputs as numbers: grid_1d).  Every point goes through the same
 arithmetic whatever the block's shape, so a sub-block gives bit-identical values
 to the same slice of a larger block.  Nothing is allocated per point, no Python
 object is touched, and the GIL is released: the pool of Dask's threaded scheduler runs blocks in
@@ -37,8 +38,10 @@ FIXED = NDIM  # the index slot that stays 0
 #: 40 KiB, stay in the L2 cache (measured: 128, 256 and 512 run alike)
 TILE = 512
 ROWS_ALL = tuple(range(10))
-#: rows of beta at least this long are walked row by row (see grid_1d)
-BETA_ROW = 8
+#: rows of beta, or of sigma, of ROW_MIN ... ROW_MAX points are walked row by row (see
+#: grid_1d; a row's N/L goes to a scratch row of its length: at most 512 KiB)
+ROW_MIN = 8
+ROW_MAX = 2**16
 # The tile's input rows (names in :mod:`.one_dof`): rows 0 .. GEOMETRY_ROWS - 1 are
 # the geometry table's entries (c2, sc, s2, epsc2, epsc2_err, scale), the rows from
 # ROW_MU0 on the parameters mu0, sigma, beta, gamma, i.e. parameter p = q - ROW_PARAM
@@ -177,41 +180,49 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
     """Fill regime[n] (and the flattened roots[2 n], growth, frequency, ill[n], N/L[n]
     when asked); the roots arrays are empty when not asked for.
 
-    Where only beta varies along the rows (the last dimension) and they are at least
-    BETA_ROW long, the block is walked row by row, and the row function takes a row's
-    other inputs as numbers: what does not depend on beta (the Case I test, S1^3 and
-    its error bound, E, N/L, their reciprocals and square roots: four of the six
-    divisions and square roots of a point) the compiler then computes once a row,
-    not once a point.  A row of up to TILE points goes to the row function whole, and
-    the row function is inlined: with a call and a slice of ``bv`` a row, rows of 50
-    points took 1.3x the time (measured).  Elsewhere the block is walked in tiles of
-    TILE points laid out as input rows.  The arithmetic of a point is the same either
-    way, and so are the bits of every output.
+    Where only beta, or only sigma, varies along the rows (the last dimension) and
+    they are ROW_MIN ... ROW_MAX points long, the block is walked row by row, and the
+    row function takes the row's other inputs as numbers, not laid out point by
+    point, and the whole row at once (inlined: with a call and a slice of the row's
+    values a tile, rows of 50 points took 1.3x the time, measured).  Along beta, what
+    does not depend on beta (the Case I test, S1^3 and its error bound, E, N/L, their
+    reciprocals and square roots: four of the six divisions and square roots of a
+    point) the compiler then computes once a row, not once a point.  Along sigma (an
+    eps-sigma map at one beta) a point still needs all six, but its inputs are not
+    copied into tiles: 0.6-0.9x the time of tiles (measured).  Elsewhere the block is
+    walked in tiles of TILE points laid out as input rows.  The arithmetic of a point
+    is the same either way, and so are the bits of every output.
     """
     n = regime.shape[0]
     paired = dims[0] == dims[1] and dims[0] != FIXED
     table = geometry_table(kind, gv, mv, paired)
-    nlt = np.empty(TILE)
     idx = np.zeros(NDIM + 1, np.int64)
     base = 0
-    beta_rows = dims[3] == inner and dims[0] != inner and dims[1] != inner and dims[2] != inner
-    if beta_rows and shape[inner] >= BETA_ROW:
+    along = -1  # the one parameter (2: sigma, 3: beta) that alone varies along the rows
+    if ROW_MIN <= shape[inner] <= ROW_MAX and dims[0] != inner and dims[1] != inner:
+        if dims[3] == inner and dims[2] != inner:
+            along = 3
+        elif dims[2] == inner and dims[3] != inner:
+            along = 2
+    # N/L's scratch row: a tile, or a whole row
+    nlt = np.empty(max(TILE, shape[inner]) if along >= 0 else TILE)
+    if along >= 0:
         length = shape[inner]
         while base < n:
             ig = idx[dims[0]]
             im = 0 if paired else idx[dims[1]]
             # the row's inputs as numbers at the input rows' positions (ROW_C2 ..
-            # ROW_SIGMA; the 1-DOF model reads c2, epsc2, epsc2_err, scale and sigma)
+            # ROW_BETA; the 1-DOF model reads c2, epsc2, epsc2_err, scale, sigma, beta;
+            # the one along the row is read from its array instead)
             src = (table[ROW_C2, ig, im], 0.0, 0.0, table[ROW_EPSC2, ig, im],
-                   table[ROW_ERR, ig, im], table[ROW_SCALE, ig, im], 0.0, sv[idx[dims[2]]])
-            if length <= TILE:  # the whole row: no slice of bv to make (see the docstring)
-                _tile_1d(src, bv, nlt, length, base, regime, roots_re, roots_im, growth, freq,
+                   table[ROW_ERR, ig, im], table[ROW_SCALE, ig, im], 0.0, sv[idx[dims[2]]],
+                   bv[idx[dims[3]]])
+            if along == 3:
+                _tile_1d(src, src, bv, nlt, length, base, regime, roots_re, roots_im, growth, freq,
                          nl, ill, want_roots, want_nl)
             else:
-                for start in range(0, length, TILE):
-                    count = min(TILE, length - start)
-                    _tile_1d(src, bv[start:start + count], nlt, count, base + start, regime,
-                             roots_re, roots_im, growth, freq, nl, ill, want_roots, want_nl)
+                _tile_1d(src, sv, src, nlt, length, base, regime, roots_re, roots_im, growth, freq,
+                         nl, ill, want_roots, want_nl)
             base += length
             _next_row(idx, shape, inner)
         return
@@ -220,23 +231,24 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
     pos = np.zeros(2, np.int64)  # index within the row; 1 once the block is done
     while base < n:
         count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_1D)
-        _tile_1d(rows, rows, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
-                 want_roots, want_nl)
+        _tile_1d(rows, rows, rows, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl,
+                 ill, want_roots, want_nl)
         base += count
 
 
 @njit(inline="always", **_OPTS)
-def _tile_1d(src, beta, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl, ill,
-             want_roots, want_nl):
+def _tile_1d(src, sigma, beta, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl,
+             ill, want_roots, want_nl):
     """The 1-DOF row function the outputs ask for, over ``count`` points from ``base``
-    (``src``: the tile's input rows, or a row's inputs as numbers; ``beta``: the input
-    rows or the row's beta values; see :func:`.one_dof.at`)."""
+    (``src``: the tile's input rows, or a row's inputs as numbers; ``sigma``, ``beta``:
+    the same, or the row's values of the one that varies along it; see
+    :func:`.one_dof.at`)."""
     if want_roots and roots_re.shape[0] > 0:
-        row_1d_roots(src, beta, nlt, count, base, regime, growth, freq, ill, roots_re, roots_im)
+        row_1d_roots(src, sigma, beta, nlt, count, base, regime, growth, freq, ill, roots_re, roots_im)
     elif want_roots:
-        row_1d_full(src, beta, nlt, count, base, regime, growth, freq, ill)
+        row_1d_full(src, sigma, beta, nlt, count, base, regime, growth, freq, ill)
     else:
-        row_1d_regime(src, beta, nlt, count, base, regime)
+        row_1d_regime(src, sigma, beta, nlt, count, base, regime)
     if want_nl:  # unsigned indices, as in _fill_rows
         b0 = np.uint64(base)
         for j in range(np.uint64(count)):

@@ -146,12 +146,13 @@ def _at(x, q, j):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_regime(src, beta, nlt, n, base, regime):
-    """Labels and N/L (Eq. 17, into ``nlt``) of one tile (``src``, ``beta``: see :func:`at`)."""
+def row_1d_regime(src, sigma, beta, nlt, n, base, regime):
+    """Labels and N/L (Eq. 17, into ``nlt``) of one tile (``src``, ``sigma``, ``beta``:
+    see :func:`at`)."""
     b0 = np.uint64(base)
     for j in range(np.uint64(n)):
         code, s1, a = criteria_1d(at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j),
-                                  at(src, ROW_SIGMA, j), at(beta, ROW_BETA, j))
+                                  at(sigma, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         regime[b0 + j] = code
         exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
         # a * (1/s1) as in _roots_1d, so N/L does not depend on the outputs asked for
@@ -211,14 +212,14 @@ def roots_1d_given(code, s1, a, scale, sigma, beta):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_full(src, beta, nlt, n, base, regime, growth, freq, ill):
+def row_1d_full(src, sigma, beta, nlt, n, base, regime, growth, freq, ill):
     """Labels, growth rate, frequency, ill-conditioning flag and N/L (into ``nlt``)
     of one tile, without the roots themselves."""
     b0 = np.uint64(base)
     for j in range(np.uint64(n)):
         code, ratio, re0, re1, im0, flag = _roots_1d(
             at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j), at(src, ROW_SCALE, j),
-            at(src, ROW_SIGMA, j), at(beta, ROW_BETA, j))
+            at(sigma, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         regime[b0 + j] = code
         growth[b0 + j] = re0
         freq[b0 + j] = abs(im0)
@@ -227,7 +228,7 @@ def row_1d_full(src, beta, nlt, n, base, regime, growth, freq, ill):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_roots(src, beta, nlt, n, base, regime, growth, freq, ill, roots_re, roots_im):
+def row_1d_roots(src, sigma, beta, nlt, n, base, regime, growth, freq, ill, roots_re, roots_im):
     """As :func:`row_1d_full`, and both roots of Eq. 38 (re0 >= re1, im0 >= 0) into
     the flattened (2 n) root arrays."""
     b0 = np.uint64(base)
@@ -236,7 +237,7 @@ def row_1d_roots(src, beta, nlt, n, base, regime, growth, freq, ill, roots_re, r
     for j in range(np.uint64(n)):
         code, ratio, re0, re1, im0, flag = _roots_1d(
             at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j), at(src, ROW_SCALE, j),
-            at(src, ROW_SIGMA, j), at(beta, ROW_BETA, j))
+            at(sigma, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         i = b0 + j
         regime[i] = code
         growth[i] = re0

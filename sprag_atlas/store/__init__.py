@@ -396,7 +396,7 @@ class MemoryStore:
     def write(self, index: tuple[slice, ...], results: Mapping[str, np.ndarray]) -> None:
         for name in self.variables:
             dst, src = self.arrays[name][tuple(index)], results[name]
-            if src.ctypes.data != dst.ctypes.data or src.shape != dst.shape:  # not computed in place
+            if not np.may_share_memory(dst, src):  # else computed in place, into out()
                 dst[...] = src
 
     def dataset(self):
