@@ -12,12 +12,12 @@ order, in tiles of TILE consecutive points (one or more rows of its last varying
 dimension, or parts of one): each tile's parameters are laid out in a small
 (10, TILE) array that stays in the L1 or L2 cache, and the model's row function
 runs over it -- for the 1-DOF model a branch-free loop that LLVM vectorises, which
-stores each output straight into its array (or, where only beta or only sigma varies
-along the rows, over a whole row with the row's other inputs as numbers: grid_1d).  Every point goes through the same
-arithmetic whatever the block's shape, so a sub-block gives bit-identical values
-to the same slice of a larger block.  Nothing is allocated per point, no Python
-object is touched, and the GIL is released: the pool of Dask's threaded scheduler runs blocks in
-parallel.
+stores each output straight into its array (or, where only beta or only sigma
+varies along the rows, over a whole row with the row's other inputs as numbers:
+:func:`grid_1d`).  Every point goes through the same arithmetic whatever the block's
+shape, so a sub-block gives bit-identical values to the same slice of a larger
+block.  Nothing is allocated per point, no Python object is touched, and the GIL is
+released: the pool of Dask's threaded scheduler runs blocks in parallel.
 """
 
 from __future__ import annotations
