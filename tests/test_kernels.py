@@ -96,3 +96,18 @@ def test_both_entry_points_refuse_a_dtype_that_is_not_a_float_dtype_of_the_vocab
             models.evaluate_grid("1d", [("eps", [0.5])], {"sigma": 1.0, "beta": 0.0, "mu0": 0.7},
                                  ("growth_rate",), dtype=dtype)
     assert err.value.field == "dtype" and "float64, float32" in err.value.message
+
+
+@pytest.mark.parametrize("evaluate", ["evaluate_points", "evaluate_grid"])
+def test_both_entry_points_refuse_nonlinear_outputs(evaluate):
+    # before: evaluate_grid("1d", ..., ["response"]) returned an array nothing had
+    # written (whatever np.empty held); those outputs come from one run a point
+    import sprag_atlas.models as models
+
+    with pytest.raises(InputError) as err:
+        if evaluate == "evaluate_points":
+            models.evaluate_points("1d", ("regime", "response"), eps=0.5, sigma=1.0, beta=-0.1, mu0=0.7)
+        else:
+            models.evaluate_grid("1d", [("eps", [0.5, 0.6])], {"sigma": 1.0, "beta": -0.1, "mu0": 0.7},
+                                 ("cycle_period",))
+    assert err.value.field == "vars" and "sprag_atlas.sweep" in err.value.message

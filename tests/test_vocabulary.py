@@ -24,6 +24,16 @@ def _output_sets(model):
     return [(o,) for o in allowed] + [allowed, ("regime", "normal_force_ratio")]
 
 
+def _evaluate(model, outputs, fixed):
+    """The arrays the package computes for ``outputs`` on the model's test grid: the
+    kernels' through evaluate_grid; nonlinear ones (one run a point, which
+    evaluate_grid refuses) through sweep."""
+    if any(o in V.NONLINEAR_OUTPUTS for o in outputs):
+        ds = sweep(model=model, outputs=list(outputs), **{n: v for n, v in _AXES[model]}, **fixed)
+        return {name: ds[name].values for name in ds.data_vars}
+    return models.evaluate_grid(model, _AXES[model], fixed, outputs=outputs)
+
+
 @pytest.mark.parametrize("model", list(V.MODELS))
 def test_bytes_per_point_is_what_evaluate_grid_returns(model):
     fixed = {"static": {}, "1d": {"mu0": 0.7, "beta": -0.2}}
@@ -31,7 +41,7 @@ def test_bytes_per_point_is_what_evaluate_grid_returns(model):
     fixed = fixed[model]
     npts = int(np.prod([len(v) for _, v in _AXES[model]]))
     for outputs in _output_sets(model):
-        res = models.evaluate_grid(model, _AXES[model], fixed, outputs=outputs)
+        res = _evaluate(model, outputs, fixed)
         # the regime label is always computed, returned only when asked for; growth
         # rate, frequency and flags wherever the eigenvalues are formed
         computed = V.MODELS[model].computed_arrays(outputs)

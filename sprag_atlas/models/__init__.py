@@ -57,6 +57,9 @@ def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
 def _check_outputs(model: str, outputs: Collection[str]) -> None:
     for o in outputs:
         V.check_output(model, o, "vars")
+        if o in V.NONLINEAR_OUTPUTS:
+            raise InputError("vars", f"{o} comes from nonlinear runs, one a point: sprag_atlas.sweep "
+                             "gives it; the kernels give the linearised outputs")
 
 
 def evaluate_grid(
@@ -297,7 +300,8 @@ def point(model: str = "1d", **params) -> dict:
     for n, v in params.items():
         if np.ndim(v) != 0:
             raise InputError(n, "point() takes one number per parameter")
-    res = evaluate_points(model, outputs=V.MODELS[V.check_model(model)].outputs, **params)
+    V.check_model(model)
+    res = evaluate_points(model, outputs=OUTPUTS_BY_MODEL[model], **params)
     mu0 = float(params["mu0"])
     if "eps" in params:
         eps = float(params["eps"])
