@@ -107,6 +107,37 @@ def test_memory_store_has_the_file_schema(tmp_path):
         xr.testing.assert_identical(expected.dataset(), ds.load())
 
 
+def test_an_in_memory_atlas_larger_than_the_memory_available_is_refused_before_allocation(monkeypatch):
+    # before: the store's np.empty succeeded (memory is overcommitted) and the OOM
+    # killer ended the process in the middle of the sweep
+    import tracemalloc
+
+    import sprag_atlas
+    from sprag_atlas import store as S
+
+    free = S.available_memory()
+    assert free is None or free > 0
+    points = 4 * (free or 2**34) // 34 + 1  # regime, both roots, ill-conditioning: 34 bytes a point
+    side = int(points**0.5) + 1
+    tracemalloc.start()
+    with pytest.raises(InputError) as err:
+        sprag_atlas.sweep(model="1d", eps=f"-3:1:{side}", sigma=f"0.1:1:{side}", beta=-1.0,
+                          outputs="regime,eigenvalues", max_points=None)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert err.value.field == "output" and "give an output file" in err.value.message
+    assert peak < 100 * 2**20  # the axes, not the arrays
+    # and at the edge: one byte more than the system has
+    scene = build_scene(model="1d", eps="-3:1:100", sigma=0.5, beta=-1.0, outputs="regime")
+    monkeypatch.setattr(S, "available_memory", lambda: 99)
+    with pytest.raises(InputError, match="100 B in memory, more than the 99 B available"):
+        MemoryStore(scene)
+    monkeypatch.setattr(S, "available_memory", lambda: 100)
+    assert MemoryStore(scene).arrays["regime"].nbytes == 100
+    monkeypatch.setattr(S, "available_memory", lambda: None)  # not known: no check
+    assert MemoryStore(scene).arrays["regime"].nbytes == 100
+
+
 def test_netcdf_level_metadata(tmp_path):
     import netCDF4
 

@@ -63,6 +63,7 @@ of their write time; ``zstd`` (level 1) needs a netCDF4 build with zstd support;
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import shlex
 import sys
 from pathlib import Path
@@ -71,6 +72,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from .. import vocabulary as V
+from ..costs import format_bytes
 from ..errors import InputError
 from ..models import verdict
 from ..models.geometry import companion_axis
@@ -368,8 +370,26 @@ class AtlasWriter:
         self._tmp = None
 
 
+def available_memory() -> int | None:
+    """Bytes the system can give a process without swapping (Linux's ``MemAvailable``),
+    or None where that is not known."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
 class MemoryStore:
-    """The same schema as :class:`AtlasWriter`, filled in memory; :meth:`dataset` returns it."""
+    """The same schema as :class:`AtlasWriter`, filled in memory; :meth:`dataset` returns it.
+
+    Refused (``InputError("output", ...)``, nothing allocated) when its arrays would
+    not fit in the memory available: they are allocated untouched and filled block by
+    block, so a store too large would otherwise be ended by the system's OOM killer in
+    the middle of the sweep."""
 
     def __init__(self, scene: Scene, *, dtype: Any = "float64", history: str | None = None):
         self.scene = scene
@@ -377,12 +397,17 @@ class MemoryStore:
         self.history = history if history is not None else history_line()
         self.variables = variables_for(scene.outputs)
         nroot = _n_roots(scene)
-        self.arrays: dict[str, np.ndarray] = {}
-        for name in self.variables:
-            shape = scene.shape + ((nroot,) if V.ARRAYS[name].per_root else ())
-            vtype = _var_dtype(name, self.dtype)
-            # not filled: the blocks tile the grid and each writes every variable
-            self.arrays[name] = np.empty(shape, dtype=vtype)
+        layout = {name: (scene.shape + ((nroot,) if V.ARRAYS[name].per_root else ()), _var_dtype(name, self.dtype))
+                  for name in self.variables}
+        need = sum(math.prod(shape) * np.dtype(vtype).itemsize for shape, vtype in layout.values())
+        free = available_memory()
+        if free is not None and need > free:
+            raise InputError("output", f"the atlas takes {format_bytes(need)} in memory, more than the "
+                             f"{format_bytes(free)} available: give an output file (written block by block) "
+                             "or sweep fewer points")
+        # not filled: the blocks tile the grid and each writes every variable
+        self.arrays: dict[str, np.ndarray] = {name: np.empty(shape, dtype=vtype)
+                                              for name, (shape, vtype) in layout.items()}
 
     def out(self, index: tuple[slice, ...]) -> dict[str, np.ndarray] | None:
         """The store's own arrays at block ``index``, for the kernels to write into
