@@ -138,6 +138,25 @@ def test_an_in_memory_atlas_larger_than_the_memory_available_is_refused_before_a
     assert MemoryStore(scene).arrays["regime"].nbytes == 100
 
 
+def test_available_memory_is_a_containers_limit_less_its_working_set(tmp_path, monkeypatch):
+    from sprag_atlas import store as S
+
+    (tmp_path / "meminfo").write_text("MemTotal:       8000000 kB\nMemAvailable:   4000000 kB\n")
+    (tmp_path / "memory.max").write_text("1000000000\n")
+    (tmp_path / "memory.current").write_text("600000000\n")
+    (tmp_path / "memory.stat").write_text("anon 500000000\ninactive_file 100000000\nactive_file 0\n")
+    (tmp_path / "none.max").write_text("max\n")
+    monkeypatch.setattr(S, "_MEMINFO", str(tmp_path / "meminfo"))
+    files = tuple(str(tmp_path / f) for f in ("memory.max", "memory.current", "memory.stat"))
+    unlimited = (str(tmp_path / "none.max"), *files[1:], "inactive_file")
+    monkeypatch.setattr(S, "_CGROUP_MEMORY", (unlimited, (*files, "inactive_file")))
+    assert S.available_memory() == 10**9 - (600_000_000 - 100_000_000)
+    monkeypatch.setattr(S, "_CGROUP_MEMORY", (unlimited, (str(tmp_path / "missing"), *files[1:], "inactive_file")))
+    assert S.available_memory() == 4_000_000 * 1024  # no limit ("max", or no such file): the system's
+    monkeypatch.setattr(S, "_MEMINFO", str(tmp_path / "missing"))
+    assert S.available_memory() is None  # not known: no check
+
+
 def test_netcdf_level_metadata(tmp_path):
     import netCDF4
 

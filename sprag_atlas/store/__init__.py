@@ -370,17 +370,40 @@ class AtlasWriter:
         self._tmp = None
 
 
+_MEMINFO = "/proc/meminfo"
+#: a cgroup's memory limit and usage (v2, then v1), and its statistics' name of the
+#: file cache it may drop (what container tools subtract from usage: the working set)
+_CGROUP_MEMORY = (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current", "/sys/fs/cgroup/memory.stat",
+                   "inactive_file"),
+                  ("/sys/fs/cgroup/memory/memory.limit_in_bytes", "/sys/fs/cgroup/memory/memory.usage_in_bytes",
+                   "/sys/fs/cgroup/memory/memory.stat", "total_inactive_file"))
+
+
+def _read_numbers(path: str) -> dict[str, int]:
+    with open(path) as f:
+        return {k: int(v) for k, v in (line.split()[:2] for line in f if len(line.split()) >= 2)}
+
+
 def available_memory() -> int | None:
-    """Bytes the system can give a process without swapping (Linux's ``MemAvailable``),
-    or None where that is not known."""
+    """Bytes the system can give this process without swapping, or None where that is
+    not known: Linux's ``MemAvailable``, or less where the process's container (cgroup)
+    has a memory limit: the limit less the container's working set."""
     try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    return None
+        free = _read_numbers(_MEMINFO)["MemAvailable:"] * 1024
+    except (OSError, ValueError, KeyError):
+        return None
+    for limit_path, usage_path, stat_path, cache in _CGROUP_MEMORY:
+        try:
+            with open(limit_path) as f:
+                limit = int(f.read())  # "max" (no limit) raises ValueError
+            with open(usage_path) as f:
+                used = int(f.read())
+            used -= _read_numbers(stat_path).get(cache, 0)
+        except (OSError, ValueError):
+            continue
+        if limit < free:
+            free = min(free, max(0, limit - used))
+    return free
 
 
 class MemoryStore:
