@@ -97,6 +97,18 @@ def test_growth_rate_scale_is_centred_on_zero():
     assert norm.vmin == -norm.vmax and cmap == "RdBu_r"
 
 
+def test_signed_variables_are_centred_on_zero_and_the_damping_ratio_spans_its_range():
+    # before: the damping ratio (negative where unstable) took the default scale from
+    # 0, so every unstable point of a beta < 0 map was drawn in the colour of 0
+    norm, cmap, extend = maps.continuous_limits("damping_ratio", np.array([-1.0, -0.05, np.nan]))
+    assert (norm.vmin, norm.vmax, cmap, extend) == (-1.0, 1.0, "RdBu", "neither")
+    assert norm(-0.05) < 0.5 < norm(0.05)  # unstable and stable on either side of white
+    norm, cmap, extend = maps.continuous_limits("some_signed", np.array([-3.0, 1.0]))
+    assert norm.vmin == -norm.vmax and norm.vmax > 0 and cmap == "RdBu_r" and extend == "both"
+    norm, cmap, _ = maps.continuous_limits("frequency", np.array([0.0, 1.0, 2.0]))
+    assert norm.vmin == 0.0 and cmap == "viridis"  # not signed: from zero, as before
+
+
 def test_is_log_spaced():
     assert maps.is_log_spaced(np.geomspace(0.01, 10, 7))
     assert not maps.is_log_spaced(np.linspace(0.01, 10, 7))

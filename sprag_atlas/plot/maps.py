@@ -69,6 +69,7 @@ VARIABLE_LABELS: dict[str, str] = {
     "regime": "regime",
     "growth_rate": r"growth rate  max Re$\,\lambda$",
     "frequency": r"frequency  |Im$\,\lambda$| of the leading root",
+    "damping_ratio": r"damping ratio  $-$Re$\,\lambda/|\lambda|$ of the leading root",
     "normal_force_ratio": r"$N/L$",
     "eig_real": r"Re$\,\lambda$",
     "eig_imag": r"Im$\,\lambda$",
@@ -196,10 +197,14 @@ def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str, str]:
 
     N/L diverges at the sprag curve (Eqs. 17, 36), so its scale is logarithmic and
     clipped to the 2nd-98th percentiles of the positive finite values; growth rate is
-    centred on zero (stable blue, unstable red); frequency starts at zero.
+    centred on zero (stable blue, unstable red), and so is any variable with negative
+    values; the damping ratio spans its whole range [-1, 1] (unstable red); frequency
+    starts at zero.
     """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
+    if var == "damping_ratio":
+        return mcolors.Normalize(-1.0, 1.0), "RdBu", "neither"
     if var == "normal_force_ratio":
         pos = v[v > 0]
         if pos.size == 0:
@@ -208,7 +213,7 @@ def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str, str]:
         if hi <= lo:
             lo, hi = lo / 2.0, hi * 2.0
         return mcolors.LogNorm(lo, hi), "viridis", "both"
-    if var in ("growth_rate", "eig_real", "growth_rate_per_s"):
+    if var in ("growth_rate", "eig_real", "growth_rate_per_s") or (v.size and v.min() < 0):
         m = float(np.percentile(np.abs(v), 98.0)) if v.size else 1.0
         m = m if m > 0 else 1.0
         return mcolors.Normalize(-m, m), "RdBu_r", "both"
