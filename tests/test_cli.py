@@ -180,6 +180,60 @@ def test_help_has_examples(command):
     assert "Examples:" in r.stdout and "sprag-atlas" in r.stdout
 
 
+def _help_examples(text: str) -> list[str]:
+    """The example command lines of a help text (continuation lines joined)."""
+    lines = text.split("Examples:", 1)[1].split("\n\n", 1)[0].splitlines()
+    examples: list[str] = []
+    for line in (ln.strip() for ln in lines if ln.strip()):
+        if examples and examples[-1].endswith("\\"):
+            examples[-1] = examples[-1][:-1] + line
+        else:
+            examples.append(line)
+    return examples
+
+
+def _commands(words: list[str]) -> list[list[str]]:
+    """The sprag-atlas commands of a shell line (split at |, &&, ;, without > FILE)."""
+    out, cur, skip = [], [], False
+    for w in words + [";"]:
+        if skip:
+            skip = False
+        elif w == ">":
+            skip = True
+        elif w in ("|", "&&", ";"):
+            if cur and cur[0] == "sprag-atlas":
+                out.append(cur)
+            cur = []
+        else:
+            cur.append(w)
+    return out
+
+
+def test_every_help_example_is_one_command_line_with_known_options():
+    # before: a backslash in design's help, not escaped, joined two lines of an example
+    # into one with a run of spaces in it
+    import shlex
+
+    import typer
+
+    names = sorted(typer.main.get_command(app).commands)
+    assert {"sweep", "design", "plot", "atlas"} <= set(names)
+    seen = 0
+    for name in names:
+        text = invoke(name, "--help").stdout
+        if "Examples:" not in text:
+            continue
+        for example in _help_examples(text):
+            command = example.split("  #")[0].strip()  # a comment after two spaces
+            assert command.startswith("sprag-atlas "), (name, example)
+            assert "   " not in command, (name, example)
+            for words in _commands(shlex.split(command)):
+                r = invoke(*words[1:], "--help")  # parses every option, runs nothing
+                assert r.exit_code == 0, (name, example, r.stderr)
+                seen += 1
+    assert seen >= len(names)
+
+
 def test_version():
     r = invoke("--version")
     assert r.exit_code == 0 and r.stdout.strip() == f"sprag-atlas {__version__}"

@@ -56,7 +56,7 @@ def design(
           --C-mu=-0.01 --theta 10:170:81 -o pad.nc
       sprag-atlas design sweeps/design_pad.toml -o pad.nc
       sprag-atlas plot pad.nc --var growth_rate_per_s
-      sprag-atlas design --model 2d --m 0.5 --k 1e5 --k2 2e5 --kc 4e5 --L 1000 --mu0 0.5 \
+      sprag-atlas design --model 2d --m 0.5 --k 1e5 --k2 2e5 --kc 4e5 --L 1000 --mu0 0.5 \\
           --C-mu=-0.01 --theta 120 --V 2 --simulate -o run.nc
 
     With --simulate the one point is integrated (until it settles, --t-end the maximum)

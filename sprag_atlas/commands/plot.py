@@ -48,7 +48,7 @@ def plot(
       sprag-atlas plot atlas_1d.nc --var normal_force_ratio --sel beta=-1 -o nl.svg
       sprag-atlas plot atlas_1d.nc --var frequency --sel beta=-1 --sel sigma=0.3 -o f.pdf
       sprag-atlas plot design.nc --x theta --var stability
-      sprag-atlas plot sim.nc --var relative_velocity     (time series and phase plane)
+      sprag-atlas plot sim.nc --var relative_velocity   # a time series and its phase plane
 
     --var defaults to regime (atlas) or velocity (simulation); any int8 flag variable
     (CF flag_values / flag_meanings) is drawn as categories. --sel outside the grid's
