@@ -154,6 +154,23 @@ def test_plot_dataset_continuous_has_a_colour_bar_and_fixed_values_in_title():
     assert r"$\beta$ = 0" in fig.get_suptitle() and r"$\mu_0$ = 0.7" in fig.get_suptitle()
 
 
+def _legend_texts(fig):
+    return [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+
+
+def test_a_continuous_maps_grey_cells_are_named_in_its_legend():
+    # before: the grey of the no-steady-sliding cells was explained nowhere on the map
+    ds = _one_dof_cube()
+    ds["growth_rate"] = ds.growth_rate.where(ds.regime != 0)
+    fig = maps.plot_dataset(ds, "growth_rate", sel={"beta": 1.0}, overlays=False)
+    assert "no steady sliding" in _legend_texts(fig)
+    ds["cycle_period"] = ds.growth_rate.rename("cycle_period")  # a nonlinear run's: no cycle there
+    fig = maps.plot_dataset(ds, "cycle_period", sel={"beta": 1.0}, overlays=False)
+    assert "no value" in _legend_texts(fig) and "no steady sliding" not in _legend_texts(fig)
+    fig = maps.plot_dataset(_one_dof_cube(), "growth_rate", sel={"beta": 1.0}, overlays=False)
+    assert "no steady sliding" not in _legend_texts(fig)  # no empty cell, no entry
+
+
 def test_plot_dataset_one_axis_is_a_line():
     fig = maps.plot_dataset(_one_dof_cube(), "growth_rate", sel={"beta": 1, "sigma": 0.1})
     (ax,) = fig.axes

@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 from ..errors import InputError
 from ..models.dimensional import PARAMETERS as DIMENSIONAL
 from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
-from ..vocabulary import MODELS
+from ..vocabulary import MODELS, NONLINEAR_OUTPUTS
 from .spec import PLOTTABLE, PLOTTABLE_TEXT
 
 #: Okabe-Ito colours by regime code.
@@ -77,6 +77,8 @@ VARIABLE_LABELS: dict[str, str] = {
 #: A second axis with at most this many values is drawn as panels (regimes) or as one
 #: line per value (continuous variables) unless --y names it.
 SHORT_AXIS = 4
+#: variables of nonlinear runs, whose empty cells are no value (no cycle), not Case I
+_NONLINEAR = frozenset(NONLINEAR_OUTPUTS)
 
 
 def model_of(obj: xr.Dataset | xr.DataArray) -> str:
@@ -709,6 +711,10 @@ def _legends(fig, axes, da, var, categorical, colors, labels, hue, curves, mappa
     from matplotlib.lines import Line2D
 
     curve_handles = [Line2D([], [], label=label, **style) for label, style in curves.items()]
+    if mappable is not None and np.isnan(np.asarray(da.values, dtype=float)).any():
+        # the grey of a continuous map's empty cells, said in words
+        curve_handles.append(mpatches.Patch(facecolor=REGIME_COLORS[0], edgecolor="none",
+                                            label="no value" if var in _NONLINEAR else "no steady sliding"))
     if categorical:
         codes = np.unique(da.values[np.isfinite(da.values)]).astype(int) if da.size else []
         patches = [mpatches.Patch(facecolor=colors[int(c)], edgecolor="none", label=labels[int(c)])
