@@ -439,13 +439,14 @@ def info(
     typer.echo(f"model     {s['model']}")
     typer.echo(f"title     {s['title']}")
     typer.echo(f"source    {s['source']}")
+    w = max([7] + [len(n) + 1 for n in [*s["axes"], *s["fixed"]]])  # a column for the longest name
     typer.echo("axes")
     for name, a in s["axes"].items():
-        typer.echo(f"  {name:<7}{a['size']:>8} points  {a['min']:.6g} .. {a['max']:.6g}  [{a['units']}]")
+        typer.echo(f"  {name:<{w}}{a['size']:>8} points  {a['min']:.6g} .. {a['max']:.6g}  [{a['units']}]")
     if s["fixed"]:
         typer.echo("fixed")
         for name, v in s["fixed"].items():
-            typer.echo(f"  {name:<7}= {v:.6g}")
+            typer.echo(f"  {name:<{w}}= {v:.6g}")
     typer.echo(f"variables {', '.join(s['variables'])}")
     if "regimes" in s:
         typer.echo(f"regimes   ({s['points']} points)")

@@ -234,6 +234,20 @@ def test_every_help_example_is_one_command_line_with_known_options():
     assert seen >= len(names)
 
 
+def test_info_keeps_a_column_for_long_fixed_names(tmp_path):
+    # before: "time_scale= 0.00158" (a design file's names are longer than the column)
+    import re
+
+    out = tmp_path / "d.nc"
+    assert invoke("design", "--model", "1d", "--m", "0.5", "--k", "1e5", "--k2", "2e5", "--L", "1000",
+                  "--mu0", "0.5", "--C-mu=-0.01", "--theta", "10:170:5", "-o", out).exit_code == 0
+    lines = invoke("info", out).stdout.splitlines()
+    fixed = lines[lines.index("fixed") + 1:lines.index(next(x for x in lines if x.startswith("variables")))]
+    assert any(x.split()[0] == "time_scale" for x in fixed)
+    assert all(re.fullmatch(r"  \S+ += \S+", x) for x in fixed), fixed
+    assert len({x.index("=") for x in fixed}) == 1  # one column
+
+
 def test_version():
     r = invoke("--version")
     assert r.exit_code == 0 and r.stdout.strip() == f"sprag-atlas {__version__}"
