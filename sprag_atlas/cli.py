@@ -356,13 +356,43 @@ def point(
         typer.echo("note                near a multiple root: reduced accuracy")
 
 
-def summarize(path: Path) -> dict[str, Any]:
-    """What ``info`` reports about an atlas file, as a dict (``InputError`` for a bad file)."""
-    from .models.regimes import FLAG_VALUES, REGIME_NAMES
-    from .store import open_atlas, read_values, regime_counts
+#: what ``info`` reports of a simulation file's run, from its attributes
+_RUN_POINT = ("mu0", "beta", "eps", "theta_deg", "sigma", "gamma")
+_RUN_CYCLE = ("period", "amplitude", "velocity_amplitude", "stick_fraction")
 
-    ds = open_atlas(path)
+
+def _summarize_simulation(ds, path: Path) -> dict[str, Any]:
+    """What ``info`` reports about a simulation file (``sprag-atlas simulate``)."""
+    import numpy as np
+
+    from .store import read_values
+
+    t = read_values(ds["time"], path)
+    seconds = (t - np.datetime64("1970-01-01")) / np.timedelta64(1, "s") if t.dtype.kind == "M" else t
+    a = ds.attrs
+    return {
+        "file": str(path), "model": a.get("model"), "title": a.get("title", ""),
+        "source": a.get("source", ""), "history": a.get("history", ""), "kind": "simulation",
+        "samples": int(t.size), "time_s": [float(seconds[0]), float(seconds[-1])] if t.size else [],
+        "method": a.get("method"), "rtol": a.get("rtol"), "status": a.get("status_message", ""),
+        "point": {k: a[k] for k in _RUN_POINT if k in a},
+        "variables": list(ds.data_vars),
+        "settling": a.get("settling_message", ""),
+        "limit_cycle": {k: a[k] for k in _RUN_CYCLE if k in a},
+    }
+
+
+def summarize(path: Path) -> dict[str, Any]:
+    """What ``info`` reports about an atlas or a simulation file, as a dict
+    (``InputError`` for a bad file)."""
+    from .models.regimes import FLAG_VALUES, REGIME_NAMES
+    from .store import check_atlas, open_atlas, read_values, regime_counts
+
+    ds = open_atlas(path, check=False)
     try:
+        if "model" in ds.attrs and "time" in ds.dims and "displacement" in ds.data_vars:
+            return _summarize_simulation(ds, path)
+        check_atlas(ds, path)
         axes = {}
         for name in ds.dims:
             if name == "root" or name not in ds.coords:
@@ -412,25 +442,29 @@ def info(
         "combination of the other axes, each end located by bisection on the exact verdict."
     ),
 ) -> None:
-    """What an atlas holds: model, axes and their ranges, fixed values, regime fractions.
+    """What an atlas holds: model, axes and their ranges, fixed values, regime fractions
+    (of a simulation file: the run's point, method, samples and limit cycle).
 
     \b
     Examples:
       sprag-atlas info atlas_1d.nc
       sprag-atlas info atlas_1d.nc --json
       sprag-atlas info atlas_1d.nc --scene > again.toml && sprag-atlas sweep again.toml -o again.nc
+      sprag-atlas info case5.nc --scene > again.toml && sprag-atlas simulate again.toml -o again.nc
     """
+    s = summarize(file)
     if scene:
         from .store import open_atlas
 
-        with open_atlas(file) as ds:
+        with open_atlas(file, check=False) as ds:
             text = ds.attrs.get("scene")
         if not text:
             raise InputError("file", f"{str(file)!r} has no 'scene' attribute")
         typer.echo(text, nl=False)
         return
-    s = summarize(file)
     if intervals is not None:
+        if s.get("kind") == "simulation":
+            raise InputError("--intervals", f"{str(file)!r} is a simulation file; intervals are an atlas's")
         s["intervals"] = _verdict.intervals_of_file(file, intervals)
     if as_json:
         typer.echo(json.dumps(_json_safe(s), allow_nan=False))
@@ -439,6 +473,10 @@ def info(
     typer.echo(f"model     {s['model']}")
     typer.echo(f"title     {s['title']}")
     typer.echo(f"source    {s['source']}")
+    if s.get("kind") == "simulation":
+        for line in _simulation_lines(s):
+            typer.echo(line)
+        return
     w = max([7] + [len(n) + 1 for n in [*s["axes"], *s["fixed"]]])  # a column for the longest name
     typer.echo("axes")
     for name, a in s["axes"].items():
@@ -454,6 +492,20 @@ def info(
             typer.echo(f"  {name:<18}{r['fraction']:8.2%}  {r['count']}")
     for line in _verdict.info_lines(s):
         typer.echo(line)
+
+
+def _simulation_lines(s: dict[str, Any]) -> list[str]:
+    span = f", t = {s['time_s'][0]:.6g} .. {s['time_s'][1]:.6g} s" if s["time_s"] else ""
+    lines = [f"run       {s['samples']} samples{span}, method {s['method']}, rtol {s['rtol']:.3g}: {s['status']}",
+             "point     " + ", ".join(f"{k} = {v:.6g}" for k, v in s["point"].items()),
+             f"variables {', '.join(s['variables'])}"]
+    if s["settling"]:
+        lines.append(f"settling  {s['settling']}")
+    c = s["limit_cycle"]
+    if c:
+        lines.append(f"cycle     period {c.get('period', math.nan):.6g} s, amplitude {c.get('amplitude', math.nan):.6g} m, "
+                     f"stick fraction {c.get('stick_fraction', math.nan):.4g}")
+    return lines
 
 
 # Commands of other modules: one line each.

@@ -248,6 +248,28 @@ def test_info_keeps_a_column_for_long_fixed_names(tmp_path):
     assert len({x.index("=") for x in fixed}) == 1  # one column
 
 
+def test_info_describes_a_simulation_file_and_gives_back_its_scene(tmp_path):
+    # before: "error: file: ...: axis 'time' is not numeric (dtype datetime64[ns])"
+    run = tmp_path / "run.nc"
+    assert invoke("simulate", "--mu0", "0.7", "--beta=-0.1", "--sigma", "0.3", "--eps", "0.9",
+                  "-o", run).exit_code == 0
+    r = invoke("info", run)
+    assert r.exit_code == 0, r.stderr
+    lines = dict(line.split(None, 1) for line in r.stdout.splitlines())
+    assert lines["model"] == "1d" and "method event-driven" in lines["run"] and "t = 0 .. 300 s" in lines["run"]
+    assert "beta = -0.1" in lines["point"] and "displacement" in lines["variables"]
+    assert lines["cycle"].startswith("period ")
+    d = json.loads(invoke("info", run, "--json").stdout)
+    assert d["kind"] == "simulation" and d["samples"] > 1000 and d["limit_cycle"]["period"] > 0
+    again = tmp_path / "again.toml"
+    again.write_text(invoke("info", run, "--scene").stdout)
+    assert invoke("simulate", again, "-o", tmp_path / "again.nc").exit_code == 0
+    with xr.open_dataset(run) as a, xr.open_dataset(tmp_path / "again.nc") as b:
+        assert a.displacement.values.tobytes() == b.displacement.values.tobytes()
+    r = invoke("info", run, "--intervals", "eps")
+    assert r.exit_code == 2 and "simulation file" in r.stderr
+
+
 def test_version():
     r = invoke("--version")
     assert r.exit_code == 0 and r.stdout.strip() == f"sprag-atlas {__version__}"
