@@ -383,15 +383,20 @@ def _summarize_simulation(ds, path: Path) -> dict[str, Any]:
 
 
 def summarize(path: Path) -> dict[str, Any]:
-    """What ``info`` reports about an atlas or a simulation file, as a dict
-    (``InputError`` for a bad file)."""
+    """What ``info`` reports about an atlas, simulation, boundaries or critical file,
+    as a dict (``InputError`` for a bad file)."""
     from .models.regimes import FLAG_VALUES, REGIME_NAMES
     from .store import check_atlas, open_atlas, read_values, regime_counts
+    from .store.boundaries import traced_kind, traced_summary
 
     ds = open_atlas(path, check=False)
     try:
         if "model" in ds.attrs and "time" in ds.dims and "displacement" in ds.data_vars:
             return _summarize_simulation(ds, path)
+        if "model" in ds.attrs and traced_kind(ds):
+            return {"file": str(path), "model": ds.attrs["model"], "title": ds.attrs.get("title", ""),
+                    "source": ds.attrs.get("source", ""), "history": ds.attrs.get("history", ""),
+                    **traced_summary(ds)}
         check_atlas(ds, path)
         axes = {}
         for name in ds.dims:
@@ -443,7 +448,8 @@ def info(
     ),
 ) -> None:
     """What an atlas holds: model, axes and their ranges, fixed values, regime fractions
-    (of a simulation file: the run's point, method, samples and limit cycle).
+    (of a simulation file: the run's point, method, samples and limit cycle; of a
+    boundaries or critical file: what was traced and found).
 
     \b
     Examples:
@@ -463,8 +469,8 @@ def info(
         typer.echo(text, nl=False)
         return
     if intervals is not None:
-        if s.get("kind") == "simulation":
-            raise InputError("--intervals", f"{str(file)!r} is a simulation file; intervals are an atlas's")
+        if s.get("kind"):
+            raise InputError("--intervals", f"{str(file)!r} is a {s['kind']} file; intervals are an atlas's")
         s["intervals"] = _verdict.intervals_of_file(file, intervals)
     if as_json:
         typer.echo(json.dumps(_json_safe(s), allow_nan=False))
@@ -475,6 +481,10 @@ def info(
     typer.echo(f"source    {s['source']}")
     if s.get("kind") == "simulation":
         for line in _simulation_lines(s):
+            typer.echo(line)
+        return
+    if s.get("kind") in ("boundaries", "critical"):
+        for line in _traced_lines(s):
             typer.echo(line)
         return
     w = max([7] + [len(n) + 1 for n in [*s["axes"], *s["fixed"]]])  # a column for the longest name
@@ -506,6 +516,18 @@ def _simulation_lines(s: dict[str, Any]) -> list[str]:
         lines.append(f"cycle     period {c.get('period', math.nan):.6g} s, amplitude {c.get('amplitude', math.nan):.6g} m, "
                      f"stick fraction {c.get('stick_fraction', math.nan):.4g}")
     return lines
+
+
+def _traced_lines(s: dict[str, Any]) -> list[str]:
+    fixed = ", ".join(f"{k} = {v:.6g}" for k, v in s["fixed"].items())
+    if s["kind"] == "boundaries":
+        lines = [f"slice     {s['x']} x {s['y']} ({s['targets']}), tol {s['tol']:.3g}",
+                 f"curves    {s['curves']} ({s['nodes']} nodes), {s['codim2']} codimension-2 points, "
+                 f"{s['flagged']} flagged cells"]
+    else:
+        lines = [f"along     {s['along']}, tol {s['tol']:.3g}",
+                 f"found     {s['crossings']} crossings, {s['level_crossings']} level crossings, {s['extrema']} extrema"]
+    return lines + ([f"fixed     {fixed}"] if fixed else []) + [f"variables {', '.join(s['variables'])}"]
 
 
 # Commands of other modules: one line each.

@@ -1,7 +1,8 @@
 """CSV export of an atlas or a simulation file (``sprag-atlas export FILE.nc -o FILE.csv``).
 
 One row a grid point (an atlas) or a sample (a simulation's time series), in the
-file's C order.  The columns: the swept axes' coordinates, the fixed parameters (the
+file's C order; a ``boundaries`` or ``critical`` file gives the table its
+``--format csv`` writes (one row a node, point, flag, crossing or extremum).  The columns: the swept axes' coordinates, the fixed parameters (the
 same value on every row), then the data variables on those dimensions in file
 order; a variable with a ``root`` dimension gives one column a root (``eig_real_0``
 ...).  The header is one line, each column ``name [units]`` (flags have no units);
@@ -19,6 +20,7 @@ along the leading dimension, so memory stays bounded.
 
 from __future__ import annotations
 
+import csv
 import math
 from pathlib import Path
 
@@ -32,6 +34,15 @@ from .store import open_atlas, read_values
 MAX_ROWS = 5_000_000
 #: rows formatted and written at a time
 BLOCK_ROWS = 65_536
+
+
+def _traced_rows(ds):
+    """The rows (header first) of a ``boundaries`` or ``critical`` file, as their
+    ``--format csv`` writes them; None for other files."""
+    from .store.boundaries import boundary_rows, critical_rows, traced_kind
+
+    kind = traced_kind(ds)
+    return None if kind is None else (boundary_rows if kind == "boundaries" else critical_rows)(ds)
 
 
 def _units(da) -> str | None:
@@ -108,6 +119,16 @@ def export_csv(source: str | Path, target: str | Path, *, overwrite: bool = Fals
     try:
         if "model" not in ds.attrs:
             raise InputError("file", f"{str(source)!r} is not a sprag-atlas file (no 'model' attribute)")
+        traced = _traced_rows(ds)
+        if traced is not None:
+            with atomic_output(target, overwrite) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
+                w = csv.writer(f)
+                w.writerow(next(traced))
+                rows = 0
+                for row in traced:
+                    w.writerow(row)
+                    rows += 1
+            return target, rows
         dims, fixed, variables = _table(ds, source)
         rows = int(np.prod([ds.sizes[d] for d in dims], dtype=np.int64))
         if rows > MAX_ROWS:

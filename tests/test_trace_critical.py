@@ -232,3 +232,26 @@ def test_a_level_on_an_output_the_model_lacks(tmp_path):
                "--x", "theta", "--y", "mu0", "--level", "growth_rate=0", "-o", tmp_path / "s.nc")
     assert res.exit_code == 2 and res.output.startswith("error: level: the static model gives no growth_rate")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command, args", [
+    ("boundaries", ["--x", "eps", "--y", "sigma", "--level", "growth_rate=0.5", "--resolution", "0.1"]),
+    ("critical", ["--along", "sigma", "--level", "growth_rate=0.05"]),
+])
+def test_info_and_export_read_boundaries_and_critical_files(command, args, tmp_path):
+    # before: export wrote one useless row ("boundary,0") and info refused both files
+    nc, direct, exported = tmp_path / "t.nc", tmp_path / "direct.csv", tmp_path / "exported.csv"
+    assert _run(command, *BASE, *args, "-o", nc).exit_code == 0
+    assert _run(command, *BASE, *args, "--format", "csv", "-o", direct).exit_code == 0
+    res = _run("export", nc, "-o", exported)
+    assert res.exit_code == 0, res.output
+    assert exported.read_bytes() == direct.read_bytes()  # the table --format csv writes
+    res = _run("info", nc)
+    assert res.exit_code == 0, res.output
+    lines = dict(line.split(None, 1) for line in res.output.splitlines())
+    if command == "boundaries":
+        assert lines["slice"].startswith("eps x sigma") and "curves" in lines
+    else:
+        assert lines["along"].startswith("sigma") and "crossings" in lines["found"]
+    res = _run("plot", nc, "-o", tmp_path / "x.png")
+    assert res.exit_code == 2 and f"is a {command if command == 'boundaries' else 'critical-values'} file" in res.output

@@ -523,6 +523,12 @@ def check_atlas(ds, path: str | Path) -> None:
     if "model" not in ds.attrs:
         raise InputError("file", f"{where} is not a sprag-atlas file (no 'model' attribute)")
     present = [v for v in ATLAS_VARIABLES if v in ds.data_vars]
+    if not present and "boundary" in ds.data_vars and "x_axis" in ds.attrs:
+        raise InputError("file", f"{where} is a boundaries file (sprag-atlas boundaries): draw it over its "
+                         "atlas with plot ATLAS.nc --boundaries FILE; info and export read it")
+    if not present and "along" in ds.attrs:
+        raise InputError("file", f"{where} is a critical-values file (sprag-atlas critical): info and export "
+                         "read it")
     if not present:
         raise InputError(
             "file", f"{where} holds none of the atlas variables ({', '.join(ATLAS_VARIABLES)})"

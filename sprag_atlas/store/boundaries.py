@@ -198,6 +198,33 @@ def _point_vars(run, points: dict, flags: dict) -> dict:
     }
 
 
+def traced_kind(ds) -> str | None:
+    """"boundaries" or "critical" for the files of those commands, else None."""
+    if "boundary" in ds.data_vars and "x_axis" in ds.attrs:
+        return "boundaries"
+    if "along" in ds.attrs and any(v in ds for v in ("crossing_value", "level_crossing_value", "extremum_value")):
+        return "critical"
+    return None
+
+
+def traced_summary(ds) -> dict:
+    """What ``info`` reports about a ``boundaries`` or ``critical`` file."""
+    a = ds.attrs
+    fixed = {k[len("fixed_"):]: float(v) for k, v in a.items() if k.startswith("fixed_")}
+    out = {"kind": traced_kind(ds), "tol": float(a.get("tol", np.nan)), "evaluations": int(a.get("evaluations", 0)),
+           "fixed": fixed, "variables": list(ds.data_vars)}
+    if out["kind"] == "boundaries":
+        out.update(x=a["x_axis"], y=a["y_axis"], targets=str(a.get("targets", "")), curves=int(ds.sizes["curve"]),
+                   nodes=int(ds.sizes["node"]), codim2=int(ds.sizes.get("codim2", 0)),
+                   flagged=int(ds.sizes.get("flagged", 0)))
+    else:
+        def count(var):
+            return int(np.isfinite(ds[var].values).sum()) if var in ds else 0
+        out.update(along=a["along"], crossings=count("crossing_value"),
+                   level_crossings=count("level_crossing_value"), extrema=count("extremum_value"))
+    return out
+
+
 def _fmt(v) -> str:
     if isinstance(v, (float, np.floating)):
         return "" if np.isnan(v) else repr(float(v))
