@@ -437,7 +437,7 @@ def summarize(path: Path) -> dict[str, Any]:
 
 @app.command()
 def info(
-    file: Path = typer.Argument(..., help="A NetCDF atlas written by 'sprag-atlas sweep'."),
+    file: Path = typer.Argument(..., help="A NetCDF file of sweep, design, simulate, boundaries or critical."),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of text."),
     scene: bool = typer.Option(
         False, "--scene", help="Print only the scene (TOML) that made the file: a re-runnable input."

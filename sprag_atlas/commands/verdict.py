@@ -95,7 +95,7 @@ def info_lines(summary: dict) -> list[str]:
 
 
 def export(
-    file: Path = typer.Argument(..., help="A NetCDF atlas (sweep) or simulation (simulate) file."),
+    file: Path = typer.Argument(..., help="A NetCDF file of sweep, design, simulate, boundaries or critical."),
     output: Path = typer.Option(..., "-o", "--output", help="The CSV file to write (.csv)."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
 ) -> None:
