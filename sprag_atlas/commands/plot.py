@@ -70,12 +70,18 @@ def plot(
     ds = open_atlas(file, check=False)
     try:
         check_atlas(ds, file) if not _is_simulation(ds) else None
+        if overlay is not None and overlay.model != ds.attrs.get("model"):
+            raise InputError("boundaries", f"{str(boundaries)!r} traces the {overlay.model} model; "
+                             f"{str(file)!r} is a {ds.attrs.get('model')} atlas")
         try:
             fig = _draw(ds, file, var, selections, x, y, facet, overlay)
         except RuntimeError as exc:  # netCDF4 reading a corrupt chunk of another variable
             if "NetCDF" not in str(exc) and "HDF" not in str(exc):
                 raise
             raise InputError("file", f"cannot read {str(file)!r}: {exc} (a corrupt or truncated file?)") from None
+        if overlay is not None and not overlay.curves:
+            raise InputError("boundaries", f"no curve of {str(boundaries)!r} lies on this map: it traces "
+                             f"{overlay.describe()}")
         with atomic_output(out, IMAGES_REPLACED, keep_suffix=True) as tmp:
             save_figure(fig, tmp)
     finally:

@@ -42,19 +42,27 @@ def _matches(values: np.ndarray, wanted: float) -> np.ndarray:
 
 
 def boundary_overlay(path: str | Path):
-    """The panel function for ``plot_dataset(..., overlay=...)``."""
+    """The panel function for ``plot_dataset(..., overlay=...)``: it draws the curves
+    traced at the panel's values (the file's fixed values and facets compared with the
+    panel's), refuses a panel over other axes than the file's slice, and counts the
+    curves it drew (``.curves``; ``.describe()`` says where the file traced)."""
     bds = read_boundaries(path)
     bx, by = bds.attrs["x_axis"], bds.attrs["y_axis"]
     facets = [str(n) for n in bds.variables if bds[n].dims == ("curve",) and n not in _CURVE_VARS]
+    fixed = {k[len("fixed_"):]: float(v) for k, v in bds.attrs.items() if k.startswith("fixed_")}
     starts = np.concatenate([[0], np.cumsum(bds["node_count"].values)])
 
     def draw(ax: Axes, sub: xr.DataArray, x: str, y: str) -> dict:
         if {x, y} != {bx, by}:
-            return {}
+            raise InputError("boundaries", f"{str(path)!r} traces the {bx} x {by} slice; this map is {x} x {y}")
         keep = np.ones(bds.sizes["curve"], bool)
         for f in facets:
             if f in sub.coords and sub[f].ndim == 0:
                 keep &= _matches(bds[f].values, float(sub[f]))
+        for name, value in fixed.items():  # traced there only
+            if name in sub.coords and sub[name].ndim == 0 and not _matches(np.array(value), float(sub[name])):
+                keep[:] = False
+        draw.curves += int(keep.sum())
         xs, ys = bds[f"{bx}_node"].values, bds[f"{by}_node"].values
         legend = {}
         for c in np.flatnonzero(keep):
@@ -65,10 +73,18 @@ def boundary_overlay(path: str | Path):
             overlay_curve(ax, px, py, **style)
             name = f"traced {level} = {float(bds['level_value'].values[c]):g}" if level else "traced boundary"
             legend[name] = style
-        if _points(ax, bds, sub, facets, x == bx, bx, by):
+        if keep.any() and _points(ax, bds, sub, facets, x == bx, bx, by):
             legend["regimes meet"] = POINT_STYLE
         return legend
 
+    def describe() -> str:
+        at = [f"{k} = {v:g}" for k, v in fixed.items()]
+        at += [f"{f} = {', '.join(f'{v:g}' for v in np.unique(bds[f].values))}" for f in facets]
+        return f"{bds.attrs.get('model', '')} over {bx} x {by}" + (f" at {'; '.join(at)}" if at else "")
+
+    draw.curves = 0
+    draw.model = bds.attrs.get("model")
+    draw.describe = describe
     return draw
 
 
