@@ -153,10 +153,13 @@ def test_atlas_command_writes_images_and_index(app, tmp_path):
     runner = CliRunner()
     out = tmp_path / "atlas"
     result = runner.invoke(
-        app, ["atlas", "-o", str(out), "--quality", "test", "--only", "fig04", "--only", "fig10"]
+        app, ["atlas", "-o", str(out), "--quality", "test", "--only", "fig04", "--only", "fig10", "--only", "fig04"]
     )
     assert result.exit_code == 0, result.output
+    # a figure named twice is rendered and listed once (before: twice, "3 figures")
+    assert "2 figures" in result.output and result.output.count("fig04:") == 1
     index = (out / "index.html").read_text()
+    assert index.count('src="fig04.png"') == 1
     for name in ("fig04", "fig10"):
         assert (out / f"{name}.png").stat().st_size > 1000
         assert f'src="{name}.png"' in index

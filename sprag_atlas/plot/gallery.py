@@ -61,7 +61,7 @@ def render_atlas(
     """
     out_dir = Path(out_dir)
     figures = all_figures()
-    chosen = list(names) if names else list(figures)
+    chosen = list(dict.fromkeys(names)) if names else list(figures)  # each once, in the order given
     for n in chosen:
         if n not in figures:
             raise InputError("--only", f"unknown figure {n!r}; available: {', '.join(figures)}")
