@@ -261,7 +261,7 @@ def sweep(
       sprag-atlas sweep --model 1d --eps=-3:1:201 --sigma log:0.01:10:151 --beta=-1 -o a.nc
       sprag-atlas sweep sweeps/example_2d.toml --gamma 0.4 --vars regime -o g04.nc
       sprag-atlas sweep sweeps/example_1d.toml --scheduler tcp://127.0.0.1:8786 -o a.nc
-      sprag-atlas sweep --eps=-3:1:100000 --sigma log:0.01:10:100000 --dry-run
+      sprag-atlas sweep --eps=-3:1:10000 --sigma log:0.01:10:10000 --dry-run
     """
     from .engine import sweep_to_file
     from .scenes import build_scene
