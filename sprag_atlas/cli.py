@@ -386,12 +386,12 @@ def summarize(path: Path) -> dict[str, Any]:
     """What ``info`` reports about an atlas, simulation, boundaries or critical file,
     as a dict (``InputError`` for a bad file)."""
     from .models.regimes import FLAG_VALUES, REGIME_NAMES
-    from .store import check_atlas, open_atlas, read_values, regime_counts
+    from .store import check_atlas, is_simulation, open_atlas, read_values, regime_counts
     from .store.boundaries import traced_kind, traced_summary
 
     ds = open_atlas(path, check=False)
     try:
-        if "model" in ds.attrs and "time" in ds.dims and "displacement" in ds.data_vars:
+        if "model" in ds.attrs and is_simulation(ds):
             return _summarize_simulation(ds, path)
         if "model" in ds.attrs and traced_kind(ds):
             return {"file": str(path), "model": ds.attrs["model"], "title": ds.attrs.get("title", ""),

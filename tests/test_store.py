@@ -157,6 +157,22 @@ def test_available_memory_is_a_containers_limit_less_its_working_set(tmp_path, m
     assert S.available_memory() is None  # not known: no check
 
 
+def test_open_simulation_refuses_what_is_not_a_simulation_file_with_one_line(tmp_path):
+    # before: an atlas came back as if it were a time series, and a missing path, a
+    # folder or a non-NetCDF file raised whatever xarray raised
+    import sprag_atlas
+
+    atlas = tmp_path / "a.nc"
+    write_atlas(atlas, build_scene(**SCENE))
+    junk = tmp_path / "junk.nc"
+    junk.write_bytes(b"not NetCDF")
+    for path, words in ((atlas, "is not a simulation file"), (tmp_path / "none.nc", "no such file"),
+                        (tmp_path, "is a directory, not a simulation file"), (junk, "as NetCDF")):
+        with pytest.raises(InputError) as err:
+            sprag_atlas.open_simulation(path)
+        assert err.value.field == "file" and words in err.value.message, (path, err.value.message)
+
+
 def test_netcdf_level_metadata(tmp_path):
     import netCDF4
 

@@ -90,7 +90,7 @@ def plot(
 
 
 def _is_simulation(ds) -> bool:
-    from ..plot.timeseries import is_simulation
+    from ..store import is_simulation
 
     return is_simulation(ds)
 

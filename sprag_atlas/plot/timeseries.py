@@ -23,11 +23,6 @@ from . import maps
 DEFAULT_VARIABLE = "velocity"
 
 
-def is_simulation(ds: xr.Dataset) -> bool:
-    """A time series written by ``sprag-atlas simulate`` (a ``time`` axis and a run status)."""
-    return "time" in ds.dims and "status" in ds.attrs
-
-
 def _units(da: xr.DataArray) -> str:
     units = str(da.attrs.get("units", ""))
     return "s" if units.startswith("s since") else units

@@ -477,13 +477,10 @@ class MemoryStore:
 ATLAS_VARIABLES = tuple(VARIABLE_ATTRS)
 
 
-def open_atlas(path: str | Path, *, check: bool = True):
-    """Open an atlas file with xarray (regime stays int8), or ``InputError("file", ...)``.
-
-    Refused with one line: a missing path, a folder, anything but a regular file (a
-    FIFO would block), a file netCDF cannot open (not NetCDF, truncated), and -- with
-    ``check`` -- a file whose layout is not an atlas's (:func:`check_atlas`).
-    """
+def _open_netcdf(path: str | Path, what: str, **options):
+    """``xarray.open_dataset(path)``, or ``InputError("file", ...)`` naming ``what`` was
+    expected: a missing path, a folder, anything but a regular file (a FIFO would
+    block), a file netCDF cannot open (not NetCDF, truncated)."""
     import stat
 
     import xarray as xr
@@ -496,16 +493,25 @@ def open_atlas(path: str | Path, *, check: bool = True):
     except OSError as exc:
         raise InputError("file", f"cannot read {str(p)!r}: {exc.strerror or exc}") from None
     if stat.S_ISDIR(st.st_mode):
-        raise InputError("file", f"{str(p)!r} is a directory, not an atlas file")
+        raise InputError("file", f"{str(p)!r} is a directory, not {what}")
     if not stat.S_ISREG(st.st_mode):
         raise InputError("file", f"{str(p)!r} is not a regular file")
     try:
-        ds = xr.open_dataset(p, engine="netcdf4")
+        return xr.open_dataset(p, engine="netcdf4", **options)
     except Exception as exc:  # unreadable, not NetCDF, truncated
         raise InputError("file", f"cannot read {str(p)!r} as NetCDF: {exc}") from None
+
+
+def open_atlas(path: str | Path, *, check: bool = True):
+    """Open an atlas file with xarray (regime stays int8), or ``InputError("file", ...)``.
+
+    Refused with one line: what :func:`_open_netcdf` refuses, and -- with ``check`` --
+    a file whose layout is not an atlas's (:func:`check_atlas`).
+    """
+    ds = _open_netcdf(path, "an atlas file")
     if check:
         try:
-            check_atlas(ds, p)
+            check_atlas(ds, Path(path))
         except BaseException:
             ds.close()
             raise
@@ -718,10 +724,18 @@ def write_series(result, path: str | Path, *, overwrite: bool = False,
     return target
 
 
+def is_simulation(ds) -> bool:
+    """A time series written by ``sprag-atlas simulate`` (a ``time`` axis and a run status)."""
+    return "time" in ds.dims and "status" in ds.attrs
+
+
 def open_series(path: str | Path):
     """Open a simulation file written by :func:`write_series` (loaded into memory);
-    ``time`` stays in seconds from the run's start (not decoded to dates)."""
-    import xarray as xr
-
-    with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
+    ``time`` stays in seconds from the run's start (not decoded to dates).  Refused with
+    one line (``InputError("file", ...)``) as :func:`open_atlas` refuses, and for a
+    file that is not a simulation's (an atlas, say)."""
+    with _open_netcdf(path, "a simulation file", decode_times=False) as ds:
+        if not is_simulation(ds):
+            raise InputError("file", f"{str(path)!r} is not a simulation file of 'sprag-atlas simulate' "
+                             "(no time series); open other files with xarray.open_dataset")
         return ds.load()
