@@ -361,6 +361,13 @@ _RUN_POINT = ("mu0", "beta", "eps", "theta_deg", "sigma", "gamma")
 _RUN_CYCLE = ("period", "amplitude", "velocity_amplitude", "stick_fraction")
 
 
+def _file_header(ds, path: Path) -> dict[str, Any]:
+    """The lines every ``info`` starts with: the file and its global attributes."""
+    a = ds.attrs
+    return {"file": str(path), "model": a.get("model"), "title": a.get("title", ""),
+            "source": a.get("source", ""), "history": a.get("history", "")}
+
+
 def _summarize_simulation(ds, path: Path) -> dict[str, Any]:
     """What ``info`` reports about a simulation file (``sprag-atlas simulate``)."""
     import numpy as np
@@ -371,9 +378,7 @@ def _summarize_simulation(ds, path: Path) -> dict[str, Any]:
     seconds = (t - np.datetime64("1970-01-01")) / np.timedelta64(1, "s") if t.dtype.kind == "M" else t
     a = ds.attrs
     return {
-        "file": str(path), "model": a.get("model"), "title": a.get("title", ""),
-        "source": a.get("source", ""), "history": a.get("history", ""), "kind": "simulation",
-        "samples": int(t.size), "time_s": [float(seconds[0]), float(seconds[-1])] if t.size else [],
+        **_file_header(ds, path), "kind": "simulation", "samples": int(t.size), "time_s": [float(seconds[0]), float(seconds[-1])] if t.size else [],
         "method": a.get("method"), "rtol": a.get("rtol"), "status": a.get("status_message", ""),
         "point": {k: a[k] for k in _RUN_POINT if k in a},
         "variables": list(ds.data_vars),
@@ -386,17 +391,15 @@ def summarize(path: Path) -> dict[str, Any]:
     """What ``info`` reports about an atlas, simulation, boundaries or critical file,
     as a dict (``InputError`` for a bad file)."""
     from .models.regimes import FLAG_VALUES, REGIME_NAMES
-    from .store import check_atlas, is_simulation, open_atlas, read_values, regime_counts
-    from .store.boundaries import traced_kind, traced_summary
+    from .store import check_atlas, is_simulation, open_atlas, read_values, regime_counts, traced_kind
+    from .store.boundaries import traced_summary
 
     ds = open_atlas(path, check=False)
     try:
         if "model" in ds.attrs and is_simulation(ds):
             return _summarize_simulation(ds, path)
         if "model" in ds.attrs and traced_kind(ds):
-            return {"file": str(path), "model": ds.attrs["model"], "title": ds.attrs.get("title", ""),
-                    "source": ds.attrs.get("source", ""), "history": ds.attrs.get("history", ""),
-                    **traced_summary(ds)}
+            return {**_file_header(ds, path), **traced_summary(ds)}
         check_atlas(ds, path)
         axes = {}
         for name in ds.dims:
@@ -411,11 +414,7 @@ def summarize(path: Path) -> dict[str, Any]:
             }
         fixed = {k: float(read_values(ds[k], path)) for k in ds.coords if ds[k].ndim == 0}
         out: dict[str, Any] = {
-            "file": str(path),
-            "model": ds.attrs.get("model"),
-            "title": ds.attrs.get("title", ""),
-            "source": ds.attrs.get("source", ""),
-            "history": ds.attrs.get("history", ""),
+            **_file_header(ds, path),
             "axes": axes,
             "fixed": fixed,
             "variables": list(ds.data_vars),
@@ -458,16 +457,18 @@ def info(
       sprag-atlas info atlas_1d.nc --scene > again.toml && sprag-atlas sweep again.toml -o again.nc
       sprag-atlas info case5.nc --scene > again.toml && sprag-atlas simulate again.toml -o again.nc
     """
-    s = summarize(file)
-    if scene:
+    if scene:  # the attribute alone: no summary read (regime counts go through the whole file)
         from .store import open_atlas
 
         with open_atlas(file, check=False) as ds:
+            if "model" not in ds.attrs:
+                raise InputError("file", f"{str(file)!r} is not a sprag-atlas file (no 'model' attribute)")
             text = ds.attrs.get("scene")
         if not text:
             raise InputError("file", f"{str(file)!r} has no 'scene' attribute")
         typer.echo(text, nl=False)
         return
+    s = summarize(file)
     if intervals is not None:
         if s.get("kind"):
             raise InputError("--intervals", f"{str(file)!r} is a {s['kind']} file; intervals are an atlas's")

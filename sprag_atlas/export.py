@@ -2,9 +2,9 @@
 
 One row a grid point (an atlas) or a sample (a simulation's time series), in the
 file's C order; a ``boundaries`` or ``critical`` file gives the table its
-``--format csv`` writes (one row a node, point, flag, crossing or extremum).  The columns: the swept axes' coordinates, the fixed parameters (the
-same value on every row), then the data variables on those dimensions in file
-order; a variable with a ``root`` dimension gives one column a root (``eig_real_0``
+``--format csv`` writes (one row a node, point, flag, crossing or extremum).  The
+columns: the swept axes' coordinates, the fixed parameters (the same value on every
+row), then the data variables on those dimensions in file order; a variable with a ``root`` dimension gives one column a root (``eig_real_0``
 ...).  The header is one line, each column ``name [units]`` (flags have no units);
 labels with CF ``flag_meanings`` (``regime``, ``stability``, ``ill_conditioned``,
 ``sticking``) are written as their names, floats in the shortest form that reads back
@@ -39,7 +39,8 @@ BLOCK_ROWS = 65_536
 def _traced_rows(ds):
     """The rows (header first) of a ``boundaries`` or ``critical`` file, as their
     ``--format csv`` writes them; None for other files."""
-    from .store.boundaries import boundary_rows, critical_rows, traced_kind
+    from .store import traced_kind
+    from .store.boundaries import boundary_rows, critical_rows
 
     kind = traced_kind(ds)
     return None if kind is None else (boundary_rows if kind == "boundaries" else critical_rows)(ds)

@@ -77,8 +77,6 @@ VARIABLE_LABELS: dict[str, str] = {
 #: A second axis with at most this many values is drawn as panels (regimes) or as one
 #: line per value (continuous variables) unless --y names it.
 SHORT_AXIS = 4
-#: variables of nonlinear runs, whose empty cells are no value (no cycle), not Case I
-_NONLINEAR = frozenset(NONLINEAR_OUTPUTS)
 
 
 def model_of(obj: xr.Dataset | xr.DataArray) -> str:
@@ -712,9 +710,9 @@ def _legends(fig, axes, da, var, categorical, colors, labels, hue, curves, mappa
 
     curve_handles = [Line2D([], [], label=label, **style) for label, style in curves.items()]
     if mappable is not None and np.isnan(np.asarray(da.values, dtype=float)).any():
-        # the grey of a continuous map's empty cells, said in words
+        # the grey of a continuous map's empty cells, said in words (a nonlinear run's: no cycle)
         curve_handles.append(mpatches.Patch(facecolor=REGIME_COLORS[0], edgecolor="none",
-                                            label="no value" if var in _NONLINEAR else "no steady sliding"))
+                                            label="no value" if var in NONLINEAR_OUTPUTS else "no steady sliding"))
     if categorical:
         codes = np.unique(da.values[np.isfinite(da.values)]).astype(int) if da.size else []
         patches = [mpatches.Patch(facecolor=colors[int(c)], edgecolor="none", label=labels[int(c)])

@@ -15,6 +15,7 @@ import xarray as xr
 from matplotlib.axes import Axes
 
 from ..errors import InputError
+from ..store.boundaries import traced_fixed
 from .maps import overlay_curve
 
 #: Two facet values are the same panel within this (relative).
@@ -49,7 +50,7 @@ def boundary_overlay(path: str | Path):
     bds = read_boundaries(path)
     bx, by = bds.attrs["x_axis"], bds.attrs["y_axis"]
     facets = [str(n) for n in bds.variables if bds[n].dims == ("curve",) and n not in _CURVE_VARS]
-    fixed = {k[len("fixed_"):]: float(v) for k, v in bds.attrs.items() if k.startswith("fixed_")}
+    fixed = traced_fixed(bds)
     starts = np.concatenate([[0], np.cumsum(bds["node_count"].values)])
 
     def draw(ax: Axes, sub: xr.DataArray, x: str, y: str) -> dict:

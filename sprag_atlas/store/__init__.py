@@ -518,6 +518,21 @@ def open_atlas(path: str | Path, *, check: bool = True):
     return ds
 
 
+def is_simulation(ds) -> bool:
+    """A time series written by ``sprag-atlas simulate`` (a ``time`` axis and a run status)."""
+    return "time" in ds.dims and "status" in ds.attrs
+
+
+def traced_kind(ds) -> str | None:
+    """"boundaries" or "critical" for the files of those commands
+    (:mod:`.boundaries`), else None."""
+    if "boundary" in ds.data_vars and "x_axis" in ds.attrs:
+        return "boundaries"
+    if "along" in ds.attrs and any(v in ds for v in ("crossing_value", "level_crossing_value", "extremum_value")):
+        return "critical"
+    return None
+
+
 def check_atlas(ds, path: str | Path) -> None:
     """The layout of an atlas (metadata only, no data read), or ``InputError("file", ...)``.
 
@@ -529,10 +544,11 @@ def check_atlas(ds, path: str | Path) -> None:
     if "model" not in ds.attrs:
         raise InputError("file", f"{where} is not a sprag-atlas file (no 'model' attribute)")
     present = [v for v in ATLAS_VARIABLES if v in ds.data_vars]
-    if not present and "boundary" in ds.data_vars and "x_axis" in ds.attrs:
+    kind = None if present else traced_kind(ds)
+    if kind == "boundaries":
         raise InputError("file", f"{where} is a boundaries file (sprag-atlas boundaries): draw it over its "
                          "atlas with plot ATLAS.nc --boundaries FILE; info and export read it")
-    if not present and "along" in ds.attrs:
+    if kind == "critical":
         raise InputError("file", f"{where} is a critical-values file (sprag-atlas critical): info and export "
                          "read it")
     if not present:
@@ -724,9 +740,6 @@ def write_series(result, path: str | Path, *, overwrite: bool = False,
     return target
 
 
-def is_simulation(ds) -> bool:
-    """A time series written by ``sprag-atlas simulate`` (a ``time`` axis and a run status)."""
-    return "time" in ds.dims and "status" in ds.attrs
 
 
 def open_series(path: str | Path):

@@ -36,6 +36,7 @@ from .. import vocabulary as V
 from ..errors import InputError
 from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES, REGIME_NAMES
 from ..outputs import NETCDF_SUFFIXES, atomic_output, check_target
+from . import traced_kind
 
 CONVENTIONS = "CF-1.8"
 FORMATS = ("nc", "csv")
@@ -198,21 +199,17 @@ def _point_vars(run, points: dict, flags: dict) -> dict:
     }
 
 
-def traced_kind(ds) -> str | None:
-    """"boundaries" or "critical" for the files of those commands, else None."""
-    if "boundary" in ds.data_vars and "x_axis" in ds.attrs:
-        return "boundaries"
-    if "along" in ds.attrs and any(v in ds for v in ("crossing_value", "level_crossing_value", "extremum_value")):
-        return "critical"
-    return None
+def traced_fixed(ds) -> dict[str, float]:
+    """The fixed values of the scene a ``boundaries`` or ``critical`` file traced
+    (its ``fixed_<name>`` attributes, written by :func:`_global`)."""
+    return {k[len("fixed_"):]: float(v) for k, v in ds.attrs.items() if k.startswith("fixed_")}
 
 
 def traced_summary(ds) -> dict:
     """What ``info`` reports about a ``boundaries`` or ``critical`` file."""
     a = ds.attrs
-    fixed = {k[len("fixed_"):]: float(v) for k, v in a.items() if k.startswith("fixed_")}
     out = {"kind": traced_kind(ds), "tol": float(a.get("tol", np.nan)), "evaluations": int(a.get("evaluations", 0)),
-           "fixed": fixed, "variables": list(ds.data_vars)}
+           "fixed": traced_fixed(ds), "variables": list(ds.data_vars)}
     if out["kind"] == "boundaries":
         out.update(x=a["x_axis"], y=a["y_axis"], targets=str(a.get("targets", "")), curves=int(ds.sizes["curve"]),
                    nodes=int(ds.sizes["node"]), codim2=int(ds.sizes.get("codim2", 0)),
