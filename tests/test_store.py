@@ -151,6 +151,9 @@ def test_available_memory_is_a_containers_limit_less_its_working_set(tmp_path, m
     unlimited = (str(tmp_path / "none.max"), *files[1:], "inactive_file")
     monkeypatch.setattr(S, "_CGROUP_MEMORY", (unlimited, (*files, "inactive_file")))
     assert S.available_memory() == 10**9 - (600_000_000 - 100_000_000)
+    (tmp_path / "memory.max").write_text("5000000000\n")  # above the system's, but nearly used up
+    (tmp_path / "memory.current").write_text("4900000000\n")
+    assert S.available_memory() == 5_000_000_000 - (4_900_000_000 - 100_000_000)
     monkeypatch.setattr(S, "_CGROUP_MEMORY", (unlimited, (str(tmp_path / "missing"), *files[1:], "inactive_file")))
     assert S.available_memory() == 4_000_000 * 1024  # no limit ("max", or no such file): the system's
     monkeypatch.setattr(S, "_MEMINFO", str(tmp_path / "missing"))

@@ -401,8 +401,7 @@ def available_memory() -> int | None:
             used -= _read_numbers(stat_path).get(cache, 0)
         except (OSError, ValueError):
             continue
-        if limit < free:
-            free = min(free, max(0, limit - used))
+        free = min(free, max(0, limit - used))
     return free
 
 
