@@ -244,8 +244,8 @@ def sweep(
     ),
     nonlinear: Optional[list[str]] = typer.Option(
         None, "--nonlinear", metavar="KEY=VALUE",
-        help=f"An option of the nonlinear outputs' runs (repeatable; replaces the scene's [nonlinear] "
-        f"key): {', '.join(V.NONLINEAR_KEYS)}.",
+        help=f"An option of the nonlinear outputs' runs (repeatable; replaces the scene's [nonlinear] key; "
+        f"refused when no nonlinear output is asked for): {', '.join(V.NONLINEAR_KEYS)}.",
     ),
     **common: Any,
 ) -> None:

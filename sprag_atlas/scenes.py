@@ -441,7 +441,8 @@ def build_scene(
     ``beta``, ``gamma``); each is a string in the axis syntax, a number (fixes the
     parameter) or a sequence of numbers (sweeps it); ``None`` means "not given".
     ``outputs_field`` names the outputs in error messages (the CLI passes ``"vars"``).
-    ``nonlinear``: keys of the ``[nonlinear]`` table replacing the scene's.
+    ``nonlinear``: keys of the ``[nonlinear]`` table replacing the scene's (refused
+    when no nonlinear output is asked for: they would change nothing).
     ``max_points``: the largest grid allowed (default :data:`DEFAULT_MAX_POINTS`;
     None: no limit but numpy's). The grid's size is checked, in exact integers,
     before any axis is built.
@@ -460,6 +461,11 @@ def build_scene(
     scene_name = name if name is not None else (parts["name"] or "sweep")
     if not re.fullmatch(r"[A-Za-z0-9_.\-]+", scene_name):
         raise InputError("name", f"must be letters, digits, '_', '-' or '.', got {scene_name!r}")
+    if nonlinear and not any(o in V.NONLINEAR_OUTPUTS for o in outs):
+        # options that would change nothing: most likely a nonlinear output forgotten
+        raise InputError("nonlinear", f"options of the nonlinear runs ({', '.join(map(str, nonlinear))}) "
+                         f"but {outputs_field} has no nonlinear output: add one of "
+                         f"{', '.join(V.NONLINEAR_OUTPUTS)}")
     _check_grid_size(mdl, outs, axes, max_points)
     arrays = {nm: _built(nm, spec) for nm, (_, spec) in axes.items()}
     return Scene(

@@ -136,6 +136,23 @@ def test_cli_nonlinear_flags(tmp_path):
     assert bad.output.strip().splitlines()[-1] == "error: nonlinear: must be KEY=VALUE, got 'rungs'"
 
 
+def test_nonlinear_options_without_a_nonlinear_output_are_refused(tmp_path):
+    """--nonlinear (or build_scene's ``nonlinear=``) with only linear outputs would change
+    nothing: one line naming the field, exit 2, no file; a scene file's own [nonlinear]
+    table stays allowed (it is kept for the scene's nonlinear outputs)."""
+    out = tmp_path / "a.nc"
+    res = CliRunner().invoke(app, ["sweep", "sweeps/example_1d.toml", "--nonlinear", "law=stribeck", "-o", str(out)])
+    assert res.exit_code == 2 and not out.exists()
+    line = res.output.strip().splitlines()[-1]
+    assert line.startswith("error: nonlinear: options of the nonlinear runs (law) but vars has no nonlinear output")
+    with pytest.raises(InputError) as err:
+        build_scene(model="1d", eps="0:1:3", outputs=["regime"], nonlinear={"rungs": 6})
+    assert err.value.field == "nonlinear" and "outputs has no nonlinear output" in str(err.value)
+    kept = build_scene({"model": "1d", "axes": {"eps": [0.5]}, "outputs": ["response"], "nonlinear": {"rungs": 6}},
+                       outputs=["regime"])
+    assert kept.nonlinear["rungs"] == 6
+
+
 def test_nonlinear_blocks_are_small():
     from sprag_atlas.engine import NONLINEAR_CHUNK_POINTS, default_chunk_points
 
