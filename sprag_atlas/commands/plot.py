@@ -143,7 +143,7 @@ def figure(
 def atlas(
     output: Path = typer.Option(..., "-o", "--output", help="Folder for the images and index.html."),
     quality: str = typer.Option("draft", "--quality", help="draft (about a minute for all figures), fine or test."),
-    only: List[str] = typer.Option([], "--only", help="Render only this figure; repeatable."),
+    only: List[str] = typer.Option([], "--only", help="Render only this figure (repeatable); index.html then lists only these."),
     image_format: str = typer.Option("png", "--format", help="png, svg or pdf."),
 ) -> None:
     """Render every paper figure (Figs. 4-17) into a folder with an HTML index page.
