@@ -297,7 +297,8 @@ def _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout,
     check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     check_compression(compression)
     check_dtype(dtype)
-    plan = plan_sweep(sc, workers=workers, chunk_points=chunk_points, distributed=scheduler is not None)
+    plan = plan_sweep(sc, workers=workers, chunk_points=chunk_points, distributed=scheduler is not None,
+                      dtype=dtype, compression=compression)
     for line in plan.lines():
         typer.echo(line)
     typer.echo(f"dry run: nothing computed{'' if output is None else f', {str(output)!r} not written'}")

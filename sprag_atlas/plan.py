@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from .costs import (NS_PER_POINT, OUTPUT_CLASSES, RATE_WORKERS, Estimate, estimate, format_bytes,
                     format_seconds, output_class)
 from .engine import block_shape, default_chunk_points, n_blocks
+from . import vocabulary as V
 from .scenes import Scene
 
 __all__ = ["NS_PER_POINT", "OUTPUT_CLASSES", "RATE_WORKERS", "Estimate", "Plan", "estimate", "format_bytes",
@@ -31,9 +32,17 @@ class Plan:
     n_blocks: int
     estimate: Estimate
     distributed: bool = False
+    #: how the file stores its floats, and compresses its variables
+    dtype: str = "float64"
+    compression: str = "zlib"
+
+    @property
+    def file_bytes_per_point(self) -> int:
+        """Bytes a point of the file's variables, uncompressed."""
+        return V.MODELS[self.scene.model].stored_bytes_per_point(self.scene.outputs, V.FLOAT_DTYPES[self.dtype])
 
     def lines(self) -> list[str]:
-        sc, est = self.scene, self.estimate
+        sc, est, per_point = self.scene, self.estimate, self.file_bytes_per_point
         dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
         return [
             f"model     {sc.model}",
@@ -41,9 +50,9 @@ class Plan:
             f"outputs   {', '.join(sc.outputs)}",
             f"blocks    {self.n_blocks} of up to {math.prod(self.block)} points "
             f"({' x '.join(map(str, self.block))})",
-            f"output    {format_bytes(est.output_bytes)} uncompressed "
-            f"({est.bytes_per_point} byte{'s' if est.bytes_per_point != 1 else ''} a point, "
-            "float64; the file is smaller)",
+            f"output    {format_bytes(sc.n_points * per_point)} uncompressed "
+            f"({per_point} byte{'s' if per_point != 1 else ''} a point, {self.dtype}"
+            + (f"; {self.compression} makes the file smaller)" if self.compression != "none" else ")"),
             f"time      {est.time_text()} "
             + ("at the rate of 2 local workers (a cluster's is not known ahead)" if self.distributed
                else f"with {self.workers} local worker{'s' if self.workers != 1 else ''}")
@@ -53,10 +62,11 @@ class Plan:
 
 def plan_sweep(
     scene: Scene, *, workers: int = RATE_WORKERS, chunk_points: int | None = None,
-    distributed: bool = False,
+    distributed: bool = False, dtype: str = "float64", compression: str = "zlib",
 ) -> Plan:
     """The :class:`Plan` of sweeping ``scene`` (on a dask.distributed cluster if
-    ``distributed``); computes and allocates nothing."""
+    ``distributed``) to a file of ``dtype`` floats and ``compression`` (both checked
+    by the caller); computes and allocates nothing."""
     points = int(chunk_points or default_chunk_points(scene, workers))
     block = block_shape(scene.shape, points)
     return Plan(
@@ -68,4 +78,6 @@ def plan_sweep(
         estimate=estimate(scene.model, scene.outputs, scene.n_points,
                           RATE_WORKERS if distributed else workers),
         distributed=distributed,
+        dtype=dtype,
+        compression=compression,
     )

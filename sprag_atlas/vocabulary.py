@@ -200,9 +200,11 @@ class Array:
         """The kernels' dtype (a file may store the floats as float32)."""
         return np.int8 if self.flag else np.float64
 
-    def bytes_per_point(self, n_roots: int) -> int:
-        """Bytes of the kernels' array a grid point."""
-        return np.dtype(self.dtype).itemsize * (n_roots if self.per_root else 1)
+    def bytes_per_point(self, n_roots: int, floats: type = np.float64) -> int:
+        """Bytes of the array a grid point, its floats as ``floats`` (the kernels':
+        float64; a file's may be float32)."""
+        itemsize = np.dtype(np.int8 if self.flag else floats).itemsize
+        return itemsize * (n_roots if self.per_root else 1)
 
     @property
     def attrs(self) -> dict[str, str]:
@@ -356,6 +358,11 @@ class Model:
     def bytes_per_point(self, outputs) -> int:
         """Bytes of the kernels' output arrays a grid point for ``outputs``."""
         return sum(ARRAYS[a].bytes_per_point(self.n_roots) for a in self.computed_arrays(outputs))
+
+    def stored_bytes_per_point(self, outputs, floats: type = np.float64) -> int:
+        """Bytes a grid point of the variables a file of ``outputs`` holds, uncompressed,
+        its floats as ``floats``."""
+        return sum(ARRAYS[a].bytes_per_point(self.n_roots, floats) for a in arrays_for(outputs))
 
 
 _STATIC_OUTPUTS = ("regime", "stability", "normal_force_ratio")

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+import xarray as xr
 from typer.testing import CliRunner
 
 import sprag_atlas
@@ -93,6 +94,29 @@ def test_format_bytes(n, text):
                                      (3.9e18 * 20e-9, "2.47e+03 years")])
 def test_format_seconds(s, text):
     assert format_seconds(s) == text
+
+
+@pytest.mark.parametrize("model, vars_, dtype", [("1d", None, "float64"), ("1d", None, "float32"),
+                                                 ("1d", "regime", "float32"),
+                                                 ("2d", "regime,eigenvalues,damping_ratio", "float32"),
+                                                 ("static", None, "float64")])
+def test_the_plans_bytes_are_the_files(tmp_path, model, vars_, dtype):
+    """The dry run's output bytes are those of the file's variables, in the floats asked
+    for: an uncompressed file holds them and a little more (coordinates, attributes)."""
+    out = tmp_path / "a.nc"
+    args = ["sweep", "--model", model, "--eps=-2:0.9:60", "--mu0", "0.7", "--dtype", dtype, "--compression", "none"]
+    args += ["--sigma", "log:0.1:10:50"] if model != "static" else []
+    args += ["--vars", vars_] if vars_ else []
+    plan = invoke(*args, "--dry-run")
+    assert plan.exit_code == 0, plan.stderr
+    line = next(x for x in plan.stdout.splitlines() if x.startswith("output "))
+    per_point = int(line.split("(")[1].split()[0])
+    assert f", {dtype})" in line
+    assert invoke(*args, "-o", out).exit_code == 0
+    with xr.open_dataset(out) as ds:
+        variables = sum(v.nbytes for v in ds.data_vars.values())
+        assert variables == per_point * math.prod(ds.sizes[d] for d in ds.sizes if d != "root")
+    assert variables <= out.stat().st_size <= variables + 64 * 1024
 
 
 # ------------------------------------------------------------------- sweep --dry-run
