@@ -11,10 +11,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from . import vocabulary as V
 from .costs import (NS_PER_POINT, OUTPUT_CLASSES, RATE_WORKERS, Estimate, estimate, format_bytes,
                     format_seconds, output_class)
 from .engine import block_shape, default_chunk_points, n_blocks
-from . import vocabulary as V
 from .scenes import Scene
 
 __all__ = ["NS_PER_POINT", "OUTPUT_CLASSES", "RATE_WORKERS", "Estimate", "Plan", "estimate", "format_bytes",

@@ -203,7 +203,7 @@ class Array:
     def bytes_per_point(self, n_roots: int, floats: type = np.float64) -> int:
         """Bytes of the array a grid point, its floats as ``floats`` (the kernels':
         float64; a file's may be float32)."""
-        itemsize = np.dtype(np.int8 if self.flag else floats).itemsize
+        itemsize = np.dtype(self.dtype if self.flag else floats).itemsize
         return itemsize * (n_roots if self.per_root else 1)
 
     @property
