@@ -39,7 +39,7 @@ class Plan:
     @property
     def file_bytes_per_point(self) -> int:
         """Bytes a point of the file's variables, uncompressed."""
-        return V.MODELS[self.scene.model].stored_bytes_per_point(self.scene.outputs, V.FLOAT_DTYPES[self.dtype])
+        return V.MODELS[self.scene.model].stored_bytes_per_point(self.scene.outputs, self.dtype)
 
     def lines(self) -> list[str]:
         sc, est, per_point = self.scene, self.estimate, self.file_bytes_per_point

@@ -200,7 +200,7 @@ class Array:
         """The kernels' dtype (a file may store the floats as float32)."""
         return np.int8 if self.flag else np.float64
 
-    def bytes_per_point(self, n_roots: int, floats: type = np.float64) -> int:
+    def bytes_per_point(self, n_roots: int, floats: Any = np.float64) -> int:
         """Bytes of the array a grid point, its floats as ``floats`` (the kernels':
         float64; a file's may be float32)."""
         itemsize = np.dtype(self.dtype if self.flag else floats).itemsize
@@ -359,9 +359,9 @@ class Model:
         """Bytes of the kernels' output arrays a grid point for ``outputs``."""
         return sum(ARRAYS[a].bytes_per_point(self.n_roots) for a in self.computed_arrays(outputs))
 
-    def stored_bytes_per_point(self, outputs, floats: type = np.float64) -> int:
-        """Bytes a grid point of the variables a file of ``outputs`` holds, uncompressed,
-        its floats as ``floats``."""
+    def stored_bytes_per_point(self, outputs, floats: Any = np.float64) -> int:
+        """Bytes a grid point of the variables a file (or an in-memory atlas) of
+        ``outputs`` holds, uncompressed, its floats as ``floats`` (a numpy dtype or its name)."""
         return sum(ARRAYS[a].bytes_per_point(self.n_roots, floats) for a in arrays_for(outputs))
 
 

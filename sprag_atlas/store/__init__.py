@@ -63,7 +63,6 @@ of their write time; ``zstd`` (level 1) needs a netCDF4 build with zstd support;
 from __future__ import annotations
 
 import datetime as _dt
-import math
 import shlex
 import sys
 from pathlib import Path
@@ -421,7 +420,7 @@ class MemoryStore:
         nroot = _n_roots(scene)
         layout = {name: (scene.shape + ((nroot,) if V.ARRAYS[name].per_root else ()), _var_dtype(name, self.dtype))
                   for name in self.variables}
-        need = sum(math.prod(shape) * np.dtype(vtype).itemsize for shape, vtype in layout.values())
+        need = scene.n_points * V.MODELS[scene.model].stored_bytes_per_point(scene.outputs, self.dtype)
         free = available_memory()
         if free is not None and need > free:
             raise InputError("output", f"the atlas takes {format_bytes(need)} in memory, more than the "
