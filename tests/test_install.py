@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -30,6 +31,7 @@ KERNEL_CALL = textwrap.dedent(
     assert c.certain_sign(1.0, 0.1) == 1
     print(sprag_atlas.__file__)
     print(c.certain_sign.stats.cache_path)
+    print(sum(c.certain_sign.stats.cache_hits.values()))
     """
 )
 
@@ -127,6 +129,11 @@ def test_a_non_editable_install_stays_unchanged_by_a_run(tmp_path):
     assert Path(out[0]).is_relative_to(installed), out
     assert Path(out[1]).is_relative_to(cache), out
     assert _files(installed) == before
+    # the same sources at another path (this checkout) read the entries that install wrote:
+    # the quick start's second install (pip install -e) does not compile them again
+    again = _run(KERNEL_CALL, _env(SPRAG_ATLAS_CACHE_DIR=str(cache)), REPO)
+    assert Path(again[0]).is_relative_to(PACKAGE), again
+    assert again[1] == out[1] and int(out[2]) == 0 and int(again[2]) >= 1, (out, again)
 
 
 def test_a_cached_kernel_is_stale_once_any_kernel_source_changes(tmp_path):
@@ -152,3 +159,48 @@ def test_a_cached_kernel_is_stale_once_any_kernel_source_changes(tmp_path):
     locator = _cache.PackageCacheLocator.from_function(kernels.grid_1d.py_func, kernels.__file__)
     assert locator.get_source_stamp() == _cache.kernel_sources_stamp()
     assert {p.name for p in _cache.kernel_sources()} >= {"kernels.py", "two_dof.py", "one_dof.py", "roots.py"}
+
+
+def test_entries_are_keyed_by_the_sources_and_versions_not_the_path(monkeypatch):
+    from sprag_atlas.models import kernels
+
+    key = _cache.entries_key()
+    path = _cache.cache_subpath(kernels.__file__)
+    assert path == f"models_{key}"
+    assert _cache.cache_subpath(str(PACKAGE / "simulate" / "batch.py")) == f"simulate_{key}"
+    monkeypatch.setattr(_cache, "_stamp", "0" * 64)  # other kernel sources
+    assert _cache.cache_subpath(kernels.__file__) != path
+    monkeypatch.undo()
+    monkeypatch.setattr(_cache.np, "__version__", "0.0.0")  # another numpy
+    assert _cache.entries_key() != key
+
+
+def test_prune_keeps_the_recent_keys_of_a_folder_and_nothing_else_is_touched(tmp_path):
+    now = time.time()
+
+    def folder(name, hours_ago, parent=tmp_path):
+        p = parent / name
+        p.mkdir(parents=True)
+        (p / "f.nbi").write_bytes(b"x")
+        os.utime(p, (now - 3600 * hours_ago,) * 2)
+        return p
+
+    key = lambda i: f"{i:040x}"  # noqa: E731
+    current = folder(f"models_{key(0)}", 100)
+    recent = [folder(f"models_{key(i)}", i) for i in (1, 2, 3)]
+    old = [folder(f"models_{key(i)}", i) for i in (4, 5)]
+    others = [folder(f"simulate_{key(7)}", 500), folder("models_not-a-key", 500),
+              folder(f"xmodels_{key(8)}", 500)]
+    _cache.prune(current, keep=3, age=3600)
+    assert current.stat().st_mtime >= now - 60  # marked used
+    assert all(p.exists() for p in [*recent[:2], *others])
+    assert not any(p.exists() for p in [recent[2], *old])
+    # once a process per folder
+    later = folder(f"models_{key(10)}", 50)
+    _cache.prune(current, keep=1, age=0)
+    assert later.exists()
+    # beyond `keep`, but used less than `age` ago: kept
+    current = folder(f"models_{key(0)}", 0, tmp_path / "b")
+    young, aged = folder(f"models_{key(1)}", 1, current.parent), folder(f"models_{key(2)}", 3, current.parent)
+    _cache.prune(current, keep=1, age=7200)
+    assert young.exists() and not aged.exists()

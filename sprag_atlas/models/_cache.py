@@ -11,10 +11,19 @@ install cannot be written at all.  So the kernels of this package are cached in
 2. else ``$NUMBA_CACHE_DIR`` (numba's own setting, honoured as numba would);
 3. else ``$XDG_CACHE_HOME/sprag-atlas/numba``, or ``~/.cache/sprag-atlas/numba``;
 
-each source folder in a sub-folder of its own (numba's naming: the folder's name and a
-hash of its path), so two installs never share entries.  Where that folder cannot be
-created or written, the kernels are cached in a private temporary folder of this
-process, removed at exit: the run works and compiles its kernels once, as with no cache.
+each source folder in a sub-folder named by the folder and a hash of what its entries
+were compiled from (:func:`entries_key`: the kernel sources, and the versions of numba,
+numpy and Python).  Two installs of the same sources therefore share their entries: the
+README's quick start installs the package twice (``pip install .``, then
+``pip install -e``), and the second reuses what the first compiled instead of spending
+minutes compiling it again.  Numba's own naming (the folder's name and a hash of its
+*path*) gave every install a sub-folder of its own.  Entries compiled from other
+sources or versions are never read, and never overwritten either (so two versions run
+side by side cannot swap each other's data files); each source folder keeps the
+entries of its KEEP most recently used keys, and older ones are removed
+(:func:`prune`).  Where that folder cannot be created or written, the kernels are
+cached in a private temporary folder of this process, removed at exit: the run works
+and compiles its kernels once, as with no cache.
 
 An entry is valid only for the sources it was compiled from: numba stamps an entry with
 its own function's file, but a kernel here inlines functions of other files
@@ -39,12 +48,21 @@ import hashlib
 import os
 import re
 import shutil
+import sys
 import tempfile
+import time
 from pathlib import Path
 
+import numba
+import numpy as np
 from numba.core import caching
 
 ENV_VAR = "SPRAG_ATLAS_CACHE_DIR"
+#: keys (versions of the sources) whose entries each source folder keeps
+KEEP = 4
+#: entries of an older key are removed only once unused this long (seconds): a process
+#: started earlier may still be compiling into them
+PRUNE_AGE = 3600.0
 #: the folder whose kernels this locator places: the sprag_atlas package
 PACKAGE_DIR = Path(__file__).resolve().parent.parent
 
@@ -99,6 +117,50 @@ def kernel_sources_stamp(package_dir: Path = PACKAGE_DIR) -> str:
     return _stamp
 
 
+def entries_key() -> str:
+    """A hash of what a compiled entry depends on: :func:`kernel_sources_stamp` and the
+    numba, numpy and Python versions (numba checks only its own version, in the index)."""
+    digest = hashlib.sha1()
+    for part in (kernel_sources_stamp(), numba.__version__, np.__version__, sys.version):
+        digest.update(part.encode() + b"\0")
+    return digest.hexdigest()
+
+
+def cache_subpath(py_file: str) -> str:
+    """The sub-folder of :func:`cache_root` for the kernels of ``py_file``, a source of
+    this package: the source folder's path in the package and :func:`entries_key`
+    (``models_<key>``), not numba's hash of the folder's absolute path."""
+    rel = Path(py_file).resolve().parent.relative_to(PACKAGE_DIR)
+    return "_".join(("-".join(rel.parts) or PACKAGE_DIR.name, entries_key()))
+
+
+_pruned: set[str] = set()
+
+
+def prune(cache_path: str | os.PathLike, keep: int = KEEP, age: float = PRUNE_AGE) -> None:
+    """Mark ``cache_path`` (``<folder>_<key>``) used, and remove the entries of the same
+    source folder under other keys, beyond the ``keep - 1`` most recently used of them
+    and unused for ``age`` seconds (once a process per folder; never raises)."""
+    path = Path(cache_path)
+    if str(path) in _pruned:
+        return
+    _pruned.add(str(path))
+    folder = path.name.rpartition("_")[0]
+    same_folder = re.compile(re.escape(folder) + r"_[0-9a-f]{40}")
+    try:
+        os.utime(path)
+        others = []
+        for p in path.parent.iterdir():
+            if p != path and same_folder.fullmatch(p.name) and p.is_dir():
+                others.append((p.stat().st_mtime, p))
+    except OSError:
+        return
+    now = time.time()
+    for mtime, p in sorted(others, reverse=True)[max(keep - 1, 0):]:
+        if now - mtime >= age:
+            shutil.rmtree(p, ignore_errors=True)
+
+
 def _in_package(py_file: str) -> bool:
     try:
         return Path(py_file).resolve().is_relative_to(PACKAGE_DIR)
@@ -112,7 +174,7 @@ class PackageCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheL
     def __init__(self, py_func, py_file, root: str | os.PathLike):
         self._py_file = py_file
         self._lineno = py_func.__code__.co_firstlineno
-        self._cache_path = os.path.join(os.fspath(root), self.get_suitable_cache_subpath(py_file))
+        self._cache_path = os.path.join(os.fspath(root), cache_subpath(py_file))
 
     def get_cache_path(self):
         return self._cache_path
@@ -128,6 +190,7 @@ class PackageCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheL
         try:
             self = cls(py_func, py_file, cache_root())
             self.ensure_cache_path()
+            prune(self._cache_path)
         except (OSError, RuntimeError):  # RuntimeError: Path.home() without a home
             self = cls(py_func, py_file, _process_private_dir())
             self.ensure_cache_path()
