@@ -41,6 +41,11 @@ class Plan:
         """Bytes a point of the file's variables, uncompressed."""
         return V.MODELS[self.scene.model].stored_bytes_per_point(self.scene.outputs, self.dtype)
 
+    @property
+    def stores_floats(self) -> bool:
+        """Whether the file has float variables (a regime-only file holds int8 flags only)."""
+        return any(not V.ARRAYS[a].flag for a in V.arrays_for(self.scene.outputs))
+
     def lines(self) -> list[str]:
         sc, est, per_point = self.scene, self.estimate, self.file_bytes_per_point
         dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
@@ -51,7 +56,8 @@ class Plan:
             f"blocks    {self.n_blocks} of up to {math.prod(self.block)} points "
             f"({' x '.join(map(str, self.block))})",
             f"output    {format_bytes(sc.n_points * per_point)} uncompressed "
-            f"({per_point} byte{'s' if per_point != 1 else ''} a point, {self.dtype}"
+            f"({per_point} byte{'s' if per_point != 1 else ''} a point"
+            + (f", {self.dtype}" if self.stores_floats else "")
             + (f"; {self.compression} makes the file smaller)" if self.compression != "none" else ")"),
             f"time      {est.time_text()} "
             + ("at the rate of 2 local workers (a cluster's is not known ahead)" if self.distributed

@@ -111,7 +111,8 @@ def test_the_plans_bytes_are_the_files(tmp_path, model, vars_, dtype):
     assert plan.exit_code == 0, plan.stderr
     line = next(x for x in plan.stdout.splitlines() if x.startswith("output "))
     per_point = int(line.split("(")[1].split()[0])
-    assert f", {dtype})" in line
+    # the float dtype is named where the file has floats: a regime-only file has none
+    assert (f", {dtype})" in line) == (vars_ != "regime") and ("float" in line) == (vars_ != "regime")
     assert invoke(*args, "-o", out).exit_code == 0
     with xr.open_dataset(out) as ds:
         variables = sum(v.nbytes for v in ds.data_vars.values())
@@ -126,7 +127,7 @@ def test_dry_run_prints_the_plan_and_writes_nothing(tmp_path):
                "--vars", "regime", "--dry-run", "-o", out)
     assert r.exit_code == 0, r.stderr
     assert "grid      eps 1000 x sigma 3000 = 3000000 points" in r.stdout
-    assert "output    3 MB uncompressed (1 byte a point" in r.stdout
+    assert "output    3 MB uncompressed (1 byte a point; zlib makes the file smaller)" in r.stdout
     seconds = estimate("1d", ("regime",), 3_000_000).time_text()
     assert f"time      {seconds} with 2 local workers" in r.stdout
     scene = build_scene(model="1d", eps="-3:1:1000", sigma="log:0.01:10:3000", outputs="regime")
