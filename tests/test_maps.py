@@ -154,6 +154,18 @@ def test_plot_dataset_continuous_has_a_colour_bar_and_fixed_values_in_title():
     assert r"$\beta$ = 0" in fig.get_suptitle() and r"$\mu_0$ = 0.7" in fig.get_suptitle()
 
 
+def test_the_title_does_not_repeat_a_fixed_value_the_scenes_title_gives():
+    # before: "1-DOF ... beta = -0.5 ... -2, mu0 = 0.7, mu_0 = 0.7" (the example_1d scene)
+    ds = _one_dof_cube()
+    ds.attrs["title"] = "1-DOF regimes, beta = -1 ... 1, mu0 = 0.7"
+    title = maps.plot_dataset(ds, "normal_force_ratio", sel={"beta": 0.2}).get_suptitle()
+    assert title == r"1-DOF regimes, beta = -1 ... 1, mu0 = 0.7, $\beta$ = 0"
+    for other in ("mu0 = 0.75", "mu0 = 0.7.5", "xmu0 = 0.7", "mu0 = 0.71"):
+        ds.attrs["title"] = f"1-DOF regimes, {other}"
+        title = maps.plot_dataset(ds, "normal_force_ratio", sel={"beta": 0.2}).get_suptitle()
+        assert r"$\mu_0$ = 0.7" in title, other
+
+
 def _legend_texts(fig):
     return [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
 

@@ -11,6 +11,7 @@ Design"), which stays distinguishable for the common colour-vision deficiencies.
 
 from __future__ import annotations
 
+import re
 import textwrap
 from typing import Iterable, Mapping, Sequence
 
@@ -356,9 +357,14 @@ def parse_selections(items: Sequence[str]) -> dict[str, float]:
     return out
 
 
-def _fixed_text(obj) -> str:
+def _fixed_text(obj, title: str = "") -> str:
+    """The fixed values of ``obj`` ("$\\mu_0$ = 0.7, ..."), but those ``title`` already
+    gives as ``name = value`` (a scene's title "..., mu0 = 0.7")."""
     parts = []
     for name, coord in obj.coords.items():
+        if coord.ndim == 0 and (name in SYMBOLS or name in DIMENSIONAL) and re.search(
+                rf"(?<![\w.]){re.escape(name)} = {re.escape(f'{float(coord.values):.4g}')}(?!\w|\.\d)", title):
+            continue
         if coord.ndim == 0 and name in SYMBOLS:
             parts.append(f"${SYMBOLS[name]}$ = {float(coord.values):.4g}")
         elif coord.ndim == 0 and name in DIMENSIONAL:  # a design's physical parameter
@@ -613,8 +619,8 @@ def plot_title(ds: xr.Dataset, da: xr.DataArray, var: str, model: str, width: in
     if not title or title.startswith("sprag-atlas "):  # the default of an untitled sweep
         what = {"regime": "regimes"}.get(var, var.replace("_", " "))
         title = f"{MODEL_TEXT.get(model, model)} {what}"
+    fixed = _fixed_text(da, title)
     title = textwrap.fill(title, width)
-    fixed = _fixed_text(da)
     if not fixed:
         return title
     return f"{title}, {fixed}" if len(title) + len(fixed) < width and "\n" not in title else f"{title}\n{fixed}"
