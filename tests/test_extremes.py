@@ -328,3 +328,22 @@ def test_api_point_refuses_outside_the_box():
     with pytest.raises(InputError, match="sigma: outside the supported range"):
         sprag_atlas.point("2d", eps=0, sigma=1e-300, beta=-1)
     assert sprag_atlas.point("2d", eps=0, sigma=1e-12, beta=-1)["regime"] in R.REGIME_NAMES
+
+
+@BOX
+@given(p=box_points("1d"), zero=st.sampled_from([0.0, -0.0]))
+def test_centre_roots_are_the_general_roots_bit_for_bit(p, zero):
+    """At beta = 0 the kernel forms the roots by :func:`roots_1d_centre` (half the
+    divisions and square roots); wherever the label is final (all but UNDECIDED, whose
+    outputs are formed again after arbitration) every value is that of the general
+    :func:`roots_1d`, bit for bit, NaNs included, over the whole supported box."""
+    from sprag_atlas.models.geometry import geometry
+    from sprag_atlas.models.one_dof import roots_1d, roots_1d_centre
+
+    kind, g = (GEOMETRY_EPS, p["eps"]) if "eps" in p else (GEOMETRY_THETA, p["theta"])
+    c2, _sc, _s2, epsc2, err, scale = geometry(kind, g, p["mu0"])
+    args = (c2, epsc2, err, scale, p["sigma"], zero)
+    general, centre = roots_1d(*args), roots_1d_centre(*args)
+    assert general[0] == centre[0]
+    if general[0] != R.UNDECIDED:
+        assert np.array(general[1:], np.float64).tobytes() == np.array(centre[1:], np.float64).tobytes(), p

@@ -27,8 +27,8 @@ from numba import njit
 
 from . import regimes as R
 from .geometry import geometry
-from .one_dof import (ROW_C2, ROW_EPSC2, ROW_ERR, ROW_MU0, ROW_SCALE, ROWS_1D, row_1d_full,
-                      row_1d_regime, row_1d_roots)
+from .one_dof import (ROW_BETA, ROW_C2, ROW_EPSC2, ROW_ERR, ROW_MU0, ROW_SCALE, ROWS_1D,
+                      roots_1d, roots_1d_centre, row_1d_full, row_1d_regime, row_1d_roots)
 from .static import point_static
 from .two_dof import point_2d_geometry
 
@@ -191,7 +191,10 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
     eps-sigma map at one beta) a point still needs all six, but its inputs are not
     copied into tiles: 0.6-0.9x the time of tiles (measured).  Elsewhere the block is
     walked in tiles of TILE points laid out as input rows.  The arithmetic of a point
-    is the same either way, and so are the bits of every output.
+    is the same either way, and so are the bits of every output.  Where beta = 0 all
+    along a row or over the whole block (the eps-sigma maps at beta = 0), the roots
+    are a centre and take three of the six (:func:`.one_dof.roots_1d_centre`, the same
+    bits; full outputs in about a third of the time, measured).
     """
     n = regime.shape[0]
     paired = dims[0] == dims[1] and dims[0] != FIXED
@@ -219,34 +222,44 @@ def grid_1d(kind, gv, mv, sv, bv, dims, shape, inner, regime, roots_re, roots_im
                    bv[idx[dims[3]]])
             if along == 3:
                 _tile_1d(src, src, bv, nlt, length, base, regime, roots_re, roots_im, growth, freq,
-                         nl, ill, want_roots, want_nl)
+                         nl, ill, want_roots, want_nl, False)
             else:
                 _tile_1d(src, sv, src, nlt, length, base, regime, roots_re, roots_im, growth, freq,
-                         nl, ill, want_roots, want_nl)
+                         nl, ill, want_roots, want_nl, src[ROW_BETA] == 0.0)
             base += length
             _next_row(idx, shape, inner)
         return
     vals = (gv, mv, sv, bv)
+    centre = np.all(bv == 0.0)  # beta = 0 at every point of the block
     rows = np.empty((10, TILE))
     pos = np.zeros(2, np.int64)  # index within the row; 1 once the block is done
     while base < n:
         count = _fill_tile(table, vals, dims, idx, shape, inner, pos, rows, ROWS_1D)
         _tile_1d(rows, rows, rows, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl,
-                 ill, want_roots, want_nl)
+                 ill, want_roots, want_nl, centre)
         base += count
 
 
 @njit(inline="always", **_OPTS)
 def _tile_1d(src, sigma, beta, nlt, count, base, regime, roots_re, roots_im, growth, freq, nl,
-             ill, want_roots, want_nl):
+             ill, want_roots, want_nl, centre):
     """The 1-DOF row function the outputs ask for, over ``count`` points from ``base``
     (``src``: the tile's input rows, or a row's inputs as numbers; ``sigma``, ``beta``:
     the same, or the row's values of the one that varies along it; see
-    :func:`.one_dof.at`)."""
+    :func:`.one_dof.at`); ``centre``: beta = 0 at every point, where the roots take
+    half the divisions and square roots (:func:`.one_dof.roots_1d_centre`)."""
     if want_roots and roots_re.shape[0] > 0:
-        row_1d_roots(src, sigma, beta, nlt, count, base, regime, growth, freq, ill, roots_re, roots_im)
+        if centre:
+            row_1d_roots(src, sigma, beta, nlt, count, base, regime, growth, freq, ill, roots_re,
+                         roots_im, roots_1d_centre)
+        else:
+            row_1d_roots(src, sigma, beta, nlt, count, base, regime, growth, freq, ill, roots_re,
+                         roots_im, roots_1d)
     elif want_roots:
-        row_1d_full(src, sigma, beta, nlt, count, base, regime, growth, freq, ill)
+        if centre:
+            row_1d_full(src, sigma, beta, nlt, count, base, regime, growth, freq, ill, roots_1d_centre)
+        else:
+            row_1d_full(src, sigma, beta, nlt, count, base, regime, growth, freq, ill, roots_1d)
     else:
         row_1d_regime(src, sigma, beta, nlt, count, base, regime)
     if want_nl:  # unsigned indices, as in _fill_rows

@@ -155,12 +155,12 @@ def row_1d_regime(src, sigma, beta, nlt, n, base, regime):
                                   at(sigma, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         regime[b0 + j] = code
         exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
-        # a * (1/s1) as in _roots_1d, so N/L does not depend on the outputs asked for
+        # a * (1/s1) as in roots_1d, so N/L does not depend on the outputs asked for
         nlt[j] = a * (1.0 / s1) if exists else NAN
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def _roots_1d(c2, epsc2, err, scale, sigma, beta):
+def roots_1d(c2, epsc2, err, scale, sigma, beta):
     """code, N/L, both roots of Eq. 38 (re0 >= re1, im0 >= 0) and the ill-conditioning flag.
 
     Both root formulas share their divisions and square roots, and the one the exact
@@ -172,8 +172,31 @@ def _roots_1d(c2, epsc2, err, scale, sigma, beta):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
+def roots_1d_centre(c2, epsc2, err, scale, sigma, beta):
+    """:func:`roots_1d` where beta = 0 (+0.0 or -0.0): a centre, +-i sqrt(E), in two
+    divisions and one square root instead of four and two.
+
+    The values are those of :func:`roots_1d_given` bit for bit wherever the label is
+    MARGINAL or NO_STEADY_SLIDING (an UNDECIDED point's outputs are formed again after
+    arbitration): there b = beta N/L = +-0 with S1 > 0 and E > 0 normal, so x = 0,
+    sqrt(1 - x^2) = 1 and Im = sqrt(E) exactly, Re = 0.0 - b/2 = +0.0, and
+    m |b| kb = 0 in the conditioning test; the real pair's second root is not needed.
+    """
+    code, s1, a = criteria_1d(c2, epsc2, err, sigma, beta)
+    exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
+    inv = 1.0 / s1
+    e = s1 / sigma
+    rt = math.sqrt(e)
+    ke = (sigma + scale) * inv + 1.0
+    well = e * ke <= ILL_CONDITIONED_KAPPA * (rt * (2.0 * rt))
+    flag = ((code == R.UNDECIDED) | (not well)) & (code != R.NO_STEADY_SLIDING)
+    re = 0.0 if exists else NAN
+    return code, a * inv if exists else NAN, re, re, rt if exists else NAN, flag
+
+
+@njit(nogil=True, cache=True, error_model="numpy", inline="always")
 def roots_1d_given(code, s1, a, scale, sigma, beta):
-    """:func:`_roots_1d` for a given label ``code``, S1 and sigma + c2 (also used after
+    """:func:`roots_1d` for a given label ``code``, S1 and sigma + c2 (also used after
     exact arbitration, with the final label)."""
     exists = (code != R.NO_STEADY_SLIDING) & (s1 > 0.0)
     inv = 1.0 / s1
@@ -212,12 +235,13 @@ def roots_1d_given(code, s1, a, scale, sigma, beta):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_full(src, sigma, beta, nlt, n, base, regime, growth, freq, ill):
+def row_1d_full(src, sigma, beta, nlt, n, base, regime, growth, freq, ill, roots):
     """Labels, growth rate, frequency, ill-conditioning flag and N/L (into ``nlt``)
-    of one tile, without the roots themselves."""
+    of one tile, without the roots themselves, from ``roots`` (:func:`roots_1d`, or
+    :func:`roots_1d_centre` where beta = 0 all along the tile)."""
     b0 = np.uint64(base)
     for j in range(np.uint64(n)):
-        code, ratio, re0, re1, im0, flag = _roots_1d(
+        code, ratio, re0, re1, im0, flag = roots(
             at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j), at(src, ROW_SCALE, j),
             at(sigma, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         regime[b0 + j] = code
@@ -228,14 +252,14 @@ def row_1d_full(src, sigma, beta, nlt, n, base, regime, growth, freq, ill):
 
 
 @njit(nogil=True, cache=True, error_model="numpy", inline="always")
-def row_1d_roots(src, sigma, beta, nlt, n, base, regime, growth, freq, ill, roots_re, roots_im):
+def row_1d_roots(src, sigma, beta, nlt, n, base, regime, growth, freq, ill, roots_re, roots_im, roots):
     """As :func:`row_1d_full`, and both roots of Eq. 38 (re0 >= re1, im0 >= 0) into
     the flattened (2 n) root arrays."""
     b0 = np.uint64(base)
     two = np.uint64(2)
     one = np.uint64(1)
     for j in range(np.uint64(n)):
-        code, ratio, re0, re1, im0, flag = _roots_1d(
+        code, ratio, re0, re1, im0, flag = roots(
             at(src, ROW_C2, j), at(src, ROW_EPSC2, j), at(src, ROW_ERR, j), at(src, ROW_SCALE, j),
             at(sigma, ROW_SIGMA, j), at(beta, ROW_BETA, j))
         i = b0 + j
