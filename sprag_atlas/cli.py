@@ -458,6 +458,8 @@ def info(
       sprag-atlas info atlas_1d.nc --scene > again.toml && sprag-atlas sweep again.toml -o again.nc
       sprag-atlas info case5.nc --scene > again.toml && sprag-atlas simulate again.toml -o again.nc
     """
+    if scene and (as_json or intervals is not None):
+        raise InputError("--scene", f"prints the scene's TOML alone; not with {'--json' if as_json else '--intervals'}")
     if scene:  # the attribute alone: no summary read (regime counts go through the whole file)
         from .store import open_atlas
 

@@ -41,7 +41,7 @@ import numpy as np
 from .errors import InputError
 from .models import dimensional as D
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
-from .scenes import parse, read_scene_file, scene_parts
+from .scenes import check_distinct, parse, read_scene_file, scene_parts
 
 KIND = "design"
 MODELS = ("1d", "2d")
@@ -146,7 +146,7 @@ def build_design(scene=None, *, model: str | None = None, outputs=None, name: st
     size = math.prod(parsed[n][0].size for n in swept)
     if size > max_points:
         raise InputError("max_points", f"the design has {size} points, more than max_points {max_points}")
-    axes = {n: D.check(n, parsed[n][0].array()) for n in swept}
+    axes = {n: check_distinct(n, D.check(n, parsed[n][0].array())) for n in swept}
     fixed = {n: float(D.check(n, p.array())[0]) for n, (p, _) in parsed.items() if n not in axes}
     return Design(mdl, axes, fixed, _outputs(outputs), name or raw.get("name") or "design", raw.get("title", ""))
 

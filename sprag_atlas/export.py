@@ -28,7 +28,7 @@ import numpy as np
 
 from .errors import InputError
 from .outputs import atomic_output, check_target
-from .store import open_atlas, read_values
+from .store import check_atlas, is_simulation, open_atlas, read_values
 
 #: the largest export, in rows (grid points or samples): about 0.5-1 GB of text
 MAX_ROWS = 5_000_000
@@ -69,12 +69,19 @@ def _table(ds, path) -> tuple[tuple[str, ...], list[str], list[str]]:
     return dims, fixed, variables
 
 
-def _format(values: np.ndarray, da) -> list[str]:
-    """One column's strings for ``values`` (1-D) of the variable ``da``."""
+def _format(values: np.ndarray, da, path) -> list[str]:
+    """One column's strings for ``values`` (1-D) of the variable ``da``; a label outside
+    its ``flag_values`` is refused (``InputError("file", ...)``), as ``info`` and ``plot``
+    refuse it."""
     meanings = da.attrs.get("flag_meanings")
     if meanings is not None:
-        words = dict(zip(np.asarray(da.attrs["flag_values"]).tolist(), meanings.split()))
-        return [words.get(v, str(v)) for v in values.tolist()]
+        codes = np.asarray(da.attrs["flag_values"]).tolist()
+        words = dict(zip(codes, meanings.split()))
+        bad = [v for v in np.unique(values).tolist() if v not in words]
+        if bad:
+            raise InputError("file", f"{str(path)!r}: {da.name!r} holds code {bad[0]}, outside its "
+                             f"flag_values {', '.join(map(str, codes))}")
+        return [words[v] for v in values.tolist()]
     if np.issubdtype(values.dtype, np.datetime64):  # a decoded CF time: seconds from t = 0
         values = (values - np.datetime64(0, "ns")) / np.timedelta64(1, "s")
     if values.dtype == np.float32:
@@ -90,11 +97,11 @@ def _columns(ds, path, dims, fixed, variables, start: int, stop: int) -> list[li
     shape = tuple(block.sizes[d] for d in dims)
     n = int(np.prod(shape, dtype=np.int64))
     index = np.indices(shape).reshape(len(shape), -1) if dims else np.zeros((0, 1), int)
-    cols = [_format(read_values(block[d], path)[index[i]], block[d]) for i, d in enumerate(dims)]
-    cols += [_format(np.repeat(read_values(ds[k], path).reshape(1), n), ds[k]) for k in fixed]
+    cols = [_format(read_values(block[d], path)[index[i]], block[d], path) for i, d in enumerate(dims)]
+    cols += [_format(np.repeat(read_values(ds[k], path).reshape(1), n), ds[k], path) for k in fixed]
     for name in variables:
         values = read_values(block[name].transpose(*dims, ...), path).reshape(n, -1)
-        cols += [_format(values[:, r], block[name]) for r in range(values.shape[1])]
+        cols += [_format(values[:, r], block[name], path) for r in range(values.shape[1])]
     return cols
 
 
@@ -130,6 +137,8 @@ def export_csv(source: str | Path, target: str | Path, *, overwrite: bool = Fals
                     w.writerow(row)
                     rows += 1
             return target, rows
+        if not is_simulation(ds):
+            check_atlas(ds, source)  # what info and plot refuse (an empty axis, ...)
         dims, fixed, variables = _table(ds, source)
         rows = int(np.prod([ds.sizes[d] for d in dims], dtype=np.int64))
         if rows > MAX_ROWS:

@@ -97,8 +97,9 @@ def _runs(codes: np.ndarray) -> list[tuple[int, int]]:
 def _check_axis(ds, path, axis: str) -> list[str]:
     """The other dimensions of ``stability``, or InputError (field ``intervals``)."""
     if "stability" not in ds.data_vars:
-        raise InputError("intervals", f"{str(path)!r} has no 'stability' variable; sweep with "
-                         "--vars including stability (a default output)")
+        raise InputError("intervals", f"{str(path)!r} has no 'stability' variable (it holds "
+                         f"{', '.join(map(str, ds.data_vars))}); --intervals reads an atlas of "
+                         "sprag-atlas sweep with stability among its --vars (a default output)")
     dims = ds["stability"].dims
     if axis not in dims or ds.sizes[axis] < 2:
         swept = [d for d in dims if ds.sizes[d] > 1]

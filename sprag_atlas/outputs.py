@@ -137,10 +137,13 @@ def check_netcdf_name(path: str | Path, *, field: str = "output") -> Path:
     """``path`` if it ends in a NetCDF suffix, else ``InputError(field, ...)`` naming
     ``export`` as the way to CSV (a NetCDF file is never written under another name)."""
     p = Path(path)
+    if p.name.lower() in NETCDF_SUFFIXES:
+        raise InputError(field, f"{str(p)!r}: the file needs a name before its suffix, e.g. "
+                         f"{str(p.with_name('atlas' + p.name))!r}")
     if p.suffix.lower() not in NETCDF_SUFFIXES:
-        stem = p.with_suffix(".nc").name
+        nc, csv = str(p.with_suffix(".nc")), str(p.with_suffix(".csv"))
         raise InputError(field, f"{str(p)!r}: this writes NetCDF, so the name must end in .nc; for CSV "
-                         f"write {stem!r}, then run 'sprag-atlas export {stem} -o {p.with_suffix('.csv').name}'")
+                         f"write {nc!r}, then run 'sprag-atlas export {nc} -o {csv}'")
     return p
 
 

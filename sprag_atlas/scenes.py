@@ -388,7 +388,9 @@ def _check_kind(raw: Mapping[str, Any], kind: str) -> None:
         if key in allowed:
             continue
         other = next((k for k, keys in _KIND_KEYS.items() if key in keys), None)
-        where = f" ({key!r} belongs in a {other} scene)" if other else ""
+        article = "an" if other and other[0] in "aeiou" else "a"
+        where = (f" ({key!r} belongs in {article} {other} scene: if this is one, run it with "
+                 f"{_COMMAND[other]})" if other else "")
         raise InputError("scene", f"unknown key {key!r}{where}; allowed: {', '.join(allowed)}")
 
 
@@ -495,10 +497,24 @@ def _raw_table(scene: str | Path | Mapping[str, Any] | Scene | None) -> dict[str
     return read_scene_file(scene) if scene is not None else {}
 
 
+def check_distinct(name: str, arr: np.ndarray) -> np.ndarray:
+    """``arr``, an axis's values, if no value appears twice (a map's cells, and a file's
+    coordinates, are told apart by their values), else ``InputError(name, ...)``."""
+    if arr.size > 1:
+        ordered = np.sort(arr)
+        same = np.flatnonzero(ordered[1:] == ordered[:-1])
+        if same.size:
+            raise InputError(name, f"the value {_fmt(float(ordered[same[0]]))} appears more than once; "
+                             "an axis's values must all differ (a single value fixes the parameter)")
+    return arr
+
+
 def _built(name: str, spec: Values) -> np.ndarray:
-    """An axis's values, built (its size was checked), checked, read-only."""
+    """An axis's values, built (its size was checked), checked (:func:`check_distinct`
+    too), read-only."""
     arr = spec.array()
     check_values(name, arr)
+    check_distinct(name, arr)
     arr.setflags(write=False)
     return arr
 

@@ -216,7 +216,8 @@ def test_export_refusals_are_one_line_and_write_nothing(tmp_path, monkeypatch):
 def test_a_non_netcdf_output_is_refused_naming_export(tmp_path, command):
     r = invoke(*command, "-o", tmp_path / "out.csv")
     assert r.exit_code == 2
-    assert r.stderr == (f"error: output: {str(tmp_path / 'out.csv')!r}: this writes NetCDF, so the name "
-                        "must end in .nc; for CSV write 'out.nc', then run "
-                        "'sprag-atlas export out.nc -o out.csv'\n")
+    nc, csv = str(tmp_path / "out.nc"), str(tmp_path / "out.csv")
+    assert r.stderr == (f"error: output: {csv!r}: this writes NetCDF, so the name "
+                        f"must end in .nc; for CSV write {nc!r}, then run "
+                        f"'sprag-atlas export {nc} -o {csv}'\n")
     assert list(tmp_path.iterdir()) == []

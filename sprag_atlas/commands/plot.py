@@ -21,10 +21,10 @@ from ..plot.spec import PLOTTABLE_TEXT, check_quality
 IMAGES_REPLACED = True
 
 
-def _check_suffix(path: Path) -> None:
+def _check_suffix(path: Path, field: str = "--output") -> None:
     from ..plot.maps import check_suffix  # matplotlib only once a command runs, not for --help
 
-    check_suffix(path)
+    check_suffix(path, field)
 
 
 def plot(
@@ -59,8 +59,8 @@ def plot(
     from ..store import check_atlas, open_atlas
 
     out = output if output is not None else file.with_suffix(".png")
+    check_target(out, IMAGES_REPLACED, inputs=(file,))  # first: a folder or device is named as such
     _check_suffix(out)
-    check_target(out, IMAGES_REPLACED, inputs=(file,))
     selections = parse_selections(sel)
     overlay = None
     if boundaries is not None:
@@ -132,8 +132,8 @@ def figure(
     check_quality(quality)
     spec = get_figure(name)
     out = output if output is not None else Path(f"{name}.png")
-    _check_suffix(out)
     check_target(out, IMAGES_REPLACED)
+    _check_suffix(out)
     start = time.perf_counter()
     with atomic_output(out, IMAGES_REPLACED, keep_suffix=True) as tmp:
         spec.render(tmp, quality)
@@ -158,7 +158,7 @@ def atlas(
 
     check_quality(quality)
     suffix = "." + image_format.lower().lstrip(".")
-    _check_suffix(Path("x" + suffix))
+    _check_suffix(Path("x" + suffix), "--format")
     start = time.perf_counter()
     entries = render_atlas(output, quality, only or None, suffix, report=typer.echo)
     typer.echo(f"{len(entries)} figures, index {output / 'index.html'} ({time.perf_counter() - start:.1f} s)")

@@ -89,9 +89,10 @@ def render_atlas(
 
 
 def _prepare_folder(out_dir: Path, names: list[str]) -> Path | None:
-    """Check the atlas folder and the files to write in it; create it if needed.
+    """Check the atlas folder and the files to write in it; create it if needed (in an
+    existing, writable folder, as every output is: no parents are made).
 
-    Returns the topmost folder created (removed again if the run fails), or None.
+    Returns the folder if it was created (removed again if the run fails), or None.
     """
     if out_dir.is_symlink() and not out_dir.is_dir():
         raise InputError("output", f"{str(out_dir)!r} is a dangling symbolic link")
@@ -99,17 +100,12 @@ def _prepare_folder(out_dir: Path, names: list[str]) -> Path | None:
         raise InputError("output", f"{str(out_dir)!r} exists and is not a folder")
     created = None
     if not out_dir.exists():
-        ancestor = out_dir.parent
-        while not ancestor.exists() and ancestor != ancestor.parent:
-            ancestor = ancestor.parent
-        check_folder(ancestor)
-        created = out_dir
-        while created.parent != ancestor:
-            created = created.parent
+        check_folder(out_dir.parent)
         try:
-            out_dir.mkdir(parents=True)
+            out_dir.mkdir()
         except OSError as exc:
             raise output_error(exc, out_dir) from None
+        created = out_dir
     for name in names:  # no FIFO, symlink, device or folder at any of them
         check_target(out_dir / name, True)
     return created

@@ -324,13 +324,14 @@ def new_figure(width: float = 6.4, height: float = 4.8) -> Figure:
     return fig
 
 
-def check_suffix(path) -> str:
-    """The image type of ``path`` (".png", ".svg" or ".pdf"), or ``InputError("--output", ...)``."""
+def check_suffix(path, field: str = "--output") -> str:
+    """The image type of ``path`` (".png", ".svg" or ".pdf"), or ``InputError(field, ...)``."""
     from pathlib import Path
 
     suffix = Path(path).suffix
     if suffix.lower() not in _METADATA:
-        raise InputError("--output", f"unsupported image type {suffix!r}; use .png, .svg or .pdf")
+        shown = f"{suffix!r}" if suffix else f"none ({str(path)!r} has no suffix)"
+        raise InputError(field, f"unsupported image type {shown}; use .png, .svg or .pdf")
     return suffix.lower()
 
 
@@ -350,6 +351,8 @@ def parse_selections(items: Sequence[str]) -> dict[str, float]:
         name = name.strip()
         if not sep or not name:
             raise InputError("--sel", f"expected AXIS=VALUE, got {item!r}")
+        if name in out:
+            raise InputError("--sel", f"{name} is given twice; fix each axis once")
         try:
             out[name] = float(value)
         except ValueError:

@@ -535,8 +535,8 @@ def check_atlas(ds, path: str | Path) -> None:
     """The layout of an atlas (metadata only, no data read), or ``InputError("file", ...)``.
 
     A ``model`` attribute; at least one atlas variable; every dimension of the data
-    variables but ``root`` a non-empty numeric 1-D coordinate; ``regime`` an integer
-    variable.
+    variables but ``root`` a non-empty numeric 1-D coordinate with no value twice;
+    ``regime`` an integer variable.
     """
     where = repr(str(path))
     if "model" not in ds.attrs:
@@ -563,6 +563,9 @@ def check_atlas(ds, path: str | Path) -> None:
             raise InputError("file", f"{where}: axis {dim!r} is not numeric (dtype {coord.dtype})")
         if coord.size == 0:
             raise InputError("file", f"{where}: axis {dim!r} is empty")
+        if coord.size > 1 and np.unique(read_values(coord, path)).size < coord.size:
+            raise InputError("file", f"{where}: axis {dim!r} has a value more than once (its cells "
+                             "cannot be told apart)")
     if "regime" in ds.data_vars and not np.issubdtype(ds["regime"].dtype, np.integer):
         raise InputError(
             "file", f"{where}: 'regime' is {ds['regime'].dtype}, not integer codes (NaN regimes?)"
