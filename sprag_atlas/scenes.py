@@ -501,7 +501,9 @@ def check_distinct(name: str, arr: np.ndarray) -> np.ndarray:
     """``arr``, an axis's values, if no value appears twice (a map's cells, and a file's
     coordinates, are told apart by their values), else ``InputError(name, ...)``."""
     if arr.size > 1:
-        ordered = np.sort(arr)
+        rising, falling = arr[1:] >= arr[:-1], arr[1:] <= arr[:-1]
+        # a range is ordered already (compared in place, with no sorted copy of a long axis)
+        ordered = arr if rising.all() or falling.all() else np.sort(arr)
         same = np.flatnonzero(ordered[1:] == ordered[:-1])
         if same.size:
             raise InputError(name, f"the value {_fmt(float(ordered[same[0]]))} appears more than once; "
