@@ -28,7 +28,7 @@ import numpy as np
 
 from .errors import InputError
 from .outputs import atomic_output, check_target
-from .store import check_atlas, is_simulation, open_atlas, read_values
+from .store import check_atlas, check_codes, is_simulation, open_atlas, read_values
 
 #: the largest export, in rows (grid points or samples): about 0.5-1 GB of text
 MAX_ROWS = 5_000_000
@@ -75,12 +75,8 @@ def _format(values: np.ndarray, da, path) -> list[str]:
     refuse it."""
     meanings = da.attrs.get("flag_meanings")
     if meanings is not None:
-        codes = np.asarray(da.attrs["flag_values"]).tolist()
-        words = dict(zip(codes, meanings.split()))
-        bad = [v for v in np.unique(values).tolist() if v not in words]
-        if bad:
-            raise InputError("file", f"{str(path)!r}: {da.name!r} holds code {bad[0]}, outside its "
-                             f"flag_values {', '.join(map(str, codes))}")
+        check_codes(values, da.name, da.attrs["flag_values"], path)
+        words = dict(zip(np.asarray(da.attrs["flag_values"]).tolist(), meanings.split()))
         return [words[v] for v in values.tolist()]
     if np.issubdtype(values.dtype, np.datetime64):  # a decoded CF time: seconds from t = 0
         values = (values - np.datetime64(0, "ns")) / np.timedelta64(1, "s")

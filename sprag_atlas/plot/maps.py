@@ -26,6 +26,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..errors import InputError
+from ..store import check_codes as check_flag_codes
 from ..models.dimensional import PARAMETERS as DIMENSIONAL
 from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
 from ..vocabulary import MODELS, NONLINEAR_OUTPUTS
@@ -576,13 +577,7 @@ def is_flag(da: xr.DataArray) -> bool:
 def check_codes(da: xr.DataArray) -> None:
     """InputError("file", ...) if the slice drawn holds a code outside its flag_values
     (the slice is read once, here: nothing else of the file is)."""
-    allowed = np.atleast_1d(da.attrs.get("flag_values", np.arange(len(REGIME_NAMES))))
-    values = np.asarray(da.values)
-    codes = np.unique(values[np.isfinite(values)] if values.dtype.kind == "f" else values)  # (gaps are NaN)
-    bad = np.setdiff1d(codes, allowed)
-    if bad.size:
-        raise InputError("file", f"{da.name!r} holds code {int(bad[0])}, outside its flag_values "
-                                 f"{', '.join(str(int(v)) for v in allowed)}")
+    check_flag_codes(da.values, da.name, np.atleast_1d(da.attrs.get("flag_values", np.arange(len(REGIME_NAMES)))))
 
 
 def flag_categories(da: xr.DataArray, model: str, paper_cases: bool = True) -> tuple[dict[int, str], dict[int, str]]:

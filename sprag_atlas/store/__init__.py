@@ -599,6 +599,18 @@ def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22, name: str =
     return counts
 
 
+def check_codes(values, name: str, flag_values, path: str | Path | None = None) -> None:
+    """``InputError("file", ...)`` if the labels ``values`` (NaN gaps aside) hold a code
+    outside ``flag_values`` (``plot`` checks the slice it draws, ``export`` each block)."""
+    values = np.asarray(values)
+    codes = np.unique(values[np.isfinite(values)] if values.dtype.kind == "f" else values)
+    bad = np.setdiff1d(codes, flag_values)
+    if bad.size:
+        where = f"{str(path)!r}: " if path is not None else ""
+        raise InputError("file", f"{where}{name!r} holds code {int(bad[0])}, outside its flag_values "
+                                 f"{', '.join(str(int(v)) for v in np.atleast_1d(flag_values))}")
+
+
 def read_values(da, path: str | Path) -> np.ndarray:
     """``da.values``, or ``InputError("file", ...)`` if the file cannot deliver them."""
     try:
