@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from sprag_atlas import engine
+from sprag_atlas import engine, executors
 from sprag_atlas.models import boundaries as B
 from sprag_atlas.scenes import build_scene
 from sprag_atlas.trace.probe import Axis, Probe, Target
@@ -64,7 +64,7 @@ def sprag_distance(u, v, x: Axis, y: Axis, curve) -> np.ndarray:
 
 def tracer_rows(name, model, x, y, fixed, curve):
     rows = []
-    with engine.point_executor(2) as ex:
+    with executors.point_executor(2) as ex:
         for tol in TOLS:
             probe = Probe(model, fixed, ex)
             t0 = time.perf_counter()

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from conftest import listing
-from sprag_atlas import engine
+from sprag_atlas import engine, executors
 from sprag_atlas.errors import InputError
 from sprag_atlas.scenes import build_scene
 from sprag_atlas.store import MemoryStore
@@ -161,7 +161,7 @@ def test_a_bad_address_is_refused_at_once_in_one_line(tmp_path, address, says):
 def test_the_schemes_are_those_distributed_knows():
     from distributed.comm.registry import backends
 
-    assert sorted(engine.SCHEDULER_SCHEMES) == sorted(backends)
+    assert sorted(executors.SCHEDULER_SCHEMES) == sorted(backends)
 
 
 def test_a_bad_address_on_the_command_line_is_one_line_and_no_noise(tmp_path):
@@ -311,7 +311,7 @@ def test_tracing_on_a_cluster_that_loses_its_workers_fails_within_the_timeout():
     from sprag_atlas.trace.probe import Probe
 
     with scheduler() as (address, _), workers(address, 1) as (proc,):
-        with engine.point_executor(2, address, 2.0) as ex:
+        with executors.point_executor(2, address, 2.0) as ex:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(10)
             probe = Probe("1d", {"mu0": 0.7, "sigma": 0.3, "beta": -1.0}, ex, chunk_points=1000)

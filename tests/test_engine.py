@@ -13,7 +13,7 @@ import pytest
 import xarray as xr
 
 from conftest import assert_bitwise_equal, listing
-from sprag_atlas import engine
+from sprag_atlas import engine, executors
 from sprag_atlas.errors import InputError
 from sprag_atlas.models import evaluate_grid
 from sprag_atlas.scenes import build_scene
@@ -186,7 +186,7 @@ def test_blocks_in_flight_are_bounded(monkeypatch):
     engine.run(scene, store, block=block, workers=workers, progress=False)
     assert store.written == engine.n_blocks(scene.shape, block) == 200
     # at most IN_FLIGHT_PER_THREAD blocks a thread submitted and not yet written
-    assert store.max_backlog <= engine.IN_FLIGHT_PER_THREAD * workers == 2 * workers
+    assert store.max_backlog <= executors.IN_FLIGHT_PER_THREAD * workers == 2 * workers
     assert (store.inner.arrays["regime"] == original(*engine._block_args(
         scene, tuple(slice(0, n) for n in scene.shape), "float64"))["regime"]).all()
 
@@ -319,7 +319,7 @@ def test_later_blocks_overwrite_the_arrays_of_written_ones(model, monkeypatch):
     engine.run(scene, store, block=block, workers=2, progress=False)
     assert len(reused) == 21
     # all but the first blocks in flight (2 a worker) and the short last one
-    assert sum(reused) >= 21 - engine.IN_FLIGHT_PER_THREAD * 2 - 1
+    assert sum(reused) >= 21 - executors.IN_FLIGHT_PER_THREAD * 2 - 1
     monkeypatch.undo()
     whole = MemoryStore(scene)
     engine.run(scene, whole, block=scene.shape, workers=1, progress=False)
@@ -446,7 +446,7 @@ def test_a_failing_write_stops_the_run_and_the_next_run_is_whole(monkeypatch):
     "kwargs,field",
     [
         (dict(workers=0), "workers"),
-        (dict(workers=engine.MAX_WORKERS + 1), "workers"),
+        (dict(workers=executors.MAX_WORKERS + 1), "workers"),
         (dict(workers=99999999999999999999), "workers"),  # past sys.maxsize: islice's ValueError
         (dict(workers=2.0), "workers"),
         (dict(scheduler_timeout=0), "scheduler_timeout"),
@@ -482,11 +482,11 @@ def test_workers_past_the_maximum_is_one_line_before_anything_runs(tmp_path, mon
         raise AssertionError("a block ran")
 
     monkeypatch.setattr(engine, "evaluate_block", never)
-    for workers in ("99999999999999999999", str(engine.MAX_WORKERS + 1), "0"):
+    for workers in ("99999999999999999999", str(executors.MAX_WORKERS + 1), "0"):
         r = CliRunner().invoke(app, ["sweep", "--model", "1d", "--eps=-3:1:40", "--sigma", "0.05,0.3",
                                      "--beta=-1", "--workers", workers, "-o", str(tmp_path / "d.nc")])
         assert r.exit_code == 2, r.output
-        assert r.stderr == f"error: workers: must be an integer in 1..{engine.MAX_WORKERS}, got {workers}\n"
+        assert r.stderr == f"error: workers: must be an integer in 1..{executors.MAX_WORKERS}, got {workers}\n"
     assert listing(tmp_path) == []
 
 

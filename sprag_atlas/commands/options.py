@@ -12,7 +12,7 @@ from typing import Optional
 import typer
 
 from .. import vocabulary as V
-from ..engine import DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
+from ..executors import DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
 
 AXIS_HELP = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
 MODELS_TEXT = ", ".join(tuple(V.MODELS)[:-1]) + " or " + tuple(V.MODELS)[-1]

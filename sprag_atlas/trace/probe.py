@@ -138,7 +138,7 @@ def parse_level(model: str, text: str) -> Target:
 class Probe:
     """The model at scattered points: ``labels(target, params)``; ``count`` points so far.
 
-    ``executor``: one of :func:`sprag_atlas.engine.point_executor` (local threads or a
+    ``executor``: one of :func:`sprag_atlas.executors.point_executor` (local threads or a
     cluster), or None (the calling thread).  Points go out in tasks of at most
     ``chunk_points``; the model is point-wise, so the labels do not depend on the split.
     """

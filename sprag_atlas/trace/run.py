@@ -4,7 +4,7 @@
 other swept axes become facets: one set of curves for each combination);
 :func:`critical_scene` finds the crossings along one axis at every point of the
 others, and the folds over a ``fold`` axis.  Both check every option before any
-evaluation, and evaluate through :func:`sprag_atlas.engine.point_executor` (local
+evaluation, and evaluate through :func:`sprag_atlas.executors.point_executor` (local
 threads or a dask.distributed scheduler): the results are bit for bit the same for
 any worker count, task size or scheduler.
 """
@@ -108,7 +108,7 @@ def check_boundaries(scene: Scene, x: str | None, y: str | None, levels: Sequenc
 
 def trace_scene(run: BoundaryRun, tol: float = DEFAULT_TOL, options: RunOptions = RunOptions()) -> BoundaryRun:
     """Trace every target of ``run`` on every facet (fills ``run.traces``)."""
-    from ..engine import point_executor
+    from ..executors import point_executor
 
     combos = list(itertools.product(*[v.tolist() for v in run.facets.values()]))
     with point_executor(options.workers, options.scheduler, options.scheduler_timeout) as ex:
@@ -200,7 +200,7 @@ def _folds_of(run: CriticalRun, probe: Probe, target: Target, cr, tol: float) ->
 
 def critical_scene(run: CriticalRun, tol: float = DEFAULT_TOL, options: RunOptions = RunOptions()) -> CriticalRun:
     """The crossings (and folds) of every target of ``run``."""
-    from ..engine import point_executor
+    from ..executors import point_executor
 
     points = _grid_points(run.others)
     with point_executor(options.workers, options.scheduler, options.scheduler_timeout) as ex:

@@ -1,0 +1,337 @@
+"""Where blocks run: local threads or a dask.distributed cluster, every wait bounded.
+
+The executor of :func:`sprag_atlas.engine.run` (and of the tracers' scattered points,
+:func:`point_executor`) is a :class:`concurrent.futures.Executor` in both cases:
+
+* local (default): Dask's threaded-scheduler pool of ``workers`` threads (the
+  compiled kernels release the GIL), or Dask's synchronous executor for a one-block
+  sweep (computed in the calling thread);
+* ``scheduler="tcp://host:port"``: the scheduler's :class:`dask.distributed.Client`
+  as an executor (``Client.get_executor``): each block is a ``Client.submit``.
+  Every wait on a cluster is bounded by ``scheduler_timeout`` (connecting, the
+  handshake, a cluster without workers); a lost scheduler, a block that kills its
+  workers, or a timeout is one ``InputError("scheduler", ...)`` that says what to do.
+
+Each executor offers ``submit``, ``wait``, ``result`` and ``close``, ``in_flight`` (how
+many tasks to keep submitted) and ``local`` (whether tasks run in this process).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import logging
+import math
+import socket
+import time
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from .errors import InputError
+
+#: Local worker threads by default (this project's machines have 2 cores).
+DEFAULT_WORKERS = 2
+#: ``--workers``: local threads, 1 ... MAX_WORKERS (a 2-core laptop gains nothing past
+#: its core count; the bound only stops a typo from starting a million threads).
+MAX_WORKERS = 256
+#: At most this many blocks a worker thread are submitted and not yet written: one
+#: computing, one queued so that no thread waits while the main thread writes.
+IN_FLIGHT_PER_THREAD = 2
+#: Seconds to wait for a dask.distributed scheduler: to connect and shake hands, and
+#: for a worker while it has none (at the start, or after losing them all).
+DEFAULT_SCHEDULER_TIMEOUT = 30.0
+MAX_SCHEDULER_TIMEOUT = 24 * 3600.0
+#: The address schemes of dask.distributed's comm backends (checked without importing
+#: distributed, which takes seconds: a mistyped address is refused at once).
+SCHEDULER_SCHEMES = ("inproc", "tcp", "tls", "ucx", "ws", "wss")
+#: How often a wait on a cluster checks that the cluster still has workers [s].
+POLL_SECONDS = 1.0
+
+Block = tuple[slice, ...]
+
+
+@contextmanager
+def executor(client: Any, workers: int, timeout: float, blocks: int) -> Iterator[Any]:
+    if client is not None:
+        ex = _Cluster(client, timeout)
+    else:
+        ex = _Threads(workers, blocks)
+    try:
+        yield ex
+    finally:
+        ex.close()
+
+
+class _Threads:
+    """Local threads: Dask's own executors, the ones its local schedulers run on --
+    the threaded scheduler's pool (:class:`dask.threaded.ContextAwareThreadPoolExecutor`,
+    ``workers`` threads), or for a one-block sweep the synchronous scheduler's
+    (:class:`dask.local.SynchronousExecutor`: the block computed in the calling
+    thread, no thread started; measured on the atlas's small sweeps, paired rounds:
+    a pool started for every sweep took 1.18x the time)."""
+
+    #: blocks run in this process: they can write into the store's arrays, or a written block's
+    local = True
+
+    def __init__(self, workers: int, blocks: int) -> None:
+        from dask.local import SynchronousExecutor
+        from dask.threaded import ContextAwareThreadPoolExecutor
+
+        if blocks > 1:
+            self.pool = ContextAwareThreadPoolExecutor(int(workers), thread_name_prefix="sprag-worker")
+            self.in_flight = IN_FLIGHT_PER_THREAD * int(workers)
+        else:
+            self.pool, self.in_flight = SynchronousExecutor(), 1
+
+    def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
+        return self.pool.submit(fn, *args, **kwargs)
+
+    def wait(self, fut: cf.Future) -> None:
+        cf.wait((fut,))
+
+    def result(self, fut: cf.Future, ix: Block) -> dict:
+        return fut.result()
+
+    def close(self) -> None:
+        # a run stopped early (an error while writing): the queued blocks are dropped
+        # and the running ones awaited, so no block of this run computes after it
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _Cluster:
+    """A dask.distributed cluster: its Client as an executor, with every wait bounded.
+
+    The cluster must have a worker within ``timeout`` seconds, at the start and
+    whenever it has lost them all; a block that kills its workers (out of memory,
+    usually) or a lost scheduler ends the run with InputError("scheduler", ...)."""
+
+    #: results arrive as messages: no array of this process is written by a block
+    local = False
+
+    def __init__(self, client: Any, timeout: float) -> None:
+        self.client, self.timeout = client, float(timeout)
+        self.address = client.scheduler.address
+        self.had_workers = False
+        self.no_workers_since: float | None = None
+        threads = self._threads()
+        while not threads:
+            time.sleep(min(POLL_SECONDS, self.timeout / 10))
+            threads = self._threads()
+        self.in_flight = IN_FLIGHT_PER_THREAD * threads
+        self.pool = client.get_executor(pure=False)
+
+    def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
+        try:
+            return self.pool.submit(fn, *args, **kwargs)
+        except Exception as exc:  # the client closed under us: the scheduler is gone
+            raise self._lost(exc) from None
+
+    def wait(self, fut: cf.Future) -> None:
+        while not cf.wait((fut,), timeout=min(POLL_SECONDS, self.timeout)).done:
+            self._threads()  # InputError if no worker came for too long
+
+    def result(self, fut: cf.Future, ix: Block) -> dict:
+        from distributed.scheduler import KilledWorker
+
+        try:
+            return fut.result()
+        except cf.CancelledError:
+            raise self._lost(None) from None
+        except KilledWorker:
+            points = math.prod(s.stop - s.start for s in ix)
+            raise InputError(
+                "scheduler",
+                f"a block of {points} points killed the workers that ran it (most often: "
+                "out of memory); use a smaller --chunk-points or give the workers more "
+                "memory (dask worker --memory-limit)",
+            ) from None
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=False)
+
+    def _threads(self) -> int:
+        """The cluster's worker threads now; InputError once it has had no worker for
+        ``timeout`` seconds, or when the scheduler does not answer."""
+        n = self._ask_threads()
+        now = time.monotonic()
+        if n:
+            self.had_workers, self.no_workers_since = True, None
+            return n
+        if self.no_workers_since is None:
+            self.no_workers_since = now
+        if now - self.no_workers_since >= self.timeout:
+            what = "lost all its workers" if self.had_workers else "has no workers"
+            raise InputError(
+                "scheduler",
+                f"the scheduler at {self.address} {what} (none for {self.timeout:g} s): "
+                f"start workers (dask worker {self.address}) or raise --scheduler-timeout",
+            )
+        return 0
+
+    def _ask_threads(self) -> int:
+        """The scheduler's count of worker threads, asked in short tries (a dead
+        scheduler is seen at the next try, not after a connection timeout)."""
+        deadline = time.monotonic() + self.timeout
+        while True:
+            if self.client.status != "running":  # disconnected: its futures are cancelled
+                raise self._lost(None)
+            try:
+                return sum(self.client.nthreads(callback_timeout=POLL_SECONDS).values())
+            except TimeoutError:
+                if time.monotonic() > deadline:
+                    raise InputError("scheduler", f"the scheduler at {self.address} did not "
+                                     f"answer for {self.timeout:g} s (--scheduler-timeout)") from None
+            except Exception as exc:
+                raise self._lost(exc) from None
+
+    def _lost(self, exc: BaseException | None) -> InputError:
+        why = f" ({_one_line(exc)})" if exc is not None and str(exc) else ""
+        return InputError(
+            "scheduler",
+            f"lost the scheduler at {self.address} during the sweep{why}: the sweep is "
+            "abandoned; check that the scheduler runs and start the sweep again",
+        )
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())[:200]
+
+
+# -------------------------------------------------------------------- connecting
+@contextmanager
+def connect(scheduler: Any, timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> Iterator[Any]:
+    """A dask.distributed Client for ``scheduler`` (an address, or a Client, or None).
+
+    An address is checked (:func:`check_scheduler_address`), probed and connected
+    here within ``timeout`` seconds, and the client closed on exit; anything wrong
+    is InputError("scheduler", ...).  A Client is passed through; None gives None
+    (local threads).  distributed's own log messages are silenced meanwhile: what
+    goes wrong is the one error raised.
+    """
+    if scheduler is None or not isinstance(scheduler, str):
+        yield scheduler
+        return
+    scheme, host, port = check_scheduler_address(scheduler)
+    if host is not None:
+        _probe(scheduler, scheme, host, port, timeout)
+    from distributed import Client  # (before silencing: importing creates its loggers)
+
+    with _quiet_distributed():
+        try:
+            client = Client(scheduler, timeout=timeout, set_as_default=False)
+        except Exception as exc:
+            raise InputError(
+                "scheduler", f"cannot connect to {scheduler}: {_one_line(exc)}"
+            ) from None
+        try:
+            yield client
+        finally:
+            client.close(timeout=min(timeout, 5.0))
+
+
+def check_scheduler_address(address: Any) -> tuple[str, str | None, int | None]:
+    """(scheme, host, port) of a scheduler address, or InputError("scheduler", ...).
+
+    tcp, tls, ws and wss addresses need a host and a port in 1..65535; other schemes
+    that dask.distributed knows (inproc, ucx) are passed on as they are."""
+    example = "expected an address like tcp://127.0.0.1:8786"
+    if not isinstance(address, str) or "://" not in address:
+        raise InputError("scheduler", f"{example}, got {address!r}")
+    scheme, _, location = address.partition("://")
+    if scheme not in SCHEDULER_SCHEMES:
+        raise InputError(
+            "scheduler", f"unknown scheme {scheme!r} in {address!r}; allowed: "
+            f"{', '.join(SCHEDULER_SCHEMES)} ({example})"
+        )
+    if scheme not in ("tcp", "tls", "ws", "wss"):
+        return scheme, None, None
+    host, sep, port = location.rpartition(":")
+    host = host.strip("[]")
+    if not sep or not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+        raise InputError(
+            "scheduler", f"{address!r} needs a host and a port in 1..65535 ({example})"
+        )
+    return scheme, host, int(port)
+
+
+def _probe(address: str, scheme: str, host: str, port: int, timeout: float) -> None:
+    """Refuse at once what cannot be a scheduler: a name that does not resolve, a port
+    nobody listens on, an unreachable network; and, over plain tcp, a server that
+    does not greet within ``timeout`` (a dask scheduler writes its handshake as soon as
+    it accepts, and distributed itself would wait for it forever)."""
+    try:
+        sock = socket.create_connection((host, port), timeout=timeout)
+    except socket.gaierror as exc:
+        raise InputError("scheduler", f"cannot resolve the host {host!r} of {address}: "
+                         f"{exc.strerror or exc}") from None
+    except TimeoutError:
+        raise InputError("scheduler", f"no answer from {address} within {timeout:g} s "
+                         "(--scheduler-timeout): is the address right?") from None
+    except OSError as exc:
+        raise InputError("scheduler", f"cannot connect to {address}: "
+                         f"{exc.strerror or exc}; start a scheduler there "
+                         f"(dask scheduler --port {port}) or check the address") from None
+    with sock:
+        if scheme != "tcp":
+            return
+        try:
+            greeting = sock.recv(1)
+        except TimeoutError:
+            greeting = None
+        except OSError:
+            greeting = b""
+    if not greeting:
+        what = "is not a dask scheduler: it sent no handshake within " \
+            f"{timeout:g} s (--scheduler-timeout)" if greeting is None \
+            else "closed the connection at once: it is not a dask scheduler"
+        raise InputError("scheduler", f"{address} {what}")
+
+
+@contextmanager
+def _quiet_distributed() -> Iterator[None]:
+    """distributed's loggers (and tornado's, asyncio's) disabled meanwhile, restored on
+    exit: a lost connection or a failed handshake is reported as one error, not as
+    pages of log records from the client's event loop."""
+    names = [n for n in list(logging.root.manager.loggerDict)
+             if n.split(".")[0] in ("distributed", "tornado", "asyncio")]
+    loggers = [logging.getLogger(n) for n in {"distributed", "tornado", "asyncio", *names}]
+    before = [lg.disabled for lg in loggers]
+    for lg in loggers:
+        lg.disabled = True
+    try:
+        yield
+    finally:
+        for lg, was in zip(loggers, before):
+            lg.disabled = was
+
+
+def is_int(v: Any) -> bool:
+    """An integer (a numpy one too), not a bool."""
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+
+def check_executor_options(workers: int, scheduler: str | None,
+                           scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> None:
+    """InputError for a bad worker count, scheduler address or timeout, before anything
+    is computed or connected."""
+    if not is_int(workers) or not 1 <= workers <= MAX_WORKERS:
+        raise InputError("workers", f"must be an integer in 1..{MAX_WORKERS}, got {workers!r}")
+    if (isinstance(scheduler_timeout, bool) or not isinstance(scheduler_timeout, (int, float, np.number))
+            or not 0 < scheduler_timeout <= MAX_SCHEDULER_TIMEOUT):
+        raise InputError("scheduler_timeout", f"must be a number of seconds in "
+                         f"(0, {MAX_SCHEDULER_TIMEOUT:g}], got {scheduler_timeout!r}")
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
+
+
+@contextmanager
+def point_executor(workers: int = DEFAULT_WORKERS, scheduler: Any = None,
+                   scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT) -> Iterator[Any]:
+    """The executor of :func:`sprag_atlas.engine.run` (local threads, or a dask.distributed cluster with every
+    wait bounded) for tasks of scattered points (:func:`sprag_atlas.engine.evaluate_points_task`): ``submit``,
+    ``wait``, ``result`` as in :func:`sprag_atlas.engine.run`."""
+    check_executor_options(workers, scheduler, scheduler_timeout)
+    with connect(scheduler, scheduler_timeout) as client, \
+            executor(client, int(workers), scheduler_timeout, 2) as ex:
+        yield ex

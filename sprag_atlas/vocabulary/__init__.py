@@ -1,0 +1,79 @@
+"""The vocabulary of sprag-atlas, written once: models, parameters, outputs, and the
+one check of a parameter's values.
+
+Every layer reads these tables -- the models (which parameters and outputs a model
+has, how many roots), the scenes (names, defaults, order), the engine and the plan
+(bytes a point), the store (NetCDF names, units, long_name), the CLI (help texts) --
+and none repeats them.  This package sits at the bottom of the layer stack, beside
+:mod:`sprag_atlas.errors`: it imports only numpy and the errors, so that
+:mod:`sprag_atlas.models` can read it without importing upward (and without the
+compiled kernels loading when the CLI only prints its help).
+
+Parameters (paper symbols, see the README's table):
+
+========  =========================================================  ========  ========
+name      meaning                                                    units     default
+========  =========================================================  ========  ========
+eps       sprag parameter 1 - mu0 tan(theta) (Eq. 12)                1         --
+theta     inclination angle, 0 < theta < 180 (instead of eps)        degree    --
+mu0       friction coefficient at steady sliding, > 0 (Eq. 7)        1         0.7
+sigma     stiffness ratio k2/k, > 0 (Eq. 33)                         1         0.3
+beta      friction-velocity slope C_mu L / sqrt(m k2) (Eq. 14)       1         0
+gamma     contact stiffness ratio kc/k, > 0 (Eq. 34), 2d only        1         1
+========  =========================================================  ========  ========
+
+The supported ranges (:attr:`Parameter.range_text`) and why they end where they do:
+:mod:`sprag_atlas.models.ranges`.
+"""
+
+from __future__ import annotations
+
+from .models import (
+    MODELS,
+    Model,
+    check_geometry,
+    check_model,
+    check_output,
+    check_parameter,
+)
+from .options import (
+    LAW_KEYS,
+    NONLINEAR_KEYS,
+    RUN_COUNT_KEYS,
+    RUN_KEYS,
+    RUN_MODELS,
+    NonlinearKey,
+    check_nonlinear,
+)
+from .outputs import (
+    ARRAYS,
+    FLAG_REASONS,
+    FLOAT_DTYPES,
+    LEVEL_SIDES,
+    NONLINEAR_OUTPUTS,
+    OUTPUTS,
+    RESPONSE_FLAGS,
+    ROOT_LONG_NAME,
+    Array,
+    Output,
+    arrays_for,
+    needs_roots,
+)
+from .parameters import (
+    DEFAULTS,
+    GEOMETRY,
+    PARAMETERS,
+    Parameter,
+    check_number,
+    check_values,
+    format_value,
+    in_range,
+)
+
+__all__ = [
+    "ARRAYS", "DEFAULTS", "FLAG_REASONS", "FLOAT_DTYPES", "GEOMETRY", "LAW_KEYS", "LEVEL_SIDES", "MODELS",
+    "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS", "PARAMETERS", "RESPONSE_FLAGS", "ROOT_LONG_NAME",
+    "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "Array", "Model", "NonlinearKey", "Output", "Parameter",
+    "arrays_for", "check_geometry", "check_model", "check_nonlinear", "check_number", "check_output",
+    "check_parameter", "check_values", "format_value", "in_range", "needs_roots",
+]

@@ -1,0 +1,171 @@
+"""The arrays the models compute (a file's data variables) and the outputs a user
+asks for, each with the arrays it brings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+# --------------------------------------------------------------------------- outputs
+@dataclass(frozen=True)
+class Array:
+    """One array the kernels compute (one NetCDF data variable).
+
+    ``per_root``: it has a trailing ``root`` dimension; ``from_roots``: computing it
+    needs the eigenvalues; ``derived``: formed after the kernels from their other
+    arrays, only when asked for; ``flag``: an int8 label, else a float (float64 from
+    the kernels, float64 or float32 in a file)."""
+
+    name: str
+    long_name: str
+    units: str | None = "1"
+    flag: bool = False
+    per_root: bool = False
+    from_roots: bool = False
+    comment: str | None = None
+    derived: bool = False
+    #: computed by nonlinear runs (sprag_atlas.simulate.grid), not by the linear kernels
+    nonlinear: bool = False
+    #: a flag's meanings, by code 0, 1, ... (CF flag_meanings; regime's are the store's)
+    flag_meanings: tuple[str, ...] | None = None
+
+    @property
+    def dtype(self) -> type:
+        """The kernels' dtype (a file may store the floats as float32)."""
+        return np.int8 if self.flag else np.float64
+
+    def bytes_per_point(self, n_roots: int, floats: Any = np.float64) -> int:
+        """Bytes of the array a grid point, its floats as ``floats`` (the kernels':
+        float64; a file's may be float32)."""
+        itemsize = np.dtype(self.dtype if self.flag else floats).itemsize
+        return itemsize * (n_roots if self.per_root else 1)
+
+    @property
+    def attrs(self) -> dict[str, str]:
+        """The NetCDF attributes (in file order; the flags' own are the store's)."""
+        out = {"units": self.units} if self.units is not None else {}
+        out["long_name"] = self.long_name
+        if self.comment is not None:
+            out["comment"] = self.comment
+        return out
+
+
+_TIME_NOTE = "per unit dimensionless time tau = t sqrt(k2/m)"
+#: The codes of the nonlinear ``response`` flag (int8 0, 1, ...).
+RESPONSE_FLAGS = ("steady_sliding", "stick_slip", "slip_cycle", "contact_lost", "unsettled", "no_steady_sliding",
+                  "stuck", "no_realisation")
+
+#: Every array, in the order of the variables of a file.
+ARRAYS: dict[str, Array] = {
+    a.name: a
+    for a in (
+        Array("regime", "regime of the steady-sliding equilibrium", None, flag=True,
+              comment="0 no steady sliding (paper Case I / I_2D); 1-4 the 1-DOF Cases II-V "
+              "(source, sink, spiral_in, spiral_out); 5 marginal (a centre: beta = 0, II_2D); "
+              "2-DOF mode-coupling flutter (III_2D) is spiral_out"),
+        Array("stability", "stability verdict of steady sliding and the mechanism of its loss",
+              None, flag=True,
+              comment="0 stable, 1 marginal, 2 no_steady_sliding; unstable: 3 divergence (leading "
+              "root real > 0), 4 mode_coupling (the undamped system flutters, Disc < 0, Eq. 52), "
+              "5 negative_damping (beta < 0, Disc >= 0), 6 damping_destabilised (beta > 0, "
+              "Disc >= 0); where two apply the lower code wins"),
+        Array("growth_rate", f"largest real part of the eigenvalues, {_TIME_NOTE}",
+              from_roots=True),
+        Array("frequency",
+              f"|imaginary part| of the leading eigenvalue (angular frequency {_TIME_NOTE})",
+              from_roots=True),
+        Array("damping_ratio",
+              "damping ratio -Re/|lambda| of the leading eigenvalue (negative where unstable)",
+              from_roots=True, derived=True),
+        Array("normal_force_ratio",
+              "normal contact force over pre-load N/L at steady sliding (Eqs. 1, 17, 36)"),
+        Array("eig_real", f"real parts of the eigenvalues, {_TIME_NOTE}", per_root=True,
+              from_roots=True),
+        Array("eig_imag", f"imaginary parts of the eigenvalues, {_TIME_NOTE}", per_root=True,
+              from_roots=True),
+        Array("ill_conditioned", "eigenvalues computed near a multiple root (reduced accuracy)",
+              None, flag=True, from_roots=True),
+        # the nonlinear atlas: one run of Eq. 5 a point (sprag_atlas.simulate.grid)
+        Array("response", "what the nonlinear run from a small perturbation of steady sliding ends on",
+              None, flag=True, nonlinear=True, flag_meanings=RESPONSE_FLAGS,
+              comment="steady_sliding: within 1e-6 of it (linearly stable points); stick_slip / slip_cycle: "
+              "a limit cycle with / without sticking; contact_lost: N fell to 0 (the model stops holding); "
+              "unsettled: none of these by t_end or the step budget; no_steady_sliding: Case I; stuck: a "
+              "stick that never ends; no_realisation: the friction law cannot give mu0 and beta here"),
+        Array("cycle_period", "period of the limit cycle in units of tau = t sqrt(k2/m)", nonlinear=True),
+        Array("cycle_amplitude", "half the peak-to-peak displacement of the limit cycle, in units of L/k2",
+              nonlinear=True),
+        Array("cycle_velocity_amplitude", "half the peak-to-peak velocity of the limit cycle over the belt speed V",
+              nonlinear=True),
+        Array("stick_fraction", "share of the limit cycle's period spent sticking", nonlinear=True),
+        Array("min_normal_force_ratio", "least normal force over pre-load N/L of the nonlinear run",
+              nonlinear=True),
+        Array("settle_time", "time the run took to settle (start of the cycles compared, or within 1e-6 of "
+              "steady sliding), in units of tau", nonlinear=True),
+        Array("coexistence", "steady sliding linearly stable, yet a large disturbance ends on stick-slip", None,
+              flag=True, nonlinear=True, flag_meanings=("no_coexistence", "coexistence")),
+        Array("basin_fraction", "share of the ladder of initial disturbances that ends on stick-slip",
+              nonlinear=True),
+    )
+}
+#: The dtypes a file may store the float arrays in (the kernels compute float64).
+FLOAT_DTYPES: dict[str, type] = {"float64": np.float64, "float32": np.float32}
+#: long_name of the ``root`` coordinate of the per-root arrays
+ROOT_LONG_NAME = "eigenvalue index, by descending real part then descending imaginary part"
+
+
+@dataclass(frozen=True)
+class Output:
+    """One output a user asks for (``--vars``), and the arrays it brings."""
+
+    name: str
+    arrays: tuple[str, ...]
+    help: str
+
+
+#: Every output, in canonical order.
+OUTPUTS: dict[str, Output] = {
+    o.name: o
+    for o in (
+        Output("regime", ("regime",), "regime label (int8 code)"),
+        Output("stability", ("stability",), "stability verdict and mechanism (int8 code)"),
+        Output("growth_rate", ("growth_rate", "ill_conditioned"), "largest Re of the eigenvalues"),
+        Output("frequency", ("frequency", "ill_conditioned"), "|Im| of the leading eigenvalue"),
+        Output("damping_ratio", ("damping_ratio", "ill_conditioned"),
+               "damping ratio of the leading eigenvalue"),
+        Output("eigenvalues", ("eig_real", "eig_imag", "ill_conditioned"), "every eigenvalue"),
+        Output("normal_force_ratio", ("normal_force_ratio",), "N/L at steady sliding"),
+        Output("response", ("response",), "nonlinear outcome of a small perturbation (int8 code)"),
+        Output("cycle_period", ("cycle_period",), "limit cycle's period [tau]"),
+        Output("cycle_amplitude", ("cycle_amplitude",), "limit cycle's amplitude [L/k2]"),
+        Output("cycle_velocity_amplitude", ("cycle_velocity_amplitude",), "limit cycle's velocity amplitude [V]"),
+        Output("stick_fraction", ("stick_fraction",), "share of the cycle spent sticking"),
+        Output("min_normal_force_ratio", ("min_normal_force_ratio",), "least N/L of the nonlinear run"),
+        Output("settle_time", ("settle_time",), "time to settle [tau]"),
+        Output("coexistence", ("coexistence",), "stable sliding coexisting with stick-slip (int8)"),
+        Output("basin_fraction", ("basin_fraction",), "share of large disturbances ending on stick-slip"),
+    )
+}
+#: Traced boundary files (:mod:`sprag_atlas.store.boundaries`): the side of a level a
+#: point is on (the value below, equal to or above the level, or none: no steady
+#: sliding), and why a cell is flagged as not fully resolved.
+LEVEL_SIDES = ("below", "equal", "above", "no_value")
+FLAG_REASONS = ("junction_not_resolved", "curve_ends_inside", "sharp_turn", "level_jump")
+
+#: The outputs of nonlinear runs (1-DOF only).
+NONLINEAR_OUTPUTS = tuple(o.name for o in OUTPUTS.values() if all(ARRAYS[a].nonlinear for a in o.arrays))
+
+
+def arrays_for(outputs) -> tuple[str, ...]:
+    """The arrays (file variables) the ``outputs`` bring, in file order."""
+    wanted = {a for o in outputs for a in OUTPUTS[o].arrays}
+    return tuple(a for a in ARRAYS if a in wanted)
+
+
+def needs_roots(outputs) -> bool:
+    """Whether any of ``outputs`` needs the eigenvalues formed everywhere."""
+    return any(ARRAYS[a].from_roots for a in arrays_for(outputs))

@@ -1,0 +1,148 @@
+"""The models' parameters: meaning, units, default, supported range, and the one
+check of a parameter's values (and of any other single number).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+
+
+# ------------------------------------------------------------------------ parameters
+@dataclass(frozen=True)
+class Parameter:
+    """One parameter of the models.
+
+    ``low``/``high`` bound the supported range of ``|value|`` (``eps``: ``|eps| <=
+    high``; ``beta``: 0 allowed too); ``domain`` is what the physics allows at all
+    (``"positive"``, ``"angle"`` for 0 < theta < 180 degrees, or ``"any"``)."""
+
+    name: str
+    help: str  # one line for the CLI: meaning and domain
+    long_name: str  # the NetCDF coordinate's long_name
+    units: str
+    equation: str
+    default: float | None
+    low: float
+    high: float
+    range_text: str
+    domain: str = "any"
+    #: what a model without this parameter lacks ("lateral spring")
+    absent: str = ""
+
+    @property
+    def attrs(self) -> dict[str, str]:
+        """The NetCDF attributes of the parameter's coordinate (in file order)."""
+        return {"units": self.units, "long_name": self.long_name}
+
+    def cli_help(self, extra: str = "") -> str:
+        """The help text of the parameter's CLI flag (``extra`` before the default)."""
+        text = self.help + (f": {extra}" if extra else "")
+        if self.default is not None:
+            text += f" [default {self.default:g}]"
+        return text + "."
+
+
+#: Every parameter, in the dimension order of axes given by flags alone.
+PARAMETERS: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        Parameter("eps", "Sprag parameter eps = 1 - mu0 tan(theta)",
+                  "sprag parameter eps = 1 - mu0 tan(theta) (Eq. 12)", "1", "Eq. 12", None,
+                  0.0, 1e16, "|eps| <= 1e16"),
+        Parameter("theta", "Inclination [deg], 0 < theta < 180 (instead of eps)",
+                  "inclination angle theta of the inclined spring", "degree", "Eq. 12", None,
+                  1e-12, 180.0 - 1e-12, "1e-12 <= theta <= 180 - 1e-12 degrees", "angle"),
+        # mu0 = 0.7 is the paper's example throughout (Figs. 5-12)
+        Parameter("mu0", "Friction coefficient mu0 > 0",
+                  "friction coefficient mu0 at the steady sliding speed (Eq. 7)", "1", "Eq. 7",
+                  0.7, 1e-4, 1e4, "1e-4 <= mu0 <= 1e4", "positive"),
+        # sigma = 0.3: that of Figs. 15-17
+        Parameter("sigma", "Stiffness ratio sigma = k2/k > 0",
+                  "stiffness ratio sigma = k2/k (Eq. 33)", "1", "Eq. 33",
+                  0.3, 1e-12, 1e12, "1e-12 <= sigma <= 1e12", "positive", "lateral spring"),
+        # beta = 0: a friction law of zero slope
+        Parameter("beta", "Friction-slope parameter beta",
+                  "friction-slope parameter beta = C_mu L / sqrt(m k2) (Eq. 14)", "1", "Eq. 14",
+                  0.0, 1e-20, 1e12, "beta = 0 or 1e-20 <= |beta| <= 1e12", "any",
+                  "friction-velocity slope"),
+        # gamma = 1: that of Figs. 10(b), 11 and 13
+        Parameter("gamma", "Contact stiffness ratio gamma = kc/k > 0, 2d only",
+                  "contact stiffness ratio gamma = kc/k (Eq. 34)", "1", "Eq. 34",
+                  1.0, 1e-12, 1e12, "1e-12 <= gamma <= 1e12", "positive", "contact stiffness"),
+    )
+}
+#: The two ways of giving the inclination; a scene gives exactly one.
+GEOMETRY: tuple[str, ...] = ("eps", "theta")
+#: Values of the parameters a scene leaves out (the geometry has none).
+DEFAULTS: dict[str, float] = {n: p.default for n, p in PARAMETERS.items() if p.default is not None}
+
+
+def format_value(x: float) -> str:
+    """A value for a message: ``1e+20``, ``-0.5``, ``nan``."""
+    return f"{x:g}" if math.isfinite(x) else str(x)
+
+
+def in_range(name: str, values) -> np.ndarray:
+    """Boolean mask: which (finite) values lie in the supported range of ``name``."""
+    v = np.asarray(values, dtype=np.float64)
+    p = PARAMETERS[name]
+    if name == "eps":
+        return np.abs(v) <= p.high
+    if name == "beta":
+        a = np.abs(v)
+        return (a == 0) | ((a >= p.low) & (a <= p.high))
+    return (v >= p.low) & (v <= p.high)
+
+
+_DOMAIN = {
+    "positive": (lambda v: v > 0, "must be > 0"),
+    "angle": (lambda v: (v > 0) & (v < 180), "must be in (0, 180) degrees"),
+}
+
+
+def check_values(name: str, values) -> None:
+    """The one check of a parameter's values: raise :class:`InputError` naming the
+    first value of ``name`` that is not finite, outside the parameter's domain, or
+    outside its supported range -- each message ``<what it must be>, got <value>``."""
+    arr = np.asarray(values, dtype=np.float64).ravel()
+    if arr.size == 0:
+        raise InputError(name, "no values given")
+    p = PARAMETERS[name]
+    test, message = _DOMAIN.get(p.domain, (None, ""))
+    with np.errstate(invalid="ignore"):
+        finite = np.isfinite(arr)
+        ok = finite & test(arr) if test else finite
+    if not ok.all():
+        first = int(np.argmin(ok))
+        message = message if finite[first] else "must be a finite number"
+        raise InputError(name, f"{message}, got {format_value(float(arr[first]))}")
+    ok = in_range(name, arr)
+    if not ok.all():
+        got = format_value(float(arr[~ok][0]))
+        raise InputError(name, f"outside the supported range ({p.range_text}), got {got}")
+
+
+def check_number(name: str, value: Any, *, positive: bool = False) -> float:
+    """The one check of a single number that is not a model parameter (a friction
+    level, a mass, a tolerance, a parameter of one run): ``value`` as a finite float,
+    or :class:`InputError` in :func:`check_values`'s words (``must be a number``,
+    ``must be a finite number, got inf``, ``must be > 0, got -1``)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InputError(name, f"must be a number, got {value!r}")
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond float64
+        x = math.inf
+    except (TypeError, ValueError):
+        raise InputError(name, f"must be a number, got {str(value)[:40]!r}") from None
+    if not math.isfinite(x):
+        raise InputError(name, f"must be a finite number, got {str(value)[:40]}")
+    if positive and x <= 0.0:
+        raise InputError(name, f"must be > 0, got {format_value(x)}")
+    return x
