@@ -26,7 +26,6 @@ from typing import Callable
 
 import matplotlib as mpl
 import matplotlib.colors as mcolors
-import matplotlib.patheffects as patheffects
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
@@ -35,6 +34,7 @@ from ..errors import InputError
 from ..models import boundaries as bd
 from . import maps
 from .spec import FigureSpec, check_quality
+from .styles import COUPLING_STYLE, MARGIN_STYLE, REAL_COMPLEX_STYLE, SPRAG_STYLE, TRACED_STYLE
 
 
 def sweeps_dir() -> Path:
@@ -154,12 +154,6 @@ def _dense(ds: xr.Dataset, axis: str, num: int = 2001):
     if maps.is_log_spaced(v):
         return np.geomspace(v.min(), v.max(), num)
     return np.linspace(v.min(), v.max(), num)
-
-
-SPRAG_STYLE = dict(color="#000000", lw=1.5)
-REAL_COMPLEX_STYLE = dict(color="#CC79A7", lw=1.5, ls="--")
-# solid: the boundary is drawn twice (as σ(ε) and ε(σ)), and dashes would not line up
-COUPLING_STYLE = dict(color="#FFFFFF", lw=1.2, path_effects=[patheffects.withStroke(linewidth=2.8, foreground="#000000")])
 
 
 # ---------------------------------------------------------------- Fig. 4
@@ -406,9 +400,6 @@ def _draw_fig13(fig: Figure, ds: xr.Dataset) -> None:
 
 # ---------------------------------------------------------------- Fig. 18
 MARGIN = 0.05  # the growth-rate level drawn as a stability margin
-TRACED_STYLE = dict(color="#000000", lw=1.2)
-MARGIN_STYLE = dict(color="#FFFFFF", lw=1.2, ls="--",
-                    path_effects=[patheffects.withStroke(linewidth=2.4, foreground="#000000")])
 
 
 def _traced(ds: xr.Dataset, beta: float, target):

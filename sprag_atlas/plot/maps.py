@@ -31,6 +31,7 @@ from ..models.dimensional import PARAMETERS as DIMENSIONAL
 from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
 from ..vocabulary import MODELS, NONLINEAR_OUTPUTS
 from .spec import PLOTTABLE, PLOTTABLE_TEXT
+from .styles import CURVE_COLORS, STYLE, is_log_spaced, overlay_curve  # noqa: F401  (maps.STYLE, ...)
 
 #: Okabe-Ito colours by regime code.
 REGIME_COLORS: dict[int, str] = {
@@ -41,8 +42,6 @@ REGIME_COLORS: dict[int, str] = {
     4: "#E69F00",  # spiral_out: orange
     5: "#009E73",  # marginal: bluish green
 }
-#: Colours for overlaid closed-form curves (Okabe-Ito black, reddish purple, yellow).
-CURVE_COLORS = ("#000000", "#CC79A7", "#F0E442", "#0072B2", "#D55E00", "#009E73")
 
 #: Axis labels in the paper's symbols.
 AXIS_LABELS: dict[str, str] = {
@@ -114,16 +113,6 @@ def _regime_cmap():
     cmap = mcolors.ListedColormap(colors)
     norm = mcolors.BoundaryNorm(np.arange(len(REGIME_NAMES) + 1) - 0.5, cmap.N)
     return cmap, norm
-
-
-def is_log_spaced(values) -> bool:
-    """True for a positive, geometrically spaced axis of 3+ points (drawn on a log scale)."""
-    v = np.asarray(values, dtype=float)
-    if v.size < 3 or np.any(v <= 0) or not np.all(np.isfinite(v)):
-        return False
-    r = np.diff(np.log(v))
-    d = np.diff(v)
-    return bool(np.allclose(r, r[0], rtol=1e-6) and not np.allclose(d, d[0], rtol=1e-6))
 
 
 def label_axes(ax: Axes, x: str, y: str | None = None) -> None:
@@ -273,37 +262,7 @@ def line_plot(ax: Axes, da: xr.DataArray, x: str, **kwargs):
     return lines
 
 
-def overlay_curve(ax: Axes, x, y, label: str | None = None, **kwargs):
-    """An exact (closed-form) boundary drawn over a map without changing its limits."""
-    kwargs.setdefault("color", CURVE_COLORS[0])
-    kwargs.setdefault("lw", 1.4)
-    xlim, ylim = ax.get_xlim(), ax.get_ylim()
-    (line,) = ax.plot(x, y, label=label, **kwargs)
-    ax.set_xlim(xlim)
-    ax.set_ylim(ylim)
-    return line
-
-
 # ---------------------------------------------------------------- deterministic output
-#: Fixed rendering settings: the same pixels on every machine with this matplotlib.
-#: DejaVu Sans ships with matplotlib; the SVG hash salt and empty metadata keep files
-#: free of random ids and dates.
-STYLE: dict[str, object] = {
-    "font.family": "DejaVu Sans",
-    "font.size": 9.0,
-    "mathtext.fontset": "dejavusans",
-    "axes.titlesize": "medium",
-    "figure.dpi": 100,
-    "savefig.dpi": 100,
-    "svg.hashsalt": "sprag-atlas",
-    "svg.fonttype": "path",
-    "pdf.fonttype": 42,
-    "path.simplify": True,
-    "image.interpolation": "nearest",
-    "axes.prop_cycle": mpl.cycler(color=list(CURVE_COLORS)),
-    "text.hinting": "auto",
-    "text.antialiased": True,
-}
 #: Metadata that would vary between runs, blanked per format.
 _METADATA = {
     ".png": {"Software": None},
@@ -691,7 +650,7 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays, overlay=
     for ax, p in zip(axes.flat, panels):
         sub = da if p is None else da.isel({facet: p})
         mappable = _draw_panel(ax, sub, var, x, y, hue, categorical, colors, norm) or mappable
-        if overlays:  # (imported here: overlays reads the figures' styles, which import maps)
+        if overlays:  # (imported here: the curves' geometry conversions compile, numba)
             from .overlays import draw_overlays
 
             curves.update(draw_overlays(ax, sub, model, x, y))

@@ -3,7 +3,7 @@
 :func:`draw_overlays` looks at the two axes a panel draws and at the values the slice
 holds fixed, and draws the exact curves of :mod:`sprag_atlas.models.boundaries` that
 the paper figures draw for that plane, in the same styles and with the same legend
-names (:mod:`sprag_atlas.plot.figures`):
+names (:mod:`sprag_atlas.plot.figures`; the styles: :mod:`sprag_atlas.plot.styles`):
 
 ==========  ==================================  ===============================================
 model       plane (either geometry axis)        curves
@@ -29,8 +29,7 @@ from matplotlib.axes import Axes
 
 from ..models import boundaries as bd
 from ..models.geometry import eps_from_thetas, thetas_from_eps
-from . import maps
-from .figures import COUPLING_STYLE, REAL_COMPLEX_STYLE, SPRAG_STYLE
+from .styles import COUPLING_STYLE, REAL_COMPLEX_STYLE, SPRAG_STYLE, is_log_spaced, overlay_curve
 
 GEOMETRY = ("eps", "theta")
 #: samples along a dense overlay curve
@@ -45,7 +44,7 @@ def _fixed(sub: xr.DataArray) -> dict[str, float]:
 def _dense(values, num: int = DENSE) -> np.ndarray:
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
-    if maps.is_log_spaced(np.sort(v)):
+    if is_log_spaced(np.sort(v)):
         return np.geomspace(v.min(), v.max(), num)
     return np.linspace(v.min(), v.max(), num)
 
@@ -77,7 +76,7 @@ class _Drawer:
             g, other = np.insert(g, cut, np.nan), np.insert(other, cut, np.nan)
         xs, ys = (g, other) if self.x == self.geom else (other, g)
         if np.isfinite(xs).any() and np.isfinite(ys).any():
-            maps.overlay_curve(self.ax, xs, ys, **style)
+            overlay_curve(self.ax, xs, ys, **style)
             self.handles.setdefault(label, style)
 
     def at(self, eps_values, label: str, style: dict) -> None:
@@ -153,7 +152,7 @@ def _static(d: _Drawer, sub, fixed):
         xs, ys = (mu, theta) if d.x == "mu0" else (theta, mu)
     else:  # eps = 0 on the static sprag curve
         xs, ys = (mu, np.zeros_like(mu)) if d.x == "mu0" else (np.zeros_like(mu), mu)
-    maps.overlay_curve(d.ax, xs, ys, **SPRAG_STYLE)
+    overlay_curve(d.ax, xs, ys, **SPRAG_STYLE)
     d.handles.setdefault(label, SPRAG_STYLE)
 
 
