@@ -43,16 +43,6 @@ from .executors import (
 )
 from .progress import Progress
 from .scenes import Scene, build_scene
-from .store import (
-    DEFAULT_COMPRESSION,
-    AtlasWriter,
-    MemoryStore,
-    check_compression,
-    check_dtype,
-    check_netcdf_target,
-    history_line,
-    open_atlas,
-)
 
 #: Largest default block: 2**20 points is 1 MB of regime labels, a reasonable HDF5
 #: chunk, and long enough per task (~5 ms for the fastest kernel, regime only) that
@@ -274,7 +264,7 @@ def sweep_to_file(
     scheduler: str | None = None,
     scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
     progress: bool = True,
-    compression: str = DEFAULT_COMPRESSION,
+    compression: str = "zlib",
     complevel: int | None = None,
     dtype: str = "float64",
     history: str | None = None,
@@ -286,6 +276,8 @@ def sweep_to_file(
     is created, and nothing is left behind when the sweep fails.
     ``scheduler_timeout`` [s] bounds every wait on a scheduler (see :func:`run`).
     """
+    from .store import AtlasWriter, check_compression, check_dtype, check_netcdf_target
+
     check_run_options(workers, chunk_points, scheduler, scheduler_timeout)
     _check_realisable(scene)
     check_compression(compression, complevel)
@@ -319,7 +311,7 @@ def sweep(
     dtype: str = "float64",
     output: str | Path | None = None,
     overwrite: bool = False,
-    compression: str = DEFAULT_COMPRESSION,
+    compression: str = "zlib",
     **overrides: Any,
 ):
     """Sweep a scene and return the atlas as an :class:`xarray.Dataset`.
@@ -339,6 +331,8 @@ def sweep(
         ds = sprag_atlas.sweep(model="1d", eps="-3:1:81", sigma="log:0.01:10:61", beta=-1.0)
         ds.regime.plot()
     """
+    from .store import MemoryStore, check_dtype, history_line, open_atlas
+
     if isinstance(scene_or_path, Scene) and not overrides:
         scene = scene_or_path
     else:

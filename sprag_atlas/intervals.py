@@ -24,7 +24,7 @@ import numpy as np
 
 from .errors import InputError
 from .models import evaluate_points
-from .models.verdict import STABLE, stability_name
+from .models.stability import STABLE, stability_name
 from .store import read_values
 
 #: relative accuracy of a located end

@@ -100,9 +100,17 @@ def test_functions_outside_the_package_keep_numbas_own_locators(tmp_path):
     assert _cache.PackageCacheLocator.from_function(namespace["f"], str(source)) is None
     from numba.core import caching
 
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    # the package's kernels ask the package's locator first (their own cache objects) ...
+    impl = _cache.PackageCacheImpl
     assert impl._locator_classes[0] is _cache.PackageCacheLocator
     assert impl._locator_classes.count(_cache.PackageCacheLocator) == 1
+    from sprag_atlas.models import kernels
+
+    assert isinstance(kernels.grid_1d._cache, _cache.PackageFunctionCache)
+    # ... and numba's own list, which every other function of the process reads, is
+    # left alone (before, importing sprag_atlas.models put the locator first in it)
+    numba_impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+    assert _cache.PackageCacheLocator not in numba_impl._locator_classes
 
 
 @pytest.mark.timeout(600)

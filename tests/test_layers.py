@@ -211,3 +211,73 @@ def test_every_import_points_down_the_layer_table():
         if up:
             upward[module] = up
     assert upward == {}
+
+
+def _targets(path: Path) -> set[str]:
+    """The package's modules ``path`` imports (lazy imports included): ``from P import n``
+    is module ``P.n`` where that is a module of the package, else ``P``."""
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module
+            subs = {f"{module}.{alias.name}" for alias in node.names} & set(SOURCES)
+            found.update(subs)
+            if len(subs) < len(node.names):
+                found.add(module)
+    return {m for m in found if m in SOURCES and m != name}
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_the_cycle_finder_finds_a_cycle_through_a_lazy_import():
+    # the shape of the cycle there was: figures -> maps -> overlays (lazy) -> figures
+    graph = {"figures": {"maps"}, "maps": {"overlays"}, "overlays": {"figures", "boundaries"}, "boundaries": set()}
+    assert import_cycles(graph) == [["figures", "maps", "overlays"]]
+    assert import_cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_import_cycle_anywhere_lazy_imports_included():
+    graph = {m: _targets(p) for m, p in SOURCES.items()}
+    assert "sprag_atlas.plot.overlays" in graph["sprag_atlas.plot.maps"]  # (a lazy import, seen)
+    assert import_cycles(graph) == []

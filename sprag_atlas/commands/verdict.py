@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from ..models.verdict import MECHANISM_WORDS, STABILITY_NAMES
+from ..models.stability import MECHANISM_WORDS, STABILITY_NAMES
 
 EXPORT_HELP = """Write an atlas or a simulation file as CSV: one row a grid point (or sample).
 
@@ -47,7 +47,7 @@ def verdict_sentence(fractions: dict[str, float]) -> str:
 
 def stability_summary(ds, path) -> dict:
     """``info``'s ``stability`` (count and fraction of each verdict) and ``verdict`` (words)."""
-    from ..models.verdict import FLAG_VALUES
+    from ..models.stability import FLAG_VALUES
     from ..store import regime_counts
 
     counts = regime_counts(ds, path, name="stability", flag_values=FLAG_VALUES)[list(FLAG_VALUES)]

@@ -8,9 +8,6 @@ units, range, default, equation) and outputs are those of :mod:`sprag_atlas.voca
 
 from __future__ import annotations
 
-# first, before any kernel module decorates: where numba caches the kernels
-from . import _cache  # noqa: F401  (isort: skip)
-
 import math
 from collections.abc import Collection, Mapping
 
@@ -18,17 +15,11 @@ import numpy as np
 
 from .. import vocabulary as V
 from ..errors import InputError
-from . import exact, one_dof, two_dof, verdict
 from . import regimes as R
-from .geometry import (
-    GEOMETRY_EPS,
-    GEOMETRY_THETA,
-    eps_from_theta,
-    theta_from_eps,
-    trig_from_eps,
-    trig_from_theta,
-)
-from .kernels import FIXED, grid_1d, grid_2d, grid_static, undecided_indices
+
+# The compiled kernels (numba) are imported where they are called, not here: the
+# numpy-only modules of this package (regimes, dimensional, boundaries, ranges, stability)
+# load without numba.
 
 MODELS = tuple(V.MODELS)
 #: the parameters of each model besides the geometry (eps or theta)
@@ -50,6 +41,8 @@ def _resolve(model: str, names: Collection[str]) -> tuple[int, tuple[str, ...]]:
     for n in wanted:
         if n not in names:
             raise InputError(n, f"missing: the {model} model needs {', '.join(wanted)}")
+    from .geometry import GEOMETRY_EPS, GEOMETRY_THETA
+
     kind = GEOMETRY_EPS if geo == "eps" else GEOMETRY_THETA
     return kind, wanted
 
@@ -102,6 +95,8 @@ def evaluate_grid_into(
     or a block it has written, so that a sweep does not pay for fresh memory pages
     block after block.  ``checked``: the values are a checked scene's (the engine
     checks them once a sweep), so the per-value range checks are skipped."""
+    from .kernels import FIXED
+
     axes = list(axes.items()) if isinstance(axes, Mapping) else list(axes)
     fixed = dict(fixed or {})
     outputs = set(outputs)
@@ -167,7 +162,11 @@ def _check_dtype(dtype) -> np.dtype:
     return dt
 
 
-_EXACT = {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regime_2d}
+def _exact(model: str):
+    """The exact arbitration of ``model``'s labels (:mod:`.exact`)."""
+    from . import exact
+
+    return {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regime_2d}[model]
 
 
 def _take(buffers, name, shape, dtype):
@@ -184,6 +183,9 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
     """Call the kernel of ``model`` and arbitrate the undecided labels exactly (flat arrays)."""
     # one array type for the compiled kernels: C-contiguous, writable float64 (arrays
     # arriving through dask.distributed can be read-only views of message buffers)
+    from . import kernels
+    from .kernels import FIXED
+
     vals = [np.require(v, np.float64, ["C", "W"]) for v in vals]
     dim_arr = np.array(list(dims) + [FIXED] * (5 - len(dims)), np.int64)
     shape_arr = np.array(shape, np.int64)
@@ -203,21 +205,21 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
     regime, nl, rre, rim = out["regime"], out["normal_force_ratio"], out["eig_real"], out["eig_imag"]
     growth, freq, ill = out["growth_rate"], out["frequency"], out["ill_conditioned"]
     if model == "static":
-        grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, inner, regime, nl, want_nl)
+        kernels.grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, inner, regime, nl, want_nl)
     elif model == "1d":
         # the (n, 2) root arrays go in flattened: stride-2 stores the kernel vectorises
-        grid_1d(kind, *vals, dim_arr, shape_arr, inner, regime, rre.reshape(-1),
+        kernels.grid_1d(kind, *vals, dim_arr, shape_arr, inner, regime, rre.reshape(-1),
                 rim.reshape(-1), growth, freq, nl, ill, want_roots, want_nl)
     else:
-        grid_2d(kind, *vals, dim_arr, shape_arr, inner, regime, rre, rim, growth, freq, nl,
+        kernels.grid_2d(kind, *vals, dim_arr, shape_arr, inner, regime, rre, rim, growth, freq, nl,
                 ill, want_roots, want_nl)
 
-    todo = undecided_indices(regime)
+    todo = kernels.undecided_indices(regime)
     if todo.size:
         index = np.unravel_index(todo, shape_arr)
         for j, flat in enumerate(todo):
             p = [float(v[index[d][j]]) if d != FIXED else float(v[0]) for v, d in zip(vals, dims)]
-            regime[flat] = _EXACT[model](kind, *p)
+            regime[flat] = _exact(model)(kind, *p)
             if regime[flat] == R.NO_STEADY_SLIDING:
                 if want_nl:
                     nl[flat] = np.nan
@@ -231,6 +233,8 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                 _after_arbitration(model, kind, p, int(regime[flat]), flat, nl, growth, freq,
                                    rre, rim, ill, want_nl, want_roots, me)
 
+    if size["stability"] or size["damping_ratio"]:
+        from . import verdict
     if size["stability"]:
         out["stability"][:] = verdict.stability_codes(model, kind, regime, (vals, dim_arr, shape_arr),
                                                       _values_at(vals, dims, shape_arr))
@@ -242,6 +246,8 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
 
 def _values_at(vals, dims, shape):
     """A function: flat indices -> the parameters' values at those points (one array each)."""
+    from .kernels import FIXED
+
     def at(flat):
         index = np.unravel_index(flat, shape)
         return [v[index[d]] if d != FIXED else np.full(flat.size, v[0]) for v, d in zip(vals, dims)]
@@ -251,6 +257,8 @@ def _values_at(vals, dims, shape):
 def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill, want_nl,
                        want_roots, me):
     """Outputs at point ``i`` from the exactly arbitrated label ``code``."""
+    from . import one_dof, two_dof
+
     if model == "1d":
         ratio, re0, re1, im0, bad = one_dof.roots_after_arbitration(kind, *p, code)
         z = (re0, im0, re1, 0.0 - im0)  # as the kernel: +0.0, not -0.0, for a real pair
@@ -302,6 +310,9 @@ def point(model: str = "1d", **params) -> dict:
             raise InputError(n, "point() takes one number per parameter")
     V.check_model(model)
     res = evaluate_points(model, outputs=OUTPUTS_BY_MODEL[model], **params)
+    from . import verdict
+    from .geometry import eps_from_theta, theta_from_eps, trig_from_eps, trig_from_theta
+
     mu0 = float(params["mu0"])
     if "eps" in params:
         eps = float(params["eps"])

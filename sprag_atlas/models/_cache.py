@@ -1,6 +1,6 @@
 """Where numba keeps the compiled kernels: a per-user cache folder, never the package.
 
-Every kernel in :mod:`sprag_atlas.models` is ``@njit(cache=True)``.  By default numba
+Every kernel of the package is ``@njit(cache=True)`` (:func:`njit` of this module).  By default numba
 writes that cache beside the source, in ``sprag_atlas/models/__pycache__``: inside an
 installed package.  pip does not know those files, so ``pip uninstall`` (and the
 uninstall that ``pip install -e`` does first) leaves the folder behind, and
@@ -33,11 +33,15 @@ entries stale and running the old code.  The stamp here is a hash of every sourc
 the package that defines compiled functions (:func:`kernel_sources_stamp`): any change
 to any of them recompiles every kernel.
 
-How: numba finds a cache folder by asking the locator classes in
-``CacheImpl._locator_classes`` in turn.  We put one class first that answers only for
-functions whose source file is inside this package and declines (returns None) for
-every other function, so a user's own ``cache=True`` functions are cached exactly as
-before.  Setting ``numba.config.CACHE_DIR`` instead would be simpler but would move
+How, with no process-wide state: every kernel of the package is decorated with
+:func:`njit` below, numba's own ``njit`` with, where ``cache=True``, a cache object of
+this package's (:class:`PackageFunctionCache`) put on the dispatcher when it is made.
+That cache asks :class:`PackageCacheLocator` first, then numba's own locators; numba's
+class list (``CacheImpl._locator_classes``) is left as it is, so a user's own
+``cache=True`` functions are cached exactly as without this package, and nothing has
+to be installed, in any order, before a kernel module is imported.  (Before, importing
+:mod:`sprag_atlas.models` put the locator first in numba's list for the whole
+process.)  Setting ``numba.config.CACHE_DIR`` instead would be simpler but would move
 every numba cache of the process, the user's too; that is why it is not done.
 """
 
@@ -97,8 +101,9 @@ _stamp: str | None = None
 
 
 def kernel_sources(package_dir: Path = PACKAGE_DIR) -> list[Path]:
-    """The package's source files that may define compiled functions: those that import numba."""
-    imports_numba = re.compile(rb"^\s*(from numba\b|import numba\b)", re.MULTILINE)
+    """The package's source files that may define compiled functions: those that import numba
+    or this module's :func:`njit`."""
+    imports_numba = re.compile(rb"^\s*(from numba\b|import numba\b|from \S*\b_cache import njit\b)", re.MULTILINE)
     return sorted(p for p in package_dir.rglob("*.py") if imports_numba.search(p.read_bytes()))
 
 
@@ -197,11 +202,32 @@ class PackageCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheL
         return self
 
 
-def install() -> None:
-    """Put :class:`PackageCacheLocator` first in numba's list (idempotent)."""
-    classes = _CacheImpl._locator_classes
-    if PackageCacheLocator not in classes:
-        classes.insert(0, PackageCacheLocator)
+class PackageCacheImpl(caching.CompileResultCacheImpl):
+    """numba's cache implementation, asking :class:`PackageCacheLocator` first."""
+
+    _locator_classes = [PackageCacheLocator, *_CacheImpl._locator_classes]
 
 
-install()
+class PackageFunctionCache(caching.FunctionCache):
+    """numba's function cache for one kernel of this package (:func:`njit`)."""
+
+    _impl_class = PackageCacheImpl
+
+
+def njit(*args, **options):
+    """``numba.njit`` for the package's kernels: with ``cache=True`` the dispatcher gets a
+    :class:`PackageFunctionCache` (entries under :func:`cache_root`), not numba's own
+    cache, and numba's process-wide locator list is not touched."""
+    cache = options.pop("cache", False)
+
+    def decorate(fn):
+        dispatcher = numba.njit(**options)(fn)
+        if cache:
+            dispatcher._cache = PackageFunctionCache(dispatcher.py_func)
+        return dispatcher
+
+    if args and callable(args[0]) and len(args) == 1:  # @njit without arguments
+        return decorate(args[0])
+    if args:
+        raise TypeError("njit takes keyword options only (the signature is inferred)")
+    return decorate

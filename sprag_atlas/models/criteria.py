@@ -12,7 +12,7 @@ rounding errors could have changed it; undecided points are arbitrated in exact
 
 from __future__ import annotations
 
-from numba import njit
+from ._cache import njit
 
 U = 2.0**-53
 #: returned by certain_sign for a value computed exactly as zero

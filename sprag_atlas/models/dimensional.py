@@ -44,7 +44,6 @@ import numpy as np
 
 from ..errors import InputError
 from .. import vocabulary as V
-from .geometry import eps_from_thetas
 
 #: name -> (meaning, units) of each dimensional parameter, in the order of the table above
 PARAMETERS: dict[str, tuple[str, str]] = {
@@ -107,6 +106,8 @@ def atlas_coordinates(*, m, k, k2, L, theta, mu0, C_mu, kc=None) -> dict[str, np
         out["gamma"] = check("kc", kc) / k  # Eq. 34
     shape = np.broadcast_shapes(*(np.shape(v) for v in out.values()))
     out = {n: np.broadcast_to(v, shape).astype(np.float64) for n, v in out.items()}
+    from .geometry import eps_from_thetas  # numba, once a design is converted
+
     out["eps"] = np.asarray(eps_from_thetas(out["theta"], out["mu0"]), dtype=np.float64).reshape(shape)
     return out
 

@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from numba import njit
+from ._cache import njit
 
 #: unit roundoff of float64
 U = 2.0**-53

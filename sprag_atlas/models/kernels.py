@@ -23,9 +23,9 @@ released: the pool of Dask's threaded scheduler runs blocks in parallel.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from . import regimes as R
+from ._cache import njit
 from .geometry import geometry
 from .one_dof import (ROW_BETA, ROW_C2, ROW_EPSC2, ROW_ERR, ROW_MU0, ROW_SCALE, ROWS_1D,
                       roots_1d, roots_1d_centre, row_1d_full, row_1d_regime, row_1d_roots)

@@ -42,10 +42,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, types
+from numba import types
 from numba.extending import overload
 
 from . import regimes as R
+from ._cache import njit
 from .criteria import U
 from .geometry import GEOMETRY_ERROR_ULPS, geometry
 

@@ -74,7 +74,8 @@ import cmath
 import math
 
 import numpy as np
-from numba import njit
+
+from ._cache import njit
 
 __all__ = [
     "quadratic_roots",

@@ -14,9 +14,9 @@ The static model has no dynamics: where steady sliding exists it is labelled
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from . import regimes as R
+from ._cache import njit
 from .criteria import certain_sign
 from .geometry import GEOMETRY_EPS, geometry
 

@@ -49,9 +49,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from . import regimes as R
+from ._cache import njit
 from .criteria import EXACT_ZERO, U, add, certain_sign, mul, scale
 from .geometry import GEOMETRY_EPS, GEOMETRY_ERROR_ULPS, geometry
 from .one_dof import ILL_CONDITIONED_KAPPA

@@ -41,40 +41,27 @@ marginal, NaN without steady sliding; a ratio, so the same in any time unit.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from . import exact
 from . import regimes as R
+from ._cache import njit
 from .criteria import certain_sign
 from .kernels import FIXED, NDIM, geometry_table
-from .two_dof import mode_coupling_discriminant
-
-STABLE = 0
-MARGINAL = 1
-NO_STEADY_SLIDING = 2
-DIVERGENCE = 3
-MODE_COUPLING = 4
-NEGATIVE_DAMPING = 5
-DAMPING_DESTABILISED = 6
-
-STABILITY_NAMES: tuple[str, ...] = (
-    "stable",
-    "marginal",
-    "no_steady_sliding",
-    "divergence",
-    "mode_coupling",
-    "negative_damping",
-    "damping_destabilised",
+from .stability import (  # noqa: F401  (re-exported: the verdict's codes and names)
+    DAMPING_DESTABILISED,
+    DIVERGENCE,
+    FLAG_MEANINGS,
+    FLAG_VALUES,
+    MARGINAL,
+    MECHANISM_WORDS,
+    MODE_COUPLING,
+    NEGATIVE_DAMPING,
+    NO_STEADY_SLIDING,
+    STABILITY_NAMES,
+    STABLE,
+    stability_name,
 )
-FLAG_VALUES = np.arange(len(STABILITY_NAMES), dtype=np.int8)
-FLAG_MEANINGS = " ".join(STABILITY_NAMES)
-#: the unstable verdicts, each with its mechanism in words (``info``)
-MECHANISM_WORDS = {
-    DIVERGENCE: "divergence",
-    MODE_COUPLING: "mode coupling",
-    NEGATIVE_DAMPING: "negative damping",
-    DAMPING_DESTABILISED: "damping destabilisation",
-}
+from .two_dof import mode_coupling_discriminant
 
 #: the verdict of each regime code; spiral_out is decided further (below)
 _FROM_REGIME = np.full(len(R.REGIME_NAMES), -1, dtype=np.int8)
@@ -84,11 +71,6 @@ _FROM_REGIME[R.SINK] = STABLE
 _FROM_REGIME[R.SPIRAL_IN] = STABLE
 _FROM_REGIME[R.MARGINAL] = MARGINAL
 _FROM_REGIME[R.SPIRAL_OUT] = NEGATIVE_DAMPING  # 1-DOF; 2-DOF decided by Disc and beta
-
-
-def stability_name(code: int) -> str:
-    """The vocabulary word of a stability code."""
-    return STABILITY_NAMES[int(code)]
 
 
 #: kernel-internal: Disc within rounding of 0 at a spiral_out point, arbitrated exactly

@@ -45,10 +45,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
-from sprag_atlas.models import _cache  # noqa: F401  (the package's numba cache folder)
+from sprag_atlas.models._cache import njit
 
 _OPTS = {"nogil": True, "cache": True, "error_model": "numpy"}
 _INLINE = dict(_OPTS, inline="always")

@@ -35,7 +35,6 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from sprag_atlas.vocabulary import check_number
 
@@ -49,6 +48,8 @@ def first_peak(slope, scale: float) -> float | None:
     change = np.nonzero((s[:-1] > 0) & (s[1:] <= 0))[0]
     if change.size == 0:
         return None
+    from scipy.optimize import brentq
+
     i = int(change[0])
     return brentq(lambda x: float(slope(x)), grid[i], grid[i + 1], xtol=1e-300, rtol=8.9e-16)
 

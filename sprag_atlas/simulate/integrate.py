@@ -45,7 +45,6 @@ from fractions import Fraction
 from typing import Callable, Optional
 
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK45, Radau, solve_ivp
 
 from sprag_atlas.costs import format_bytes
 from sprag_atlas.errors import InputError
@@ -136,6 +135,14 @@ def _check_count(name: str, value) -> int:
     return value
 
 
+def solve_ivp(*args, **kwargs):
+    """:func:`scipy.integrate.solve_ivp` (scipy imported at a run's first call, not with
+    this module: the command line's help needs none of it)."""
+    from scipy.integrate import solve_ivp as scipy_solve_ivp
+
+    return scipy_solve_ivp(*args, **kwargs)
+
+
 class _StepBudget:
     """Counts the integrators' steps of one run, ends it past ``max_steps``, reports progress.
 
@@ -143,8 +150,6 @@ class _StepBudget:
     budget is shared by every ``solve_ivp`` call of a run (the event-driven method makes
     one per phase).  ``progress(t_tau)`` is called after each counted step.
     """
-
-    _BASES = {"RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
 
     def __init__(self, max_steps: int, time_scale: float, t_end: float, progress: Optional[Callable] = None,
                  hint: str = ""):
@@ -171,9 +176,11 @@ class _StepBudget:
     def solver(self, method: str) -> type:
         cls = self._classes.get(method)
         if cls is None:
+            import scipy.integrate  # scipy once a run starts, not for the command line's help
+
             budget = self
 
-            class Counted(self._BASES[method]):
+            class Counted(getattr(scipy.integrate, method)):
                 def step(self):
                     budget.tick(self.t)
                     return super().step()

@@ -45,11 +45,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from sprag_atlas.errors import InputError
-from sprag_atlas.models.geometry import (cos2_sin2_from_eps, eps_from_theta, theta_from_eps, trig_from_eps,
-                                         trig_from_theta)
 from sprag_atlas import vocabulary as V
 from sprag_atlas.scenes import SimulationScene, check_values
 from sprag_atlas.simulate.friction import FrictionLaw
@@ -162,6 +159,8 @@ class Realisation:
 
 def _solve_on_branch(law: FrictionLaw, mu0: float, beta: float) -> tuple[float, str]:
     """Belt speed V with law(V) = mu0 on the branch that the sign of beta needs."""
+    from scipy.optimize import brentq
+
     peak = law.peak_speed()
     if beta < 0.0:
         if peak is None:
@@ -267,6 +266,9 @@ def _geometry(mu0: float, eps, theta) -> _Geometry:
     (:func:`~sprag_atlas.models.geometry.trig_from_theta`), so that cos stays accurate
     near 90 deg, where ``cos(radians(theta))`` is not.
     """
+    # the geometry's compiled functions (numba), once a point is realised
+    from sprag_atlas.models.geometry import eps_from_theta, theta_from_eps, trig_from_eps, trig_from_theta
+
     if (eps is None) == (theta is None):
         raise InputError("eps", "give exactly one of eps and theta")
     if eps is not None:
@@ -520,6 +522,8 @@ def linear_eigenvalues_1d(mu0: float, beta: float, eps: float, sigma: float) -> 
     Derived here from Eq. 13 (not copied: the transcription's Eq. 38 is consistent with
     it).  Returns the two roots, larger real part first.  Only for 1 + eps delta > 0.
     """
+    from sprag_atlas.models.geometry import cos2_sin2_from_eps
+
     cos2, _ = cos2_sin2_from_eps(eps, mu0)
     delta = float(cos2) / sigma
     e = 1.0 + eps * delta

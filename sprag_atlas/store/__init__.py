@@ -73,8 +73,7 @@ import numpy as np
 from .. import vocabulary as V
 from ..costs import format_bytes
 from ..errors import InputError
-from ..models import verdict
-from ..models.geometry import companion_axis
+from ..models import stability
 from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES
 from ..outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
 from ..scenes import Scene
@@ -185,7 +184,7 @@ def _flag_attrs(name: str) -> dict[str, Any]:
     if name == "regime":
         return {"flag_values": FLAG_VALUES, "flag_meanings": FLAG_MEANINGS}
     if name == "stability":
-        return {"flag_values": verdict.FLAG_VALUES, "flag_meanings": verdict.FLAG_MEANINGS}
+        return {"flag_values": stability.FLAG_VALUES, "flag_meanings": stability.FLAG_MEANINGS}
     if name == "ill_conditioned":
         return {
             "flag_values": np.array([0, 1], dtype=np.int8),
@@ -206,6 +205,8 @@ def _var_dtype(name: str, dtype: type) -> type:
 
 
 def _coordinates_attr(scene: Scene) -> str | None:
+    from ..models.geometry import companion_axis  # numba: only where a file is made
+
     companion = companion_axis(scene.axes, scene.fixed)
     return " ".join([*scene.fixed, *([companion[0]] if companion else [])]) or None
 
@@ -292,6 +293,8 @@ class AtlasWriter:
             var = ds.createVariable(name, "f8", (), fill_value=False)
             var.setncatts(COORDINATE_ATTRS[name])
             var.assignValue(value)
+        from ..models.geometry import companion_axis  # numba: only where a file is made
+
         companion = companion_axis(scene.axes, scene.fixed)
         if companion:  # the other geometry axis, an auxiliary coordinate (theta of eps, eps of theta)
             name, dim, values = companion
@@ -454,6 +457,8 @@ class MemoryStore:
             coords[name] = xr.Variable((name,), np.array(values), COORDINATE_ATTRS[name])
         for name, value in scene.fixed.items():
             coords[name] = xr.Variable((), np.float64(value), COORDINATE_ATTRS[name])
+        from ..models.geometry import companion_axis  # numba: only where a file is made
+
         companion = companion_axis(scene.axes, scene.fixed)
         if companion:
             coords[companion[0]] = xr.Variable((companion[1],), companion[2], COORDINATE_ATTRS[companion[0]])

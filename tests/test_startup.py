@@ -1,0 +1,47 @@
+"""Start-up: the command line imports a numerical package only in the command that needs it.
+
+Before, ``import sprag_atlas.cli`` took 1.3 s: it imported the store, the engine,
+scipy.optimize (through simulate.friction), numba (through models._cache) and the whole
+simulate package before parsing a flag, so ``sprag-atlas --help`` took 1.5-1.7 s.
+Checked in a fresh interpreter (``sys.modules``), so that the start-up cannot creep back.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+#: what a command line that has parsed nothing yet must not have imported
+NUMERICAL = ("numba", "llvmlite", "scipy", "matplotlib", "dask", "distributed")
+
+
+def _loaded(code: str) -> list[str]:
+    """The top-level packages of :data:`NUMERICAL` (and xarray, netCDF4, pandas) that
+    ``code``, run in a fresh interpreter, leaves in ``sys.modules``."""
+    probe = (f"{code}\nimport json, sys\n"
+             "print(json.dumps(sorted({m.split('.')[0] for m in sys.modules} & "
+             f"{set(NUMERICAL) | {'xarray', 'netCDF4', 'pandas', 'mpmath'}!r})))\n")
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120,
+                          env={k: v for k, v in os.environ.items() if k != "PYTHONSTARTUP"})
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.timeout(120)
+def test_importing_the_cli_imports_no_numerical_package():
+    assert _loaded("import sprag_atlas.cli") == []
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("args", [["--help"], ["sweep", "--help"], ["point", "--help"], ["simulate", "--help"],
+                                  ["design", "--help"], ["plot", "--help"], ["critical", "--help"],
+                                  ["--version"]])
+def test_help_imports_no_numerical_package(args):
+    code = ("import sprag_atlas.cli\n"
+            f"rc = sprag_atlas.cli.app({args!r}, standalone_mode=False)\n"
+            "assert rc == 0, rc\n")
+    assert _loaded(code) == []
