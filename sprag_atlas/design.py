@@ -137,7 +137,7 @@ def build_design(scene=None, *, model: str | None = None, outputs=None, name: st
     for n in REQUIRED[mdl]:
         if n not in specs:
             raise InputError(n, f"missing: a {mdl} design needs {', '.join(REQUIRED[mdl])} "
-                                f"({n}: {D.PARAMETERS[n][0]} [{D.PARAMETERS[n][1]}])")
+                                f"({n}: {D.PARAMETERS[n].long_name} [{D.PARAMETERS[n].units}])")
     extra = [n for n in specs if n not in REQUIRED[mdl]]
     if extra:
         raise InputError(extra[0], f"not a parameter of the {mdl} design")
@@ -201,8 +201,8 @@ def design_dataset(design: Design, history: str | None = None):
 
     outputs, c = evaluate_design(design)
     dims = design.dims
-    coords = {n: _coordinate((n,), v, D.PARAMETERS[n][1], D.PARAMETERS[n][0]) for n, v in design.axes.items()}
-    coords.update({n: _coordinate((), v, D.PARAMETERS[n][1], D.PARAMETERS[n][0]) for n, v in design.fixed.items()})
+    coords = {n: _coordinate((n,), v, D.PARAMETERS[n].units, D.PARAMETERS[n].long_name) for n, v in design.axes.items()}
+    coords.update({n: _coordinate((), v, D.PARAMETERS[n].units, D.PARAMETERS[n].long_name) for n, v in design.fixed.items()})
     for n, (units, long_name) in DERIVED.items():
         if n in c:
             coords[n] = _coordinate(dims, c[n], units, long_name)

@@ -19,8 +19,7 @@ _AXIS = "a number (fixed), a list a,b,c, or a range start:stop:num / log:start:s
 
 
 def _help(name: str) -> str:
-    meaning, units = D.PARAMETERS[name]
-    return f"{meaning} [{units}]: {_AXIS}."
+    return f"{D.PARAMETERS[name].help}: {_AXIS}."
 
 
 def design(
@@ -87,7 +86,7 @@ def _simulate(d, v, t_end, output: Path, overwrite: bool) -> None:
     if d.axes:
         raise InputError(next(iter(d.axes)), "--simulate runs one point: give every parameter one value")
     if v is None:
-        raise InputError("V", f"--simulate needs the belt speed --V [{D.PARAMETERS['V'][1]}]")
+        raise InputError("V", f"--simulate needs the belt speed --V [{D.PARAMETERS['V'].units}]")
     target = check_netcdf_target(output, overwrite)
     scene = design_scene(model=d.model, **d.fixed, V=v)
     realise_design(scene, k=d.fixed["k"], L=d.fixed["L"], V=v, kc=d.fixed.get("kc"))  # L, k, kc, V as given

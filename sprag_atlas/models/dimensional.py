@@ -1,20 +1,9 @@
 """Physical units: a design given dimensionally, as the atlas's coordinates, and back.
 
 A design is given by the physical parameters of the paper's models (Figs. 1(b), 3):
-
-=========  ================================================  ==========
-name       meaning                                           units
-=========  ================================================  ==========
-m          mass                                              kg
-k          stiffness of the inclined spring                  N m-1
-k2         stiffness of the lateral spring                   N m-1
-kc         contact stiffness (2-DOF only)                    N m-1
-L          normal pre-load                                   N
-theta      inclination of the spring, 0 < theta < 180        degree
-mu0        friction coefficient at the sliding speed         1
-C_mu       friction-velocity slope d mu/d V_rel at V (Eq. 9)  s m-1
-V          belt speed (simulations only)                     m s-1
-=========  ================================================  ==========
+m, k, k2, kc, L, theta, mu0, C_mu (and V for simulations), whose meaning, units and
+domain are the vocabulary's (:data:`sprag_atlas.vocabulary.PHYSICAL`, tabled in its
+docstring).
 
 They map point by point (arrays broadcast) to the atlas's coordinates by the paper's
 definitions:
@@ -45,39 +34,19 @@ import numpy as np
 from ..errors import InputError
 from .. import vocabulary as V
 
-#: name -> (meaning, units) of each dimensional parameter, in the order of the table above
-PARAMETERS: dict[str, tuple[str, str]] = {
-    "m": ("mass", "kg"),
-    "k": ("stiffness of the inclined spring", "N m-1"),
-    "k2": ("stiffness of the lateral spring", "N m-1"),
-    "kc": ("contact stiffness (2-DOF only)", "N m-1"),
-    "L": ("normal pre-load", "N"),
-    "theta": ("inclination of the spring, 0 < theta < 180", "degree"),
-    "mu0": ("friction coefficient at the sliding speed", "1"),
-    "C_mu": ("friction-velocity slope d mu/d V_rel at V (Eq. 9)", "s m-1"),
-    "V": ("belt speed (simulations only)", "m s-1"),
-}
-#: the parameters that must be > 0
-POSITIVE = ("m", "k", "k2", "kc", "L", "mu0", "V")
+#: The physical parameters, each with its meaning, units and domain: the vocabulary's
+#: (:data:`sprag_atlas.vocabulary.PHYSICAL`).
+PARAMETERS = V.PHYSICAL
 
 
 def check(name: str, values) -> np.ndarray:
-    """``values`` of dimensional parameter ``name`` as float64, or ``InputError(name, ...)``:
-    finite; > 0 for :data:`POSITIVE`; 0 < theta < 180 degrees."""
+    """``values`` of physical parameter ``name`` as float64 (its shape kept), or
+    ``InputError(name, ...)``: the vocabulary's one check (:func:`~sprag_atlas.vocabulary.check_values`:
+    finite; > 0 for the masses, stiffnesses, L and V; 0 < theta < 180 degrees)."""
     if name not in PARAMETERS:
         raise InputError(name, f"not a dimensional parameter; allowed: {', '.join(PARAMETERS)}")
     v = np.asarray(values, dtype=np.float64)
-    flat = v.ravel()
-    bad = ~np.isfinite(flat)
-    what = "finite"
-    if name in POSITIVE:
-        bad |= ~(flat > 0)
-        what = f"finite and > 0 [{PARAMETERS[name][1]}]"
-    elif name == "theta":
-        bad |= ~((flat > 0) & (flat < 180))
-        what = "in (0, 180) degrees"
-    if bad.any():
-        raise InputError(name, f"must be {what}, got {V.format_value(float(flat[np.argmax(bad)]))}")
+    V.check_values(name, v)
     return v
 
 

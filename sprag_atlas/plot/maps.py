@@ -27,9 +27,9 @@ from matplotlib.figure import Figure
 
 from ..errors import InputError
 from ..store import check_codes as check_flag_codes
-from ..models.dimensional import PARAMETERS as DIMENSIONAL
 from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
 from ..vocabulary import MODELS, NONLINEAR_OUTPUTS
+from ..vocabulary import PHYSICAL as DIMENSIONAL
 from .spec import PLOTTABLE, PLOTTABLE_TEXT
 from .styles import CURVE_COLORS, STYLE, is_log_spaced, overlay_curve  # noqa: F401  (maps.STYLE, ...)
 
@@ -62,7 +62,7 @@ SYMBOLS: dict[str, str] = {
     "gamma": r"\gamma",
 }
 #: the physical parameters of a design (sprag_atlas.design), with their units
-AXIS_LABELS.update({n: f"{n} [{units}]" for n, (_, units) in DIMENSIONAL.items() if n not in AXIS_LABELS})
+AXIS_LABELS.update({n: f"{n} [{p.units}]" for n, p in DIMENSIONAL.items() if n not in AXIS_LABELS})
 VARIABLE_LABELS: dict[str, str] = {
     "growth_rate_per_s": r"growth rate  max Re$\,\lambda$ [1/s]",
     "frequency_hz": "frequency of the leading root [Hz]",
@@ -331,7 +331,7 @@ def _fixed_text(obj, title: str = "") -> str:
         if coord.ndim == 0 and name in SYMBOLS:
             parts.append(f"${SYMBOLS[name]}$ = {float(coord.values):.4g}")
         elif coord.ndim == 0 and name in DIMENSIONAL:  # a design's physical parameter
-            units = DIMENSIONAL[name][1]
+            units = DIMENSIONAL[name].units
             parts.append(f"{name} = {float(coord.values):.4g}" + (f" {units}" if units != "1" else ""))
     return ", ".join(parts)
 

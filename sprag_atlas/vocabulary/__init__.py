@@ -24,6 +24,21 @@ gamma     contact stiffness ratio kc/k, > 0 (Eq. 34), 2d only        1         1
 
 The supported ranges (:attr:`Parameter.range_text`) and why they end where they do:
 :mod:`sprag_atlas.models.ranges`.
+
+The physical parameters of a design (:data:`PHYSICAL`: these, and theta and mu0 as
+above, the same entries), mapped to the atlas's by :mod:`sprag_atlas.models.dimensional`:
+
+========  =========================================================  ========
+name      meaning                                                    units
+========  =========================================================  ========
+m         mass                                                       kg
+k         stiffness of the inclined spring                           N m-1
+k2        stiffness of the lateral spring                            N m-1
+kc        contact stiffness, 2d only                                 N m-1
+L         normal pre-load                                            N
+C_mu      friction-velocity slope d mu/d V_rel at V (Eq. 9)          s m-1
+V         belt speed (simulations only)                              m s-1
+========  =========================================================  ========
 """
 
 from __future__ import annotations
@@ -60,9 +75,11 @@ from .outputs import (
     needs_roots,
 )
 from .parameters import (
+    ALL_PARAMETERS,
     DEFAULTS,
     GEOMETRY,
     PARAMETERS,
+    PHYSICAL,
     Parameter,
     check_number,
     check_values,
@@ -71,7 +88,7 @@ from .parameters import (
 )
 
 __all__ = [
-    "ARRAYS", "DEFAULTS", "FLAG_REASONS", "FLOAT_DTYPES", "GEOMETRY", "LAW_KEYS", "LEVEL_SIDES", "MODELS",
+    "ALL_PARAMETERS", "PHYSICAL", "ARRAYS", "DEFAULTS", "FLAG_REASONS", "FLOAT_DTYPES", "GEOMETRY", "LAW_KEYS", "LEVEL_SIDES", "MODELS",
     "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS", "PARAMETERS", "RESPONSE_FLAGS", "ROOT_LONG_NAME",
     "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "Array", "Model", "NonlinearKey", "Output", "Parameter",
     "arrays_for", "check_geometry", "check_model", "check_nonlinear", "check_number", "check_output",

@@ -34,6 +34,13 @@ class Parameter:
     domain: str = "any"
     #: what a model without this parameter lacks ("lateral spring")
     absent: str = ""
+    #: the flag's spelling where it is not ``--name`` (``--C-mu``), and its aliases
+    flags: tuple[str, ...] = ()
+
+    @property
+    def flag(self) -> str:
+        """The parameter's command-line flag (``--mu0``, ``--C-mu``)."""
+        return self.flags[0] if self.flags else "--" + self.name.replace("_", "-")
 
     @property
     def attrs(self) -> dict[str, str]:
@@ -77,6 +84,33 @@ PARAMETERS: dict[str, Parameter] = {
                   1.0, 1e-12, 1e12, "1e-12 <= gamma <= 1e12", "positive", "contact stiffness"),
     )
 }
+#: The physical parameters of a design (``kind = "design"``, :mod:`sprag_atlas.models.dimensional`),
+#: in the order of its flags; theta and mu0 are the atlas's own.  Their supported ranges
+#: are those of the atlas coordinates they map to (checked after the mapping).
+PHYSICAL: dict[str, Parameter] = {
+    p.name: p
+    for p in (
+        Parameter("m", "Mass [kg]", "mass m", "kg", "Fig. 1(b)", None, 0.0, math.inf, "m > 0", "positive"),
+        Parameter("k", "Stiffness of the inclined spring [N/m]", "stiffness k of the inclined spring", "N m-1",
+                  "Fig. 1(b)", None, 0.0, math.inf, "k > 0", "positive"),
+        Parameter("k2", "Stiffness of the lateral spring [N/m]", "stiffness k2 of the lateral spring", "N m-1",
+                  "Fig. 1(b)", None, 0.0, math.inf, "k2 > 0", "positive"),
+        Parameter("kc", "Contact stiffness [N/m], 2d only", "contact stiffness kc (2-DOF only)", "N m-1",
+                  "Fig. 3", None, 0.0, math.inf, "kc > 0", "positive", "contact stiffness"),
+        Parameter("L", "Normal pre-load [N]", "normal pre-load L", "N", "Eq. 1", None, 0.0, math.inf, "L > 0",
+                  "positive"),
+        PARAMETERS["theta"],
+        PARAMETERS["mu0"],
+        Parameter("C_mu", "Friction-velocity slope d mu/d V_rel at V [s/m]",
+                  "friction-velocity slope C_mu = d mu/d V_rel at V (Eq. 9)", "s m-1", "Eq. 9", None,
+                  0.0, math.inf, "any finite value", "any", flags=("--C-mu", "--c-mu")),
+        Parameter("V", "Belt speed [m/s] (simulations only)", "belt speed V", "m s-1", "Eq. 9", None,
+                  0.0, math.inf, "V > 0", "positive"),
+    )
+}
+#: Every parameter of either kind by name (theta and mu0 are one entry).
+ALL_PARAMETERS: dict[str, Parameter] = {**PARAMETERS, **PHYSICAL}
+
 #: The two ways of giving the inclination; a scene gives exactly one.
 GEOMETRY: tuple[str, ...] = ("eps", "theta")
 #: Values of the parameters a scene leaves out (the geometry has none).
@@ -91,12 +125,14 @@ def format_value(x: float) -> str:
 def in_range(name: str, values) -> np.ndarray:
     """Boolean mask: which (finite) values lie in the supported range of ``name``."""
     v = np.asarray(values, dtype=np.float64)
-    p = PARAMETERS[name]
+    p = ALL_PARAMETERS[name]
     if name == "eps":
         return np.abs(v) <= p.high
     if name == "beta":
         a = np.abs(v)
         return (a == 0) | ((a >= p.low) & (a <= p.high))
+    if p.domain == "any":  # (a physical slope: any finite value)
+        return np.abs(v) <= p.high
     return (v >= p.low) & (v <= p.high)
 
 
@@ -113,7 +149,7 @@ def check_values(name: str, values) -> None:
     arr = np.asarray(values, dtype=np.float64).ravel()
     if arr.size == 0:
         raise InputError(name, "no values given")
-    p = PARAMETERS[name]
+    p = ALL_PARAMETERS[name]
     test, message = _DOMAIN.get(p.domain, (None, ""))
     with np.errstate(invalid="ignore"):
         finite = np.isfinite(arr)
