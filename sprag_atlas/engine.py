@@ -61,9 +61,8 @@ MIN_DEFAULT_CHUNK_POINTS = 2**16
 #: Default block of a sweep with nonlinear outputs (one run, about 0.1-1 ms, a point):
 #: about a second of work a task, and at least BLOCKS_PER_WORKER blocks a worker.
 NONLINEAR_CHUNK_POINTS = 2**11
-#: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB: 2**26 points keep the
-#: largest (2-DOF eigenvalues, 4 float64 roots a point) at 2 GiB.
-MAX_CHUNK_POINTS = 2**26
+#: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB (the vocabulary's bound).
+MAX_CHUNK_POINTS = V.MAX_CHUNK_POINTS
 
 def output_bytes_per_point(scene: Scene) -> int:
     """Bytes of the kernels' output arrays per grid point for the scene's outputs."""

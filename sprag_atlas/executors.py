@@ -28,20 +28,21 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from . import vocabulary as V
 from .errors import InputError
 
 #: Local worker threads by default (this project's machines have 2 cores).
-DEFAULT_WORKERS = 2
+DEFAULT_WORKERS = V.EXECUTION["workers"].default
 #: ``--workers``: local threads, 1 ... MAX_WORKERS (a 2-core laptop gains nothing past
 #: its core count; the bound only stops a typo from starting a million threads).
-MAX_WORKERS = 256
+MAX_WORKERS = V.MAX_WORKERS
 #: At most this many blocks a worker thread are submitted and not yet written: one
 #: computing, one queued so that no thread waits while the main thread writes.
 IN_FLIGHT_PER_THREAD = 2
 #: Seconds to wait for a dask.distributed scheduler: to connect and shake hands, and
 #: for a worker while it has none (at the start, or after losing them all).
-DEFAULT_SCHEDULER_TIMEOUT = 30.0
-MAX_SCHEDULER_TIMEOUT = 24 * 3600.0
+DEFAULT_SCHEDULER_TIMEOUT = V.EXECUTION["scheduler_timeout"].default
+MAX_SCHEDULER_TIMEOUT = V.EXECUTION["scheduler_timeout"].high
 #: The address schemes of dask.distributed's comm backends (checked without importing
 #: distributed, which takes seconds: a mistyped address is refused at once).
 SCHEDULER_SCHEMES = ("inproc", "tcp", "tls", "ucx", "ws", "wss")

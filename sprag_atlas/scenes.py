@@ -87,7 +87,7 @@ _SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
 #: :func:`build_scene`, ``--max-points`` of ``sprag-atlas sweep``): twice the largest
 #: sweep the README runs (10^9 points in ``benchmarks/bench_billion.py``); about 40 s
 #: and 2 GB of output regime-only, an hour and 150 GB with every 2-DOF output.
-DEFAULT_MAX_POINTS = 2 * 10**9
+DEFAULT_MAX_POINTS = V.DEFAULT_MAX_POINTS
 #: Beyond any limit: numpy indexes a grid with 64-bit integers.
 HARD_MAX_POINTS = 2**63 - 1
 _UNINDEXABLE = "more than 64-bit indices can address (2**63 - 1): no --max-points can run it"

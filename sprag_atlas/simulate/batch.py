@@ -52,9 +52,9 @@ from sprag_atlas.simulate.integrate import (
 )
 from sprag_atlas.simulate.realise import Realisation
 
-EVENT_DRIVEN = "event-driven"
-SMOOTH = "smooth"
-BATCH_METHODS = (EVENT_DRIVEN, SMOOTH)
+BATCH_METHODS = V.NONLINEAR["method"].choices
+EVENT_DRIVEN, SMOOTH = BATCH_METHODS
+DEFAULT_PERTURBATION = V.NONLINEAR["perturbation"].default
 _MODES = {EVENT_DRIVEN: K.MODE_LIMIT, SMOOTH: K.MODE_SMOOTH}
 
 #: The response flags, in code order (int8 values 0, 1, ...; CF flag_meanings).
@@ -81,8 +81,7 @@ class BatchOptions:
     def __post_init__(self):
         if self.method not in BATCH_METHODS:
             raise InputError("method", f"must be one of {', '.join(BATCH_METHODS)}; got {self.method!r}")
-        if not (1e-13 <= self.rtol <= 1e-1):
-            raise InputError("rtol", f"must be in [1e-13, 0.1], got {self.rtol!r}")
+        V.NONLINEAR["rtol"].check(self.rtol)
         V.check_number("t_end", self.t_end, positive=True)
         if not (isinstance(self.cycles, int) and 1 <= self.cycles <= K.MAX_CYCLES):
             raise InputError("cycles", f"must be an integer in 1 ... {K.MAX_CYCLES}, got {self.cycles!r}")
@@ -204,14 +203,14 @@ def sampled_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions, 
     return BatchResult(out, params), velocity
 
 
-def small_perturbation_starts(params: np.ndarray, perturbation: float = 0.01) -> np.ndarray:
+def small_perturbation_starts(params: np.ndarray, perturbation: float = DEFAULT_PERTURBATION) -> np.ndarray:
     """x(0) = x0, x'(0) = perturbation V: the start of :func:`.integrate.simulate`."""
     if not (math.isfinite(perturbation) and 0.0 < abs(perturbation) <= 1.0):
         raise InputError("perturbation", f"must satisfy 0 < |perturbation| <= 1 (a fraction of V), got {perturbation!r}")
     return np.stack([params[:, K.P_X0], perturbation * params[:, K.P_V]], axis=1)
 
 
-def simulate_batch(reals, options: BatchOptions | None = None, perturbation: float = 0.01) -> BatchResult:
+def simulate_batch(reals, options: BatchOptions | None = None, perturbation: float = DEFAULT_PERTURBATION) -> BatchResult:
     """Run realisations from x = x0, x' = perturbation V (see the module docstring)."""
     options = options or BatchOptions()
     params = parameter_rows(reals, options.t_end)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from sprag_atlas import vocabulary as V
 from sprag_atlas.errors import InputError
 from sprag_atlas.simulate import _batch_kernels as K
 from sprag_atlas.simulate.batch import (
@@ -30,11 +31,12 @@ from sprag_atlas.simulate.batch import (
     run_rows,
 )
 
-DEFAULT_RUNGS = 4
-MAX_RUNGS = 64
+DEFAULT_RUNGS = V.NONLINEAR["rungs"].default
+MAX_RUNGS = int(V.NONLINEAR["rungs"].high)
+DEFAULT_PERTURBATION = V.NONLINEAR["perturbation"].default
 
 
-def ladder(rungs: int, perturbation: float = 0.01) -> np.ndarray:
+def ladder(rungs: int, perturbation: float = DEFAULT_PERTURBATION) -> np.ndarray:
     """The start velocities x'(0)/V: ``perturbation`` (small), 1 (sticking), k/(rungs + 1)."""
     if isinstance(rungs, bool) or not isinstance(rungs, int) or not (1 <= rungs <= MAX_RUNGS):
         raise InputError("rungs", f"must be an integer in 1 ... {MAX_RUNGS}, got {rungs!r}")
@@ -42,7 +44,7 @@ def ladder(rungs: int, perturbation: float = 0.01) -> np.ndarray:
 
 
 def coexistence_rows(params: np.ndarray, options: BatchOptions, rungs: int = DEFAULT_RUNGS,
-                     perturbation: float = 0.01) -> dict[str, np.ndarray]:
+                     perturbation: float = DEFAULT_PERTURBATION) -> dict[str, np.ndarray]:
     """Run every point from every start of :func:`ladder`; the small start's outputs
     (:meth:`.batch.BatchResult.dimensionless`) plus ``coexistence`` and ``basin_fraction``."""
     speeds = ladder(rungs, perturbation)

@@ -48,12 +48,13 @@ import numpy as np
 
 from sprag_atlas.costs import format_bytes
 from sprag_atlas.errors import InputError
+from sprag_atlas import vocabulary as V
 from sprag_atlas.vocabulary import check_number
 from sprag_atlas.simulate.realise import Realisation, linearised_eigenvalues
 
-SMOOTH_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
-EVENT_DRIVEN = "event-driven"
-METHODS = SMOOTH_METHODS + (EVENT_DRIVEN,)
+SMOOTH_METHODS = V.SMOOTH_METHODS
+EVENT_DRIVEN = V.EVENT_DRIVEN
+METHODS = V.SIMULATE["method"].choices
 
 #: The default integrator and tolerance, from benchmarks/bench_integrators.py (table in
 #: docs/nonlinear.md): at rtol 1e-6 the event-driven method gives the limit cycle's period
@@ -63,23 +64,24 @@ METHODS = SMOOTH_METHODS + (EVENT_DRIVEN,)
 #: For the paper's smooth law, DEFAULT_SMOOTH_METHOD (LSODA switches to its stiff mode in
 #: quasi-sticking; explicit RK45/DOP853 are 10x slower in Case II, where the
 #: regularisation is stiff) at rtol 1e-8 gives <= 1e-7 in 0.3-0.4 s.
-DEFAULT_METHOD = EVENT_DRIVEN
+DEFAULT_METHOD = V.SIMULATE["method"].default
 DEFAULT_SMOOTH_METHOD = "LSODA"
-DEFAULT_RTOL = 1e-6
-#: Default run length [units of tau = t sqrt(k2/m)] and output step.
-DEFAULT_T_END = 300.0
-DEFAULT_OUTPUT_STEP = 0.05
+DEFAULT_RTOL = V.SIMULATE["rtol"].default
+#: Default run length [units of tau = t sqrt(k2/m)], output step and start.
+DEFAULT_T_END = V.SIMULATE["t_end"].default
+DEFAULT_OUTPUT_STEP = V.SIMULATE["output_step"].default
+DEFAULT_PERTURBATION = V.SIMULATE["perturbation"].default
 #: Step budget of one run (all methods; the event-driven one counts each closed-form
 #: stick phase as a step too).  Measured on the paper's Case V (bench host, 1 core):
 #: 3,000 steps/s event-driven (DOP853 with event location), 21,000 LSODA, 4,600 DOP853,
 #: 2,300 Radau (fewer on a loaded host); so the default ends a run that cannot finish
 #: after about 5 s (LSODA) to 45 s (Radau), while the default run (t_end = 300) takes
 #: 1,000 (event-driven) to 20,000 (Radau, BDF at rtol 1e-8) steps.
-DEFAULT_MAX_STEPS = 100_000
+DEFAULT_MAX_STEPS = V.SIMULATE["max_steps"].default
 #: Limit on the number of output samples, t_end/output_step + 1: 10^7 samples are 490 MB
 #: of 1-DOF time series (650 MB for 2-DOF, :func:`sample_bytes`) before the copies made
 #: while integrating and writing.  The default run has 6,001.
-DEFAULT_MAX_SAMPLES = 10_000_000
+DEFAULT_MAX_SAMPLES = V.SIMULATE["max_samples"].default
 #: Float arrays per sample of a result: time, x, x', w, mu, N/L (+ y, y' for 2-DOF),
 #: and one byte for ``sticking``.
 _FLOAT_SERIES = {"1d": 6, "2d": 8}
@@ -427,8 +429,8 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
     if method not in METHODS:
         raise InputError("method", f"must be one of {', '.join(METHODS)}; got {method!r}")
     rtol = check_number("rtol", rtol)
-    if not (1e-13 <= rtol <= 1e-1):
-        raise InputError("rtol", f"must be in [1e-13, 0.1], got {rtol!r}")
+    if not (V.SIMULATE["rtol"].low <= rtol <= V.SIMULATE["rtol"].high):
+        raise InputError("rtol", f"must be in [{V.SIMULATE['rtol'].range_text.replace(' ... ', ', ')}], got {rtol!r}")
     t_end = check_number("t_end", t_end, positive=True)
     output_step = check_number("output_step", output_step, positive=True)
     if not math.isfinite(t_end * real.time_scale):
@@ -524,8 +526,8 @@ def _check_step_bound(real, method, t_stop, max_step, max_steps):
 
 
 def simulate(real: Realisation, *, method: str = DEFAULT_METHOD, rtol: float = DEFAULT_RTOL,
-             t_end: float = DEFAULT_T_END, perturbation: float = 0.01, output_step: float = DEFAULT_OUTPUT_STEP,
-             cycle_tolerance: float = LIMIT_CYCLE_TOLERANCE, max_steps: int = DEFAULT_MAX_STEPS,
+             t_end: float = DEFAULT_T_END, perturbation: float = DEFAULT_PERTURBATION,
+             output_step: float = DEFAULT_OUTPUT_STEP, cycle_tolerance: float = LIMIT_CYCLE_TOLERANCE, max_steps: int = DEFAULT_MAX_STEPS,
              max_samples: int = DEFAULT_MAX_SAMPLES, progress: Optional[Callable[[float], None]] = None,
              ) -> SimulationResult:
     """Integrate the realised model from a small perturbation of steady sliding.
@@ -602,8 +604,8 @@ def _max_step(real: Realisation, method: str, lam: np.ndarray) -> float:
 
 
 def check_run(real: Realisation, *, method: str = DEFAULT_METHOD, rtol: float = DEFAULT_RTOL,
-              t_end: float = DEFAULT_T_END, perturbation: float = 0.01, output_step: float = DEFAULT_OUTPUT_STEP,
-              max_steps: int = DEFAULT_MAX_STEPS, max_samples: int = DEFAULT_MAX_SAMPLES, **_ignored) -> None:
+              t_end: float = DEFAULT_T_END, perturbation: float = DEFAULT_PERTURBATION,
+              output_step: float = DEFAULT_OUTPUT_STEP, max_steps: int = DEFAULT_MAX_STEPS, max_samples: int = DEFAULT_MAX_SAMPLES, **_ignored) -> None:
     """The up-front refusals of :func:`simulate` for these options (InputError), without running.
 
     The options, the samples against ``max_samples`` and the lower bound on the steps

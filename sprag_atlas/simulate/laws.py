@@ -35,12 +35,16 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
+from sprag_atlas import vocabulary as V
 from sprag_atlas.errors import InputError
 from sprag_atlas.vocabulary import check_number
 from sprag_atlas.simulate.friction import first_peak
 from sprag_atlas.simulate.realise import (
     DEFAULT_ALPHA,
     DEFAULT_KINETIC_RATIO,
+    DEFAULT_LATERAL_STIFFNESS,
+    DEFAULT_MASS,
+    DEFAULT_PRELOAD,
     Realisation,
     _Inputs,
     _loading,
@@ -48,9 +52,9 @@ from sprag_atlas.simulate.realise import (
     realise,
 )
 
-DEFAULT_STRIBECK_SPEED = 1.0  # v_s [m/s]
-DEFAULT_VISCOUS_RATIO = 0.1  # c v_s / mu_s: the minimum at v_s ln 5 = 1.61 v_s with mu_k/mu_s = 1/2
-LAW_NAMES = ("eq53", "stribeck")
+DEFAULT_STRIBECK_SPEED = V.NONLINEAR["stribeck_speed"].default  # v_s [m/s]
+DEFAULT_VISCOUS_RATIO = V.NONLINEAR["viscous_ratio"].default  # c v_s / mu_s
+LAW_NAMES = V.NONLINEAR["law"].choices
 #: V = this times w_min for beta > 0: just past the minimum, where a stable steady sliding
 #: coexists with a stick-slip cycle over much of the map (measured at (mu0, sigma) = (0.7,
 #: 0.3), eps = 0.4 and 0.9: coexistence for beta = 0.03 ... 0.3 at 1.1 and 1.3 w_min, for
@@ -146,10 +150,11 @@ def _belt_speed(shape: StribeckLaw, beta: float, belt_speed) -> float:
 
 
 def realise_stribeck(*, mu0: float, beta: float, sigma: float, eps: float | None = None, theta: float | None = None,
-                     mass: float = 1.0, lateral_stiffness: float = 1.0, alpha: float = DEFAULT_ALPHA,
+                     mass: float = DEFAULT_MASS, lateral_stiffness: float = DEFAULT_LATERAL_STIFFNESS,
+                     alpha: float = DEFAULT_ALPHA,
                      kinetic_ratio: float = DEFAULT_KINETIC_RATIO, stribeck_speed: float = DEFAULT_STRIBECK_SPEED,
                      viscous_ratio: float = DEFAULT_VISCOUS_RATIO, belt_speed: float | None = None,
-                     preload: float = 1.0) -> Realisation:
+                     preload: float = DEFAULT_PRELOAD) -> Realisation:
     """A 1-DOF realisation of (mu0, beta, sigma, eps or theta) on the Stribeck-type law.
 
     The geometry, the checks and steady sliding are those of realise()

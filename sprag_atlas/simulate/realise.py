@@ -54,9 +54,13 @@ from sprag_atlas.simulate.friction import FrictionLaw
 #: Tolerance on the reproduction of mu0 and beta by a realisation (issue #4, Sec. 2).
 REALISATION_TOLERANCE = 1e-10
 
-DEFAULT_ALPHA = 100.0  # [s/m]; 100x the decay rate: the rise is 1% of the fall's width
-DEFAULT_DECAY_RATE = 1.0  # [s/m]
-DEFAULT_KINETIC_RATIO = 0.5  # mu_k/mu_s of the default (falling) law
+#: The law's and the realisation's defaults (the vocabulary's [law] table).
+DEFAULT_ALPHA = V.LAW["alpha"].default
+DEFAULT_DECAY_RATE = V.LAW["decay_rate"].default
+DEFAULT_KINETIC_RATIO = V.LAW["kinetic_ratio"].default
+DEFAULT_MASS = V.LAW["mass"].default
+DEFAULT_LATERAL_STIFFNESS = V.LAW["lateral_stiffness"].default
+DEFAULT_PRELOAD = V.LAW["preload"].default
 
 
 def _check_range(name: str, value: float) -> None:
@@ -433,10 +437,10 @@ def _steady_sliding(inputs: _Inputs, geo: _Geometry, k: float, L: float) -> _Ste
 
 
 def realise(*, mu0: float, beta: float, sigma: float, eps: float | None = None, theta: float | None = None,
-            gamma: float | None = None, model: str = "1d", mass: float = 1.0, lateral_stiffness: float = 1.0,
-            mu_static: float | None = None, mu_kinetic: float | None = None, alpha: float = DEFAULT_ALPHA,
+            gamma: float | None = None, model: str = "1d", mass: float = DEFAULT_MASS,
+            lateral_stiffness: float = DEFAULT_LATERAL_STIFFNESS, mu_static: float | None = None, mu_kinetic: float | None = None, alpha: float = DEFAULT_ALPHA,
             decay_rate: float = DEFAULT_DECAY_RATE, kinetic_ratio: float = DEFAULT_KINETIC_RATIO,
-            belt_speed: float | None = None, preload: float = 1.0) -> Realisation:
+            belt_speed: float | None = None, preload: float = DEFAULT_PRELOAD) -> Realisation:
     """Build the dimensional system of one atlas point (see the module docstring).
 
     Parameters

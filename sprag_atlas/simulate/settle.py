@@ -24,11 +24,12 @@ from itertools import pairwise
 
 import numpy as np
 
+from sprag_atlas import vocabulary as V
 from sprag_atlas.errors import InputError
 from sprag_atlas.simulate import integrate
 
 #: The maximum run length [tau] when none is given: ten default runs.
-DEFAULT_MAX_T_END = 10 * integrate.DEFAULT_T_END
+DEFAULT_MAX_T_END = V.SETTLE_T_END.default
 #: Relative deviation from steady sliding below which a run has returned to it.
 SETTLED_DEVIATION = 1e-6
 #: A suggested length is the extrapolated one times this margin, rounded up to 2 digits.

@@ -78,10 +78,10 @@ from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES
 from ..outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
 from ..scenes import Scene
 
-COMPRESSIONS = ("none", "zlib", "zstd")
-DEFAULT_COMPRESSION = "zlib"
+COMPRESSIONS = V.EXECUTION["compression"].choices
+DEFAULT_COMPRESSION = V.EXECUTION["compression"].default
 #: zlib level 1 + shuffle: see the module docstring.
-DEFAULT_COMPLEVEL = 1
+DEFAULT_COMPLEVEL = V.EXECUTION["complevel"].default
 DTYPES = V.FLOAT_DTYPES
 
 CONVENTIONS = "CF-1.10"

@@ -18,6 +18,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .. import vocabulary as V
 from ..errors import InputError
 from ..scenes import Scene
 from .critical import (
@@ -49,10 +50,10 @@ MAX_CRITICAL_EVALUATIONS = 50_000_000
 class RunOptions:
     """How the work runs: local threads or a scheduler, points a task."""
 
-    workers: int = 2
+    workers: int = V.EXECUTION["workers"].default
     chunk_points: int | None = None
     scheduler: str | None = None
-    scheduler_timeout: float = 30.0
+    scheduler_timeout: float = V.EXECUTION["scheduler_timeout"].default
 
 
 def _targets(scene: Scene, levels: Sequence[str], regimes: bool = True) -> list[Target]:
@@ -72,7 +73,7 @@ def _axis(scene: Scene, name: str | None, field_name: str) -> Axis:
 
 
 def _chunk(options: RunOptions) -> int:
-    return int(options.chunk_points or 2**16)
+    return int(options.chunk_points or V.TRACE["chunk_points"].default)
 
 
 @dataclass

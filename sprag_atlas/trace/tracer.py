@@ -35,14 +35,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import vocabulary as V
 from .bisect import Crossings, bisect_segments
 from .probe import NO_VALUE, Axis, Probe, Target
 
 #: Default smallest feature the coarse pass is guaranteed to see (relative to each span).
-DEFAULT_RESOLUTION = 1.0 / 64
+DEFAULT_RESOLUTION = V.TRACE["resolution"].default
 #: Default fine cells per coarse cell along an axis: 2^DEFAULT_REFINE.
-DEFAULT_REFINE = 3
-DEFAULT_TOL = 1e-12
+DEFAULT_REFINE = V.TRACE["refine"].default
+DEFAULT_TOL = V.TRACE["tol"].default
 #: A polyline turning by more than this [rad] at a vertex may hide a finer feature.
 SHARP_TURN = 0.5 * math.pi
 #: Coarse cells at most (a 4096^2 coarse grid).

@@ -52,13 +52,26 @@ from .models import (
     check_parameter,
 )
 from .options import (
+    DEFAULT_MAX_POINTS,
+    EVENT_DRIVEN,
+    EXECUTION,
+    LAW,
     LAW_KEYS,
+    MAX_CHUNK_POINTS,
+    MAX_WORKERS,
+    NONLINEAR,
     NONLINEAR_KEYS,
     RUN_COUNT_KEYS,
     RUN_KEYS,
     RUN_MODELS,
-    NonlinearKey,
+    SETTLE_T_END,
+    SIMULATE,
+    SMOOTH_METHODS,
+    TABLES,
+    TRACE,
+    Option,
     check_nonlinear,
+    option,
 )
 from .outputs import (
     ARRAYS,
@@ -88,9 +101,11 @@ from .parameters import (
 )
 
 __all__ = [
-    "ALL_PARAMETERS", "PHYSICAL", "ARRAYS", "DEFAULTS", "FLAG_REASONS", "FLOAT_DTYPES", "GEOMETRY", "LAW_KEYS", "LEVEL_SIDES", "MODELS",
-    "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS", "PARAMETERS", "RESPONSE_FLAGS", "ROOT_LONG_NAME",
-    "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "Array", "Model", "NonlinearKey", "Output", "Parameter",
-    "arrays_for", "check_geometry", "check_model", "check_nonlinear", "check_number", "check_output",
-    "check_parameter", "check_values", "format_value", "in_range", "needs_roots",
+    "ALL_PARAMETERS", "ARRAYS", "DEFAULTS", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FLAG_REASONS",
+    "FLOAT_DTYPES", "GEOMETRY", "LAW", "LAW_KEYS", "LEVEL_SIDES", "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS",
+    "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS", "PARAMETERS", "PHYSICAL", "RESPONSE_FLAGS",
+    "ROOT_LONG_NAME", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "SETTLE_T_END", "SIMULATE", "SMOOTH_METHODS",
+    "TABLES", "TRACE", "Array", "Model", "Option", "Output", "Parameter", "arrays_for", "check_geometry",
+    "check_model", "check_nonlinear", "check_number", "check_output", "check_parameter", "check_values",
+    "format_value", "in_range", "needs_roots", "option",
 ]
