@@ -32,7 +32,7 @@ except ImportError:  # pragma: no cover - older typer on top of click
 
 from . import __version__
 from . import vocabulary as V
-from .commands.options import MODELS_TEXT, OVERWRITE, RUN, SCENE, with_options
+from .commands.options import MODELS_TEXT, OVERWRITE, RUN, SCENE, cli_text, with_options
 from .engine import DEFAULT_CHUNK_POINTS
 from .errors import InputError, Terminated
 from .scenes import DEFAULT_MAX_POINTS
@@ -44,7 +44,7 @@ def _one_line(text: str) -> str:
 
 
 def _error(field: str, message: str) -> None:
-    typer.echo(f"error: {field}: {_one_line(message)}", err=True)
+    typer.echo(f"error: {field}: {_one_line(cli_text(message))}", err=True)
 
 
 #: signals that end a run like Ctrl-C: temporary files removed, exit 128 + signum
@@ -92,7 +92,7 @@ def _flush_warnings(caught: list) -> None:
     """Warnings of a successful run, each as one line after the work (none before an error)."""
     seen = set()
     for w in caught:
-        text = _one_line(f"{w.category.__name__}: {w.message}")
+        text = _one_line(cli_text(f"{w.category.__name__}: {w.message}"))
         if text not in seen:
             seen.add(text)
             typer.echo(f"warning: {text}", err=True)
@@ -232,8 +232,8 @@ def sweep(
         "give fewer than 4 blocks a worker].",
     ),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on a terminal."),
-    compression: str = typer.Option("zlib", help="none, zlib (level 1 + shuffle) or zstd."),
-    dtype: str = typer.Option("float64", help=f"{' or '.join(V.FLOAT_DTYPES)} for the float variables."),
+    compression: str = typer.Option(V.EXECUTION["compression"].default, help="none, zlib (level 1 + shuffle) or zstd."),
+    dtype: str = typer.Option(V.EXECUTION["dtype"].default, help=f"{' or '.join(V.FLOAT_DTYPES)} for the float variables."),
     dry_run: bool = typer.Option(
         False, "--dry-run", help="Check everything and print the grid's points, blocks, output "
         "bytes and estimated time; compute and write nothing (-o, if given, is checked)."

@@ -158,7 +158,7 @@ def run(
     store: Any,
     *,
     block: tuple[int, ...],
-    dtype: str = "float64",
+    dtype: str = V.EXECUTION["dtype"].default,
     workers: int = DEFAULT_WORKERS,
     scheduler: Any = None,
     scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
@@ -263,9 +263,9 @@ def sweep_to_file(
     scheduler: str | None = None,
     scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
     progress: bool = True,
-    compression: str = "zlib",
+    compression: str = V.EXECUTION["compression"].default,
     complevel: int | None = None,
-    dtype: str = "float64",
+    dtype: str = V.EXECUTION["dtype"].default,
     history: str | None = None,
 ) -> Path:
     """Sweep ``scene`` into the NetCDF file ``output``, atomically; returns its path.
@@ -307,10 +307,10 @@ def sweep(
     scheduler: str | None = None,
     scheduler_timeout: float = DEFAULT_SCHEDULER_TIMEOUT,
     progress: bool = False,
-    dtype: str = "float64",
+    dtype: str = V.EXECUTION["dtype"].default,
     output: str | Path | None = None,
     overwrite: bool = False,
-    compression: str = "zlib",
+    compression: str = V.EXECUTION["compression"].default,
     **overrides: Any,
 ):
     """Sweep a scene and return the atlas as an :class:`xarray.Dataset`.

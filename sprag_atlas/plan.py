@@ -33,8 +33,8 @@ class Plan:
     estimate: Estimate
     distributed: bool = False
     #: how the file stores its floats, and compresses its variables
-    dtype: str = "float64"
-    compression: str = "zlib"
+    dtype: str = V.EXECUTION["dtype"].default
+    compression: str = V.EXECUTION["compression"].default
 
     @property
     def file_bytes_per_point(self) -> int:
@@ -68,7 +68,8 @@ class Plan:
 
 def plan_sweep(
     scene: Scene, *, workers: int = RATE_WORKERS, chunk_points: int | None = None,
-    distributed: bool = False, dtype: str = "float64", compression: str = "zlib",
+    distributed: bool = False, dtype: str = V.EXECUTION["dtype"].default,
+    compression: str = V.EXECUTION["compression"].default,
 ) -> Plan:
     """The :class:`Plan` of sweeping ``scene`` (on a dask.distributed cluster if
     ``distributed``) to a file of ``dtype`` floats and ``compression`` (both checked

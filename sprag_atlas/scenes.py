@@ -43,8 +43,9 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -611,26 +612,46 @@ def _file_entries(parts: Mapping[str, Any], flag_geometry: str | None) -> tuple[
 MAX_AXIS_VALUES = 10_000
 
 
-@dataclass
+@dataclass(frozen=True)
 class SimulationScene:
     """A scene of kind ``"simulation"``: the atlas point, the law options, the
-    integrator options (realised by :func:`sprag_atlas.simulate.realise.realise_scene`).
+    integrator options, each a read-only table (realised and run by :mod:`sprag_atlas.runs`).
 
     ``point`` holds the [fixed] table, ``axes`` at most one swept parameter for a set
     of runs (Fig. 17 sweeps eps) as written, in the atlas's axis syntax; ``law`` the
-    [law] table (:data:`~sprag_atlas.vocabulary.LAW_KEYS`), ``run`` the [simulate]
-    table (:data:`~sprag_atlas.vocabulary.RUN_KEYS`); ``text`` the file's text.
+    [law] table (:data:`~sprag_atlas.vocabulary.LAW`), ``run`` the [simulate] table
+    (:data:`~sprag_atlas.vocabulary.SIMULATE`); ``text`` the file's text.
+    :meth:`with_overrides` gives the scene with flags on top.
     """
 
     name: str = "simulation"
     title: str = ""
     description: str = ""
     model: str = "1d"
-    point: dict = field(default_factory=dict)
-    axes: dict = field(default_factory=dict)
-    law: dict = field(default_factory=dict)
-    run: dict = field(default_factory=dict)
+    point: Mapping[str, Any] = field(default_factory=dict)
+    axes: Mapping[str, Any] = field(default_factory=dict)
+    law: Mapping[str, Any] = field(default_factory=dict)
+    run: Mapping[str, Any] = field(default_factory=dict)
     text: str = ""
+
+    def __post_init__(self) -> None:
+        for table in ("point", "axes", "law", "run"):
+            object.__setattr__(self, table, MappingProxyType(dict(getattr(self, table))))
+
+    def with_overrides(self, point: Mapping[str, Any] | None = None, law: Mapping[str, Any] | None = None,
+                       run: Mapping[str, Any] | None = None, model: str | None = None) -> "SimulationScene":
+        """The scene with ``point``/``law``/``run`` values on top (a parameter replaces the
+        scene's value or its axis; eps replaces theta and vice versa) and ``model``."""
+        point, axes, fixed = dict(point or {}), dict(self.axes), dict(self.point)
+        for key in point:
+            axes.pop(key, None)
+            if key in V.GEOMETRY:
+                for other in V.GEOMETRY:
+                    if other != key:
+                        fixed.pop(other, None)
+                        axes.pop(other, None)
+        return replace(self, model=model or self.model, point={**fixed, **point}, axes=axes,
+                       law={**self.law, **(law or {})}, run={**self.run, **(run or {})})
 
     def to_toml(self) -> str:
         """The scene as TOML that :func:`load_simulation_scene` reads back to the same values
@@ -685,21 +706,23 @@ def load_simulation_scene(path: str | Path) -> SimulationScene:
     p = Path(path)
     text = read_scene_text(p)
     parts = scene_parts(_scene_dict_from_text(text, repr(str(p))), "simulation")
-    scene = SimulationScene(text=text, name=parts["name"] or p.stem,
-                            title=parts["title"] or "", description=parts["description"] or "",
-                            model=parts["model"] or "1d")
-    if scene.model not in V.RUN_MODELS:
+    model = parts["model"] or "1d"
+    if model not in V.RUN_MODELS:
         raise InputError("model", f"simulations take model {' or '.join(map(repr, V.RUN_MODELS))}, "
-                                  f"got {scene.model!r}")
-    for table, allowed, target in (("fixed", PARAMETERS, scene.point), ("axes", PARAMETERS, scene.axes),
-                                   ("law", V.LAW_KEYS, scene.law), ("simulate", V.RUN_KEYS, scene.run)):
+                                  f"got {model!r}")
+    tables: dict[str, dict] = {}
+    for table, allowed in (("fixed", PARAMETERS), ("axes", PARAMETERS), ("law", V.LAW_KEYS),
+                           ("simulate", V.RUN_KEYS)):
+        tables[table] = {}
         for key, value in parts[table].items():
             if key not in allowed:  # (the parameters' names were checked by scene_parts)
                 raise InputError(table, f"unknown key {key!r}; allowed: {', '.join(allowed)}")
-            target[key] = _run_value(table, key, value)
-    if len(scene.axes) > 1:
+            tables[table][key] = _run_value(table, key, value)
+    if len(tables["axes"]) > 1:
         raise InputError("axes", "a simulation scene sweeps at most one parameter")
-    return scene
+    return SimulationScene(text=text, name=parts["name"] or p.stem, title=parts["title"] or "",
+                           description=parts["description"] or "", model=model, point=tables["fixed"],
+                           axes=tables["axes"], law=tables["law"], run=tables["simulate"])
 
 
 def load_scene(path: str | Path, max_points: int | None = DEFAULT_MAX_POINTS) -> Scene:

@@ -233,7 +233,8 @@ def test_stiff_contact_is_refused_up_front(method):
     with pytest.raises(InputError) as err:
         simulate(r, method=method)
     assert err.value.field == "max_steps" and "needs at least 3486911 steps" in err.value.message
-    assert "--model 1d" in err.value.message and "--method Radau" in err.value.message
+    # the physics names parameters (issue 26); the command line shows "--model 1d", "--method Radau"
+    assert "`model=1d`" in err.value.message and "`method=Radau`" in err.value.message
 
 
 @pytest.mark.timeout(120)

@@ -79,7 +79,7 @@ def design(
 
 def _simulate(d, v, t_end, output: Path, overwrite: bool) -> None:
     """``--simulate``: the design's one point run as `simulate` runs an atlas point."""
-    from ..simulate.design import design_scene, realise_design
+    from ..runs import design_scene
     from ..store import check_netcdf_target
     from .simulate import run_and_report
 
@@ -88,8 +88,7 @@ def _simulate(d, v, t_end, output: Path, overwrite: bool) -> None:
     if v is None:
         raise InputError("V", f"--simulate needs the belt speed --V [{D.PARAMETERS['V'].units}]")
     target = check_netcdf_target(output, overwrite)
-    scene = design_scene(model=d.model, **d.fixed, V=v)
-    realise_design(scene, k=d.fixed["k"], L=d.fixed["L"], V=v, kc=d.fixed.get("kc"))  # L, k, kc, V as given
+    scene = design_scene(d.fixed, d.model, v)  # L, k, kc, V as given (checked)
     run = {} if t_end is None else {"t_end": float(t_end)}
     run_and_report(scene, {}, {}, run, target, overwrite=overwrite, as_json=False, settle=True)
 

@@ -12,10 +12,17 @@ from typing import Optional
 import typer
 
 from .. import vocabulary as V
+from ..errors import with_flags
 from ..executors import DEFAULT_SCHEDULER_TIMEOUT, MAX_WORKERS
 
 AXIS_HELP = "a number (fixed), a list a,b,c, a range start:stop:num or log:start:stop:num"
 MODELS_TEXT = ", ".join(tuple(V.MODELS)[:-1]) + " or " + tuple(V.MODELS)[-1]
+
+
+def cli_text(message: str) -> str:
+    """A message as the command line shows it: the options and parameters it names
+    (:func:`sprag_atlas.errors.name`) as their flags (``--t-end``, ``--method Radau``)."""
+    return with_flags(str(message), V.flag_of)
 
 
 def parameter(name: str, annotation, option) -> inspect.Parameter:

@@ -18,12 +18,14 @@ import typer
 from sprag_atlas.errors import InputError
 from sprag_atlas import vocabulary as V
 from sprag_atlas.vocabulary import check_number
+from sprag_atlas.commands.options import cli_text
 from sprag_atlas.progress import Progress
 from sprag_atlas.simulate import integrate
 from sprag_atlas.scenes import SimulationScene, load_simulation_scene
-from sprag_atlas.simulate.realise import DEFAULT_ALPHA, realise_scene
-from sprag_atlas.simulate.settle import DEFAULT_MAX_T_END, simulate_until_settled
 from sprag_atlas.store import check_netcdf_target, history_line, write_series
+
+DEFAULT_MAX_T_END = V.SETTLE_T_END.default
+DEFAULT_ALPHA = V.LAW["alpha"].default
 
 EXIT_INTEGRATION_FAILED = 1
 
@@ -90,32 +92,16 @@ def _progress_bar(t_end: float) -> Progress:
 
 def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, progress: bool = False,
                    settle: bool = False):
-    """Realise and integrate one point: the scene's values with ``point``/``law``/``run`` on top;
-    with ``settle``, until the motion settles (``t_end`` the maximum, ``result.settling`` how)."""
-    geometry = {"eps": "theta", "theta": "eps"}
-    for key in point:  # a flag replaces the scene's value, or its axis, or the other geometry
-        scene.axes.pop(key, None)
-        if key in geometry:
-            scene.point.pop(geometry[key], None)
-            scene.axes.pop(geometry[key], None)
-    scene.point.update(point)
-    scene.law.update(law)
-    scene.run.update(run)
-    if scene.axes:
-        raise InputError("axes", "simulate runs one point; the scene sweeps "
-                         f"{', '.join(scene.axes)} (fix it with its flag)")
-    if "eps" not in scene.point and "theta" not in scene.point:
-        raise InputError("eps", "give the geometry: --eps or --theta")
-    real = realise_scene(scene)
-    opts = dict(scene.run)
-    bar = _progress_bar(float(opts.get("t_end", DEFAULT_MAX_T_END if settle else integrate.DEFAULT_T_END))
-                        ) if progress else None
+    """Realise and integrate one point (:func:`sprag_atlas.runs.run_scene`): the scene's
+    values with ``point``/``law``/``run`` on top; with ``settle``, until the motion settles
+    (``t_end`` the maximum, ``result.settling`` how); with ``progress``, a bar."""
+    from ..runs import check_point, run_scene, run_t_end
+
+    scene = scene.with_overrides(point, law, run)
+    check_point(scene)
+    bar = _progress_bar(run_t_end(scene, settle)) if progress else None
     try:
-        if settle:  # t_end the maximum (simulate/settle.py)
-            result, settling = simulate_until_settled(real, **opts, progress=None if bar is None else bar.set)
-            result.settling = settling
-        else:
-            result = integrate.simulate(real, **opts, progress=None if bar is None else bar.set)
+        real, result = run_scene(scene, settle=settle, progress=None if bar is None else bar.set)
     except BaseException:
         if bar is not None:
             bar.clear()  # the error is then the only line
@@ -184,19 +170,20 @@ def run_and_report(scene: SimulationScene, point: dict, law: dict, run: dict, ta
     try:
         real, result = run_simulation(scene, point, law, run, progress=True, settle=settle)
     except integrate.IntegrationError as exc:
-        typer.echo(f"error: integration: {' '.join(str(exc).split())}", err=True)
+        typer.echo(f"error: integration: {' '.join(cli_text(exc).split())}", err=True)
         raise typer.Exit(EXIT_INTEGRATION_FAILED)
-    write_series(result, target, overwrite=overwrite, scene_text=scene.text or scene.to_toml(),
-                     history=history_line())
+    ran = scene.with_overrides(point, law, run)
+    write_series(result, target, overwrite=overwrite, scene_text=ran.text or ran.to_toml(),
+                 history=history_line())
     report = _report(target, real, result)
     if as_json:
         typer.echo(json.dumps(report, indent=2, default=float))
         return
     _print_report(target, real, result, report)
     if result.status != integrate.STATUS_COMPLETED:
-        typer.echo(f"warning: {result.message}", err=True)
+        typer.echo(f"warning: {cli_text(result.message)}", err=True)
     elif result.settling is not None and not result.settling.settled:
-        typer.echo(f"warning: {result.settling.message}", err=True)
+        typer.echo(f"warning: {cli_text(result.settling.message)}", err=True)
 
 
 def _scene(scene_path: Optional[Path], model: Optional[str]) -> SimulationScene:
@@ -205,7 +192,7 @@ def _scene(scene_path: Optional[Path], model: Optional[str]) -> SimulationScene:
     if model is not None:
         if model not in V.RUN_MODELS:
             raise InputError("model", f"must be {' or '.join(V.RUN_MODELS)}, got {model!r}")
-        scene.model = model
+        scene = scene.with_overrides(model=model)
     return scene
 
 
@@ -252,7 +239,7 @@ def _print_report(target: Path, real, result, report: dict) -> None:
     else:
         typer.echo("  no limit cycle detected")
     if result.settling is not None:
-        typer.echo(f"  {result.settling.message}")
+        typer.echo(f"  {cli_text(result.settling.message)}")
 
 
 def register(app: typer.Typer) -> None:

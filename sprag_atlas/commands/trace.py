@@ -106,7 +106,7 @@ def critical(
     output: Path = typer.Option(..., "-o", "--output", help="File to write (.nc, or .csv with --format csv)."),
     along: Optional[str] = typer.Option(None, "--along", help="The axis along which the crossings are found."),
     level: List[str] = typer.Option([], "--level", help=_LEVEL),
-    fold: str = typer.Option("auto", "--fold", help="Other axis over which the crossings' maxima and minima "
+    fold: str = typer.Option(V.TRACE["fold"].default, "--fold", help="Other axis over which the crossings' maxima and minima "
                              "are located (auto: the first with 3 or more values; none: no extrema)."),
     tol: float = typer.Option(DEFAULT_TOL, "--tol", help=_TOL),
     resolution: float = typer.Option(DEFAULT_RESOLUTION, "--resolution", help=(

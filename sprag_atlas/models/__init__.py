@@ -163,10 +163,23 @@ def _check_dtype(dtype) -> np.dtype:
 
 
 def _exact(model: str):
-    """The exact arbitration of ``model``'s labels (:mod:`.exact`)."""
+    """The exact arbitration of ``model``'s labels (:mod:`.exact`; the vocabulary names it)."""
     from . import exact
 
-    return {"static": exact.regime_static, "1d": exact.regime_1d, "2d": exact.regime_2d}[model]
+    return getattr(exact, V.MODELS[model].exact)
+
+
+def _call_kernel(kernels, mdl, kind, vals, dim_arr, shape_arr, inner, out, want_roots, want_nl) -> None:
+    """The model's grid kernel (:mod:`.kernels`; the vocabulary names it), in its calling convention."""
+    kernel = getattr(kernels, mdl.kernel)
+    if not mdl.dynamic:
+        kernel(kind, vals[0], vals[1], dim_arr, shape_arr, inner, out["regime"], out["normal_force_ratio"], want_nl)
+        return
+    # the 1-DOF kernel takes the (n, 2) root arrays flattened: stride-2 stores it vectorises
+    rre, rim = (out["eig_real"].reshape(-1), out["eig_imag"].reshape(-1)) if mdl.dof == 1 else (
+        out["eig_real"], out["eig_imag"])
+    kernel(kind, *vals, dim_arr, shape_arr, inner, out["regime"], rre, rim, out["growth_rate"], out["frequency"],
+           out["normal_force_ratio"], out["ill_conditioned"], want_roots, want_nl)
 
 
 def _take(buffers, name, shape, dtype):
@@ -192,27 +205,20 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
     npts = math.prod(shape)
     arrays = V.arrays_for(outputs)
     want_nl = "normal_force_ratio" in arrays
-    want_roots = V.needs_roots(outputs) and model != "static"
-    nroot = max(V.MODELS[model].n_roots, 1)
+    mdl = V.MODELS[model]
+    want_roots = V.needs_roots(outputs) and mdl.dynamic
+    nroot = max(mdl.n_roots, 1)
     # each array at its full size where it is computed, else empty; the roots
     # themselves are stored only when asked for: growth rate and frequency alone are
     # 16 bytes a point instead of 16 + 8 * 2 * nroot
-    computed = V.MODELS[model].computed_arrays(outputs)
+    computed = mdl.computed_arrays(outputs)
     size = {name: npts if name in computed else 0 for name in V.ARRAYS}
     me = size["eig_real"]
     out = {name: _take(buffers, name, (size[name], nroot) if a.per_root else (size[name],), a.dtype)
            for name, a in V.ARRAYS.items()}
     regime, nl, rre, rim = out["regime"], out["normal_force_ratio"], out["eig_real"], out["eig_imag"]
     growth, freq, ill = out["growth_rate"], out["frequency"], out["ill_conditioned"]
-    if model == "static":
-        kernels.grid_static(kind, vals[0], vals[1], dim_arr, shape_arr, inner, regime, nl, want_nl)
-    elif model == "1d":
-        # the (n, 2) root arrays go in flattened: stride-2 stores the kernel vectorises
-        kernels.grid_1d(kind, *vals, dim_arr, shape_arr, inner, regime, rre.reshape(-1),
-                rim.reshape(-1), growth, freq, nl, ill, want_roots, want_nl)
-    else:
-        kernels.grid_2d(kind, *vals, dim_arr, shape_arr, inner, regime, rre, rim, growth, freq, nl,
-                ill, want_roots, want_nl)
+    _call_kernel(kernels, mdl, kind, vals, dim_arr, shape_arr, inner, out, want_roots, want_nl)
 
     todo = kernels.undecided_indices(regime)
     if todo.size:
@@ -227,7 +233,7 @@ def _run(model, kind, vals, dims, shape, inner, outputs, dtype, buffers=None) ->
                     growth[flat] = freq[flat] = np.nan
                 if me:
                     rre[flat] = rim[flat] = np.nan
-            elif model != "static" and (want_roots or want_nl):
+            elif mdl.dynamic and (want_roots or want_nl):
                 # the kernel's roots were formed before the label was known: form them
                 # again knowing it, so that they agree with it
                 _after_arbitration(model, kind, p, int(regime[flat]), flat, nl, growth, freq,
@@ -259,7 +265,7 @@ def _after_arbitration(model, kind, p, code, i, nl, growth, freq, rre, rim, ill,
     """Outputs at point ``i`` from the exactly arbitrated label ``code``."""
     from . import one_dof, two_dof
 
-    if model == "1d":
+    if V.MODELS[model].dof == 1:
         ratio, re0, re1, im0, bad = one_dof.roots_after_arbitration(kind, *p, code)
         z = (re0, im0, re1, 0.0 - im0)  # as the kernel: +0.0, not -0.0, for a real pair
     else:
@@ -329,13 +335,13 @@ def point(model: str = "1d", **params) -> dict:
         "eps": eps,
         "mu0": mu0,
     }
-    if model != "static":
+    if V.MODELS[model].dynamic:
         sigma = float(params["sigma"])
         cc, _ = trig_from_eps(eps, mu0) if "eps" in params else trig_from_theta(theta)
         out["delta"] = cc * cc / sigma
         out["sigma"] = sigma
         out["beta"] = float(params["beta"])
-        if model == "2d":
+        if "gamma" in params:
             out["gamma"] = float(params["gamma"])
         er = np.asarray(res["eig_real"]).ravel()
         ei = np.asarray(res["eig_imag"]).ravel()

@@ -33,23 +33,7 @@ REGIME_NAMES: tuple[str, ...] = (
 FLAG_VALUES = np.arange(len(REGIME_NAMES), dtype=np.int8)
 FLAG_MEANINGS = " ".join(REGIME_NAMES)
 
-#: The paper's case labels, by model.
-CASE_LABELS_1D = {
-    NO_STEADY_SLIDING: "I",
-    SOURCE: "II",
-    SINK: "III",
-    SPIRAL_IN: "IV",
-    SPIRAL_OUT: "V",
-    MARGINAL: "marginal (beta = 0)",
-}
-CASE_LABELS_2D = {
-    NO_STEADY_SLIDING: "I_2D",
-    MARGINAL: "II_2D",
-    SPIRAL_OUT: "III_2D",
-    SOURCE: "source",
-    SINK: "sink",
-    SPIRAL_IN: "spiral in",  # the regime's own words, as the other labels use
-}
+#: (The paper's case labels of each model: :attr:`sprag_atlas.vocabulary.Model.case_labels`.)
 
 
 def regime_name(code: int) -> str:

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import vocabulary as V
 from . import exact
 from . import regimes as R
 from ._cache import njit
@@ -116,7 +117,7 @@ def stability_codes(model: str, kind: int, regime: np.ndarray, grid, point_value
     ``grid`` = (vals, dims, shape) of the block (2-DOF); ``point_values(indices)`` the
     parameters (g, mu0, sigma, beta, gamma) at flat indices, for the few points whose
     Disc is arbitrated exactly (:func:`.exact.undamped_flutter_2d`)."""
-    if model != "2d":
+    if V.MODELS[model].dof != 2:  # (the 1-DOF verdict is the regime's; static has no mechanism)
         return _FROM_REGIME[regime]
     vals, dims, shape = grid
     codes = np.empty(regime.shape[0], np.int8)

@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 
 from ..errors import InputError
 from ..store import check_codes as check_flag_codes
-from ..models.regimes import CASE_LABELS_1D, CASE_LABELS_2D, REGIME_NAMES
+from ..models.regimes import REGIME_NAMES
 from ..vocabulary import MODELS, NONLINEAR_OUTPUTS
 from ..vocabulary import PHYSICAL as DIMENSIONAL
 from .spec import PLOTTABLE, PLOTTABLE_TEXT
@@ -96,12 +96,12 @@ def regime_label(code: int, model: str, paper_cases: bool = True) -> str:
     there need not be mode coupling.
     """
     name = REGIME_NAMES[int(code)].replace("_", " ")
-    if model == "static":
-        return {0: "no steady sliding", 5: "steady sliding"}.get(int(code), name)
-    if not paper_cases and model == "2d" and int(code) != 0:
+    mdl = MODELS[model]
+    if not mdl.dynamic:
+        return mdl.case_labels[int(code)] or name
+    if not paper_cases and mdl.cases_at_zero_beta and int(code) != 0:
         return name
-    labels = CASE_LABELS_2D if model == "2d" else CASE_LABELS_1D
-    case = labels.get(int(code), name)
+    case = mdl.case_labels[int(code)] or name
     if case.replace("-", " ").startswith(name):
         return case.replace("beta", r"$\beta$")
     case = case.replace("_2D", r"$_\mathrm{2D}$")
@@ -566,8 +566,8 @@ def _two_dof_paper_cases(da: xr.DataArray) -> bool:
     return "beta" not in da.coords or bool(np.all(np.asarray(da["beta"].values) == 0.0))
 
 
-#: what the default title calls each variable
-MODEL_TEXT = {"static": "static", "1d": "1-DOF", "2d": "2-DOF"}
+#: what the default title calls each model (the vocabulary's display names)
+MODEL_TEXT = {m.name: m.display for m in MODELS.values()}
 
 
 def plot_title(ds: xr.Dataset, da: xr.DataArray, var: str, model: str, width: int) -> str:

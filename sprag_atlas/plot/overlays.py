@@ -27,11 +27,12 @@ import numpy as np
 import xarray as xr
 from matplotlib.axes import Axes
 
+from .. import vocabulary as V
 from ..models import boundaries as bd
 from ..models.geometry import eps_from_thetas, thetas_from_eps
 from .styles import COUPLING_STYLE, REAL_COMPLEX_STYLE, SPRAG_STYLE, is_log_spaced, overlay_curve
 
-GEOMETRY = ("eps", "theta")
+GEOMETRY = V.GEOMETRY
 #: samples along a dense overlay curve
 DENSE = 2001
 
@@ -156,26 +157,25 @@ def _static(d: _Drawer, sub, fixed):
     d.handles.setdefault(label, SPRAG_STYLE)
 
 
+#: The closed-form curves the figures draw, by model and the plane's axes besides the
+#: geometry, with the fixed values each needs.
+_RECIPES = {
+    ("static", frozenset({"mu0"})): ((), _static),
+    ("1d", frozenset({"sigma"})): (("mu0",), _one_dof_sigma),
+    ("1d", frozenset({"beta"})): (("mu0", "sigma"), _one_dof_beta),
+    ("1d", frozenset()): (("mu0", "sigma"), _one_dof_line),
+    ("2d", frozenset({"sigma"})): (("mu0", "gamma"), _two_dof_sigma),
+}
+
+
 def _recipe(model: str, x: str, y: str | None, fixed: dict):
     """The overlay function for this plane, or None where the figures draw none."""
     plane = {x} if y is None else {x, y}
     geom = plane & set(GEOMETRY)
     if len(geom) != 1:
         return None
-    other = plane - geom
-    if model == "static":
-        return _static if other == {"mu0"} else None
-    if "mu0" not in fixed:
-        return None
-    if model == "1d" and other == {"sigma"}:
-        return _one_dof_sigma
-    if model == "1d" and other == {"beta"} and "sigma" in fixed:
-        return _one_dof_beta
-    if model == "1d" and not other and "sigma" in fixed:
-        return _one_dof_line
-    if model == "2d" and other == {"sigma"} and "gamma" in fixed:
-        return _two_dof_sigma
-    return None
+    needs, recipe = _RECIPES.get((model, frozenset(plane - geom)), ((), None))
+    return recipe if all(n in fixed for n in needs) else None
 
 
 def draw_overlays(ax: Axes, sub: xr.DataArray, model: str, x: str, y: str | None) -> dict[str, dict]:

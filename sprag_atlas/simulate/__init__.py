@@ -1,7 +1,7 @@
 """Nonlinear response: the friction law of Eq. 53, realisations and integrators.
 
 ``realise(...)`` turns an atlas point into a dimensional system (``realise_scene`` a
-simulation scene's point), ``simulate(real, ...)`` integrates it (smooth law or
+simulation scene's point and law), ``simulate(real, ...)`` integrates it (smooth law or
 event-driven stick-slip); :func:`sprag_atlas.store.write_series` stores the time
 series.  A pure layer like :mod:`sprag_atlas.models`: no files, no matplotlib, no
 command line; Figures 14-17 are drawn by :mod:`sprag_atlas.plot.nonlinear`, and the
@@ -10,7 +10,6 @@ command line; Figures 14-17 are drawn by :mod:`sprag_atlas.plot.nonlinear`, and 
 
 from sprag_atlas.simulate.friction import FrictionLaw
 from sprag_atlas.simulate.integrate import METHODS, IntegrationError, SimulationResult, simulate
-from sprag_atlas.scenes import load_simulation_scene
 from sprag_atlas.simulate.realise import Realisation, realise, realise_scene
 
 __all__ = [
@@ -19,7 +18,6 @@ __all__ = [
     "IntegrationError",
     "Realisation",
     "SimulationResult",
-    "load_simulation_scene",
     "realise",
     "realise_scene",
     "simulate",

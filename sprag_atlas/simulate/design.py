@@ -1,4 +1,4 @@
-"""A simulation given in physical units: one design point as a run's scene (issue 12, part 2).
+"""A simulation given in physical units: one design point as a run's inputs (issue 12, part 2).
 
 A design point (m, k, k2, kc, L, theta, mu0, C_mu, V; :mod:`sprag_atlas.models.dimensional`)
 fixes the atlas coordinates (theta, mu0, sigma, beta, gamma) and also what the
@@ -16,15 +16,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
+from sprag_atlas import vocabulary as VOC
 from sprag_atlas.errors import InputError
 from sprag_atlas.models import dimensional as D
-from sprag_atlas.scenes import SimulationScene
 from sprag_atlas.simulate.friction import FrictionLaw
 from sprag_atlas.simulate.realise import (
     DEFAULT_ALPHA,
     DEFAULT_KINETIC_RATIO,
     Realisation,
-    realise_scene,
+    realise,
 )
 
 #: relative agreement of the realised L, k and kc with the design's
@@ -62,24 +62,23 @@ def decay_rate_for(mu0: float, c_mu: float, belt_speed: float, alpha: float = DE
                         xtol=1e-300, rtol=4 * np.finfo(float).eps))
 
 
-def design_scene(*, model: str, m, k, k2, L, theta, mu0, C_mu, V, kc=None,
-                 alpha: float = DEFAULT_ALPHA) -> SimulationScene:
-    """The simulation scene of one design point (all values single numbers)."""
+def design_point(*, model: str, m, k, k2, L, theta, mu0, C_mu, V, kc=None,
+                 alpha: float = DEFAULT_ALPHA) -> tuple[dict[str, float], dict[str, float]]:
+    """The atlas point and the [law] table of one design point (all values single numbers):
+    what :func:`~.realise.realise` takes for it."""
     c = D.atlas_coordinates(m=m, k=k, k2=k2, L=L, theta=theta, mu0=mu0, C_mu=C_mu, kc=kc)
     belt_speed = float(D.check("V", V))
-    point = {n: float(c[n]) for n in ("theta", "mu0", "sigma", "beta")}
-    if model == "2d":
-        point["gamma"] = float(c["gamma"])
+    point = {n: float(c[n]) for n in ("theta",) + VOC.MODELS[model].parameters}
     law = {"mass": float(m), "lateral_stiffness": float(k2), "belt_speed": belt_speed, "alpha": float(alpha),
            "decay_rate": decay_rate_for(float(mu0), float(C_mu), belt_speed, alpha), "preload": float(L)}
     if float(C_mu) == 0.0:  # beta = 0: the realisation puts V at the law's peak, which is V here
         del law["belt_speed"]
-    return SimulationScene(name="design", model=model, point=point, law=law)
+    return point, law
 
 
-def realise_design(scene: SimulationScene, *, k, L, V, kc=None) -> Realisation:
-    """The realisation of a :func:`design_scene`, checked to have the design's L, k, V (and kc)."""
-    real = realise_scene(scene)
+def check_realisation(model: str, point: dict, law: dict, *, k, L, V, kc=None) -> Realisation:
+    """The realisation of a :func:`design_point`, checked to have the design's L, k, V (and kc)."""
+    real = realise(model=model, **point, **law)
     for name, want, got in (("L", L, real.preload), ("k", k, real.inclined_stiffness), ("V", V, real.belt_speed),
                             ("kc", kc, real.contact_stiffness)):
         if want is not None and not abs(got - want) <= AGREEMENT * abs(want):

@@ -47,7 +47,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from sprag_atlas.costs import format_bytes
-from sprag_atlas.errors import InputError
+from sprag_atlas.errors import InputError, name
 from sprag_atlas import vocabulary as V
 from sprag_atlas.vocabulary import check_number
 from sprag_atlas.simulate.realise import Realisation, linearised_eigenvalues
@@ -84,7 +84,7 @@ DEFAULT_MAX_STEPS = V.SIMULATE["max_steps"].default
 DEFAULT_MAX_SAMPLES = V.SIMULATE["max_samples"].default
 #: Float arrays per sample of a result: time, x, x', w, mu, N/L (+ y, y' for 2-DOF),
 #: and one byte for ``sticking``.
-_FLOAT_SERIES = {"1d": 6, "2d": 8}
+_FLOAT_SERIES = {m.dof: 4 + 2 * m.dof for m in V.MODELS.values() if m.runs}
 #: Limit-cycle test: the last LIMIT_CYCLE_CYCLES periods and amplitudes agree to this.
 LIMIT_CYCLE_TOLERANCE = 1e-3
 LIMIT_CYCLE_CYCLES = 3
@@ -110,7 +110,7 @@ def sample_count(t_end: float, output_step: float) -> int:
 
 def sample_bytes(model: str, samples: int) -> int:
     """Bytes of the time series of a result with ``samples`` samples (exact)."""
-    return samples * (8 * _FLOAT_SERIES[model] + 1)
+    return samples * (8 * _FLOAT_SERIES[V.MODELS[model].dof] + 1)
 
 
 def _format_count(n: int) -> str:
@@ -170,7 +170,7 @@ class _StepBudget:
             raise InputError(
                 "max_steps",
                 f"the integration took more than {self.max_steps} steps by t = {t / self.time_scale:.6g} "
-                f"(of t_end = {self.t_end:g}); raise --max-steps or shorten --t-end{self.hint}",
+                f"(of t_end = {self.t_end:g}); raise {name('max_steps')} or shorten {name('t_end')}{self.hint}",
             )
         if self.progress is not None:
             self.progress(t / self.time_scale)
@@ -267,7 +267,7 @@ class _System:
         self.P = r.coupling_stiffness
         self.L = r.preload
         self.V = r.belt_speed
-        self.two_dof = r.model == "2d"
+        self.two_dof = r.two_dof
         self.kc = r.contact_stiffness if self.two_dof else 0.0
         self.Q = r.inclined_stiffness * r.sin_theta**2 + self.kc
         self.x0 = r.steady_displacement
@@ -449,8 +449,9 @@ def _check_options(real, method, rtol, t_end, perturbation, output_step, max_ste
             "output_step",
             f"t_end = {t_end:g} at output_step = {output_step:g} gives {_format_count(samples)} samples "
             f"({format_bytes(sample_bytes(real.model, samples))} of time series), more than max_samples = "
-            f"{max_samples}; " + (f"use --output-step {_round_up(need):g} or more, " if need is not None else "")
-            + "shorten --t-end, or raise --max-samples",
+            f"{max_samples}; " + (f"use {name('output_step', f'{_round_up(need):g}')} or more, "
+                                  if need is not None else "")
+            + f"shorten {name('t_end')}, or raise {name('max_samples')}",
         )
     return _Options(method, rtol, t_end, perturbation, output_step, samples, max_steps)
 
@@ -475,7 +476,7 @@ def _cap_frequency(real: Realisation, method: str, lam: np.ndarray) -> float:
     mode :data:`CONTACT_MODE_RATIO` times faster than the sliding mode is left out too.
     """
     undamped = linearised_eigenvalues(replace(real, friction_slope=0.0))
-    if real.model == "2d" and method == "Radau":
+    if real.two_dof and method == "Radau":
         slow = np.sort(np.abs(undamped))
         if slow[-1] > CONTACT_MODE_RATIO * slow[0]:
             sliding = lam[np.argsort(np.abs(lam))][:2]
@@ -491,7 +492,7 @@ def _stiffness_hint(method: str, lam: np.ndarray) -> str:
     if fast <= 1e3 * max(float(np.max(np.abs(lam.imag))), 1.0):
         return ""
     return (f"; the linearised system is stiff (an eigenvalue of {fast:.3g} per tau): an implicit method "
-            "(--method LSODA, Radau or BDF, on the smooth law) steps over it")
+            f"({name('method', 'LSODA')}, Radau or BDF, on the smooth law) steps over it")
 
 
 def _check_step_bound(real, method, t_stop, max_step, max_steps):
@@ -504,7 +505,7 @@ def _check_step_bound(real, method, t_stop, max_step, max_steps):
     for every method but Radau, which may step over it (:func:`_cap_frequency`; measured
     at gamma = 1e8 without the cap: LSODA and BDF took more than 50,000 steps by t = 1.4).
     """
-    if real.model == "1d" and method == EVENT_DRIVEN:
+    if not real.two_dof and method == EVENT_DRIVEN:
         return
     if not (max_step > 0.0 and math.isfinite(max_step)):
         raise InputError("max_step", f"the linearised system has no finite time scale (max step {max_step!r})")
@@ -513,15 +514,16 @@ def _check_step_bound(real, method, t_stop, max_step, max_steps):
         return
     period = 4.0 * max_step / real.time_scale  # the fastest linear oscillation's period [tau]
     hint = ""
-    if real.model == "2d" and real.gamma is not None and real.gamma > 1e3 and method != "Radau":
+    if real.two_dof and real.gamma is not None and real.gamma > 1e3 and method != "Radau":
         hint = (f"; the contact is stiff (gamma = {real.gamma:g}) and its fast vertical mode sets the step: "
-                "--method Radau steps over that mode (on the smooth law), or run --model 1d, the rigid-contact "
+                f"{name('method', 'Radau')} steps over that mode (on the smooth law), or run {name('model', '1d')}, "
+                "the rigid-contact "
                 "limit that the 2-DOF model approaches as gamma grows")
     raise InputError(
         "max_steps",
         f"t_end = {t_stop / real.time_scale:g} needs at least {_format_count(needed)} steps (a step is at most a "
         f"quarter of the fastest linear oscillation's period, {period:.3g}), more than max_steps = {max_steps}; "
-        f"shorten --t-end or raise --max-steps{hint}",
+        f"shorten {name('t_end')} or raise {name('max_steps')}{hint}",
     )
 
 
@@ -628,7 +630,7 @@ def _prepare(real: Realisation, options: _Options, progress) -> _Run:
     x_scale = abs(real.steady_displacement)
     v_scale = real.belt_speed
     start = [real.steady_displacement, options.perturbation * real.belt_speed]
-    if real.model == "2d":
+    if real.two_dof:
         y_scale = abs(real.steady_vertical)
         atol = (rtol * x_scale, rtol * v_scale, rtol * y_scale, rtol * v_scale * y_scale / x_scale)
         start += [real.steady_vertical, 0.0]

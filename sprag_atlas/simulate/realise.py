@@ -46,9 +46,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sprag_atlas.errors import InputError
+from sprag_atlas.errors import InputError, name
 from sprag_atlas import vocabulary as V
-from sprag_atlas.scenes import SimulationScene, check_values
+from sprag_atlas.vocabulary import check_values
 from sprag_atlas.simulate.friction import FrictionLaw
 
 #: Tolerance on the reproduction of mu0 and beta by a realisation (issue #4, Sec. 2).
@@ -65,7 +65,7 @@ DEFAULT_PRELOAD = V.LAW["preload"].default
 
 def _check_range(name: str, value: float) -> None:
     """Refuse a value outside the models' supported range
-    (:mod:`sprag_atlas.models.ranges`, through :func:`sprag_atlas.scenes.check_values`):
+    (:mod:`sprag_atlas.models.ranges`, through :func:`sprag_atlas.vocabulary.check_values`):
     a run never starts outside it (at beta = -1e300 the realised pre-load is 1e300 N and
     LSODA crawled for > 10 min)."""
     check_values(name, np.array([value]))
@@ -105,6 +105,11 @@ class Realisation:
     friction_error: float
     beta_error: float
     notes: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def two_dof(self) -> bool:
+        """Whether the system has the contact's degree of freedom (the 2-DOF model, Eqs. 24-25)."""
+        return V.MODELS[self.model].dof == 2
 
     @property
     def time_scale(self) -> float:
@@ -150,7 +155,7 @@ class Realisation:
             "time_scale": self.time_scale,
             "velocity_scale": self.velocity_scale,
         }
-        if self.model == "2d":
+        if self.two_dof:
             out["gamma"] = self.gamma
             out["contact_stiffness"] = self.contact_stiffness
             out["steady_vertical"] = self.steady_vertical
@@ -236,13 +241,13 @@ def _check_inputs(model, mu0, beta, sigma, gamma, mass, lateral_stiffness, alpha
     alpha = V.check_number("alpha", alpha, positive=True)
     decay_rate = V.check_number("decay_rate", decay_rate, positive=True)
     kinetic_ratio = V.check_number("kinetic_ratio", kinetic_ratio, positive=True)
-    if model == "2d":
+    if V.MODELS[model].dof == 2:
         if gamma is None:
             raise InputError("gamma", "the 2-DOF model needs gamma = kc/k > 0")
         gamma = V.check_number("gamma", gamma, positive=True)
         _check_range("gamma", gamma)
     elif gamma is not None:
-        raise InputError("gamma", "gamma applies to the 2-DOF model only (use --model 2d)")
+        raise InputError("gamma", f"gamma applies to the 2-DOF model only (use {name('model', '2d')})")
     return _Inputs(model, mu0, beta, sigma, gamma, mass, k2, alpha, decay_rate, kinetic_ratio)
 
 
@@ -294,7 +299,7 @@ def _check_steady_sliding(inputs: _Inputs, geo: _Geometry) -> None:
     """Refuse Case I: steady sliding exists only where 1 + eps delta > 0 (Eq. 16; for
     2-DOF 1 + eps delta + sin^2/gamma > 0, Eq. 35), tested here multiplied by sigma > 0."""
     sigma = inputs.sigma
-    if inputs.model == "1d":
+    if V.MODELS[inputs.model].dof == 1:
         margin = sigma + geo.eps_cos2
         if margin <= 0.0:
             raise InputError(
@@ -423,7 +428,7 @@ def _steady_sliding(inputs: _Inputs, geo: _Geometry, k: float, L: float) -> _Ste
     c, s = geo.cos_theta, geo.sin_theta
     K = k * (c * c) + k2
     P = k * (s * c)
-    if inputs.model == "1d":
+    if V.MODELS[inputs.model].dof == 1:
         x0 = mu0 * L / (k * geo.eps_cos2 + k2)  # Eq. 11
         return _SteadySliding(None, x0, None, (L + P * x0) / L)  # Eq. 6
     kc = inputs.gamma * k
@@ -499,7 +504,7 @@ def linearised_eigenvalues(real: Realisation) -> np.ndarray:
     K = k * c * c + k2
     P = k * s * c
     cm = real.friction_slope
-    if real.model == "1d":
+    if not real.two_dof:
         n0 = real.preload + P * real.steady_displacement
         # m x'' = mu(V - x') (L + P x) - K x
         jac = np.array([[0.0, 1.0], [(real.mu0 * P - K) / m, -cm * n0 / m]])
@@ -539,10 +544,11 @@ def linear_eigenvalues_1d(mu0: float, beta: float, eps: float, sigma: float) -> 
     return lam[order]
 
 
-def realise_scene(scene: SimulationScene, **override) -> Realisation:
-    """The :class:`Realisation` of a simulation scene's point (the atlas's defaults for
-    what it leaves out; gamma none: a 2-DOF run names its contact stiffness), with
-    ``override`` (e.g. one value of the scene's axis) on top."""
+def realise_scene(scene, **override) -> Realisation:
+    """The :class:`Realisation` of a simulation scene's point: ``scene.model``, the atlas
+    point ``scene.point`` (the atlas's defaults for what it leaves out; gamma none: a
+    2-DOF run names its contact stiffness) with ``override`` (e.g. one value of the
+    scene's axis) on top, and the law's numbers ``scene.law`` (the [law] table)."""
     params = {k: v for k, v in V.DEFAULTS.items() if k != "gamma"}
     params.update(scene.point)
     params.update(override)

@@ -25,7 +25,7 @@ from itertools import pairwise
 import numpy as np
 
 from sprag_atlas import vocabulary as V
-from sprag_atlas.errors import InputError
+from sprag_atlas.errors import InputError, name
 from sprag_atlas.simulate import integrate
 
 #: The maximum run length [tau] when none is given: ten default runs.
@@ -59,7 +59,7 @@ class Settling:
             words = self.state.replace("_", " ")
             return f"settled: {words} by t = {self.t_end:g} tau" + (" (run extended until it settled)"
                                                                      if self.extended else "")
-        hint = f"; try --t-end {self.suggested_t_end:g}" if self.suggested_t_end else ""
+        hint = f"; try {name('t_end', f'{self.suggested_t_end:g}')}" if self.suggested_t_end else ""
         return f"not settled by t = {self.t_end:g} tau: {self.reason}{hint}"
 
     def to_attrs(self) -> dict:

@@ -83,6 +83,7 @@ DEFAULT_COMPRESSION = V.EXECUTION["compression"].default
 #: zlib level 1 + shuffle: see the module docstring.
 DEFAULT_COMPLEVEL = V.EXECUTION["complevel"].default
 DTYPES = V.FLOAT_DTYPES
+DEFAULT_DTYPE = V.EXECUTION["dtype"].default
 
 CONVENTIONS = "CF-1.10"
 
@@ -111,7 +112,7 @@ def _has_roots(variables) -> bool:
 def method_for(scene: Scene) -> str:
     """The ``method`` attribute: how the model was evaluated (``Model.method`` of the vocabulary)."""
     text = V.MODELS[scene.model].method
-    if scene.model != "static" and not V.needs_roots(scene.outputs):
+    if V.MODELS[scene.model].dynamic and not V.needs_roots(scene.outputs):
         text += "; regime only: eigenvalues formed only where the criteria need them (2d, beta != 0)"
     return text
 
@@ -233,7 +234,7 @@ class AtlasWriter:
         overwrite: bool = False,
         compression: str = DEFAULT_COMPRESSION,
         complevel: int | None = None,
-        dtype: Any = "float64",
+        dtype: Any = DEFAULT_DTYPE,
         history: str | None = None,
     ):
         self.path = check_target(path, overwrite)
@@ -415,7 +416,7 @@ class MemoryStore:
     block, so a store too large would otherwise be ended by the system's OOM killer in
     the middle of the sweep."""
 
-    def __init__(self, scene: Scene, *, dtype: Any = "float64", history: str | None = None):
+    def __init__(self, scene: Scene, *, dtype: Any = DEFAULT_DTYPE, history: str | None = None):
         self.scene = scene
         self.dtype = check_dtype(dtype)
         self.history = history if history is not None else history_line()

@@ -146,7 +146,7 @@ class Probe:
     model: str
     fixed: dict[str, float]
     executor: Any = None
-    chunk_points: int = 2**16
+    chunk_points: int = V.TRACE["chunk_points"].default
     count: int = 0
     _on_cluster: bool = field(default=False, init=False)
 

@@ -142,7 +142,7 @@ class CriticalRun:
 
 
 def check_critical(scene: Scene, along: str | None, levels: Sequence[str], tol: float, resolution: float,
-                   fold: str | None = "auto") -> CriticalRun:
+                   fold: str | None = V.TRACE["fold"].default) -> CriticalRun:
     """Every option of a ``critical`` run checked; nothing evaluated."""
     ax = _axis(scene, along, "along")
     if not (isinstance(resolution, (int, float)) and 1e-6 <= resolution <= 0.5):

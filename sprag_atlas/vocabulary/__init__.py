@@ -44,7 +44,9 @@ V         belt speed (simulations only)                              m s-1
 from __future__ import annotations
 
 from .models import (
+    DESIGN_MODELS,
     MODELS,
+    RUN_MODELS,
     Model,
     check_geometry,
     check_model,
@@ -63,7 +65,6 @@ from .options import (
     NONLINEAR_KEYS,
     RUN_COUNT_KEYS,
     RUN_KEYS,
-    RUN_MODELS,
     SETTLE_T_END,
     SIMULATE,
     SMOOTH_METHODS,
@@ -71,6 +72,7 @@ from .options import (
     TRACE,
     Option,
     check_nonlinear,
+    flag_of,
     option,
 )
 from .outputs import (
@@ -101,11 +103,11 @@ from .parameters import (
 )
 
 __all__ = [
-    "ALL_PARAMETERS", "ARRAYS", "DEFAULTS", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FLAG_REASONS",
+    "ALL_PARAMETERS", "ARRAYS", "DEFAULTS", "DESIGN_MODELS", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FLAG_REASONS",
     "FLOAT_DTYPES", "GEOMETRY", "LAW", "LAW_KEYS", "LEVEL_SIDES", "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS",
     "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS", "PARAMETERS", "PHYSICAL", "RESPONSE_FLAGS",
     "ROOT_LONG_NAME", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "SETTLE_T_END", "SIMULATE", "SMOOTH_METHODS",
     "TABLES", "TRACE", "Array", "Model", "Option", "Output", "Parameter", "arrays_for", "check_geometry",
-    "check_model", "check_nonlinear", "check_number", "check_output", "check_parameter", "check_values",
+    "check_model", "check_nonlinear", "flag_of", "check_number", "check_output", "check_parameter", "check_values",
     "format_value", "in_range", "needs_roots", "option",
 ]

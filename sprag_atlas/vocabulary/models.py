@@ -17,7 +17,12 @@ from .parameters import GEOMETRY, PARAMETERS
 # ---------------------------------------------------------------------------- models
 @dataclass(frozen=True)
 class Model:
-    """One model: its parameters (besides the geometry), root count, outputs."""
+    """One model: its parameters (besides the geometry), root count, outputs; how it is
+    shown (``display``, the paper's ``case_labels`` by regime code); its physical
+    parameters (a design's, in flag order); whether time-domain runs integrate it; and
+    where :mod:`sprag_atlas.models` finds its compiled grid kernel and its exact
+    arbitration (names in :mod:`sprag_atlas.models.kernels` and :mod:`~sprag_atlas.models.exact`,
+    so that the vocabulary loads no numba)."""
 
     name: str
     parameters: tuple[str, ...]
@@ -25,6 +30,23 @@ class Model:
     outputs: tuple[str, ...]  # the outputs it allows
     default_outputs: tuple[str, ...]  # those of a scene that names none
     method: str  # the ``method`` attribute of its files
+    display: str = ""  # "1-DOF"
+    dof: int = 0  # degrees of freedom of its equations of motion (0: static)
+    #: the paper's label of each regime code ("" where the regime's own word serves)
+    case_labels: tuple[str, ...] = ()
+    #: whether its case labels hold only at beta = 0 (the undamped 2-DOF Cases, Eqs. 50-52)
+    cases_at_zero_beta: bool = False
+    #: the physical parameters of its designs, in flag order (none: no design)
+    physical: tuple[str, ...] = ()
+    #: whether ``simulate`` integrates its nonlinear equations of motion
+    runs: bool = False
+    kernel: str = ""  # its grid kernel, in sprag_atlas.models.kernels
+    exact: str = ""  # its exact arbitration of an undecided label, in sprag_atlas.models.exact
+
+    @property
+    def dynamic(self) -> bool:
+        """Whether it has dynamics (eigenvalues): not the static model."""
+        return self.n_roots > 0
 
     def computed_arrays(self, outputs) -> tuple[str, ...]:
         """The arrays the kernels compute for ``outputs``, in file order: those the
@@ -54,19 +76,33 @@ MODELS: dict[str, Model] = {
     m.name: m
     for m in (
         Model("static", ("mu0",), 0, _STATIC_OUTPUTS, _STATIC_OUTPUTS,
-              "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)"),
+              "static sprag model, closed form N/L = 1/(1 - mu0 tan(theta)) (Eqs. 1-2)",
+              display="static", case_labels=("no steady sliding", "", "", "", "", "steady sliding"),
+              kernel="grid_static", exact="regime_static"),
         Model("1d", ("mu0", "sigma", "beta"), 2, _DYNAMIC_OUTPUTS + NONLINEAR_OUTPUTS, _DYNAMIC_DEFAULTS,
               "1-DOF dynamic sprag model (Eqs. 13-17): regime from exact-sign criteria "
               "(Eqs. 37-46, filtered floating point with exact arbitration); roots of Eq. 38 in "
-              "cancellation-free form"),
+              "cancellation-free form",
+              display="1-DOF", dof=1, case_labels=("I", "II", "III", "IV", "V", "marginal (beta = 0)"),
+              physical=("m", "k", "k2", "L", "theta", "mu0", "C_mu"), runs=True,
+              kernel="grid_1d", exact="regime_1d"),
         Model("2d", ("mu0", "sigma", "beta", "gamma"), 4, _DYNAMIC_OUTPUTS, _DYNAMIC_DEFAULTS,
               "2-DOF dynamic sprag model (Eqs. 31-36): regime from exact-sign criteria "
               "(Eqs. 47-52, Routh-Hurwitz; rightmost-root type from a certified real-root count, "
               "a deflated-cubic Hurwitz test or certified roots; exact arbitration); roots from "
               "Eq. 49 (beta = 0) or a real factorisation of the characteristic quartic refined "
-              "in the modes' own variables (beta != 0)"),
+              "in the modes' own variables (beta != 0)",
+              # Case II_2D is the centre (marginal), III_2D mode-coupling flutter (spiral out)
+              display="2-DOF", dof=2, case_labels=("I_2D", "source", "sink", "spiral in", "III_2D", "II_2D"),
+              cases_at_zero_beta=True,
+              physical=("m", "k", "k2", "kc", "L", "theta", "mu0", "C_mu"), runs=True,
+              kernel="grid_2d", exact="regime_2d"),
     )
 }
+#: The models a time-domain run integrates.
+RUN_MODELS: tuple[str, ...] = tuple(m.name for m in MODELS.values() if m.runs)
+#: The models a design may be given for (those with physical parameters).
+DESIGN_MODELS: tuple[str, ...] = tuple(m.name for m in MODELS.values() if m.physical)
 
 
 def check_model(model, field_name: str = "model") -> str:

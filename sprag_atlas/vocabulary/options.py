@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from ..errors import InputError
-from .parameters import check_number, format_value
+from .parameters import ALL_PARAMETERS, check_number, format_value
 
 
 # --------------------------------------------------------------------------- options
@@ -240,12 +240,19 @@ TRACE: dict[str, Option] = _table(
 )
 
 
+def flag_of(name: str) -> str:
+    """The command-line flag of an option or a parameter (``t_end`` -> ``--t-end``,
+    ``C_mu`` -> ``--C-mu``): how the CLI shows a name a message gives
+    (:func:`sprag_atlas.errors.name`)."""
+    for registry in (ALL_PARAMETERS, EXECUTION, TRACE, *TABLES.values()):
+        if name in registry:
+            return registry[name].flag
+    return "--" + name.replace("_", "-")
+
+
 def option(table: str, name: str) -> Option:
     """The option ``name`` of registry ``table`` ("law", "simulate", "nonlinear",
     "execution", "trace")."""
     registry = {**TABLES, "execution": EXECUTION, "trace": TRACE}[table]
     return registry[name]
 
-
-#: The models a time-domain run integrates.
-RUN_MODELS: tuple[str, ...] = ("1d", "2d")

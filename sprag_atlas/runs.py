@@ -1,0 +1,68 @@
+"""Time-domain runs of a simulation scene: its point realised and integrated.
+
+The physics (:mod:`sprag_atlas.simulate`) takes numbers; this module is where a scene
+becomes them.  :func:`run_scene` realises a :class:`~sprag_atlas.scenes.SimulationScene`'s
+point with its [law] table (:func:`sprag_atlas.simulate.realise.realise`) and integrates
+it with its [simulate] table, until the motion settles (``t_end`` the maximum:
+:func:`sprag_atlas.simulate.settle.simulate_until_settled`) or for exactly ``t_end``
+(:func:`sprag_atlas.simulate.integrate.simulate`).  :func:`design_scene` is the
+simulation scene of one point of a design given in physical units.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Mapping
+
+from . import vocabulary as V
+from .errors import InputError
+from .scenes import SimulationScene
+
+
+def check_point(scene: SimulationScene) -> None:
+    """InputError unless the scene is one run: no axis left, the geometry given."""
+    if scene.axes:
+        raise InputError("axes", "simulate runs one point; the scene sweeps "
+                         f"{', '.join(scene.axes)} (fix it with its flag)")
+    if not any(g in scene.point for g in V.GEOMETRY):
+        raise InputError("eps", "give the geometry: --eps or --theta")
+
+
+def run_t_end(scene: SimulationScene, settle: bool) -> float:
+    """The length [tau] the run is given: the scene's ``t_end``, else the default (the
+    longest run, :data:`~sprag_atlas.vocabulary.SETTLE_T_END`, for one until it settles)."""
+    default = V.SETTLE_T_END.default if settle else V.SIMULATE["t_end"].default
+    return float(scene.run.get("t_end", default))
+
+
+def run_scene(scene: SimulationScene, *, settle: bool = True, progress: Callable[[float], None] | None = None):
+    """Realise and integrate the scene's one point: ``(realisation, result)``; with
+    ``settle``, until the motion settles (``result.settling`` says how), ``t_end`` the
+    maximum.  ``progress(t)`` [tau] is called as the run goes."""
+    from .simulate import integrate
+    from .simulate.realise import realise_scene
+    from .simulate.settle import simulate_until_settled
+
+    check_point(scene)
+    real = realise_scene(scene)
+    options = dict(scene.run)
+    if settle:
+        result, settling = simulate_until_settled(real, **options, progress=progress)
+        result.settling = settling
+    else:
+        result = integrate.simulate(real, **options, progress=progress)
+    return real, result
+
+
+def design_scene(design: Mapping[str, float], model: str, belt_speed: float,
+                 alpha: float = V.LAW["alpha"].default, run: Mapping[str, Any] | None = None) -> SimulationScene:
+    """The simulation scene of one design point (``design``: every physical parameter of
+    ``model`` one number), at belt speed ``belt_speed`` [m/s]: the atlas point and the
+    law of :func:`sprag_atlas.simulate.design.design_point`, checked to realise the
+    design's L, k and kc (:func:`~sprag_atlas.simulate.design.check_realisation`)."""
+    from .simulate.design import check_realisation, design_point
+
+    point, law = design_point(model=model, V=belt_speed, alpha=alpha, **design)
+    scene = SimulationScene(name="design", model=model, point=point, law=law, run=dict(run or {}))
+    check_realisation(scene.model, scene.point, scene.law, k=design["k"], L=design["L"], V=belt_speed,
+                      kc=design.get("kc"))
+    return scene

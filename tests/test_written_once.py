@@ -1,0 +1,127 @@
+"""One vocabulary: a default, a flag table or a unit string is written once, in
+sprag_atlas/vocabulary/, and read everywhere else (issue 26).
+
+Read from the sources (every module outside the vocabulary), so a copy cannot hide:
+
+* no function parameter, module constant ``DEFAULT_<NAME>``, dataclass field or
+  command-line option named after an option or a parameter of the vocabulary carries a
+  literal copy of its default.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import sprag_atlas
+from sprag_atlas import vocabulary as V
+
+PACKAGE = Path(sprag_atlas.__file__).resolve().parent
+SOURCES = sorted(p for p in PACKAGE.rglob("*.py") if "vocabulary" not in p.parts)
+TREES = {p: ast.parse(p.read_text(encoding="utf-8"), str(p)) for p in SOURCES}
+
+#: the defaults the vocabulary holds, by name (an option in two registries may have two)
+OPTIONS: dict[str, set] = {}
+for _table in (*V.TABLES.values(), V.EXECUTION, V.TRACE):
+    for _o in _table.values():
+        if _o.default is not None:
+            OPTIONS.setdefault(_o.name, set()).add(_o.default)
+for _n, _p in V.ALL_PARAMETERS.items():
+    if _p.default is not None:
+        OPTIONS.setdefault(_n, set()).add(_p.default)
+#: every unit string the vocabulary declares
+UNITS = {p.units for p in V.ALL_PARAMETERS.values()} | {a.units for a in V.ARRAYS.values() if a.units}
+UNITS |= {o.units for t in (*V.TABLES.values(), V.EXECUTION) for o in t.values() if o.units}
+UNITS -= {"1"}
+
+
+def _where(path: Path, node: ast.AST) -> str:
+    return f"{path.relative_to(PACKAGE.parent)}:{node.lineno}"
+
+
+def _literal(node: ast.AST | None) -> bool:
+    """A number, a string, or a tuple of them (not None, not a bool: those say "not given")."""
+    if isinstance(node, ast.Constant):
+        return node.value is not None and not isinstance(node.value, bool)
+    if isinstance(node, ast.UnaryOp):
+        return _literal(node.operand)
+    if isinstance(node, ast.BinOp):  # 2**16, 10 * 300.0
+        return _literal(node.left) and _literal(node.right)
+    if isinstance(node, (ast.Tuple, ast.List)):
+        return bool(node.elts) and all(_literal(e) for e in node.elts)
+    return False
+
+
+def _copy(name: str, node: ast.AST | None) -> bool:
+    """Whether ``node`` is a literal equal to a vocabulary default of option ``name``."""
+    if name not in OPTIONS or not _literal(node):
+        return False
+    value = eval(compile(ast.Expression(node), "<default>", "eval"), {"__builtins__": {}})
+    return any(type(value) is type(d) and value == d for d in OPTIONS[name])
+
+
+def _typer_default(node: ast.AST | None) -> ast.AST | None:
+    """The default a ``typer.Option(default, ...)`` call gives, else the node itself."""
+    if isinstance(node, ast.Call) and ast.unparse(node.func).endswith("Option") and node.args:
+        return node.args[0]
+    return node
+
+
+def _copied_defaults():
+    for path, tree in TREES.items():
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                args = node.args
+                pairs = list(zip(args.args[len(args.args) - len(args.defaults):], args.defaults))
+                pairs += [(a, d) for a, d in zip(args.kwonlyargs, args.kw_defaults) if d is not None]
+                for arg, default in pairs:
+                    if _copy(arg.arg.rstrip("_"), _typer_default(default)):
+                        yield _where(path, default), arg.arg
+            elif isinstance(node, ast.Assign):
+                for target in node.targets:
+                    if (isinstance(target, ast.Name) and target.id.startswith("DEFAULT_")
+                            and _copy(target.id.removeprefix("DEFAULT_").lower(), node.value)):
+                        yield _where(path, node), target.id
+            elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+                # a dataclass field named after an option (RunOptions.workers = 2)
+                if _copy(node.target.id, node.value):
+                    yield _where(path, node), node.target.id
+
+
+def _keyed_literals(key: str):
+    """Literals written as ``{key: literal}`` or ``key=literal``."""
+    for path, tree in TREES.items():
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Dict):
+                for k, v in zip(node.keys, node.values):
+                    if isinstance(k, ast.Constant) and k.value == key and _literal(v):
+                        yield _where(path, v), ast.unparse(v)
+            elif isinstance(node, ast.keyword) and node.arg == key and _literal(node.value):
+                yield _where(path, node.value), ast.unparse(node.value)
+
+
+def _unit_pairs():
+    """``("s-1", "growth rate ...")``: a (units, long_name) table written outside the vocabulary."""
+    for path, tree in TREES.items():
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Tuple) and len(node.elts) == 2
+                    and all(isinstance(e, ast.Constant) and isinstance(e.value, str) for e in node.elts)
+                    and node.elts[0].value in UNITS and " " in node.elts[1].value):
+                yield _where(path, node), ast.unparse(node)
+
+
+def test_the_scan_finds_what_it_looks_for():
+    tree = ast.parse("def f(rtol=1e-6, t_end=None):\n    pass\nDEFAULT_RTOL = 1e-6\n"
+                     "a = {'units': 's-1', 'flag_meanings': 'a b'}\nb = ('m s-1', 'speed of a belt')\n")
+    try:
+        TREES[PACKAGE / "_probe.py"] = tree
+        assert {w for _, w in _copied_defaults()} >= {"rtol", "DEFAULT_RTOL"}
+        assert ("sprag_atlas/_probe.py:4", "'s-1'") in set(_keyed_literals("units"))
+        assert ("sprag_atlas/_probe.py:4", "'a b'") in set(_keyed_literals("flag_meanings"))
+        assert ("sprag_atlas/_probe.py:5", "('m s-1', 'speed of a belt')") in set(_unit_pairs())
+    finally:
+        del TREES[PACKAGE / "_probe.py"]
+
+
+def test_no_default_is_written_twice():
+    assert sorted(_copied_defaults()) == []
