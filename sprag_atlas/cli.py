@@ -392,16 +392,15 @@ def summarize(path: Path) -> dict[str, Any]:
     """What ``info`` reports about an atlas, simulation, boundaries or critical file,
     as a dict (``InputError`` for a bad file)."""
     from .models.regimes import FLAG_VALUES, REGIME_NAMES
-    from .store import check_atlas, is_simulation, open_atlas, read_values, regime_counts, traced_kind
+    from .store import open_checked, read_values, regime_counts
     from .store.boundaries import traced_summary
 
-    ds = open_atlas(path, check=False)
+    ds, kind = open_checked(path)  # validated against its kind's schema before any use
     try:
-        if "model" in ds.attrs and is_simulation(ds):
+        if kind == "series":
             return _summarize_simulation(ds, path)
-        if "model" in ds.attrs and traced_kind(ds):
+        if kind in ("boundaries", "critical"):
             return {**_file_header(ds, path), **traced_summary(ds)}
-        check_atlas(ds, path)
         axes = {}
         for name in ds.dims:
             if name == "root" or name not in ds.coords:
@@ -461,11 +460,10 @@ def info(
     if scene and (as_json or intervals is not None):
         raise InputError("--scene", f"prints the scene's TOML alone; not with {'--json' if as_json else '--intervals'}")
     if scene:  # the attribute alone: no summary read (regime counts go through the whole file)
-        from .store import open_atlas
+        from .store import open_checked
 
-        with open_atlas(file, check=False) as ds:
-            if "model" not in ds.attrs:
-                raise InputError("file", f"{str(file)!r} is not a sprag-atlas file (no 'model' attribute)")
+        ds, _ = open_checked(file)
+        with ds:
             text = ds.attrs.get("scene")
         if not text:
             raise InputError("file", f"{str(file)!r} has no 'scene' attribute")

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .vocabulary import files as FILES
 from .models import dimensional as D
 from .models.regimes import FLAG_MEANINGS, FLAG_VALUES
 from .scenes import check_distinct, parse, read_scene_file, scene_parts
@@ -46,23 +47,11 @@ from .scenes import check_distinct, parse, read_scene_file, scene_parts
 KIND = "design"
 MODELS = ("1d", "2d")
 #: the physical parameters each model needs
-REQUIRED = {"1d": ("m", "k", "k2", "L", "theta", "mu0", "C_mu"),
-            "2d": ("m", "k", "k2", "kc", "L", "theta", "mu0", "C_mu")}
-#: outputs of a design: (units, long_name)
-OUTPUTS: dict[str, tuple[str, str]] = {
-    "regime": ("", "regime of the steady-sliding equilibrium"),
-    "growth_rate_per_s": ("s-1", "growth rate max Re(lambda) of the linearisation"),
-    "frequency_hz": ("Hz", "frequency |Im(lambda)|/(2 pi) of the leading root"),
-    "normal_force": ("N", "normal contact force N at steady sliding"),
-}
-#: the atlas coordinates each point maps to, as auxiliary coordinates: (units, long_name)
-DERIVED: dict[str, tuple[str, str]] = {
-    "eps": ("1", "sprag parameter eps = 1 - mu0 tan(theta) (Eq. 12)"),
-    "sigma": ("1", "stiffness ratio sigma = k2/k (Eq. 33)"),
-    "beta": ("1", "friction-slope parameter beta = C_mu L / sqrt(m k2) (Eq. 14)"),
-    "gamma": ("1", "contact stiffness ratio gamma = kc/k (Eq. 34)"),
-    "time_scale": ("s", "time scale sqrt(m/k2) of tau = t sqrt(k2/m)"),
-}
+REQUIRED = FILES.DESIGN_REQUIRED
+#: outputs of a design: (units, long_name), and the atlas coordinates each point maps to
+#: (auxiliary coordinates): the design file's schema (:mod:`sprag_atlas.vocabulary.files`)
+OUTPUTS: dict[str, tuple[str | None, str]] = FILES.DESIGN_OUTPUTS
+DERIVED: dict[str, tuple[str, str]] = FILES.DESIGN_DERIVED
 #: largest design grid (every point's coordinates and outputs are held in memory)
 DEFAULT_MAX_POINTS = 4_000_000
 

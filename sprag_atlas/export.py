@@ -28,7 +28,7 @@ import numpy as np
 
 from .errors import InputError
 from .outputs import atomic_output, check_target
-from .store import check_atlas, check_codes, is_simulation, open_atlas, read_values
+from .store import check_codes, open_checked, read_values
 
 #: the largest export, in rows (grid points or samples): about 0.5-1 GB of text
 MAX_ROWS = 5_000_000
@@ -36,14 +36,14 @@ MAX_ROWS = 5_000_000
 BLOCK_ROWS = 65_536
 
 
-def _traced_rows(ds):
+def _traced_rows(ds, kind: str):
     """The rows (header first) of a ``boundaries`` or ``critical`` file, as their
     ``--format csv`` writes them; None for other files."""
-    from .store import traced_kind
     from .store.boundaries import boundary_rows, critical_rows
 
-    kind = traced_kind(ds)
-    return None if kind is None else (boundary_rows if kind == "boundaries" else critical_rows)(ds)
+    if kind not in ("boundaries", "critical"):
+        return None
+    return (boundary_rows if kind == "boundaries" else critical_rows)(ds)
 
 
 def _units(da) -> str | None:
@@ -87,8 +87,11 @@ def _format(values: np.ndarray, da, path) -> list[str]:
     return [str(v) for v in values.tolist()]
 
 
-def _columns(ds, path, dims, fixed, variables, start: int, stop: int) -> list[list[str]]:
-    """The columns of rows ``start:stop`` of the leading dimension (every other in full)."""
+def _columns(ds, path, dims, fixed, variables, start: int, stop: int, kind: str = "atlas") -> list[list[str]]:
+    """The columns of rows ``start:stop`` of the leading dimension (every other in full),
+    each block's values checked as the file's schema says (:func:`.store.validate.check_data`)."""
+    from .store.validate import check_data
+
     block = ds.isel({dims[0]: slice(start, stop)}) if dims else ds
     shape = tuple(block.sizes[d] for d in dims)
     n = int(np.prod(shape, dtype=np.int64))
@@ -97,6 +100,7 @@ def _columns(ds, path, dims, fixed, variables, start: int, stop: int) -> list[li
     cols += [_format(np.repeat(read_values(ds[k], path).reshape(1), n), ds[k], path) for k in fixed]
     for name in variables:
         values = read_values(block[name].transpose(*dims, ...), path).reshape(n, -1)
+        check_data(values, name, kind, path)
         cols += [_format(values[:, r], block[name], path) for r in range(values.shape[1])]
     return cols
 
@@ -119,11 +123,9 @@ def export_csv(source: str | Path, target: str | Path, *, overwrite: bool = Fals
     if target.suffix.lower() != ".csv":
         raise InputError("output", f"{str(target)!r} must end in .csv")
     check_target(target, overwrite, inputs=(source,))
-    ds = open_atlas(source, check=False)
+    ds, kind = open_checked(source)  # validated against its kind's schema before any use
     try:
-        if "model" not in ds.attrs:
-            raise InputError("file", f"{str(source)!r} is not a sprag-atlas file (no 'model' attribute)")
-        traced = _traced_rows(ds)
+        traced = _traced_rows(ds, kind)
         if traced is not None:
             with atomic_output(target, overwrite) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
                 w = csv.writer(f)
@@ -133,8 +135,6 @@ def export_csv(source: str | Path, target: str | Path, *, overwrite: bool = Fals
                     w.writerow(row)
                     rows += 1
             return target, rows
-        if not is_simulation(ds):
-            check_atlas(ds, source)  # what info and plot refuse (an empty axis, ...)
         dims, fixed, variables = _table(ds, source)
         rows = int(np.prod([ds.sizes[d] for d in dims], dtype=np.int64))
         if rows > MAX_ROWS:
@@ -145,7 +145,7 @@ def export_csv(source: str | Path, target: str | Path, *, overwrite: bool = Fals
         with atomic_output(target, overwrite) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
             f.write(",".join(column_names(ds, dims, fixed, variables)) + "\n")
             for start in range(0, lead, per_block):
-                cols = _columns(ds, source, dims, fixed, variables, start, start + per_block)
+                cols = _columns(ds, source, dims, fixed, variables, start, start + per_block, kind)
                 f.write("".join(",".join(r) + "\n" for r in zip(*cols)))
     finally:
         ds.close()

@@ -56,7 +56,7 @@ def plot(
     """
     from ..outputs import atomic_output, check_target
     from ..plot.maps import parse_selections, save_figure
-    from ..store import check_atlas, open_atlas
+    from ..store import open_checked
 
     out = output if output is not None else file.with_suffix(".png")
     check_target(out, IMAGES_REPLACED, inputs=(file,))  # first: a folder or device is named as such
@@ -67,9 +67,8 @@ def plot(
         from ..plot.traced import boundary_overlay
 
         overlay = boundary_overlay(boundaries)
-    ds = open_atlas(file, check=False)
+    ds, _ = open_checked(file, ("atlas", "design", "series"))  # validated before any use
     try:
-        check_atlas(ds, file) if not _is_simulation(ds) else None
         if overlay is not None and overlay.model != ds.attrs.get("model"):
             raise InputError("boundaries", f"{str(boundaries)!r} traces the {overlay.model} model; "
                              f"{str(file)!r} is a {ds.attrs.get('model')} atlas")

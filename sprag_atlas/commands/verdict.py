@@ -54,7 +54,8 @@ def stability_summary(ds, path) -> dict:
     total = int(counts.sum())
     table = {n: {"count": int(c), "fraction": c / total if total else 0.0}
              for n, c in zip(STABILITY_NAMES, counts)}
-    return {"stability": table, "verdict": verdict_sentence({n: t["fraction"] for n, t in table.items()})}
+    return {"points": total, "stability": table,
+            "verdict": verdict_sentence({n: t["fraction"] for n, t in table.items()})}
 
 
 def intervals_of_file(path: Path, axis: str) -> dict:

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import vocabulary as V
+
 NO_STEADY_SLIDING = 0
 SOURCE = 1
 SINK = 2
@@ -22,14 +24,8 @@ MARGINAL = 5
 #: the largest int8, so that ``regime.max()`` tells whether any point is undecided.
 UNDECIDED = int(np.iinfo(np.int8).max)
 
-REGIME_NAMES: tuple[str, ...] = (
-    "no_steady_sliding",
-    "source",
-    "sink",
-    "spiral_in",
-    "spiral_out",
-    "marginal",
-)
+#: the codes' words, in code order (the vocabulary's: every file's flag_meanings)
+REGIME_NAMES: tuple[str, ...] = V.REGIME_NAMES
 FLAG_VALUES = np.arange(len(REGIME_NAMES), dtype=np.int8)
 FLAG_MEANINGS = " ".join(REGIME_NAMES)
 

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import vocabulary as V
+
 STABLE = 0
 MARGINAL = 1
 NO_STEADY_SLIDING = 2
@@ -15,15 +17,8 @@ MODE_COUPLING = 4
 NEGATIVE_DAMPING = 5
 DAMPING_DESTABILISED = 6
 
-STABILITY_NAMES: tuple[str, ...] = (
-    "stable",
-    "marginal",
-    "no_steady_sliding",
-    "divergence",
-    "mode_coupling",
-    "negative_damping",
-    "damping_destabilised",
-)
+#: the verdicts' words, in code order (the vocabulary's: the files' flag_meanings)
+STABILITY_NAMES: tuple[str, ...] = V.STABILITY_NAMES
 FLAG_VALUES = np.arange(len(STABILITY_NAMES), dtype=np.int8)
 FLAG_MEANINGS = " ".join(STABILITY_NAMES)
 #: the unstable verdicts, each with its mechanism in words (``info``)

@@ -539,6 +539,17 @@ def check_codes(da: xr.DataArray) -> None:
     check_flag_codes(da.values, da.name, np.atleast_1d(da.attrs.get("flag_values", np.arange(len(REGIME_NAMES)))))
 
 
+def check_drawn(ds: xr.Dataset, da: xr.DataArray) -> None:
+    """InputError("file", ...) if the slice drawn holds what its file's schema forbids
+    (a code outside its flag_values, an infinity: :func:`sprag_atlas.store.validate.check_data`);
+    the slice is read here, nothing else of the file is."""
+    from ..store.validate import check_data, kind_of
+
+    if da.name == "regime" or is_flag(da):
+        check_codes(da)
+    check_data(da.values, str(da.name), kind_of(ds) or "atlas", ds.encoding.get("source", "the atlas"))
+
+
 def flag_categories(da: xr.DataArray, model: str, paper_cases: bool = True) -> tuple[dict[int, str], dict[int, str]]:
     """(colours, legend labels) by code: the regime palette and the paper's cases for
     ``regime``, :data:`FLAG_COLORS` and the meanings' words for any other flag variable."""
@@ -627,8 +638,7 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays, overlay=
     # drop length-1 dims so they show as fixed values
     da = with_axes(da.squeeze(drop=False), {"--x": x, "--y": y, "--facet": facet})
     categorical = var == "regime" or is_flag(da)
-    if categorical:
-        check_codes(da)
+    check_drawn(ds, da)
     y_given = y is not None
     x, y, facet = choose_axes(da, x, y, facet)
     y, facet, hue = _layout(da, var, categorical, x, y, facet, y_given)

@@ -27,15 +27,13 @@ _CURVE_VARS = ("node_count", "regime_below", "regime_above", "level_variable", "
 
 
 def read_boundaries(path: str | Path) -> xr.Dataset:
-    """The boundaries file in memory, or InputError("boundaries", ...)."""
-    try:
-        with xr.open_dataset(path) as ds:
-            ds = ds.load()
-    except (OSError, ValueError) as exc:
-        raise InputError("boundaries", f"cannot read {str(path)!r}: {exc}") from None
-    if ds.get("boundary") is None or ds["boundary"].attrs.get("geometry_type") != "line":
-        raise InputError("boundaries", f"{str(path)!r} is not a file of 'sprag-atlas boundaries'")
-    return ds
+    """The boundaries file in memory, validated against its schema as every input is
+    (:func:`sprag_atlas.store.open_checked`), or InputError("boundaries", ...)."""
+    from ..store import open_checked
+
+    ds, _ = open_checked(path, ("boundaries",), field="boundaries")
+    with ds:
+        return ds.load()
 
 
 def _matches(values: np.ndarray, wanted: float) -> np.ndarray:

@@ -71,10 +71,10 @@ from typing import Any, Mapping
 import numpy as np
 
 from .. import vocabulary as V
+from ..vocabulary import files as FILES
 from ..costs import format_bytes
 from ..errors import InputError
-from ..models import stability
-from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES
+from ..models.regimes import FLAG_VALUES
 from ..outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
 from ..scenes import Scene
 
@@ -182,15 +182,7 @@ def global_attrs(scene: Scene, history: str) -> dict[str, str]:
 
 
 def _flag_attrs(name: str) -> dict[str, Any]:
-    if name == "regime":
-        return {"flag_values": FLAG_VALUES, "flag_meanings": FLAG_MEANINGS}
-    if name == "stability":
-        return {"flag_values": stability.FLAG_VALUES, "flag_meanings": stability.FLAG_MEANINGS}
-    if name == "ill_conditioned":
-        return {
-            "flag_values": np.array([0, 1], dtype=np.int8),
-            "flag_meanings": "well_conditioned ill_conditioned",
-        }
+    """CF ``flag_values`` (int8 0, 1, ...) and ``flag_meanings`` of a flag array (the vocabulary's)."""
     meanings = V.ARRAYS[name].flag_meanings
     if meanings:
         return {"flag_values": np.arange(len(meanings), dtype=np.int8), "flag_meanings": " ".join(meanings)}
@@ -482,44 +474,38 @@ ATLAS_VARIABLES = tuple(VARIABLE_ATTRS)
 
 
 def _open_netcdf(path: str | Path, what: str, **options):
-    """``xarray.open_dataset(path)``, or ``InputError("file", ...)`` naming ``what`` was
-    expected: a missing path, a folder, anything but a regular file (a FIFO would
-    block), a file netCDF cannot open (not NetCDF, truncated)."""
-    import stat
+    """``xarray.open_dataset(path)`` of a regular file, or one line (:func:`.validate.open_netcdf`)."""
+    from .validate import open_netcdf
 
-    import xarray as xr
-
-    p = Path(path)
-    try:
-        st = p.stat()
-    except FileNotFoundError:
-        raise InputError("file", f"no such file: {str(p)!r}") from None
-    except OSError as exc:
-        raise InputError("file", f"cannot read {str(p)!r}: {exc.strerror or exc}") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise InputError("file", f"{str(p)!r} is a directory, not {what}")
-    if not stat.S_ISREG(st.st_mode):
-        raise InputError("file", f"{str(p)!r} is not a regular file")
-    try:
-        return xr.open_dataset(p, engine="netcdf4", **options)
-    except Exception as exc:  # unreadable, not NetCDF, truncated
-        raise InputError("file", f"cannot read {str(p)!r} as NetCDF: {exc}") from None
+    return open_netcdf(path, what, **options)
 
 
-def open_atlas(path: str | Path, *, check: bool = True):
-    """Open an atlas file with xarray (regime stays int8), or ``InputError("file", ...)``.
+#: the kinds of file read as an atlas (a design is an atlas in physical units)
+ATLAS_KINDS = ("atlas", "design")
+
+
+def open_atlas(path: str | Path, *, check: bool = True, kinds=ATLAS_KINDS):
+    """Open an atlas (or design) file with xarray (regime stays int8), or ``InputError("file", ...)``.
 
     Refused with one line: what :func:`_open_netcdf` refuses, and -- with ``check`` --
-    a file whose layout is not an atlas's (:func:`check_atlas`).
+    a file that is not one of ``kinds`` or breaks its schema (:func:`.validate.check_file`).
     """
     ds = _open_netcdf(path, "an atlas file")
     if check:
         try:
-            check_atlas(ds, Path(path))
+            check_atlas(ds, Path(path), kinds)
         except BaseException:
             ds.close()
             raise
     return ds
+
+
+def open_checked(path: str | Path, kinds=None, field: str = "file", **options):
+    """``(dataset, kind)`` of any file sprag-atlas writes (or of ``kinds``), validated
+    against its schema before any use (:func:`.validate.open_file`)."""
+    from .validate import ALL_KINDS, open_file
+
+    return open_file(path, ALL_KINDS if kinds is None else kinds, field, **options)
 
 
 def is_simulation(ds) -> bool:
@@ -530,52 +516,21 @@ def is_simulation(ds) -> bool:
 def traced_kind(ds) -> str | None:
     """"boundaries" or "critical" for the files of those commands
     (:mod:`.boundaries`), else None."""
-    if "boundary" in ds.data_vars and "x_axis" in ds.attrs:
-        return "boundaries"
-    if "along" in ds.attrs and any(v in ds for v in ("crossing_value", "level_crossing_value", "extremum_value")):
-        return "critical"
-    return None
+    from .validate import kind_of
+
+    kind = kind_of(ds)
+    return kind if kind in ("boundaries", "critical") else None
 
 
-def check_atlas(ds, path: str | Path) -> None:
-    """The layout of an atlas (metadata only, no data read), or ``InputError("file", ...)``.
+def check_atlas(ds, path: str | Path, kinds=ATLAS_KINDS) -> str:
+    """The kind of an opened atlas (or design) file once validated against its schema
+    (:mod:`sprag_atlas.vocabulary.files`), or ``InputError("file", ...)``: a ``model``
+    attribute among the models; atlas variables over numeric, finite, distinct axes in
+    the supported ranges; flags with this version's flag_values and flag_meanings;
+    attributes of the right types and lengths (:func:`.validate.check_file`)."""
+    from .validate import check_file
 
-    A ``model`` attribute; at least one atlas variable; every dimension of the data
-    variables but ``root`` a non-empty numeric 1-D coordinate with no value twice;
-    ``regime`` an integer variable.
-    """
-    where = repr(str(path))
-    if "model" not in ds.attrs:
-        raise InputError("file", f"{where} is not a sprag-atlas file (no 'model' attribute)")
-    present = [v for v in ATLAS_VARIABLES if v in ds.data_vars]
-    kind = None if present else traced_kind(ds)
-    if kind == "boundaries":
-        raise InputError("file", f"{where} is a boundaries file (sprag-atlas boundaries): draw it over its "
-                         "atlas with plot ATLAS.nc --boundaries FILE; info and export read it")
-    if kind == "critical":
-        raise InputError("file", f"{where} is a critical-values file (sprag-atlas critical): info and export "
-                         "read it")
-    if not present:
-        raise InputError(
-            "file", f"{where} holds none of the atlas variables ({', '.join(ATLAS_VARIABLES)})"
-        )
-    for dim in dict.fromkeys(d for v in present for d in ds[v].dims):
-        if dim == "root":
-            continue
-        if dim not in ds.coords:
-            raise InputError("file", f"{where}: axis {dim!r} has no coordinate values")
-        coord = ds[dim]
-        if coord.ndim != 1 or not np.issubdtype(coord.dtype, np.number):
-            raise InputError("file", f"{where}: axis {dim!r} is not numeric (dtype {coord.dtype})")
-        if coord.size == 0:
-            raise InputError("file", f"{where}: axis {dim!r} is empty")
-        if coord.size > 1 and np.unique(read_values(coord, path)).size < coord.size:
-            raise InputError("file", f"{where}: axis {dim!r} has a value more than once (its cells "
-                             "cannot be told apart)")
-    if "regime" in ds.data_vars and not np.issubdtype(ds["regime"].dtype, np.integer):
-        raise InputError(
-            "file", f"{where}: 'regime' is {ds['regime'].dtype}, not integer codes (NaN regimes?)"
-        )
+    return check_file(ds, path, kinds)
 
 
 def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22, name: str = "regime",
@@ -629,17 +584,9 @@ def read_values(da, path: str | Path) -> np.ndarray:
 
 # ------------------------------------------------------------ one simulation's series
 #: units of the ``time`` coordinate: seconds since the run's start (see :func:`series_dataset`)
-TIME_UNITS = "s since 1970-01-01 00:00:00"
-#: The float series of a run: (units, long_name); the 2-DOF model adds the last two.
-SERIES_ATTRS: dict[str, tuple[str, str]] = {
-    "displacement": ("m", "displacement x of the mass along the belt"),
-    "velocity": ("m s-1", "velocity dx/dt of the mass"),
-    "relative_velocity": ("m s-1", "sliding velocity V - dx/dt"),
-    "friction_coefficient": ("1", "friction coefficient mu"),
-    "normal_force_ratio": ("1", "normal contact force over pre-load N/L"),
-    "vertical_displacement": ("m", "displacement y normal to the belt"),
-    "vertical_velocity": ("m s-1", "velocity dy/dt normal to the belt"),
-}
+TIME_UNITS = FILES.TIME_UNITS
+#: The float series of a run: (units, long_name), the vocabulary's (the 2-DOF model adds the last two).
+SERIES_ATTRS: dict[str, tuple[str, str]] = FILES.SERIES
 #: The result's attribute holding each series (the others are named alike).
 _SERIES_FIELDS = {"vertical_displacement": "vertical"}
 
@@ -764,10 +711,14 @@ def write_series(result, path: str | Path, *, overwrite: bool = False,
 def open_series(path: str | Path):
     """Open a simulation file written by :func:`write_series` (loaded into memory);
     ``time`` stays in seconds from the run's start (not decoded to dates).  Refused with
-    one line (``InputError("file", ...)``) as :func:`open_atlas` refuses, and for a
-    file that is not a simulation's (an atlas, say)."""
-    with _open_netcdf(path, "a simulation file", decode_times=False) as ds:
+    one line (``InputError("file", ...)``) as :func:`open_atlas` refuses, for a file that
+    is not a simulation's (an atlas, say), and for one that breaks the time series'
+    schema (:func:`.validate.check_file`)."""
+    from .validate import open_netcdf
+
+    with open_netcdf(path, "a simulation file", decode_times=False) as ds:
         if not is_simulation(ds):
             raise InputError("file", f"{str(path)!r} is not a simulation file of 'sprag-atlas simulate' "
                              "(no time series); open other files with xarray.open_dataset")
+        check_atlas(ds, path, ("series",))
         return ds.load()

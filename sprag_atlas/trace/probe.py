@@ -25,7 +25,7 @@ from ..models.regimes import REGIME_NAMES
 #: BELOW from ABOVE (or EQUAL).
 BELOW, EQUAL, ABOVE, NO_VALUE = range(len(V.LEVEL_SIDES))
 #: The outputs a level can be put on (continuous, one value a point).
-LEVEL_OUTPUTS = ("growth_rate", "frequency", "normal_force_ratio")
+LEVEL_OUTPUTS = V.LEVEL_OUTPUTS
 #: Smallest tolerance float64 can honour, in units of the resolution of the axis
 #: values (a crossing is decided between neighbouring floats): 8 of them.
 ULPS_PER_TOL = 8.0

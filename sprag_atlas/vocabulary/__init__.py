@@ -79,11 +79,14 @@ from .outputs import (
     ARRAYS,
     FLAG_REASONS,
     FLOAT_DTYPES,
+    LEVEL_OUTPUTS,
     LEVEL_SIDES,
     NONLINEAR_OUTPUTS,
     OUTPUTS,
+    REGIME_NAMES,
     RESPONSE_FLAGS,
     ROOT_LONG_NAME,
+    STABILITY_NAMES,
     Array,
     Output,
     arrays_for,
@@ -102,11 +105,13 @@ from .parameters import (
     in_range,
 )
 
+from .files import FILE_KINDS, FileKind  # noqa: E402  (files.py reads the tables above)
+
 __all__ = [
-    "ALL_PARAMETERS", "ARRAYS", "DEFAULTS", "DESIGN_MODELS", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FLAG_REASONS",
-    "FLOAT_DTYPES", "GEOMETRY", "LAW", "LAW_KEYS", "LEVEL_SIDES", "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS",
-    "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS", "PARAMETERS", "PHYSICAL", "RESPONSE_FLAGS",
-    "ROOT_LONG_NAME", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "SETTLE_T_END", "SIMULATE", "SMOOTH_METHODS",
+    "ALL_PARAMETERS", "ARRAYS", "DEFAULTS", "DESIGN_MODELS", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FILE_KINDS",
+    "FLAG_REASONS", "FLOAT_DTYPES", "FileKind", "GEOMETRY", "LAW", "LAW_KEYS", "LEVEL_OUTPUTS", "LEVEL_SIDES",
+    "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS", "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS",
+    "PARAMETERS", "PHYSICAL", "REGIME_NAMES", "RESPONSE_FLAGS", "ROOT_LONG_NAME", "STABILITY_NAMES", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "SETTLE_T_END", "SIMULATE", "SMOOTH_METHODS",
     "TABLES", "TRACE", "Array", "Model", "Option", "Output", "Parameter", "arrays_for", "check_geometry",
     "check_model", "check_nonlinear", "flag_of", "check_number", "check_output", "check_parameter", "check_values",
     "format_value", "in_range", "needs_roots", "option",

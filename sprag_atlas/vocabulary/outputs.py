@@ -30,7 +30,7 @@ class Array:
     derived: bool = False
     #: computed by nonlinear runs (sprag_atlas.simulate.grid), not by the linear kernels
     nonlinear: bool = False
-    #: a flag's meanings, by code 0, 1, ... (CF flag_meanings; regime's are the store's)
+    #: a flag's meanings, by code 0, 1, ... (CF flag_meanings)
     flag_meanings: tuple[str, ...] | None = None
 
     @property
@@ -55,6 +55,12 @@ class Array:
 
 
 _TIME_NOTE = "per unit dimensionless time tau = t sqrt(k2/m)"
+#: The codes of the ``regime`` flag (int8 0, 1, ...): the paper's 1-DOF Cases I-V, then
+#: marginal (:mod:`sprag_atlas.models.regimes`).
+REGIME_NAMES = ("no_steady_sliding", "source", "sink", "spiral_in", "spiral_out", "marginal")
+#: The codes of the ``stability`` verdict (:mod:`sprag_atlas.models.verdict`).
+STABILITY_NAMES = ("stable", "marginal", "no_steady_sliding", "divergence", "mode_coupling", "negative_damping",
+                   "damping_destabilised")
 #: The codes of the nonlinear ``response`` flag (int8 0, 1, ...).
 RESPONSE_FLAGS = ("steady_sliding", "stick_slip", "slip_cycle", "contact_lost", "unsettled", "no_steady_sliding",
                   "stuck", "no_realisation")
@@ -63,12 +69,12 @@ RESPONSE_FLAGS = ("steady_sliding", "stick_slip", "slip_cycle", "contact_lost", 
 ARRAYS: dict[str, Array] = {
     a.name: a
     for a in (
-        Array("regime", "regime of the steady-sliding equilibrium", None, flag=True,
+        Array("regime", "regime of the steady-sliding equilibrium", None, flag=True, flag_meanings=REGIME_NAMES,
               comment="0 no steady sliding (paper Case I / I_2D); 1-4 the 1-DOF Cases II-V "
               "(source, sink, spiral_in, spiral_out); 5 marginal (a centre: beta = 0, II_2D); "
               "2-DOF mode-coupling flutter (III_2D) is spiral_out"),
         Array("stability", "stability verdict of steady sliding and the mechanism of its loss",
-              None, flag=True,
+              None, flag=True, flag_meanings=STABILITY_NAMES,
               comment="0 stable, 1 marginal, 2 no_steady_sliding; unstable: 3 divergence (leading "
               "root real > 0), 4 mode_coupling (the undamped system flutters, Disc < 0, Eq. 52), "
               "5 negative_damping (beta < 0, Disc >= 0), 6 damping_destabilised (beta > 0, "
@@ -88,7 +94,7 @@ ARRAYS: dict[str, Array] = {
         Array("eig_imag", f"imaginary parts of the eigenvalues, {_TIME_NOTE}", per_root=True,
               from_roots=True),
         Array("ill_conditioned", "eigenvalues computed near a multiple root (reduced accuracy)",
-              None, flag=True, from_roots=True),
+              None, flag=True, from_roots=True, flag_meanings=("well_conditioned", "ill_conditioned")),
         # the nonlinear atlas: one run of Eq. 5 a point (sprag_atlas.simulate.grid)
         Array("response", "what the nonlinear run from a small perturbation of steady sliding ends on",
               None, flag=True, nonlinear=True, flag_meanings=RESPONSE_FLAGS,
@@ -155,6 +161,8 @@ OUTPUTS: dict[str, Output] = {
 #: sliding), and why a cell is flagged as not fully resolved.
 LEVEL_SIDES = ("below", "equal", "above", "no_value")
 FLAG_REASONS = ("junction_not_resolved", "curve_ends_inside", "sharp_turn", "level_jump")
+#: The continuous outputs a level curve or level crossing may be traced on.
+LEVEL_OUTPUTS = ("growth_rate", "frequency", "normal_force_ratio")
 
 #: The outputs of nonlinear runs (1-DOF only).
 NONLINEAR_OUTPUTS = tuple(o.name for o in OUTPUTS.values() if all(ARRAYS[a].nonlinear for a in o.arrays))
