@@ -99,9 +99,12 @@ def test_growth_rate_scale_is_centred_on_zero():
 
 def test_signed_variables_are_centred_on_zero_and_the_damping_ratio_spans_its_range():
     # before: the damping ratio (negative where unstable) took the default scale from
-    # 0, so every unstable point of a beta < 0 map was drawn in the colour of 0
-    norm, cmap, extend = maps.continuous_limits("damping_ratio", np.array([-1.0, -0.05, np.nan]))
-    assert (norm.vmin, norm.vmax, cmap, extend) == (-1.0, 1.0, "RdBu", "neither")
+    # 0, so every unstable point of a beta < 0 map was drawn in the colour of 0.
+    # (Issue 29 replaced this test's fixed -1 .. 1 scale, which drew the +-1 % that decide
+    # squeal as white, by one from the data: tests/test_figure_checks.py.)
+    norm, cmap, extend = maps.continuous_limits("damping_ratio", np.array([-1.0, -0.05, 0.3, np.nan]))
+    assert norm.vmax == -norm.vmin == pytest.approx(np.percentile([1.0, 0.05, 0.3], 98.0))
+    assert (cmap, extend) == ("RdBu", "both")
     assert norm(-0.05) < 0.5 < norm(0.05)  # unstable and stable on either side of white
     norm, cmap, extend = maps.continuous_limits("some_signed", np.array([-3.0, 1.0]))
     assert norm.vmin == -norm.vmax and norm.vmax > 0 and cmap == "RdBu_r" and extend == "both"
@@ -166,8 +169,9 @@ def test_the_title_does_not_repeat_a_fixed_value_the_scenes_title_gives():
         assert r"$\mu_0$ = 0.7" in title, other
 
 
-def _legend_texts(fig):
-    return [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+def _legend_texts(fig):  # the figure's legends too (issue 29: a continuous map's legend went below the panels)
+    return [t.get_text() for legend in fig.legends for t in legend.get_texts()] + [
+        t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
 
 
 def test_a_continuous_maps_grey_cells_are_named_in_its_legend():

@@ -353,7 +353,7 @@ def _draw_fig12(fig: Figure, ds: xr.Dataset) -> None:
     band = xr.DataArray(first, dims=("eps", "sigma"), coords={"eps": ds.eps, "sigma": ds.sigma})
     cmap = mcolors.ListedColormap([mcolors.to_rgba(c, 0.45) for c in colors]).with_extremes(bad=(1, 1, 1, 0))
     norm = mcolors.BoundaryNorm(np.arange(len(gammas) + 1) - 0.5, cmap.N)
-    maps._mesh(ax, band, "eps", "sigma", cmap=cmap, norm=norm)
+    maps._mesh(ax, band, "eps", "sigma", cmap=cmap, norm=norm).set_gid(maps.EMPTY_EXPLAINED)  # the title's "shaded"
     eps = _dense(ds, "eps", 4001)
     handles = []
     for k, i in enumerate(order):
@@ -386,8 +386,9 @@ def _draw_fig13(fig: Figure, ds: xr.Dataset) -> None:
     for ax in (ax_im, ax_re):
         ax.axvline(mu_star, color="#000000", lw=0.8, ls=":")
         ax.axhline(0.0, color="#999999", lw=0.5)
-    ax_im.annotate(rf"$\mu^*$ = {mu_star:.3f}", (mu_star, ax_im.get_ylim()[1]), xytext=(4, -12),
-                   textcoords="offset points", fontsize="small")
+    # in the empty band between the loci and the axis (|Im| of every locus is about 1 or more)
+    ax_im.annotate(rf"$\mu^*$ = {mu_star:.3f}", (mu_star, 0.5 * ax_im.get_ylim()[1]), xytext=(4, 0),
+                   textcoords="offset points", va="center", fontsize="small")
     _panel_title(ax_im, "a", r"Im$\,\lambda$")
     _panel_title(ax_re, "b", r"Re$\,\lambda$")
     ax_im.set_ylabel(r"Im$\,\lambda$")
@@ -420,6 +421,7 @@ def _draw_fig18(fig: Figure, ds: xr.Dataset) -> None:
     from ..trace.probe import Target
 
     axes = fig.subplots(1, 2, sharex=True, sharey=True, squeeze=False).ravel()
+    meet = False
     for i, (ax, beta) in enumerate(zip(axes, ds.beta.values)):
         maps.regime_map(ax, ds.regime.sel(beta=beta), "eps", "sigma")
         x, y, tr = _traced(ds, beta, Target())
@@ -428,20 +430,24 @@ def _draw_fig18(fig: Figure, ds: xr.Dataset) -> None:
         for c in _traced(ds, beta, Target("growth_rate", MARGIN))[2].curves:
             maps.overlay_curve(ax, x.values(c.u), y.values(c.v), **MARGIN_STYLE)
         if tr.points:
+            meet = True
             lim = ax.get_xlim(), ax.get_ylim()
             ax.plot(x.values(np.array([p.u for p in tr.points])), y.values(np.array([p.v for p in tr.points])),
-                    "o", ms=4.5, mfc="#FFFFFF", mec="#000000", mew=1.0)
+                    "o", color="#000000", ms=4.5, mfc="#FFFFFF", mec="#000000", mew=1.0)
             ax.set_xlim(lim[0])
             ax.set_ylim(lim[1])
         _panel_title(ax, "ab"[i], rf"$\beta$ = {beta:g}")
         if i:
             ax.set_ylabel("")
     fig.suptitle(rf"2-DOF regimes with damping, $\gamma$ = {float(ds.gamma):g}, $\mu_0$ = {float(ds.mu0):g}")
-    handles = maps.regime_handles(_regime_codes(ds.regime), "2d") + [
+    # the paper's Cases I_2D-III_2D are those of the undamped system (beta = 0): plain names here
+    handles = maps.regime_handles(_regime_codes(ds.regime), "2d", paper_cases=False) + [
         _curve_handle("traced boundary (to 1e-12)", **TRACED_STYLE),
         _curve_handle(f"growth rate = {MARGIN:g}", **MARGIN_STYLE),
-        _curve_handle("regimes meet", ls="none", marker="o", ms=4.5, mfc="#FFFFFF", mec="#000000", mew=1.0),
     ]
+    if meet:  # an entry only for what is drawn
+        handles.append(_curve_handle("regimes meet", ls="none", marker="o", ms=4.5, mfc="#FFFFFF", mec="#000000",
+                                     mew=1.0))
     _fig_legend(fig, handles)
 
 

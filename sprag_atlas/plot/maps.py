@@ -61,12 +61,32 @@ SYMBOLS: dict[str, str] = {
     "beta": r"\beta",
     "gamma": r"\gamma",
 }
-#: the physical parameters of a design (sprag_atlas.design), with their units
-AXIS_LABELS.update({n: f"{n} [{p.units}]" for n, p in DIMENSIONAL.items() if n not in AXIS_LABELS})
+
+
+def units_text(units: str) -> str:
+    """CF units as a reader writes them: "N m-1" -> "N/m", "s-1" -> "1/s"."""
+    parts = units.split()
+    up = [p for p in parts if not p.endswith("-1")]
+    down = [p[:-2] for p in parts if p.endswith("-1")]
+    return (" ".join(up) or "1") + "".join(f"/{d}" for d in down) if down else units
+
+
+#: a design's physical parameters in the paper's symbols (sprag_atlas.design)
+DESIGN_SYMBOLS: dict[str, str] = {"m": "m", "k": "k", "k2": "k_2", "kc": "k_c", "L": "L", "C_mu": r"C_\mu", "V": "V"}
+AXIS_LABELS.update({n: f"${DESIGN_SYMBOLS[n]}$ [{units_text(units)}]" for n, units in ((n, p.units) for n, p in DIMENSIONAL.items())
+                    if n not in AXIS_LABELS})
 VARIABLE_LABELS: dict[str, str] = {
     "growth_rate_per_s": r"growth rate  max Re$\,\lambda$ [1/s]",
     "frequency_hz": "frequency of the leading root [Hz]",
-    "normal_force": "normal force N [N]",
+    "normal_force": "normal force $N$ [N]",
+    "stability": "stability verdict",
+    "cycle_period": r"cycle period [$\tau$]",
+    "cycle_amplitude": r"cycle amplitude [$L/k_2$]",
+    "cycle_velocity_amplitude": r"cycle velocity amplitude [$V$]",
+    "stick_fraction": "stick fraction",
+    "min_normal_force_ratio": r"least $N/L$ of the run",
+    "settle_time": r"settle time [$\tau$]",
+    "basin_fraction": "share of disturbances ending on stick-slip",
     "regime": "regime",
     "growth_rate": r"growth rate  max Re$\,\lambda$",
     "frequency": r"frequency  |Im$\,\lambda$| of the leading root",
@@ -75,6 +95,21 @@ VARIABLE_LABELS: dict[str, str] = {
     "eig_real": r"Re$\,\lambda$",
     "eig_imag": r"Im$\,\lambda$",
 }
+
+
+def variable_label(var: str, da: xr.DataArray | None = None) -> str:
+    """A variable's words for a colour bar or axis: the table's, else its name in words
+    with the file's units (no raw underscores)."""
+    if var in VARIABLE_LABELS:
+        return VARIABLE_LABELS[var]
+    units = str(da.attrs.get("units", "")) if da is not None else ""
+    words = var.replace("_", " ")
+    return f"{words} [{units_text(units)}]" if units and units != "1" else words
+
+
+#: the gid of a mesh whose empty cells the figure explains in its own words (a title
+#: saying "shaded: ..."), rather than by a legend entry
+EMPTY_EXPLAINED = "empty cells explained in the title"
 #: A second axis with at most this many values is drawn as panels (regimes) or as one
 #: line per value (continuous variables) unless --y names it.
 SHORT_AXIS = 4
@@ -92,14 +127,14 @@ def regime_label(code: int, model: str, paper_cases: bool = True) -> str:
     """Legend text: the paper's case label and the regime name, e.g. "II: source".
 
     ``paper_cases=False`` gives the plain names for a 2-DOF slice at beta != 0, where
-    the paper's Cases II_2D / III_2D (undamped, Eqs. 50-52) do not apply: spiral out
-    there need not be mode coupling.
+    the paper's Cases I_2D-III_2D (undamped, Eqs. 47-52) are not what it names: spiral
+    out there need not be mode coupling, marginal is not II_2D's centre.
     """
     name = REGIME_NAMES[int(code)].replace("_", " ")
     mdl = MODELS[model]
     if not mdl.dynamic:
         return mdl.case_labels[int(code)] or name
-    if not paper_cases and mdl.cases_at_zero_beta and int(code) != 0:
+    if not paper_cases and mdl.cases_at_zero_beta:
         return name
     case = mdl.case_labels[int(code)] or name
     if case.replace("-", " ").startswith(name):
@@ -128,6 +163,7 @@ def _mesh(ax: Axes, da: xr.DataArray, x: str, y: str, **kwargs):
     if CELL_EDGES in da[x].attrs or CELL_EDGES in da[y].attrs:  # a mapped axis with gaps
         xe, ye = (da[n].attrs.get(CELL_EDGES, _edges(da[n].values)) for n in (x, y))
         mesh = ax.pcolormesh(xe, ye, data, shading="flat", rasterized=True, **kwargs)
+        _draw_gaps(ax, da, x, y)
         ax.set_xlim(xe[0], xe[-1])
         ax.set_ylim(ye[0], ye[-1])
         label_axes(ax, x, y)
@@ -152,10 +188,35 @@ def _edges(v) -> np.ndarray:
     return np.concatenate([[1.5 * v[0] - 0.5 * v[1]], mid, [1.5 * v[-1] - 0.5 * v[-2]]])
 
 
+class TickFormatter(mticker.Formatter):
+    """One notation an axis: plain numbers (0.01, 100, 10000) where every tick reads
+    so, else powers of ten in mathtext ($10^{4}$ ... $10^{6}$), never 10000 beside 1e+06."""
+
+    PLAIN = (1e-3, 1e5)
+
+    def __init__(self):
+        self.plain = True
+
+    def format_ticks(self, values):
+        mags = [abs(float(v)) for v in values if np.isfinite(v) and v != 0]
+        self.plain = all(self.PLAIN[0] <= m < self.PLAIN[1] for m in mags)
+        return [self(v) for v in values]
+
+    def __call__(self, x, pos=None):
+        if x == 0 or not np.isfinite(x) or self.plain:
+            return f"{x:g}".replace("-", "\N{MINUS SIGN}")
+        exp = int(np.floor(np.log10(abs(x)) + 1e-9))
+        mant = x / 10.0 ** exp
+        sign = "-" if mant < 0 else ""
+        if abs(abs(mant) - 1.0) < 1e-9:
+            return f"${sign}10^{{{exp}}}$"
+        return f"${mant:.3g}\\times10^{{{exp}}}$"
+
+
 def _log_axis(axis, set_scale):
-    """A log scale with plain tick labels (0.01, 0.1, 1), no minor labels."""
+    """A log scale in one tick notation (:class:`TickFormatter`), no minor labels."""
     set_scale("log")
-    axis.set_major_formatter(mticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_major_formatter(TickFormatter())
     axis.set_minor_formatter(mticker.NullFormatter())
 
 
@@ -183,19 +244,26 @@ def regime_handles(codes: Iterable[int], model: str, paper_cases: bool = True) -
     ]
 
 
-def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str, str]:
-    """Colour normalisation, colormap name and colour-bar extension for a variable.
+#: signed variables whose positive values are unstable (red) / stable (blue)
+UNSTABLE_POSITIVE = ("growth_rate", "eig_real", "growth_rate_per_s")
+STABLE_POSITIVE = ("damping_ratio",)
+
+
+def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str | mcolors.Colormap, str]:
+    """Colour normalisation, colormap and colour-bar extension for a variable, from its data.
 
     N/L diverges at the sprag curve (Eqs. 17, 36), so its scale is logarithmic and
-    clipped to the 2nd-98th percentiles of the positive finite values; growth rate is
-    centred on zero (stable blue, unstable red), and so is any variable with negative
-    values; the damping ratio spans its whole range [-1, 1] (unstable red); frequency
-    starts at zero.
+    clipped to the 2nd-98th percentiles of the positive finite values.  A signed
+    variable (growth rate, real parts, damping ratio, or any with negative values) is
+    drawn on a diverging scale, white at zero, only where its data have both signs;
+    data of one sign get a sequential scale over their 2nd-98th percentiles in that
+    sign's colour (red unstable, blue stable).  The damping ratio's scale is
+    logarithmic away from zero (:class:`~matplotlib.colors.SymLogNorm`), so that the
+    +-1 % that decide squeal are not drawn as white beside ratios of order 1.  Other
+    variables (frequency) start at zero.
     """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
-    if var == "damping_ratio":
-        return mcolors.Normalize(-1.0, 1.0), "RdBu", "neither"
     if var == "normal_force_ratio":
         pos = v[v > 0]
         if pos.size == 0:
@@ -204,28 +272,56 @@ def continuous_limits(var: str, values) -> tuple[mcolors.Normalize, str, str]:
         if hi <= lo:
             lo, hi = lo / 2.0, hi * 2.0
         return mcolors.LogNorm(lo, hi), "viridis", "both"
-    if var in ("growth_rate", "eig_real", "growth_rate_per_s") or (v.size and v.min() < 0):
-        m = float(np.percentile(np.abs(v), 98.0)) if v.size else 1.0
+    signed = var in UNSTABLE_POSITIVE + STABLE_POSITIVE or bool(v.size and v.min() < 0)
+    if not signed or v.size == 0:
+        hi = float(np.percentile(v, 99.0)) if v.size else 1.0
+        return mcolors.Normalize(0.0, hi if hi > 0 else 1.0), "viridis", "max"
+    red_up = var not in STABLE_POSITIVE
+    if v.min() < 0 < v.max() or not np.any(v):
+        m = float(np.percentile(np.abs(v), 98.0))
         m = m if m > 0 else 1.0
-        return mcolors.Normalize(-m, m), "RdBu_r", "both"
-    hi = float(np.percentile(v, 99.0)) if v.size else 1.0
-    return mcolors.Normalize(0.0, hi if hi > 0 else 1.0), "viridis", "max"
+        return _signed_norm(var, -m, m), "RdBu_r" if red_up else "RdBu", "both"
+    lo, hi = (float(x) for x in np.percentile(v, [2.0, 98.0]))
+    if hi <= lo:
+        lo, hi = (lo / 2.0, hi * 2.0) if lo > 0 else (lo * 2.0, hi / 2.0)
+    positive = lo > 0
+    return _signed_norm(var, lo, hi), _one_sign_cmap(red=positive == red_up, rising=positive), "both"
+
+
+def _signed_norm(var: str, lo: float, hi: float) -> mcolors.Normalize:
+    if var not in STABLE_POSITIVE:
+        return mcolors.Normalize(lo, hi)
+    m = max(abs(lo), abs(hi))
+    return mcolors.SymLogNorm(linthresh=min(1e-3, m / 10.0), linscale=0.5, vmin=lo, vmax=hi, base=10)
+
+
+def _one_sign_cmap(red: bool, rising: bool) -> mcolors.Colormap:
+    """The red (unstable) or blue (stable) half of the diverging scale, without its white:
+    pale at the smallest magnitude, dark at the largest."""
+    base = mpl.colormaps["Reds" if red else "Blues"]
+    colors = base(np.linspace(0.2, 1.0, 256) if rising else np.linspace(1.0, 0.2, 256))
+    return mcolors.ListedColormap(colors, name=("unstable" if red else "stable") + ("" if rising else "_r"))
 
 
 def continuous_map(ax: Axes, da: xr.DataArray, x: str, y: str, var: str | None = None, norm=None):
     """A continuous map (growth rate, frequency, N/L); no-steady-sliding cells grey."""
     var = var or str(da.name)
     auto_norm, cmap_name, _ = continuous_limits(var, da.values)
-    cmap = mpl.colormaps[cmap_name].with_extremes(bad=REGIME_COLORS[0])
+    cmap = (mpl.colormaps[cmap_name] if isinstance(cmap_name, str) else cmap_name).with_extremes(bad=REGIME_COLORS[0])
     data = da.where(da > 0) if var == "normal_force_ratio" else da
     return _mesh(ax, data, x, y, cmap=cmap, norm=norm or auto_norm)
 
 
 def colorbar(fig: Figure, mappable, ax, label: str, extend: str = "neither"):
-    """A colour bar; on a log scale with plain tick labels (1, 10, 100)."""
+    """A colour bar; on a log or symmetric-log scale in one tick notation (1, 10, 100)."""
     cbar = fig.colorbar(mappable, ax=ax, label=label, extend=extend)
-    if isinstance(mappable.norm, mcolors.LogNorm):
-        cbar.ax.yaxis.set_major_formatter(mticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    norm = mappable.norm
+    if isinstance(norm, mcolors.SymLogNorm):  # 1, 2 and 5 a decade on a short range, so that it has ticks too
+        decades = np.log10(max(abs(norm.vmin), abs(norm.vmax)) / norm.linthresh)
+        subs = (1.0, 2.0, 5.0) if decades < 2.5 else (1.0,)
+        cbar.set_ticks(mticker.SymmetricalLogLocator(linthresh=norm.linthresh, base=10, subs=subs))
+    if isinstance(mappable.norm, (mcolors.LogNorm, mcolors.SymLogNorm)):
+        cbar.ax.yaxis.set_major_formatter(TickFormatter())
         cbar.ax.yaxis.set_minor_formatter(mticker.NullFormatter())
     return cbar
 
@@ -258,7 +354,7 @@ def line_plot(ax: Axes, da: xr.DataArray, x: str, **kwargs):
     if is_log_spaced(da[x].values):
         ax.set_xscale("log")
     label_axes(ax, x)
-    ax.set_ylabel(VARIABLE_LABELS.get(str(da.name), str(da.name)))
+    ax.set_ylabel(variable_label(str(da.name), da))
     return lines
 
 
@@ -320,8 +416,8 @@ def parse_selections(items: Sequence[str]) -> dict[str, float]:
     return out
 
 
-def _fixed_text(obj, title: str = "") -> str:
-    """The fixed values of ``obj`` ("$\\mu_0$ = 0.7, ..."), but those ``title`` already
+def _fixed_text(obj, title: str = "") -> list[str]:
+    """The fixed values of ``obj`` (["$\\mu_0$ = 0.7", ...]), but those ``title`` already
     gives as ``name = value`` (a scene's title "..., mu0 = 0.7")."""
     parts = []
     for name, coord in obj.coords.items():
@@ -332,8 +428,9 @@ def _fixed_text(obj, title: str = "") -> str:
             parts.append(f"${SYMBOLS[name]}$ = {float(coord.values):.4g}")
         elif coord.ndim == 0 and name in DIMENSIONAL:  # a design's physical parameter
             units = DIMENSIONAL[name].units
-            parts.append(f"{name} = {float(coord.values):.4g}" + (f" {units}" if units != "1" else ""))
-    return ", ".join(parts)
+            parts.append(f"${DESIGN_SYMBOLS[name]}$ = {float(coord.values):.4g}"
+                         + (f" {units_text(units)}" if units != "1" else ""))
+    return parts
 
 
 def plottable_variables(ds: xr.Dataset) -> list[str]:
@@ -429,15 +526,24 @@ def with_axes(da: xr.DataArray, named: Mapping[str, str | None]) -> xr.DataArray
         da = da.assign_coords({name: coord}).swap_dims({coord.dims[0]: name})
         keep = np.flatnonzero(np.isfinite(da[name].values))
         order = keep[np.argsort(da[name].values[keep], kind="stable")]
-        da = _with_gaps(da.isel({name: order}), name, order)
+        da = _with_gaps(da.isel({name: order}), name, order, str(coord.dims[0]))
     return da
 
 
 #: the coordinate attribute holding explicit cell edges (where a mapped axis has gaps)
 CELL_EDGES = "cell_edges"
+#: ... the indices of its gap cells, and the grid axis whose range leaves them out
+GAP_CELLS, GAP_OF = "gap_cells", "gap_of"
+#: how a gap cell (nothing computed there) is drawn over the map: hatched, and named in the legend
+GAP_STYLE = dict(facecolor="#FFFFFF", edgecolor="#BBBBBB", hatch="xx", lw=0.0)
 
 
-def _with_gaps(da: xr.DataArray, name: str, order: np.ndarray) -> xr.DataArray:
+def gap_label(axis: str) -> str:
+    """The legend's words for the gap cells of a map drawn along another axis than ``axis``."""
+    return f"not on the grid (outside its ${SYMBOLS.get(axis, axis)}$ range)"
+
+
+def _with_gaps(da: xr.DataArray, name: str, order: np.ndarray, grid_axis: str = "") -> xr.DataArray:
     """Empty (NaN) cells where neighbours along ``name`` were not neighbours on the grid.
 
     theta of an eps grid that spans eps = 1 jumps from below 90 deg to above (eps > 1 is
@@ -451,11 +557,13 @@ def _with_gaps(da: xr.DataArray, name: str, order: np.ndarray) -> xr.DataArray:
         return da
     edges = [1.5 * c[0] - 0.5 * c[1]]
     centres = [c[0]]
+    gaps: list[int] = []
     for i in range(1, c.size):
         left = c[i - 1] - c[i - 2] if i >= 2 else c[i] - c[i - 1]
         right = c[i + 1] - c[i] if i + 1 < c.size else c[i] - c[i - 1]
         if i - 1 in breaks:  # a gap between c[i-1] and c[i]: its own empty cell
             edges += [c[i - 1] + 0.5 * left, c[i] - 0.5 * right]
+            gaps.append(len(centres))
             centres.append(0.5 * (c[i - 1] + c[i]))
         else:
             edges.append(0.5 * (c[i - 1] + c[i]))
@@ -464,7 +572,23 @@ def _with_gaps(da: xr.DataArray, name: str, order: np.ndarray) -> xr.DataArray:
     out = da.reindex({name: np.array(centres)})  # NaN in the gap cells
     out[name].attrs.update(da[name].attrs)
     out[name].attrs[CELL_EDGES] = np.array(edges)
+    out[name].attrs[GAP_CELLS] = np.array(gaps, dtype=int)
+    out[name].attrs[GAP_OF] = grid_axis
     return out
+
+
+def gap_cells(da: xr.DataArray) -> dict[str, np.ndarray]:
+    """{axis: indices of its gap cells} of a DataArray from :func:`with_axes`."""
+    return {str(n): np.asarray(da[n].attrs[GAP_CELLS]) for n in da.dims
+            if n in da.coords and len(da[n].attrs.get(GAP_CELLS, ())) > 0}
+
+
+def _draw_gaps(ax: Axes, da: xr.DataArray, x: str, y: str) -> None:
+    """Hatch the gap cells of a mapped axis (nothing was computed there)."""
+    for axis, span in ((x, ax.axvspan), (y, ax.axhspan)):
+        edges = da[axis].attrs.get(CELL_EDGES)
+        for i in da[axis].attrs.get(GAP_CELLS, ()):
+            span(edges[i], edges[i + 1], zorder=1.5, **GAP_STYLE)
 
 
 def choose_axes(da: xr.DataArray, x: str | None, y: str | None, facet: str | None):
@@ -581,17 +705,41 @@ def _two_dof_paper_cases(da: xr.DataArray) -> bool:
 MODEL_TEXT = {m.name: m.display for m in MODELS.values()}
 
 
+#: what a default title calls a variable (else its name in words)
+TITLE_WORDS = {"regime": "regimes", "stability": "stability verdict", "growth_rate_per_s": "growth rate [1/s]",
+               "frequency_hz": "frequency [Hz]", "normal_force": "normal force [N]", "normal_force_ratio": "$N/L$"}
+
+
 def plot_title(ds: xr.Dataset, da: xr.DataArray, var: str, model: str, width: int) -> str:
-    """The scene's title, or "2-DOF regimes" for a generic one, with the fixed values."""
+    """The scene's title, or "2-DOF regimes" for a generic one, with the fixed values,
+    in lines of at most ``width`` characters (a fixed value is never split)."""
     title = str(ds.attrs.get("title", ""))
     if not title or title.startswith("sprag-atlas "):  # the default of an untitled sweep
-        what = {"regime": "regimes"}.get(var, var.replace("_", " "))
-        title = f"{MODEL_TEXT.get(model, model)} {what}"
+        title = f"{MODEL_TEXT.get(model, model)} {TITLE_WORDS.get(var, var.replace('_', ' '))}"
     fixed = _fixed_text(da, title)
-    title = textwrap.fill(title, width)
+    lines = textwrap.wrap(title, width)
     if not fixed:
-        return title
-    return f"{title}, {fixed}" if len(title) + len(fixed) < width and "\n" not in title else f"{title}\n{fixed}"
+        return "\n".join(lines)
+    if len(lines) == 1 and len(lines[0]) + 2 + len(", ".join(fixed)) <= width:
+        return f"{lines[0]}, {', '.join(fixed)}"
+    rows, row = [], ""
+    for part in fixed:
+        if row and len(row) + 2 + len(part) > width:
+            rows.append(row + ",")
+            row = part
+        else:
+            row = f"{row}, {part}" if row else part
+    return "\n".join(lines + rows + [row])
+
+
+def fit_suptitle(fig: Figure, make, width: int) -> None:
+    """``fig.suptitle(make(width))``, narrowed until it fits the canvas's width."""
+    renderer = fig.canvas.get_renderer()
+    while True:
+        text = fig.suptitle(make(width), fontsize="medium")
+        if text.get_window_extent(renderer).width <= 0.96 * fig.bbox.width or width <= 20:
+            return
+        width = int(width * 0.85)
 
 
 def _layout(da, var, categorical, x, y, facet, y_given):
@@ -672,8 +820,8 @@ def _plot_dataset(ds, var, sel, x, y, facet, fig, max_facets, overlays, overlay=
             ax.set_xlabel("")
         if not ax.get_subplotspec().is_first_col():
             ax.set_ylabel("")
-    # wrap to the figure's width (about 11 characters per inch at this size)
-    fig.suptitle(plot_title(ds, da, var, model, max(30, int(11 * fig.get_figwidth()))), fontsize="medium")
+    # wrap to the figure's width (about 11 characters per inch at this size), narrower if need be
+    fit_suptitle(fig, lambda w: plot_title(ds, da, var, model, w), max(30, int(11 * fig.get_figwidth())))
     _legends(fig, axes, da, var, categorical, colors, labels, hue, curves, mappable)
     return fig
 
@@ -682,12 +830,16 @@ def _legends(fig, axes, da, var, categorical, colors, labels, hue, curves, mappa
     from matplotlib.lines import Line2D
 
     curve_handles = [Line2D([], [], label=label, **style) for label, style in curves.items()]
-    if mappable is not None and np.isnan(np.asarray(da.values, dtype=float)).any():
+    gaps = gap_cells(da)
+    values = np.asarray(da.drop_isel(gaps).values if gaps else da.values, dtype=float)
+    if mappable is not None and np.isnan(values).any():
         # the grey of a continuous map's empty cells, said in words (a nonlinear run's: no cycle)
         curve_handles.append(mpatches.Patch(facecolor=REGIME_COLORS[0], edgecolor="none",
                                             label="no value" if var in NONLINEAR_OUTPUTS else "no steady sliding"))
+    for axis in gaps:
+        curve_handles.append(mpatches.Patch(**GAP_STYLE, label=gap_label(da[axis].attrs.get(GAP_OF, axis))))
     if categorical:
-        codes = np.unique(da.values[np.isfinite(da.values)]).astype(int) if da.size else []
+        codes = np.unique(values[np.isfinite(values)]).astype(int) if da.size else []
         patches = [mpatches.Patch(facecolor=colors[int(c)], edgecolor="none", label=labels[int(c)])
                    for c in sorted({int(c) for c in codes}) if int(c) in colors]
         fig.legend(handles=patches + curve_handles, loc="outside right center", fontsize="small")
@@ -695,8 +847,9 @@ def _legends(fig, axes, da, var, categorical, colors, labels, hue, curves, mappa
     if hue is not None:
         fig.legend(handles=axes.flat[0].get_lines()[:da.sizes[hue]] + curve_handles,
                    loc="outside right center", fontsize="small")
-    elif curve_handles:
-        axes.flat[0].legend(handles=curve_handles, loc="best", fontsize="small", framealpha=0.9)
+    elif curve_handles:  # below the panels: never over the data
+        fig.legend(handles=curve_handles, loc="outside lower center", fontsize="small",
+                   ncols=min(3, len(curve_handles)))
     if mappable is not None:
         _, _, extend = continuous_limits(var, da.values)
-        colorbar(fig, mappable, axes, VARIABLE_LABELS.get(var, var), extend)
+        colorbar(fig, mappable, axes, variable_label(var, da), extend)

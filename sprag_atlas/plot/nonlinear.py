@@ -50,23 +50,22 @@ def plot_friction_law(ax, law: FrictionLaw, max_speed: float, *, operating_speed
     artists = []
     for i, alpha in enumerate(alphas or (law.alpha,)):
         lw = FrictionLaw(law.mu_static, law.mu_kinetic, alpha, law.decay_rate)
-        artists += ax.plot(w, lw.coefficient(w), color=f"C{i}", lw=1.3, label=f"Eq. 53, alpha = {alpha:g} s/m")
+        artists += ax.plot(w, lw.coefficient(w), color=f"C{i}", lw=1.3, label=rf"Eq. 53, $\alpha$ = {alpha:g} s/m")
     pos = w[w > 0]
     neg = w[w < 0]
     artists += ax.plot(pos, law.limit_coefficient(pos), color="k", lw=0.9, ls="--",
-                       label="alpha -> inf: stick-slip limit")
+                       label=r"$\alpha\to\infty$: stick-slip limit")
     artists += ax.plot(neg, law.limit_coefficient(neg), color="k", lw=0.9, ls="--")
     artists += ax.plot([0.0, 0.0], [-law.mu_static, law.mu_static], color="k", lw=2.0, solid_capstyle="butt",
-                       label="stiction: mu in [-mu_s, mu_s]")
+                       label=r"stiction: $\mu\in[-\mu_s, \mu_s]$")
     if operating_speed is not None:
         mu_op = float(law.coefficient(operating_speed))
         artists += ax.plot([operating_speed], [mu_op], "o", color="C3", ms=5,
-                           label=f"steady sliding (Fig. 15): V = {operating_speed:g} m/s, mu0 = {mu_op:.3g}")
+                           label=rf"steady sliding (Fig. 15): $V$ = {operating_speed:g} m/s, $\mu_0$ = {mu_op:.3g}")
     ax.axhline(0.0, color="0.7", lw=0.6)
     ax.axvline(0.0, color="0.7", lw=0.6)
-    ax.set_xlabel("sliding velocity V - dx/dt [m/s]")
-    ax.set_ylabel("friction coefficient mu")
-    ax.legend(loc="upper left", fontsize="small")
+    ax.set_xlabel(r"sliding velocity $V - \dot{x}$ [m/s]")
+    ax.set_ylabel(r"friction coefficient $\mu$")
     return artists
 
 
@@ -77,8 +76,8 @@ def plot_phase_plane(ax, result, *, label=None, color="C0", lw=0.8):
                       label=label)
     artists += ax.plot([0.0], [0.0], "k+", ms=8)
     artists.append(ax.axhline(real.belt_speed, color="0.5", lw=0.7, ls=":"))
-    ax.set_xlabel("x - x0 [m]")
-    ax.set_ylabel("dx/dt [m/s]")
+    ax.set_xlabel(r"$x - x_0$ [m]")
+    ax.set_ylabel(r"$\dot{x}$ [m/s]")
     return artists
 
 
@@ -87,8 +86,8 @@ def plot_velocity_history(ax, result, *, label=None, color="C0", lw=0.8):
     real = result.realisation
     artists = ax.plot(result.time, result.velocity, color=color, lw=lw, label=label)
     artists.append(ax.axhline(real.belt_speed, color="0.5", lw=0.7, ls=":"))
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel("dx/dt [m/s]")
+    ax.set_xlabel(r"time $t$ [s]")
+    ax.set_ylabel(r"$\dot{x}$ [m/s]")
     return artists
 
 
@@ -114,7 +113,7 @@ def plot_spectrogram(ax, eps_values, freq, power_db, *, vmin=-60.0):
     f_edges = np.append(f - 0.5 * df, f[-1] + 0.5 * df)
     mesh = ax.pcolormesh(edges, f_edges, power_db.T, shading="flat", cmap="magma", vmin=vmin, vmax=0.0,
                          rasterized=True)
-    ax.set_xlabel("sprag parameter eps")
+    ax.set_xlabel(r"sprag parameter $\varepsilon$")
     ax.set_ylabel("frequency [Hz]")
     return [mesh]
 
@@ -169,8 +168,9 @@ def _render_fig14(out: Path, quality: str) -> dict:
         ax = fig.add_subplot()
         plot_friction_law(ax, real.law, 3.0 * real.belt_speed, operating_speed=real.belt_speed,
                           alphas=(10.0, real.law.alpha, 1000.0), num=num)
-        ax.set_title("Eq. 53: mu_s = %.4g, mu_k = %.4g, decay_rate = %g s/m"
+        ax.set_title(r"Eq. 53: $\mu_s$ = %.4g, $\mu_k$ = %.4g, decay rate %g s/m"
                      % (real.law.mu_static, real.law.mu_kinetic, real.law.decay_rate))
+        fig.legend(loc="outside right center", fontsize="small")  # beside the curves, never over them
     maps.save_figure(fig, out)
     return {"mu_static": real.law.mu_static, "mu_kinetic": real.law.mu_kinetic, "alpha": [10.0, real.law.alpha, 1000.0],
             "decay_rate": real.law.decay_rate, "belt_speed": real.belt_speed, "mu0": real.mu0, "quality": quality}
@@ -208,10 +208,10 @@ def _draw_time_histories(runs: TimeHistories, case: str):
     with mpl.rc_context(maps.STYLE):
         fig = maps.new_figure(9.0, 3.8)
         a, b = fig.subplots(1, 2, width_ratios=(1.0, 1.6))
-        plot_phase_plane(a, ev, label="event-driven (alpha -> inf)")
-        plot_velocity_history(b, ev, label="event-driven (alpha -> inf)")
+        plot_phase_plane(a, ev, label=r"event-driven ($\alpha\to\infty$)")
+        plot_velocity_history(b, ev, label=r"event-driven ($\alpha\to\infty$)")
         if sm is not None:
-            label = f"Eq. 53, alpha = {real.law.alpha:g} ({sm.method})"
+            label = rf"Eq. 53, $\alpha$ = {real.law.alpha:g} s/m ({sm.method})"
             plot_phase_plane(a, sm, label=label, color="C1", lw=0.6)
             plot_velocity_history(b, sm, label=label, color="C1", lw=0.6)
         a.set_title("(a) phase plane")
@@ -219,9 +219,10 @@ def _draw_time_histories(runs: TimeHistories, case: str):
         text = (f"limit cycle: T = {cyc.period:.4g} s, stick {cyc.stick_fraction:.0%}" if cyc is not None
                 else ev.message if ev.status != "completed" else "no limit cycle yet")
         b.set_title(f"(b) velocity; {text}")
-        b.legend(loc="lower right", fontsize="small")
-        fig.suptitle(f"Case {case}: (mu0, beta, sigma) = ({real.mu0:g}, {real.beta:g}, {real.sigma:g}), "
-                     f"eps = {real.eps:g} (theta = {real.theta_deg:.1f} deg)", fontsize="medium")
+        fig.legend(handles=b.get_lines()[:1] + ([b.get_lines()[2]] if sm is not None else []),
+                   loc="outside lower center", ncols=2, fontsize="small")  # below the panels, off the data
+        fig.suptitle(rf"Case {case}: $\mu_0$ = {real.mu0:g}, $\beta$ = {real.beta:g}, $\sigma$ = {real.sigma:g}, "
+                     rf"$\varepsilon$ = {real.eps:g} ($\theta_o$ = {real.theta_deg:.1f}°)", fontsize="medium")
     return fig
 
 
@@ -330,20 +331,23 @@ def _draw_fig17(runs: Spectrogram):
         (mesh,) = plot_spectrogram(ax, eps_values, freq[keep], power[:, keep])
         fig.colorbar(mesh, ax=ax, label="velocity power [dB, per run]")
         ax.plot(eps_values, runs.fundamentals, "o", color="C2", ms=3 if eps_values.size < 60 else 1.2,
-                label="limit cycle 1/T")
+                label=r"limit cycle $1/T$")
         real0 = realise_scene(scene, eps=float(eps_values[0]))
         ax.set_ylim(0.0, fmax)
         # the Case II / V boundary: where Im(lambda) leaves 0 (sign change of the discriminant of Eq. 38)
         grid = np.linspace(eps_values[0], eps_values[-1], 4001)
         imag = np.array([abs(linear_eigenvalues_1d(real0.mu0, real0.beta, g, real0.sigma)[0].imag) for g in grid])
         change = np.nonzero((imag[:-1] == 0) != (imag[1:] == 0))[0]
-        where = "; ".join(f"Im(lambda) = 0 / > 0 at eps = {grid[i]:.3f}" for i in change)
+        where = "; ".join(rf"Im$\,\lambda$ = 0 / > 0 at $\varepsilon$ = {grid[i]:.3f}" for i in change)
         for i in change:
             ax.axvline(grid[i], color="w", lw=0.6, ls=":")
-        ax.plot(grid, imag / (2 * math.pi) / real0.time_scale, "w--", lw=1.0, label="linear |Im(lambda)|/(2 pi)")
-        ax.set_title(f"(mu0, beta, sigma) = ({real0.mu0:g}, {real0.beta:g}, {real0.sigma:g}); "
+        ax.plot(grid, imag / (2 * math.pi) / real0.time_scale, "w--", lw=1.0,
+                label=r"linear $|$Im$\,\lambda|/2\pi$")
+        ax.set_title(rf"$\mu_0$ = {real0.mu0:g}, $\beta$ = {real0.beta:g}, $\sigma$ = {real0.sigma:g}; "
                      f"Case II | V boundary: {where or 'none in range'}", fontsize="medium")
-        ax.legend(loc="upper left", fontsize="small")
+        # below the axes, on the figure's white: the dashed line is white, and the map is data everywhere
+        leg = fig.legend(loc="outside lower center", ncols=2, fontsize="small", facecolor="0.35", labelcolor="w")
+        leg.get_frame().set_edgecolor("0.35")
     return fig, real0
 
 
@@ -360,25 +364,25 @@ def _render_fig17(out: Path, quality: str) -> dict:
 FIGURES: dict[str, FigureSpec] = {
     "fig14": FigureSpec(
         name="fig14",
-        caption="Friction curve of Eq. 53 against sliding speed (alpha = 10, 100, 1000 s/m and the stick-slip "
+        caption="Friction curve of Eq. 53 against sliding speed (α = 10, 100, 1000 s/m and the stick-slip "
                 "limit), with the operating point of Fig. 15.",
         render=_render_fig14, scene="fig14.toml", tags=("nonlinear", "friction law"),
     ),
     "fig15": FigureSpec(
         name="fig15",
-        caption="Case V at (mu0, beta, sigma) = (0.7, -0.1, 0.3), eps = 0.9: (a) phase plane, (b) velocity; the "
+        caption="Case V at (μ0, β, σ) = (0.7, −0.1, 0.3), ε = 0.9: (a) phase plane, (b) velocity; the "
                 "spiral-out grows into a stick-slip limit cycle.",
         render=_render_time_history("fig15", "V"), scene="fig15.toml", tags=("nonlinear", "stick-slip"),
     ),
     "fig16": FigureSpec(
         name="fig16",
-        caption="Case II at (mu0, beta, sigma) = (0.7, -2.0, 0.3), eps = 0.4: (a) phase plane, (b) velocity; the "
+        caption="Case II at (μ0, β, σ) = (0.7, −2.0, 0.3), ε = 0.4: (a) phase plane, (b) velocity; the "
                 "source diverges into a stick-slip limit cycle.",
         render=_render_time_history("fig16", "II"), scene="fig16.toml", tags=("nonlinear", "stick-slip"),
     ),
     "fig17": FigureSpec(
         name="fig17",
-        caption="Spectrogram of the velocity against eps at (mu0, beta, sigma) = (0.7, -2.0, 0.3): the stick-slip "
+        caption="Spectrogram of the velocity against ε at (μ0, β, σ) = (0.7, −2.0, 0.3): the stick-slip "
                 "frequency changes with the sprag parameter across the Case II / V boundary.",
         render=_render_fig17, scene="fig17.toml", tags=("nonlinear", "spectrogram"),
     ),

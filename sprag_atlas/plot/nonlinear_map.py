@@ -17,6 +17,7 @@ from pathlib import Path
 
 import matplotlib as mpl
 import matplotlib.patches as mpatches
+from matplotlib.lines import Line2D
 import numpy as np
 from matplotlib.colors import BoundaryNorm, ListedColormap
 
@@ -32,6 +33,10 @@ from .spec import FigureSpec, check_quality
 _GRIDS = {"test": (13, 16), "draft": None, "fine": (301, 326)}
 #: one colour a response code (Okabe-Ito, as the regime maps)
 RESPONSE_COLORS = ("#009E73", "#D55E00", "#CC79A7", "#000000", "#999999", "#FFFFFF", "#0072B2", "#F0E442")
+#: a response flag in the legend's words (else its name with spaces)
+RESPONSE_WORDS = {"stick_slip": "stick-slip"}
+#: the continuous panels' empty cells (no limit cycle there): a colour no response code has
+NO_VALUE_COLOR = "#E8E8E8"
 
 
 def _scenes(quality: str):
@@ -67,9 +72,11 @@ def _draw(a, b):
         mu0, sigma = float(a.mu0), float(a.sigma)
         response_map(axes[0], a["response"])
         m1 = maps.continuous_map(axes[1], a["cycle_period"], "eps", "beta", "cycle_period")
-        maps.colorbar(fig, m1, axes[1], "cycle period [tau]")
+        maps.colorbar(fig, m1, axes[1], maps.variable_label("cycle_period"))
         m2 = maps.continuous_map(axes[2], a["stick_fraction"], "eps", "beta", "stick_fraction")
-        maps.colorbar(fig, m2, axes[2], "stick fraction")
+        maps.colorbar(fig, m2, axes[2], maps.variable_label("stick_fraction"))
+        for mesh in (m1, m2):  # not the grey of `unsettled`
+            mesh.set_cmap(mesh.get_cmap().with_extremes(bad=NO_VALUE_COLOR))
         response_map(axes[3], b["response"])
         coexist = b["coexistence"].transpose("beta", "eps").values
         axes[3].contourf(b.eps.values, b.beta.values, coexist, levels=[0.5, 1.5], colors="none", hatches=["///"])
@@ -77,10 +84,18 @@ def _draw(a, b):
                                     "(d) response, Stribeck law; coexistence hatched")):
             _boundaries(ax, eps, mu0, sigma)
             ax.set_title(title)
+            if not ax.get_subplotspec().is_last_row():
+                ax.set_xlabel("")
+        fig.suptitle(rf"Nonlinear response to a small perturbation of steady sliding, $\mu_0$ = {mu0:g}, "
+                     rf"$\sigma$ = {sigma:g} (1-DOF, event-driven)", fontsize="medium")
         codes = sorted(set(np.unique(a["response"].values)) | set(np.unique(b["response"].values)))
-        handles = [mpatches.Patch(facecolor=RESPONSE_COLORS[c], edgecolor="0.5", label=RESPONSE_FLAGS[c])
-                   for c in codes]
+        words = [RESPONSE_WORDS.get(f, f.replace("_", " ")) for f in RESPONSE_FLAGS]
+        handles = [mpatches.Patch(facecolor=RESPONSE_COLORS[c], edgecolor="0.5", label=words[c]) for c in codes]
+        if np.isnan(a["cycle_period"].values).any() or np.isnan(a["stick_fraction"].values).any():
+            handles.append(mpatches.Patch(facecolor=NO_VALUE_COLOR, edgecolor="0.5", label="no limit cycle (b, c)"))
         handles.append(mpatches.Patch(facecolor="none", edgecolor="k", hatch="///", label="coexistence"))
+        handles.append(Line2D([], [], color="k", lw=1.0, label=r"$\beta$ = 0"))
+        handles.append(Line2D([], [], color="k", lw=1.0, ls="--", label=r"real | complex: Im$\,\lambda$ = 0"))
         fig.legend(handles=handles, loc="outside lower center", ncols=4, fontsize="small")
     return fig
 
@@ -102,9 +117,9 @@ def _render_fig19(out: Path, quality: str) -> dict:
 FIGURES: dict[str, FigureSpec] = {
     "fig19": FigureSpec(
         name="fig19",
-        caption="The nonlinear map over eps and beta at (mu0, sigma) = (0.7, 0.3): what a small perturbation of "
+        caption="The nonlinear map over ε and β at (μ0, σ) = (0.7, 0.3): what a small perturbation of "
                 "steady sliding ends on, the stick-slip period and stick fraction (Eq. 53), and with the "
-                "Stribeck-type law where stable sliding coexists with stick-slip; lines: beta = 0 and the "
+                "Stribeck-type law where stable sliding coexists with stick-slip; lines: β = 0 and the "
                 "real/complex boundary of the linear atlas.",
         render=_render_fig19, scene="fig19.toml", tags=("nonlinear", "atlas", "stick-slip", "coexistence"),
     ),
