@@ -11,7 +11,6 @@ import html
 import json
 import shutil
 import time
-from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable
@@ -52,12 +51,17 @@ def render_atlas(
     suffix: str = ".png",
     report: Callable[[str], None] | None = None,
 ) -> list[Entry]:
-    """Render figures into ``out_dir`` and write ``index.html``; returns the entries.
+    """Render figures into ``out_dir``, publishing each as it is done; returns the entries.
 
-    The folder and every file in it are checked before any rendering; each image is
-    rendered to a temporary file beside its target and all are published together at
-    the end (:func:`sprag_atlas.outputs.atomic_output`), so a failure leaves no
-    temporary or partial file, and removes the folder if this run created it.
+    The folder and every file in it are checked before any rendering.  ``index.html``
+    is published first (the figures to come listed as pending, the page reloading
+    itself every few seconds) and again after each figure, atomically each time
+    (:func:`sprag_atlas.outputs.atomic_output`): the page is valid at every moment and
+    shows each figure as soon as it is done.  ``report`` is told the index's path at
+    once and each image's when it is published.  Each image is rendered to a
+    temporary file beside its target and published whole.  If a figure fails, the
+    index is published once more without it (and without the reload) and the error
+    raised; a folder this run created is removed again if no figure was done.
     """
     out_dir = Path(out_dir)
     figures = all_figures()
@@ -66,26 +70,37 @@ def render_atlas(
         if n not in figures:
             raise InputError("--only", f"unknown figure {n!r}; available: {', '.join(figures)}")
     created = _prepare_folder(out_dir, [f"{n}{suffix}" for n in chosen] + ["index.html"])
-    entries = []
+    entries: list[Entry] = []
+    index = out_dir / "index.html"
     try:
-        with ExitStack() as publications:  # every file published at the end (index last), or none
-            index = publications.enter_context(atomic_output(out_dir / "index.html"))
-            for n in chosen:
-                spec = figures[n]
-                image = f"{n}{suffix}"
-                tmp = publications.enter_context(atomic_output(out_dir / image, keep_suffix=True))
-                start = time.perf_counter()
-                params = spec.render(tmp, quality) or {}
-                seconds = time.perf_counter() - start
-                entries.append(Entry(spec, image, params, seconds))
-                if report:
-                    report(f"{n}: {out_dir / image} ({seconds:.1f} s)")
-            index.write_text(index_html(entries, quality), encoding="utf-8")
+        _publish_index(index, entries, chosen, quality)
+        if report:
+            report(f"index: {index} (updated as each figure is done)")
+        for n in chosen:
+            entries.append(_render_one(figures[n], out_dir / f"{n}{suffix}", quality))
+            _publish_index(index, entries, chosen[len(entries):], quality)
+            if report:
+                report(f"{n}: {out_dir / entries[-1].image} ({entries[-1].seconds:.1f} s)")
     except BaseException:
-        if created is not None:
+        if created is not None and not entries:
             shutil.rmtree(created, ignore_errors=True)
+        elif entries:
+            _publish_index(index, entries, [], quality)
         raise
     return entries
+
+
+def _render_one(spec: FigureSpec, target: Path, quality: str) -> Entry:
+    """One figure rendered to a temporary file and published as ``target``."""
+    start = time.perf_counter()
+    with atomic_output(target, keep_suffix=True) as tmp:
+        params = spec.render(tmp, quality) or {}
+    return Entry(spec, target.name, params, time.perf_counter() - start)
+
+
+def _publish_index(index: Path, entries: list[Entry], pending: list[str], quality: str) -> None:
+    with atomic_output(index) as tmp:
+        tmp.write_text(index_html(entries, quality, pending), encoding="utf-8")
 
 
 def _prepare_folder(out_dir: Path, names: list[str]) -> Path | None:
@@ -121,12 +136,19 @@ def _format_value(v) -> str:
     return str(v)
 
 
-def index_html(entries: list[Entry], quality: str) -> str:
-    """The gallery page: each figure with its caption, scene and parameters."""
+#: seconds between reloads of the page while figures are still to come
+RELOAD_SECONDS = 3
+
+
+def index_html(entries: list[Entry], quality: str, pending: list[str] | None = None) -> str:
+    """The gallery page: each figure with its caption, scene and parameters; the
+    ``pending`` figures listed as still rendering (the page then reloads itself)."""
     esc = html.escape
+    pending = pending or []
+    reload = f'<meta http-equiv="refresh" content="{RELOAD_SECONDS}">' if pending else ""
     parts = [
         "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
+        f'<html lang="en"><head><meta charset="utf-8">{reload}',
         "<title>sprag-atlas: the paper's figures</title>",
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em}"
         "figure{margin:2em 0;border-top:1px solid #ccc;padding-top:1em}"
@@ -139,6 +161,9 @@ def index_html(entries: list[Entry], quality: str) -> str:
         "are closed-form boundaries, not traced from the grid.</p>",
         "<ul>" + "".join(f'<li><a href="#{esc(e.spec.name)}">{esc(e.spec.name)}</a></li>' for e in entries) + "</ul>",
     ]
+    if pending:
+        parts.append(f'<p id="pending">Rendering, {len(entries)} of {len(entries) + len(pending)} done; still to '
+                     f"come: {esc(', '.join(pending))} (this page reloads itself every {RELOAD_SECONDS} s).</p>")
     for e in entries:
         rows = "".join(
             f"<tr><th>{esc(str(k))}</th><td>{esc(_format_value(v))}</td></tr>" for k, v in e.parameters.items()
