@@ -166,7 +166,7 @@ def browser(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def gallery(tmp_path_factory) -> Path:
-    """The whole atlas (Figs. 4-17) at quality "test", written by the ``atlas`` command."""
+    """The whole atlas (every figure) at quality "test", written by the ``atlas`` command."""
     app = typer.Typer()
     register(app)
     out = tmp_path_factory.mktemp("gallery") / "atlas"

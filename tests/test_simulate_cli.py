@@ -304,7 +304,8 @@ def test_help_states_the_defaults_the_run_uses():
 
     helps = {n: p.default.help for n, p in inspect.signature(commands.simulate).parameters.items()}
     # a run goes on until it settles, --t-end its maximum (issue 12): both defaults named
-    assert helps["t_end"] == ("Longest run in tau = t sqrt(k2/m) [default 3000]; "
-                              "with --no-settle the run's length [default 300].")
-    assert helps["output_step"] == "Sampling step in tau [default 0.05]."
-    assert helps["alpha"] == "Eq. 53's regularisation rate [s/m] [default 100]."
+    # (issue 29: in Typer's own "[default: X]" style, as every other help)
+    assert helps["t_end"] == ("Longest run in tau = t sqrt(k2/m) [default: 3000]; "
+                              "with --no-settle the run's length [default: 300].")
+    assert helps["output_step"] == "Sampling step in tau [default: 0.05]."
+    assert helps["alpha"] == "Eq. 53's regularisation rate [s/m] [default: 100]."

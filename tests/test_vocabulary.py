@@ -132,7 +132,7 @@ def test_cli_help_lists_every_output_parameter_and_default():
     for name, p in V.PARAMETERS.items():
         assert f"--{name}" in text and p.help in text
         if p.default is not None:
-            assert f"[default {p.default:g}]" in text
+            assert f"[default: {p.default:g}]" in text  # (issue 29: Typer's style, as every other help)
     for m in V.MODELS:
         assert m in text
 

@@ -13,8 +13,12 @@ from typing import List, Optional
 
 import typer
 
+from .. import vocabulary as V
 from ..errors import InputError
 from ..plot.spec import PLOTTABLE_TEXT, check_quality
+
+#: the --quality help of figure and atlas (the qualities and their words: the vocabulary's)
+QUALITY_HELP = f"{V.qualities_text()}."
 
 #: an existing image (a regular file) is replaced, as matplotlib's savefig does;
 #: anything else at the path is refused (:func:`sprag_atlas.outputs.check_target`)
@@ -114,11 +118,11 @@ def _draw(ds, file: Path, var, selections, x, y, facet, overlay=None):
 
 
 def figure(
-    name: str = typer.Argument(..., help="Figure name: fig04 ... fig17."),
+    name: str = typer.Argument(..., help=f"Figure name: {V.figures_text()}."),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Image to write [default: NAME.png]."),
-    quality: str = typer.Option("draft", "--quality", help="draft (fast), fine (the scene file's grid) or test."),
+    quality: str = typer.Option(V.DEFAULT_QUALITY, "--quality", help=QUALITY_HELP),
 ) -> None:
-    """Sweep a paper figure's scene (sweeps/NAME.toml) and draw it.
+    """Compute a figure (its scene: sweeps/NAME.toml) and draw it.
 
     \b
     Examples:
@@ -141,11 +145,14 @@ def figure(
 
 def atlas(
     output: Path = typer.Option(..., "-o", "--output", help="Folder for the images and index.html."),
-    quality: str = typer.Option("draft", "--quality", help="draft (about a minute for all figures), fine or test."),
+    quality: str = typer.Option(V.DEFAULT_QUALITY, "--quality", help=QUALITY_HELP),
     only: List[str] = typer.Option([], "--only", help="Render only this figure (repeatable); index.html then lists only these."),
     image_format: str = typer.Option("png", "--format", help="png, svg or pdf."),
 ) -> None:
-    """Render every paper figure (Figs. 4-17) into a folder with an HTML index page.
+    """Render every figure -- {figures} -- into a folder with an HTML index page.
+
+    The index is written first and its path printed: open it at once, it shows each
+    figure as soon as it is done.
 
     \b
     Examples:
@@ -163,8 +170,11 @@ def atlas(
     typer.echo(f"{len(entries)} figures, index {output / 'index.html'} ({time.perf_counter() - start:.1f} s)")
 
 
+atlas.__doc__ = atlas.__doc__.replace("{figures}", V.figures_text())
+
+
 def register(app: typer.Typer) -> None:
     """Add ``plot``, ``figure`` and ``atlas`` to ``app``."""
     app.command("plot", short_help="Draw an atlas file: regime or continuous maps, lines, facets.")(plot)
-    app.command("figure", short_help="Sweep one paper figure's scene and draw it.")(figure)
-    app.command("atlas", short_help="Render every paper figure (Figs 4-17) with an HTML index.")(atlas)
+    app.command("figure", short_help="Compute one figure and draw it.")(figure)
+    app.command("atlas", short_help=f"Render all {len(V.FIGURES)} figures into a folder with an HTML index.")(atlas)

@@ -17,6 +17,7 @@ import typer
 
 from sprag_atlas.errors import InputError
 from sprag_atlas import vocabulary as V
+from sprag_atlas import vocabulary as V
 from sprag_atlas.vocabulary import check_number
 from sprag_atlas.commands.options import cli_text
 from sprag_atlas.progress import Progress
@@ -43,7 +44,7 @@ lost -- with --t-end as the maximum (lengths 300, 600, 1200, ... tau, each from 
 start); one that has not settled by then says so and suggests the --t-end that would
 do. --no-settle runs exactly --t-end.
 
-Runs are bounded: sigma, gamma and |beta| (or beta = 0) must lie in [1e-8, 1e8];
+Runs are bounded: every parameter within its supported range ({ranges});
 t_end/output_step + 1 samples at most --max-samples; at most --max-steps integrator
 steps (refused up front when the step cap shows it cannot fit, else stopped with one
 line, exit 2). On a terminal, runs longer than 2 s show a progress bar on stderr.
@@ -55,6 +56,8 @@ Examples:
   sprag-atlas simulate --eps 0.4 --beta -2 --method LSODA --rtol 1e-8 --alpha 300 -o case2.nc
   sprag-atlas simulate --model 2d --gamma 20 --eps 0.9 --beta -0.1 -o two_dof.nc
 """
+# the supported ranges are the vocabulary's (the one check of both layers applies them)
+_HELP = _HELP.replace("{ranges}", "; ".join(V.PARAMETERS[n].range_text for n in ("mu0", "sigma", "beta", "gamma")))
 
 
 def _float_or_none(name: str, value: Optional[float]) -> Optional[float]:
@@ -113,7 +116,7 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, pr
 
 
 def simulate(
-    scene_path: Optional[Path] = typer.Argument(None, metavar="[SCENE]", help="A simulation scene (TOML)."),
+    scene_path: Optional[Path] = typer.Argument(None, metavar="scene", help="A simulation scene (TOML)."),
     output: Path = typer.Option(..., "-o", "--output", help="The NetCDF file to write."),
     model: Optional[str] = typer.Option(None, "--model", help="1d (Eq. 5) or 2d (Eqs. 24-25)."),
     eps: Optional[float] = typer.Option(None, "--eps", help="Sprag parameter eps = 1 - mu0 tan(theta)."),
@@ -122,26 +125,26 @@ def simulate(
     sigma: Optional[float] = typer.Option(None, "--sigma", help="Stiffness ratio k2/k > 0."),
     beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
     gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
-    t_end: Optional[float] = typer.Option(None, "--t-end", help=f"Longest run in tau = t sqrt(k2/m) [default {DEFAULT_MAX_T_END:g}]; "
-                                                                   f"with --no-settle the run's length [default {integrate.DEFAULT_T_END:g}]."),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help=f"Longest run in tau = t sqrt(k2/m) [default: {DEFAULT_MAX_T_END:g}]; "
+                                                                   f"with --no-settle the run's length [default: {integrate.DEFAULT_T_END:g}]."),
     settle: bool = typer.Option(True, "--settle/--no-settle", help=f"Run until the motion settles (steady sliding, "
-                                f"a limit cycle, contact lost), --t-end the maximum [default {DEFAULT_MAX_T_END:g}]; "
+                                f"a limit cycle, contact lost), --t-end the maximum [default: {DEFAULT_MAX_T_END:g}]; "
                                 "--no-settle runs exactly --t-end."),
     method: Optional[str] = typer.Option(
-        None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default {integrate.DEFAULT_METHOD}]."
+        None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default: {integrate.DEFAULT_METHOD}]."
     ),
-    rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default {integrate.DEFAULT_RTOL:g}]."),
-    perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default 0.01]."),
-    output_step: Optional[float] = typer.Option(None, "--output-step", help=f"Sampling step in tau [default {integrate.DEFAULT_OUTPUT_STEP:g}]."),
+    rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default: {integrate.DEFAULT_RTOL:g}]."),
+    perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default: 0.01]."),
+    output_step: Optional[float] = typer.Option(None, "--output-step", help=f"Sampling step in tau [default: {integrate.DEFAULT_OUTPUT_STEP:g}]."),
     max_steps: Optional[str] = typer.Option(
         None, "--max-steps", metavar="N", help=f"Step budget (scene key max_steps): a run that needs more ends with "
-        f"one error line, exit 2 [default {integrate.DEFAULT_MAX_STEPS}]."
+        f"one error line, exit 2 [default: {integrate.DEFAULT_MAX_STEPS}]."
     ),
     max_samples: Optional[str] = typer.Option(
         None, "--max-samples", metavar="N", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
-        f"(scene key max_samples) [default {integrate.DEFAULT_MAX_SAMPLES}]."
+        f"(scene key max_samples) [default: {integrate.DEFAULT_MAX_SAMPLES}]."
     ),
-    alpha: Optional[float] = typer.Option(None, "--alpha", help=f"Eq. 53's regularisation rate [s/m] [default {DEFAULT_ALPHA:g}]."),
+    alpha: Optional[float] = typer.Option(None, "--alpha", help=f"Eq. 53's regularisation rate [s/m] [default: {DEFAULT_ALPHA:g}]."),
     decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
     mu_static: Optional[float] = typer.Option(None, "--mu-static", help="mu_s of Eq. 53 (default: scaled to mu0)."),
     mu_kinetic: Optional[float] = typer.Option(None, "--mu-kinetic", help="mu_k of Eq. 53 (default: scaled to mu0)."),

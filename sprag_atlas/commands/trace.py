@@ -20,8 +20,10 @@ from .options import OVERWRITE, RUN, SCENE, parameter, with_options
 
 _LEVEL = ("A level set of a continuous output to trace, VAR=VALUE (growth_rate, frequency or "
           "normal_force_ratio), e.g. growth_rate=0.05; repeatable.")
-_TOL = ("Every vertex within this of the true curve, relative to the axis' span in its own scale "
-        "(log for a log axis).")
+_SCALE = "relative to the axis' span in its own scale (log for a log axis)"
+_TOL = f"Every vertex within this of the true curve, {_SCALE}."
+#: critical's: it locates values along one axis, not curves
+_CRITICAL_TOL = f"Every crossing, level crossing and fold located to within this of its true value, {_SCALE}."
 
 
 def _scene(scene, model, params):
@@ -40,7 +42,7 @@ def _options(workers, chunk_points, scheduler, scheduler_timeout):
 
 #: The options both commands share (the scene's parameters, the output, how the work runs).
 _with_common = with_options(SCENE, OVERWRITE, [
-    parameter("chunk_points", Optional[int], typer.Option(None, help="Points a task [default 65536].")),
+    parameter("chunk_points", Optional[int], typer.Option(None, help="Points a task [default: 65536].")),
 ], RUN)
 
 
@@ -108,7 +110,7 @@ def critical(
     level: List[str] = typer.Option([], "--level", help=_LEVEL),
     fold: str = typer.Option(V.TRACE["fold"].default, "--fold", help="Other axis over which the crossings' maxima and minima "
                              "are located (auto: the first with 3 or more values; none: no extrema)."),
-    tol: float = typer.Option(DEFAULT_TOL, "--tol", help=_TOL),
+    tol: float = typer.Option(DEFAULT_TOL, "--tol", help=_CRITICAL_TOL),
     resolution: float = typer.Option(DEFAULT_RESOLUTION, "--resolution", help=(
         "Node spacing of the first pass along the axis (relative to its span): intervals of one "
         "regime at least this long are found.")),

@@ -15,6 +15,7 @@ from typing import Callable
 
 from ..errors import InputError
 from ..vocabulary import ARRAYS, OUTPUTS
+from ..vocabulary import QUALITIES as _QUALITIES
 
 #: The linear outputs that are one array without a root dimension, in the vocabulary's
 #: order (flag variables are drawn as categories).  ``--var`` takes any other variable
@@ -25,9 +26,10 @@ PLOTTABLE = tuple(o for o in OUTPUTS if o in ARRAYS and not ARRAYS[o].per_root a
 #: a flag variable is drawn as categories, a float one with a colour bar)
 PLOTTABLE_TEXT = ", ".join(PLOTTABLE[:-1]) + " or " + PLOTTABLE[-1]
 
-#: How finely a figure is computed: tiny deterministic grids and short runs for the
-#: regression tests, the default atlas, publication grids.
-QUALITIES = ("test", "draft", "fine")
+#: How finely a figure is computed (the vocabulary's words for each): tiny
+#: deterministic grids and short runs for the regression tests, the default atlas,
+#: publication grids.
+QUALITIES = tuple(_QUALITIES)
 
 
 def check_quality(quality: str) -> None:
@@ -42,8 +44,7 @@ class FigureSpec:
 
     ``render(out_path, quality)`` computes what the figure needs (its scene's sweep,
     or its simulations) and writes one image to ``out_path`` (the suffix picks the
-    format). ``quality`` is ``"draft"`` (the default atlas: the whole atlas in about a
-    minute on 2 cores), ``"test"`` (tiny deterministic grids for figure regression)
+    format). ``quality`` is ``"draft"`` (the default atlas), ``"test"`` (tiny deterministic grids for figure regression)
     or ``"fine"`` (publication grids). It returns a dict of the parameters shown,
     for the atlas index page.
     """

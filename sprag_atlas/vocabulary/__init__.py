@@ -43,6 +43,7 @@ V         belt speed (simulations only)                              m s-1
 
 from __future__ import annotations
 
+from .figures import DEFAULT_QUALITY, FIGURES, QUALITIES, figures_text, qualities_text
 from .models import (
     DESIGN_MODELS,
     MODELS,
@@ -108,6 +109,7 @@ from .parameters import (
 from .files import FILE_KINDS, FileKind  # noqa: E402  (files.py reads the tables above)
 
 __all__ = [
+    "DEFAULT_QUALITY", "FIGURES", "QUALITIES", "figures_text", "qualities_text",
     "ALL_PARAMETERS", "ARRAYS", "DEFAULTS", "DESIGN_MODELS", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FILE_KINDS",
     "FLAG_REASONS", "FLOAT_DTYPES", "FileKind", "GEOMETRY", "LAW", "LAW_KEYS", "LEVEL_OUTPUTS", "LEVEL_SIDES",
     "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS", "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS",

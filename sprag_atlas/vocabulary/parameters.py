@@ -51,7 +51,7 @@ class Parameter:
         """The help text of the parameter's CLI flag (``extra`` before the default)."""
         text = self.help + (f": {extra}" if extra else "")
         if self.default is not None:
-            text += f" [default {self.default:g}]"
+            text += f" [default: {self.default:g}]"
         return text + "."
 
 
