@@ -43,7 +43,8 @@ PAGE_REPORT = """JSON.stringify({
                                                  width: i.naturalWidth, height: i.naturalHeight})),
   figures: Array.from(document.querySelectorAll('figure')).map(f => ({
       id: f.id, caption: (f.querySelector('figcaption') || {textContent: ''}).textContent.trim(),
-      image: f.querySelector('img') !== null})),
+      image: f.querySelector('img') !== null,
+      explore: (f.querySelector('a.explore') || {}).getAttribute ? f.querySelector('a.explore').getAttribute('href') : null})),
 })"""
 
 
@@ -203,3 +204,16 @@ def test_the_check_sees_a_missing_image_and_a_script_error(browser, gallery, tmp
     assert widths["fig05.png"] == 0 and widths["fig04.png"] > 0
     assert any("undefinedFunction" in e for e in page["errors"]), page["errors"]
     assert any("fig05.png" in e for e in page["errors"]), page["errors"]
+
+
+def test_each_map_links_to_its_explorer_page_which_loads(browser, gallery):
+    # issue 29: the gallery links each figure of an atlas to its explorer page
+    page = browser.open((gallery / "index.html").as_uri())
+    specs = all_figures()
+    links = {f["id"]: f["explore"] for f in page["figures"]}
+    assert {n for n, href in links.items() if href} == {n for n, s in specs.items() if s.render_with_data}
+    assert links["fig07"] == "fig07.html" and links["fig14"] is None
+    explorer = browser.open((gallery / links["fig07"]).as_uri())
+    assert explorer["errors"] == []
+    assert browser.send("Runtime.evaluate", expression="Bokeh.documents[0].get_model_by_name('map') !== null",
+                        returnByValue=True)["result"]["value"] is True

@@ -173,8 +173,40 @@ def atlas(
 atlas.__doc__ = atlas.__doc__.replace("{figures}", V.figures_text())
 
 
+def explore(
+    file: Path = typer.Argument(..., help="An atlas NetCDF file (from `sprag-atlas sweep` or `design`)."),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="The HTML page to write [default: FILE with .html]."),
+    boundaries: Optional[Path] = typer.Option(None, "--boundaries", help="Draw the traced boundaries of this "
+                                              "file (from `sprag-atlas boundaries`) over the slice they were traced at."),
+    x: Optional[str] = typer.Option(None, "--x", help="Axis along x [default: the first swept axis]."),
+    y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),
+) -> None:
+    """Write one standalone HTML page to explore an atlas in a browser (offline, no server).
+
+    The map of the regime or of any variable over two swept axes, a selector for each
+    other swept axis and for the variable, and, under the map and as a tooltip, every
+    variable at the point under the pointer (the regime and the verdict in words,
+    growth rate, frequency, damping ratio, ... in the file's units).
+
+    \b
+    Examples:
+      sprag-atlas explore atlas_1d.nc -o atlas_1d.html
+      sprag-atlas explore atlas_1d.nc --boundaries fig07_boundaries.nc -o traced.html
+    """
+    from ..outputs import check_target
+    from ..plot.explorer import write_explorer
+
+    out = output if output is not None else file.with_suffix(".html")
+    check_target(out, IMAGES_REPLACED, inputs=(file,) + ((boundaries,) if boundaries else ()))
+    if out.suffix.lower() not in (".html", ".htm"):
+        raise InputError("--output", f"{str(out)!r}: the page is HTML, so the name must end in .html")
+    write_explorer(file, out, x=x, y=y, boundaries=boundaries)
+    typer.echo(str(out))
+
+
 def register(app: typer.Typer) -> None:
     """Add ``plot``, ``figure`` and ``atlas`` to ``app``."""
     app.command("plot", short_help="Draw an atlas file: regime or continuous maps, lines, facets.")(plot)
     app.command("figure", short_help="Compute one figure and draw it.")(figure)
     app.command("atlas", short_help=f"Render all {len(V.FIGURES)} figures into a folder with an HTML index.")(atlas)
+    app.command("explore", short_help="One standalone HTML page to explore an atlas: maps, selectors, a readout.")(explore)

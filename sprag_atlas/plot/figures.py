@@ -119,12 +119,17 @@ def parameters(ds: xr.Dataset) -> dict:
 
 def render(name: str, out: Path, quality: str = "draft") -> dict:
     """Sweep, draw and save figure ``name`` to ``out``; returns its parameters."""
+    return render_with_data(name, out, quality)[0]
+
+
+def render_with_data(name: str, out: Path, quality: str = "draft") -> tuple[dict, xr.Dataset]:
+    """:func:`render`, and the Dataset it drew."""
     ds = compute(name, quality)
     fig = draw(name, ds)
     maps.save_figure(fig, out)
     params = parameters(ds)
     params["quality"] = quality
-    return params
+    return params, ds
 
 
 # ---------------------------------------------------------------- shared pieces
@@ -544,8 +549,11 @@ def _spec(name: str) -> FigureSpec:
     def _render(out_path: Path, quality: str = "draft") -> dict:
         return render(name, Path(out_path), quality)
 
+    def _render_with_data(out_path: Path, quality: str = "draft"):
+        return render_with_data(name, Path(out_path), quality)
+
     return FigureSpec(name=name, caption=recipe.caption, render=_render, scene=f"sweeps/{name}.toml",
-                      tags=("linear", "atlas"))
+                      tags=("linear", "atlas"), render_with_data=_render_with_data)
 
 
 FIGURES: dict[str, FigureSpec] = {name: _spec(name) for name in RECIPES}

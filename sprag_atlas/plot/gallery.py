@@ -42,6 +42,7 @@ class Entry:
     image: str  # file name inside the atlas folder
     parameters: dict
     seconds: float
+    explorer: str | None = None  # the figure's explorer page in the folder, if it has one
 
 
 def render_atlas(
@@ -69,7 +70,8 @@ def render_atlas(
     for n in chosen:
         if n not in figures:
             raise InputError("--only", f"unknown figure {n!r}; available: {', '.join(figures)}")
-    created = _prepare_folder(out_dir, [f"{n}{suffix}" for n in chosen] + ["index.html"])
+    pages = [f"{n}.html" for n in chosen if figures[n].render_with_data is not None]
+    created = _prepare_folder(out_dir, [f"{n}{suffix}" for n in chosen] + pages + ["index.html"])
     entries: list[Entry] = []
     index = out_dir / "index.html"
     try:
@@ -91,11 +93,23 @@ def render_atlas(
 
 
 def _render_one(spec: FigureSpec, target: Path, quality: str) -> Entry:
-    """One figure rendered to a temporary file and published as ``target``."""
+    """One figure rendered to a temporary file and published as ``target``; a figure of
+    an atlas gets its explorer page beside it (``figNN.html``)."""
     start = time.perf_counter()
+    ds = None
     with atomic_output(target, keep_suffix=True) as tmp:
-        params = spec.render(tmp, quality) or {}
-    return Entry(spec, target.name, params, time.perf_counter() - start)
+        if spec.render_with_data is not None:
+            params, ds = spec.render_with_data(tmp, quality)
+        else:
+            params = spec.render(tmp, quality) or {}
+    page = None
+    if ds is not None:
+        from .explorer import explorer_page
+
+        page = target.with_suffix(".html")
+        with atomic_output(page) as tmp:
+            tmp.write_text(explorer_page(ds, title=f"{spec.name}: {spec.caption}"), encoding="utf-8")
+    return Entry(spec, target.name, params or {}, time.perf_counter() - start, page.name if page else None)
 
 
 def _publish_index(index: Path, entries: list[Entry], pending: list[str], quality: str) -> None:
@@ -173,7 +187,9 @@ def index_html(entries: list[Entry], quality: str, pending: list[str] | None = N
             f'<figure id="{esc(e.spec.name)}"><h2>{esc(e.spec.name)}</h2>'
             f'<img src="{esc(e.image)}" alt="{esc(e.spec.name)}">'
             f"<figcaption>{esc(e.spec.caption)}</figcaption>{scene}"
-            f"<p>Command: <code>sprag-atlas figure {esc(e.spec.name)} --quality {esc(quality)}</code> "
+            + (f'<p><a class="explore" href="{esc(e.explorer)}">Explore the map</a>: every variable under the '
+               "pointer, a selector for each other axis.</p>" if e.explorer else "")
+            + f"<p>Command: <code>sprag-atlas figure {esc(e.spec.name)} --quality {esc(quality)}</code> "
             f"({e.seconds:.1f} s)</p>"
             f"<table>{rows}</table></figure>"
         )

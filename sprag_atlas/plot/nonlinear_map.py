@@ -101,11 +101,20 @@ def _draw(a, b):
 
 
 def _render_fig19(out: Path, quality: str) -> dict:
+    return _render_fig19_with_data(out, quality)[0]
+
+
+def _render_fig19_with_data(out: Path, quality: str):
+    """The figure, and its Eq. 53 atlas (regime, response, cycle period, stick fraction)."""
     check_quality(quality)
     eq53, stribeck = _scenes(quality)
     a, b = sweep(eq53), sweep(stribeck)
     fig = _draw(a, b)
     maps.save_figure(fig, out)
+    return _parameters(a, b, quality), a
+
+
+def _parameters(a, b, quality: str) -> dict:
     counts = np.bincount(a["response"].values.ravel(), minlength=len(RESPONSE_FLAGS))
     return {"mu0": float(a.mu0), "sigma": float(a.sigma),
             "grid": f"eps {a.sizes['eps']} x beta {a.sizes['beta']} = {a.sizes['eps'] * a.sizes['beta']} runs "
@@ -122,5 +131,6 @@ FIGURES: dict[str, FigureSpec] = {
                 "Stribeck-type law where stable sliding coexists with stick-slip; lines: β = 0 and the "
                 "real/complex boundary of the linear atlas.",
         render=_render_fig19, scene="fig19.toml", tags=("nonlinear", "atlas", "stick-slip", "coexistence"),
+        render_with_data=_render_fig19_with_data,
     ),
 }

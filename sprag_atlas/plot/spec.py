@@ -54,3 +54,6 @@ class FigureSpec:
     render: Callable[[Path, str], dict]
     scene: str | None = None  # the scene file in sweeps/, when the figure has one
     tags: tuple[str, ...] = field(default_factory=tuple)
+    #: for a figure of an atlas: ``render`` that also returns the Dataset it drew, for
+    #: the figure's explorer page in the gallery (:mod:`sprag_atlas.plot.explorer`)
+    render_with_data: Callable[[Path, str], tuple[dict, object]] | None = None
