@@ -419,7 +419,7 @@ def test_bad_info_input(tmp_path):
 
 def test_scene_defaults_documented_in_help():
     r = invoke("sweep", "--help")
-    assert "default 0.7" in r.stdout  # mu0 default, matching scenes.DEFAULTS
+    assert "default: 0.7" in r.stdout  # mu0 default, matching scenes.DEFAULTS (issue 29: "[default: X]", as every help)
     assert build_scene(eps="0:1:3").fixed["mu0"] == 0.7
 
 
