@@ -325,10 +325,42 @@ def sweep(
     dask.distributed scheduler instead, with every wait on it bounded by
     ``scheduler_timeout`` seconds.
 
-    Example::
+    Parameters
+    ----------
+    scene_or_path : Scene, str, pathlib.Path or mapping, optional
+        The scene [TOML file, table or Scene]; flags alone without it.
+    workers : int
+        Local worker threads [threads].
+    chunk_points : int, optional
+        Points a block [points] (default: about 32 MiB of outputs a block).
+    scheduler : str, optional
+        Address of a dask.distributed scheduler [tcp://host:port].
+    scheduler_timeout : float
+        Longest wait for the scheduler, or for a worker while it has none [s].
+    progress : bool
+        A progress bar on stderr when it is a terminal [flag].
+    dtype : {"float64", "float32"}
+        Type of the float variables [numpy dtype name].
+    output : str or pathlib.Path, optional
+        The NetCDF file to write [path]; in memory without it.
+    overwrite : bool
+        Replace an existing ``output`` [flag].
+    compression : {"zlib", "zstd", "none"}
+        HDF5 compression of ``output`` [filter name].
+    **overrides
+        The scene's entries [axis syntax, in each parameter's units: ``theta`` in
+        deg, the others 1]: ``model``, ``outputs``, ``eps``, ``theta``, ``mu0``,
+        ``sigma``, ``beta``, ``gamma``.
 
-        ds = sprag_atlas.sweep(model="1d", eps="-3:1:81", sigma="log:0.01:10:61", beta=-1.0)
-        ds.regime.plot()
+    Returns
+    -------
+    xarray.Dataset
+        The atlas, with the file's schema (growth rates and frequencies per unit
+        τ = t√(k2/m)).
+
+    Examples
+    --------
+    >>> ds = sprag_atlas.sweep(model="1d", eps="-3:1:81", sigma="log:0.01:10:61", beta=-1.0)  # doctest: +SKIP
     """
     from .store import MemoryStore, check_dtype, history_line, open_atlas
 

@@ -69,6 +69,16 @@ def static_sprag_theta(mu):
 
     The static model (Eq. 1, N/L = 1/(1 − μ tan θ)) has no steady sliding for
     θ_s ≤ θ < 90°, where 1 − μ tan θ ≤ 0.
+
+    Parameters
+    ----------
+    mu : float or array_like
+        Friction coefficient μ [1], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        θ_s [deg].
     """
     return np.degrees(np.arctan2(1.0, np.asarray(mu, dtype=float)))
 
@@ -79,6 +89,18 @@ def sprag_sigma_1dof(eps, mu0):
     With δ = cos²θ/σ, 1 + εδ = 0 is σ = −ε cos²θ = −ε μ0²/(μ0² + (1 − ε)²).
     Below this σ (for ε < 0) there is no steady sliding (Case I, Eq. 37).
     NaN where ε ≥ 0 (the curve exists only for ε < 0).
+
+    Parameters
+    ----------
+    eps : float or array_like
+        Sprag parameter ε = 1 − μ0 tan θ (Eq. 12) [1].
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        σ on the sprag curve [1]; NaN where ε ≥ 0.
     """
     cos2, _ = cos2_sin2_from_eps(eps, mu0)
     sigma = -np.asarray(eps, dtype=float) * cos2
@@ -119,12 +141,33 @@ def critical_sigma_1dof(mu0):
     Maximising −ε μ0²/(μ0² + (1 − ε)²) over ε < 0 gives ε_c = −√(1 + μ0²) and
     σ_c = (√(1 + μ0²) − 1)/2 (derived here; the paper states σ_c only graphically,
     Fig. 6).  For μ0 = 0.7, σ_c ≈ 0.1103.
+
+    Parameters
+    ----------
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        σ_c [1].
     """
     return 0.5 * (np.sqrt(1.0 + np.asarray(mu0, dtype=float) ** 2) - 1.0)
 
 
 def critical_eps_1dof(mu0):
-    """ε at the tip σ = σ_c of the 1-DOF sprag curve: ε_c = −√(1 + μ0²)."""
+    """ε at the tip σ = σ_c of the 1-DOF sprag curve: ε_c = −√(1 + μ0²).
+
+    Parameters
+    ----------
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        ε_c [1].
+    """
     return -np.sqrt(1.0 + np.asarray(mu0, dtype=float) ** 2)
 
 
@@ -136,6 +179,18 @@ def sprag_angles_1dof(sigma, mu0):
     As σ → 0 they tend to φ = atan(1/μ0) (≈ 55.0° at μ0 = 0.7) and 90°, the paper's
     "approximately 55° and 90°" (Sec. 3.1).  NaN where σ > σ_c (no sprag angle).
     Steady sliding is impossible for θ1 ≤ θ ≤ θ2.
+
+    Parameters
+    ----------
+    sigma : float or array_like
+        Stiffness ratio σ = k2/k (Eq. 33) [1], > 0.
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        θ1, θ2 [deg]; NaN where σ > σ_c.
     """
     sigma = np.asarray(sigma, dtype=float)
     mu0 = np.asarray(mu0, dtype=float)
@@ -156,6 +211,20 @@ def real_complex_beta_1dof(eps, sigma, mu0):
     Eq. 13).  The paper prints the denominator squared (Eqs. 40-46); see the module
     notes.  Real (source/sink) for |β| > β_c, complex (spiral) for |β| < β_c.
     NaN where 1 + εδ ≤ 0 (no steady sliding).
+
+    Parameters
+    ----------
+    eps : float or array_like
+        Sprag parameter ε = 1 − μ0 tan θ (Eq. 12) [1].
+    sigma : float or array_like
+        Stiffness ratio σ = k2/k (Eq. 33) [1], > 0.
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        β_c [1]; NaN without steady sliding.
     """
     cos2, _ = cos2_sin2_from_eps(eps, mu0)
     delta = cos2 / np.asarray(sigma, dtype=float)
@@ -249,6 +318,20 @@ def sprag_sigma_2dof(eps, mu0, gamma):
     It tends to the 1-DOF curve (:func:`sprag_sigma_1dof`) as γ → ∞ and lies below it
     for finite γ (Sec. 3.2: a softer contact needs less lateral stiffness to sprag).
     NaN where ε ≥ 0.
+
+    Parameters
+    ----------
+    eps : float or array_like
+        Sprag parameter ε = 1 − μ0 tan θ (Eq. 12) [1].
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+    gamma : float or array_like
+        Contact stiffness ratio γ = kc/k (Eq. 34) [1], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        σ on the sprag curve [1]; NaN where there is none.
     """
     cos2, sin2 = cos2_sin2_from_eps(eps, mu0)
     gamma = np.asarray(gamma, dtype=float)
@@ -271,6 +354,20 @@ def mode_coupling_sigma_2dof(eps, mu0, gamma):
     when γ < 1/(2μ0), but for large ε a band of width ≈ 4μ0√(γ/w) around σ ≈ 1 + γ
     always survives (at γ = 0.1, μ0 = 0.7: 1.03 < σ < 1.17 at ε = 20).  The statement
     holds within a bounded ε range, which is how the figures read it.
+
+    Parameters
+    ----------
+    eps : float or array_like
+        Sprag parameter ε = 1 − μ0 tan θ (Eq. 12) [1].
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+    gamma : float or array_like
+        Contact stiffness ratio γ = kc/k (Eq. 34) [1], > 0.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        σ_low, σ_high [1]; NaN where Disc = 0 has no root.
     """
     cos2, sin2 = cos2_sin2_from_eps(eps, mu0)
     gamma = np.asarray(gamma, dtype=float)
@@ -320,6 +417,20 @@ def mode_coupling_mu_2dof(theta, sigma, gamma):
     μ* = (1 − ε*)/tan θ.  One can show ε* ≥ 1, so μ* > 0 only for θ > 90°, and then
     Disc < 0 (Case III_2D) for μ > μ*.  NaN for θ ≤ 90°.  Fig. 13 (θ = 1.8 rad,
     σ = γ = 1) has μ* ≈ 1.1299.
+
+    Parameters
+    ----------
+    theta : float or array_like
+        Inclination θ of the spring [deg], 0 < θ < 180.
+    sigma : float or array_like
+        Stiffness ratio σ = k2/k (Eq. 33) [1], > 0.
+    gamma : float or array_like
+        Contact stiffness ratio γ = kc/k (Eq. 34) [1], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        μ* [1].
     """
     t = np.radians(np.asarray(theta, dtype=float))
     sigma = np.asarray(sigma, dtype=float)

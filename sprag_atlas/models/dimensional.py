@@ -51,7 +51,20 @@ def check(name: str, values) -> np.ndarray:
 
 
 def time_scale(m, k2):
-    """T = sqrt(m/k2) [s], the unit of the dimensionless time tau = t sqrt(k2/m)."""
+    """T = sqrt(m/k2) [s], the unit of the dimensionless time tau = t sqrt(k2/m).
+
+    Parameters
+    ----------
+    m : float or array_like
+        Mass [kg], > 0.
+    k2 : float or array_like
+        Stiffness of the lateral spring [N/m], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        T [s].
+    """
     return np.sqrt(check("m", m) / check("k2", k2))
 
 
@@ -61,6 +74,30 @@ def atlas_coordinates(*, m, k, k2, L, theta, mu0, C_mu, kc=None) -> dict[str, np
     Returns ``theta`` [deg], ``mu0``, ``sigma``, ``beta``, ``gamma`` (with ``kc``), ``eps``
     (from theta, Eq. 12: -inf or +inf at 90 deg exactly) and ``time_scale`` [s], all
     broadcast to one shape.
+
+    Parameters
+    ----------
+    m : float or array_like
+        Mass [kg], > 0.
+    k : float or array_like
+        Stiffness of the inclined spring [N/m], > 0.
+    k2 : float or array_like
+        Stiffness of the lateral spring [N/m], > 0.
+    L : float or array_like
+        Normal pre-load [N], > 0.
+    theta : float or array_like
+        Inclination θ of the spring [deg], 0 < θ < 180.
+    mu0 : float or array_like
+        Friction coefficient μ0 at the steady sliding speed (Eq. 7) [1], > 0.
+    C_mu : float or array_like
+        Friction-velocity slope dμ/dV_rel at the belt speed (Eq. 9) [s/m].
+    kc : float or array_like, optional
+        Contact stiffness [N/m], > 0 (2-DOF only).
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        The atlas coordinates [1], theta [deg] and time_scale [s].
     """
     m, k, k2, L = (check(n, v) for n, v in (("m", m), ("k", k), ("k2", k2), ("L", L)))
     theta, mu0, c_mu = check("theta", theta), check("mu0", mu0), check("C_mu", C_mu)
@@ -82,17 +119,56 @@ def atlas_coordinates(*, m, k, k2, L, theta, mu0, C_mu, kc=None) -> dict[str, np
 
 
 def growth_rate_per_s(growth_rate, time_scale_s):
-    """max Re(lambda) [1/s] from the atlas's growth rate [1/tau]: divided by T = sqrt(m/k2)."""
+    """max Re(lambda) [1/s] from the atlas's growth rate [1/tau]: divided by T = sqrt(m/k2).
+
+    Parameters
+    ----------
+    growth_rate : float or array_like
+        max Re λ of the atlas [1/τ].
+    time_scale_s : float or array_like
+        T = √(m/k2) [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        max Re λ [1/s].
+    """
     return np.asarray(growth_rate, dtype=np.float64) / time_scale_s
 
 
 def frequency_hz(frequency, time_scale_s):
-    """|Im(lambda)| / (2 pi) [Hz] from the atlas's frequency [rad per unit tau]."""
+    """|Im(lambda)| / (2 pi) [Hz] from the atlas's frequency [rad per unit tau].
+
+    Parameters
+    ----------
+    frequency : float or array_like
+        |Im λ| of the atlas's leading root [rad per unit τ].
+    time_scale_s : float or array_like
+        T = √(m/k2) [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        The frequency [Hz].
+    """
     return np.asarray(frequency, dtype=np.float64) / (2.0 * math.pi * np.asarray(time_scale_s, dtype=np.float64))
 
 
 def normal_force(normal_force_ratio, L):
-    """N [N] from N/L (Eqs. 17, 36) and the pre-load L [N]."""
+    """N [N] from N/L (Eqs. 17, 36) and the pre-load L [N].
+
+    Parameters
+    ----------
+    normal_force_ratio : float or array_like
+        N/L (Eqs. 17, 36) [1].
+    L : float or array_like
+        Normal pre-load [N], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        N [N].
+    """
     return np.asarray(normal_force_ratio, dtype=np.float64) * check("L", L)
 
 
