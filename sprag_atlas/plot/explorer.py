@@ -101,7 +101,7 @@ def _variable(da: xr.DataArray, name: str, order: list[str], model: str) -> Vari
         idx = np.array([index.get(int(v), len(codes)) if np.isfinite(v) else len(codes) for v in values], np.uint16)
         palette = [mcolors.to_hex(colors[c]) for c in codes] + ["#ffffff"]
         present = sorted({int(v) for v in values[np.isfinite(values)]})
-        legend = "".join(f'<span class="swatch" style="background:{mcolors.to_hex(colors[c])}"></span>'
+        legend = "".join(f'<span style="{SWATCH}background:{mcolors.to_hex(colors[c])}"></span>'
                          f"{html.escape(words.get(c, str(c)))} " for c in present if c in colors)
         return Variable(name, _plain(maps.variable_label(name, da)), units, values, idx, palette, words, legend)
     norm, cmap, _ = maps.continuous_limits(name, values)
@@ -117,10 +117,19 @@ def _variable(da: xr.DataArray, name: str, order: list[str], model: str) -> Vari
                     _colour_legend(norm, cmap, units))
 
 
+#: mathtext commands as the page writes them (a Div and an axis label show plain text)
+TEX = {r"\varepsilon": "ε", r"\lambda": "λ", r"\theta": "θ", r"\sigma": "σ", r"\gamma": "γ", r"\beta": "β",
+       r"\alpha": "α", r"\mu": "μ", r"\tau": "τ", r"\delta": "δ", r"\zeta": "ζ", r"\tan": "tan", r"\,": " ",
+       r"\infty": "∞", r"\to": "→", r"\mathrm": "", "-Re": "−Re"}
+
+
 def _plain(label: str) -> str:
-    """A mathtext label as plain text for the page (the symbols as Unicode)."""
-    out = label.replace("$", "").replace(r"\,", " ").replace(r"\lambda", "λ").replace(r"\tau", "τ")
-    return out.replace(r"\mu", "μ").replace("_0", "0").replace("_2", "2").replace("-Re", "−Re")
+    """A mathtext label as plain text for the page: the symbols in Unicode, no markup."""
+    out = label.replace("$", "")
+    for tex, text in TEX.items():
+        out = out.replace(tex, text)
+    out = out.replace("_o", "ₒ").replace("_0", "₀").replace("_2", "₂").replace("_c", "c").replace("_s", "s")
+    return out.replace("{", "").replace("}", "").replace("\\", "")
 
 
 def _colour_legend(norm, cmap, units: str) -> str:
@@ -128,8 +137,8 @@ def _colour_legend(norm, cmap, units: str) -> str:
     stops = ", ".join(mcolors.to_hex(cmap(t)) for t in np.linspace(0, 1, 11))
     ticks = [float(norm.inverse(t)) for t in np.linspace(0, 1, 5)]
     labels = "".join(f"<span>{v:.3g}</span>" for v in ticks)
-    return (f'<div class="scale" style="background:linear-gradient(to right, {stops})"></div>'
-            f'<div class="ticks">{labels}</div>' + (f"<div>[{html.escape(units)}]</div>" if units else ""))
+    return (f'<div style="{SCALE}background:linear-gradient(to right, {stops})"></div>'
+            f'<div style="{TICKS}">{labels}</div>' + (f"<div>[{html.escape(units)}]</div>" if units else ""))
 
 
 def _edges(values: np.ndarray, log: bool) -> np.ndarray:
@@ -192,10 +201,10 @@ const at = meta.xname + ' = ' + meta.xvalues[i] + (meta.yname ? ', ' + meta.ynam
 readout.text = '<b>' + at + '</b><br>' + meta.names.map(
   name => meta.labels[name] + ': <span class="v" data-var="' + name + '">' + data['t_' + name][k] + '</span>').join('<br>');
 """
-PAGE_STYLE = """<style>
-.swatch{display:inline-block;width:1em;height:1em;margin:0 0.3em 0 0.8em;vertical-align:middle;border:1px solid #888}
-.scale{height:1em;width:24em;border:1px solid #888}.ticks{display:flex;justify-content:space-between;width:24em}
-</style>"""
+#: inline styles of the legends (each Div is its own shadow DOM: no shared style sheet reaches it)
+SWATCH = "display:inline-block;width:1em;height:1em;margin:0 0.3em 0 0.8em;vertical-align:middle;border:1px solid #888;"
+SCALE = "height:1em;width:24em;border:1px solid #888;"
+TICKS = "display:flex;justify-content:space-between;width:24em;"
 
 
 def _tooltip_text(v: Variable, values: np.ndarray) -> list[str]:
@@ -244,9 +253,11 @@ def explorer_page(ds: xr.Dataset, *, x: str | None = None, y: str | None = None,
                tools="pan,wheel_zoom,box_zoom,reset,save")
     quads = p.quad(left="left", right="right", bottom="bottom", top="top", fill_color="color", line_color=None,
                    source=cells)
+    p.grid.visible = False  # the cells are the picture
     p.add_tools(HoverTool(renderers=[quads], tooltips=[(v.label, f"@t_{v.name}") for v in variables]))
     lines, dashed, curves, levels = _boundary_sources(boundaries, ds, x, y, others, p)
-    selects = [Select(title=_plain(maps.AXIS_LABELS.get(o, o)), name=f"select_{o}", value=_fmt(ds[o].values[0]),
+    selects = [Select(title=_plain(f"${maps.SYMBOLS[o]}$") if o in maps.SYMBOLS else _plain(maps.AXIS_LABELS.get(o, o)),
+                      name=f"select_{o}", value=_fmt(ds[o].values[0]),
                       options=[_fmt(v) for v in ds[o].values]) for o in others]
     variable = Select(title="variable", name="variable", value=variables[0].name,
                       options=[(v.name, v.label) for v in variables])
@@ -262,7 +273,7 @@ def explorer_page(ds: xr.Dataset, *, x: str | None = None, y: str | None = None,
     p.js_on_event(MouseMove, CustomJS(args=dict(cells=cells, meta=meta, readout=readout), code=READOUT_JS))
     heading.text = html.escape(meta["heading"]) + " " + html.escape(variables[0].label) + "".join(
         f", {html.escape(o)} = {s.value}" for o, s in zip(others, selects))
-    page = column(Div(text=PAGE_STYLE + f"<h2>{html.escape(title or 'sprag-atlas explorer')}</h2>"), heading,
+    page = column(Div(text=f"<h2>{html.escape(title or 'sprag-atlas explorer')}</h2>"), heading,
                   row(variable, *selects), p, legend, readout)
     return file_html(page, resources=INLINE, title=title or "sprag-atlas explorer")
 
