@@ -217,7 +217,7 @@ def test_a_selector_changes_the_map_and_the_curves(files, browser):
     _select(browser, "select_beta", "-0.5")  # not traced there: no curve
     assert curves() == ""
     _select(browser, "variable", "growth_rate")
-    assert colours() != at_half[0] and "scale" in _eval(browser, MODEL.format("legend") + ".text")
+    assert colours() != at_half[0] and "linear-gradient" in _eval(browser, MODEL.format("legend") + ".text")
     assert _console(browser) == []
 
 

@@ -398,7 +398,8 @@ def test_atlas_publishes_everything_or_nothing(tmp_path, monkeypatch):
     monkeypatch.setattr(gallery, "index_html", real)
     r = invoke("atlas", "--only", "fig07", "--quality", "test", "-o", tmp_path / "gallery")
     assert r.exit_code == 0, r.stderr
-    assert listing(tmp_path / "gallery") == ["fig07.png", "index.html"]
+    # (issue 29: and the figure's explorer page, which the index links)
+    assert listing(tmp_path / "gallery") == ["fig07.html", "fig07.png", "index.html"]
 
 
 @pytest.mark.parametrize("command", ["info", "plot"])
