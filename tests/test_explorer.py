@@ -104,6 +104,14 @@ def test_bad_input_is_one_field(files, app, tmp_path):
         result = runner.invoke(app, ["explore", *args])
         assert isinstance(result.exception, InputError) and result.exception.field == field, (args, result.output)
     assert not list(tmp_path.iterdir())
+    # a file whose values break its schema (a regime code outside flag_values): refused, as every reader does
+    with xr.open_dataset(atlas) as ds:
+        bad = ds.load()
+    bad["regime"].values[0, 0, 0] = 9
+    bad.to_netcdf(tmp_path / "bad.nc")
+    result = runner.invoke(app, ["explore", str(tmp_path / "bad.nc"), "-o", str(tmp_path / "bad.html")])
+    assert isinstance(result.exception, InputError) and result.exception.field == "file", result.output
+    assert not (tmp_path / "bad.html").exists()
 
 
 def test_a_one_axis_file_is_one_row_and_a_big_one_is_refused(monkeypatch):

@@ -348,10 +348,15 @@ def write_explorer(atlas_path, out_path, *, x: str | None = None, y: str | None 
     from ..outputs import atomic_output
     from ..store import check_atlas, open_atlas
 
+    from ..store.validate import check_data
+
     ds = open_atlas(atlas_path, check=False)
     try:
-        check_atlas(ds, atlas_path)
-        page = explorer_page(ds.load(), x=x, y=y, boundaries=boundaries,
+        kind = check_atlas(ds, atlas_path)  # the schema, before any use, as every reader
+        ds = ds.load()
+        for name in maps.plottable_variables(ds):  # and the values the page carries
+            check_data(ds[name].values, name, kind, atlas_path)
+        page = explorer_page(ds, x=x, y=y, boundaries=boundaries,
                              title=str(ds.attrs.get("title", "")) or str(atlas_path))
     finally:
         ds.close()
