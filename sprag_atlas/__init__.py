@@ -11,7 +11,7 @@ docs/architecture.md says where each thing lives)::
     scenes                  the scene format (atlas and simulation kinds) -> validated scenes
     outputs, store/         how files are written; every file schema (atlas, time series, boundaries)
     engine, plan, simulate/ blocks -> executor -> store; the nonlinear layer's physics
-    api                     sweep and point
+    api, runs, design       sweep, design, simulate, boundaries, critical, point
     intervals, export       stable intervals by bisection on the exact verdict; CSV export
     plot/                   maps, figures, gallery
     cli, commands/          the command line: the app and its command modules
@@ -24,11 +24,12 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
-__all__ = ["__version__", "sweep", "point", "Scene", "build_scene", "load_scene", "open_simulation", "InputError"]
+__all__ = ["__version__", "sweep", "boundaries", "critical", "point", "Scene", "build_scene", "load_scene",
+           "open_simulation", "InputError"]
 
 _LAZY = {
-    "sweep": ("sprag_atlas.api", "sweep"),
-    "point": ("sprag_atlas.api", "point"),
+    # (design and simulate are sprag_atlas.api's: the package's modules of those names are others)
+    **{name: ("sprag_atlas.api", name) for name in ("sweep", "boundaries", "critical", "point")},
     "Scene": ("sprag_atlas.scenes", "Scene"),
     "build_scene": ("sprag_atlas.scenes", "build_scene"),
     "load_scene": ("sprag_atlas.scenes", "load_scene"),

@@ -32,10 +32,9 @@ except ImportError:  # pragma: no cover - older typer on top of click
 
 from . import __version__
 from . import vocabulary as V
-from .commands.options import MODELS_TEXT, OVERWRITE, RUN, SCENE, cli_text, with_options
-from .engine import DEFAULT_CHUNK_POINTS
+from .commands.options import (FILE, MAX_POINTS, MODELS_TEXT, NONLINEAR, OVERWRITE, RUN, SCENE, cli_text,
+                               key_values, parameter, parameter_option, with_options)
 from .errors import InputError, Terminated
-from .scenes import DEFAULT_MAX_POINTS
 
 EXIT_BAD_INPUT = 2
 
@@ -196,28 +195,8 @@ _VARS_HELP = (f"Outputs, comma-separated: {', '.join(V.OUTPUTS)} "
               f"[default: the scene's, else all but {', '.join(_NOT_DEFAULT)}].")
 
 
-def _help(name: str, extra: str = "") -> str:
-    """The help text of a parameter's flag, from the vocabulary."""
-    return V.PARAMETERS[name].cli_help(extra)
-
-
-def _key_values(field_name: str, items: Optional[list[str]]) -> dict[str, Any]:
-    """``KEY=VALUE`` flags as a table (numbers as numbers), or InputError."""
-    out: dict[str, Any] = {}
-    for item in items or ():
-        key, eq, value = item.partition("=")
-        if not eq or not key.strip():
-            raise InputError(field_name, f"must be KEY=VALUE, got {item!r}")
-        try:
-            out[key.strip()] = float(value)
-        except ValueError:
-            out[key.strip()] = value.strip()
-    return out
-
-
 @app.command()
-@with_options(RUN, after="chunk_points")
-@with_options(OVERWRITE, after="vars_")
+@with_options(OVERWRITE, RUN, FILE, MAX_POINTS, NONLINEAR, after="vars_")
 @with_options(SCENE, after="output")
 def sweep(
     scene: Optional[Path] = typer.Argument(None, help="TOML scene file (see sweeps/)."),
@@ -225,27 +204,10 @@ def sweep(
         None, "-o", "--output", help="NetCDF file to write (required unless --dry-run)."
     ),
     vars_: Optional[str] = typer.Option(None, "--vars", help=_VARS_HELP),
-    chunk_points: Optional[int] = typer.Option(
-        None,
-        help="Points per block (and per HDF5 chunk) [default: about 32 MiB of outputs a "
-        f"block, a power of two up to {DEFAULT_CHUNK_POINTS}; smaller for grids that would "
-        "give fewer than 4 blocks a worker].",
-    ),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Progress bar on a terminal."),
-    compression: str = typer.Option(V.EXECUTION["compression"].default, help="none, zlib (level 1 + shuffle) or zstd."),
-    dtype: str = typer.Option(V.EXECUTION["dtype"].default, help=f"{' or '.join(V.FLOAT_DTYPES)} for the float variables."),
     dry_run: bool = typer.Option(
         False, "--dry-run", help="Check everything and print the grid's points, blocks, output "
         "bytes and estimated time; compute and write nothing (-o, if given, is checked)."
-    ),
-    max_points: int = typer.Option(
-        DEFAULT_MAX_POINTS, "--max-points", min=1,
-        help="Refuse grids of more points than this (checked before anything is built).",
-    ),
-    nonlinear: Optional[list[str]] = typer.Option(
-        None, "--nonlinear", metavar="KEY=VALUE",
-        help=f"An option of the nonlinear outputs' runs (repeatable; replaces the scene's [nonlinear] key; "
-        f"refused when no nonlinear output is asked for): {', '.join(V.NONLINEAR_KEYS)}.",
     ),
     **common: Any,
 ) -> None:
@@ -263,30 +225,30 @@ def sweep(
       sprag-atlas sweep sweeps/example_1d.toml --scheduler tcp://127.0.0.1:8786 -o a.nc
       sprag-atlas sweep --eps=-3:1:10000 --sigma log:0.01:10:10000 --dry-run
     """
-    from .engine import sweep_to_file
+    from .api import sweep as api_sweep
     from .scenes import build_scene
     from .store import check_netcdf_target, history_line
 
-    overwrite, workers = common["overwrite"], common["workers"]
-    scheduler, scheduler_timeout = common["scheduler"], common["scheduler_timeout"]
+    target = None
     if output is not None:  # checked first (with --dry-run too); never the scene file itself
-        check_netcdf_target(output, overwrite, inputs=(scene,))
-    sc = build_scene(scene, model=common["model"], outputs=vars_, outputs_field="vars", max_points=max_points,
-                     nonlinear=_key_values("nonlinear", nonlinear), **{n: common[n] for n in V.PARAMETERS})
+        target = check_netcdf_target(output, common["overwrite"], inputs=(scene,))
+    sc = build_scene(scene, model=common["model"], outputs=vars_, outputs_field="vars",
+                     max_points=common["max_points"], nonlinear=key_values("nonlinear", common["nonlinear"]),
+                     **{n: common[n] for n in V.PARAMETERS})
+    run = {k: common[k] for k in ("workers", "chunk_points", "scheduler", "scheduler_timeout", "compression", "dtype")}
     if dry_run:
-        _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype)
+        _print_plan(sc, output, **run)
         return
     if output is None:
         raise InputError("output", "missing option '-o' / '--output' (needed unless --dry-run)")
     t0 = time.perf_counter()
-    path = sweep_to_file(sc, output, overwrite=overwrite, workers=workers, chunk_points=chunk_points,
-                         scheduler=scheduler, scheduler_timeout=scheduler_timeout, progress=progress,
-                         compression=compression, dtype=dtype, history=history_line())
+    api_sweep(sc, output=output, overwrite=common["overwrite"], progress=progress, history=history_line(),
+              **run).close()
     dims = " x ".join(f"{n} {len(v)}" for n, v in sc.axes.items())
-    typer.echo(f"wrote {path}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
+    typer.echo(f"wrote {target}: {sc.model}, {dims} = {sc.n_points} points in {time.perf_counter() - t0:.2f} s")
 
 
-def _print_plan(sc, output, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype) -> None:
+def _print_plan(sc, output, *, workers, chunk_points, scheduler, scheduler_timeout, compression, dtype) -> None:
     """``sweep --dry-run``: the run's options checked as ``sweep_to_file`` checks them
     (the scheduler not contacted; the target was checked by the caller), then its
     plan; nothing computed or written."""
@@ -317,15 +279,11 @@ def _json_safe(value: Any) -> Any:
 
 
 @app.command()
+@with_options([parameter("model", str, typer.Option("1d", help=f"Model: {MODELS_TEXT}.")),
+               *[parameter_option(n, axis=False) for n in V.PARAMETERS]], after="")
 def point(
-    model: str = typer.Option("1d", help=f"Model: {MODELS_TEXT}."),
-    eps: Optional[str] = typer.Option(None, help=_help("eps")),
-    theta: Optional[str] = typer.Option(None, help=_help("theta")),
-    mu0: Optional[str] = typer.Option(None, help=_help("mu0")),
-    sigma: Optional[str] = typer.Option(None, help=_help("sigma")),
-    beta: Optional[str] = typer.Option(None, help=_help("beta")),
-    gamma: Optional[str] = typer.Option(None, help=_help("gamma")),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of text."),
+    **params: Any,
 ) -> None:
     """One point: its regime, eigenvalues, N/L and the derived theta, eps and delta.
 
@@ -337,7 +295,7 @@ def point(
     """
     from .api import point as point_api
 
-    params = dict(zip(V.PARAMETERS, (eps, theta, mu0, sigma, beta, gamma)))
+    model = params.pop("model")
     result = point_api(model=model, **params)
     if as_json:
         typer.echo(json.dumps(_json_safe(result), allow_nan=False))

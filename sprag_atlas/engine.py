@@ -23,6 +23,7 @@ depend on the block size, the worker count or the scheduler: bit for bit.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import functools
 import itertools
 import math
 from pathlib import Path
@@ -65,8 +66,11 @@ NONLINEAR_CHUNK_POINTS = 2**11
 MAX_CHUNK_POINTS = V.MAX_CHUNK_POINTS
 
 def output_bytes_per_point(scene: Scene) -> int:
-    """Bytes of the kernels' output arrays per grid point for the scene's outputs."""
-    return V.MODELS[scene.model].bytes_per_point(scene.outputs)
+    """Bytes of the kernels' output arrays per grid point for the scene's outputs (of a
+    design: with its arrays in SI units beside them)."""
+    model = V.MODELS[scene.model]
+    extra = model.stored_bytes_per_point(scene.outputs, design=True) if scene.kind == "design" else 0
+    return model.bytes_per_point(scene.outputs) + extra
 
 
 def default_chunk_points(scene: Scene, workers: int = DEFAULT_WORKERS) -> int:
@@ -147,6 +151,16 @@ def evaluate_block(
     return res
 
 
+def _task(scene: Scene) -> Callable:
+    """A block's task: :func:`evaluate_block`, or a design's (:func:`sprag_atlas.physical.evaluate_design_block`:
+    the same models, the points mapped from physical units and the outputs back to SI)."""
+    if scene.kind == "design":
+        from .physical import evaluate_design_block
+
+        return evaluate_design_block
+    return evaluate_block
+
+
 def _block_args(scene: Scene, index: Block, dtype: str) -> tuple:
     sub_axes = [(name, np.ascontiguousarray(values[sl])) for (name, values), sl in zip(scene.axes.items(), index)]
     return (scene.model, sub_axes, dict(scene.fixed), tuple(scene.outputs), dtype)
@@ -182,7 +196,7 @@ def run(
     total = n_blocks(scene.shape, block)
     bar = sweep_progress(total, scene.n_points, progress)
     todo = iter_blocks(scene.shape, block)
-    extra = {"nonlinear": dict(scene.nonlinear)} if scene.nonlinear else {}  # the nonlinear runs' options
+    task = functools.partial(_task(scene), **({"nonlinear": dict(scene.nonlinear)} if scene.nonlinear else {}))
     with connect(scheduler, scheduler_timeout) as client, \
             executor(client, workers, scheduler_timeout, total) as ex:
         # where the kernels write: the store's own arrays where it offers them (and the
@@ -197,7 +211,7 @@ def run(
                     owned = out is not None
                     if not owned and written:
                         out = written.pop()
-                    fut = ex.submit(evaluate_block, *_block_args(scene, ix, dtype), out, **extra)
+                    fut = ex.submit(task, *_block_args(scene, ix, dtype), out)
                     pending[fut] = ix, owned
                 if not pending:
                     break
@@ -232,14 +246,25 @@ def _blocks_of(scene: Scene, chunk_points: int | None, workers: int) -> tuple[in
     return block_shape(scene.shape, int(chunk_points or default_chunk_points(scene, workers)))
 
 
-def _check_realisable(scene: Scene) -> None:
-    """A scene asking for nonlinear outputs whose law realises none of its points is an
-    InputError before any block runs (one point that cannot be realised is a flag)."""
+def check_scene(scene: Scene) -> None:
+    """What a scene's points must be before any block runs: a design's atlas coordinates
+    within the atlas's supported ranges (:func:`sprag_atlas.physical.check_design`); a scene
+    asking for nonlinear outputs realisable by its law somewhere (one point that cannot be
+    realised is a flag).  InputError otherwise."""
+    if scene.kind == "design":
+        from .physical import check_design
+
+        check_design(scene)
     if any(o in V.NONLINEAR_OUTPUTS for o in scene.outputs):
         from .simulate.grid import check_realisable
 
-        betas = scene.axes["beta"] if "beta" in scene.axes else [scene.fixed["beta"]]
+        # beta has the sign of C_mu (Eq. 14: beta = C_mu L/sqrt(m k2)), which is what the law's branch needs
+        slope = "C_mu" if scene.kind == "design" else "beta"
+        betas = scene.axes[slope] if slope in scene.axes else [scene.fixed[slope]]
         check_realisable(scene.nonlinear, betas)
+
+
+_check_realisable = check_scene
 
 
 def check_run_options(workers: int, chunk_points: int | None, scheduler: str | None,
@@ -311,6 +336,7 @@ def sweep(
     output: str | Path | None = None,
     overwrite: bool = False,
     compression: str = V.EXECUTION["compression"].default,
+    history: str | None = None,
     **overrides: Any,
 ):
     """Sweep a scene and return the atlas as an :class:`xarray.Dataset`.
@@ -368,7 +394,7 @@ def sweep(
         scene = scene_or_path
     else:
         scene = build_scene(scene_or_path, **overrides)
-    history = history_line(f"sprag_atlas.sweep() (Python API), scene {scene.name!r}")
+    history = history or history_line(f"sprag_atlas.sweep() (Python API), scene {scene.name!r}")
     if output is not None:
         sweep_to_file(scene, output, overwrite=overwrite, workers=workers, chunk_points=chunk_points,
                       scheduler=scheduler, scheduler_timeout=scheduler_timeout, progress=progress,
@@ -385,9 +411,15 @@ def sweep(
 
 
 # ------------------------------------------------------------- scattered points
-def evaluate_points_task(model: str, outputs: tuple[str, ...], params: dict[str, np.ndarray]) -> dict:
-    """One task of scattered points: :func:`sprag_atlas.models.evaluate_points` (runs on a
+def evaluate_points_task(model: str, outputs: tuple[str, ...], params: dict[str, np.ndarray],
+                         design: bool = False) -> dict:
+    """One task of scattered points: :func:`sprag_atlas.models.evaluate_points` (of a design's
+    physical parameters: :func:`sprag_atlas.physical.evaluate_design_points`, in SI units; runs on a
     worker; point-wise, so the values do not depend on how the points are split)."""
+    if design:
+        from .physical import evaluate_design_points
+
+        return evaluate_design_points(model, outputs, **params)
     from .models import evaluate_points
 
     return evaluate_points(model, outputs, **params)

@@ -25,7 +25,8 @@ import numpy as np
 from .errors import InputError
 from .models import evaluate_points
 from .models.stability import STABLE, stability_name
-from .store import read_values
+from . import vocabulary as V
+from .store import is_design, read_values
 
 #: relative accuracy of a located end
 RTOL = 1e-12
@@ -79,11 +80,16 @@ class End:
     beyond: str | None = None
 
 
-def _stability_label(model: str, axis: str, params: Mapping[str, np.ndarray]):
-    """The exact verdict along ``axis`` for brackets whose other parameters are ``params``."""
+def _stability_label(model: str, axis: str, params: Mapping[str, np.ndarray], design: bool = False):
+    """The exact verdict along ``axis`` for brackets whose other parameters are ``params``
+    (a design's physical ones with ``design``: :func:`sprag_atlas.physical.evaluate_design_points`)."""
+    from .physical import evaluate_design_points
+
+    evaluate = evaluate_design_points if design else evaluate_points
+
     def label(values, index):
         kw = {n: v[index] for n, v in params.items()}
-        return evaluate_points(model, ("stability",), **kw, **{axis: values})["stability"]
+        return evaluate(model, ("stability",), **kw, **{axis: values})["stability"]
     return label
 
 
@@ -121,7 +127,9 @@ def stable_intervals(ds, path, axis: str) -> list[dict]:
     values = read_values(ds[axis], path).astype(np.float64)
     order = np.argsort(values, kind="stable")
     values = values[order]
-    fixed = {k: float(read_values(ds[k], path)) for k in ds.coords if ds[k].ndim == 0}
+    design = is_design(ds)
+    derived = V.designs.DERIVED if design else {}  # (a design's atlas coordinates are no parameters of it)
+    fixed = {k: float(read_values(ds[k], path)) for k in ds.coords if ds[k].ndim == 0 and k not in derived}
     grids = {d: read_values(ds[d], path).astype(np.float64) for d in others}
     rows, brackets = [], []  # brackets: (row, interval, side, inside, outside)
     for combo in itertools.product(*(range(ds.sizes[d]) for d in others)):
@@ -138,7 +146,7 @@ def stable_intervals(ds, path, axis: str) -> list[dict]:
     if brackets:
         params = {n: np.array([rows[b[0]]["at"][n] for b in brackets]) for n in others}
         params.update({n: np.full(len(brackets), v) for n, v in fixed.items()})
-        label = _stability_label(ds.attrs["model"], axis, params)
+        label = _stability_label(ds.attrs["model"], axis, params, design)
         try:
             ins, outs, beyond = locate_boundary(label, [b[3] for b in brackets], [b[4] for b in brackets],
                                                 atol=RTOL * float(values[-1] - values[0]))

@@ -46,7 +46,7 @@ import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping, Sequence
+from typing import Any, ClassVar, Mapping, Sequence
 
 import numpy as np
 
@@ -77,7 +77,7 @@ __all__ = ["DEFAULTS", "KINDS", "PARAMETERS", "MODELS", "OUTPUTS", "Scene", "Sim
 #: (``"design"``: physical parameters, :mod:`sprag_atlas.design`, read there.)
 KINDS: tuple[str, ...] = ("atlas", "simulation", "design")
 _COMMON_KEYS = ("name", "title", "description", "kind", "model", "axes", "fixed")
-_KIND_KEYS = {"atlas": ("outputs", "nonlinear"), "simulation": ("law", "simulate"), "design": ("outputs",)}
+_KIND_KEYS = {"atlas": ("outputs", "nonlinear"), "simulation": ("law", "simulate"), "design": ("outputs", "nonlinear")}
 _COMMAND = {"atlas": "sprag-atlas sweep", "simulation": "sprag-atlas simulate", "design": "sprag-atlas design"}
 
 _SYNTAX = "a number, a list a,b,c, a range start:stop:num or log:start:stop:num"
@@ -305,6 +305,8 @@ class Scene:
     #: the checked ``[nonlinear]`` table (:func:`vocabulary.check_nonlinear`) where the
     #: scene has one or asks for a nonlinear output, else empty
     nonlinear: dict[str, Any] = field(default_factory=dict)
+    #: the scene's kind: its axes are the atlas's coordinates
+    kind: ClassVar[str] = "atlas"
 
     @property
     def dims(self) -> tuple[str, ...]:
@@ -329,7 +331,8 @@ class Scene:
         for name, values in self.axes.items():
             spec = self.specs.get(name)
             axes[name] = spec if isinstance(spec, str) else [float(v) for v in values]
-        d: dict[str, Any] = {"name": self.name}
+        d: dict[str, Any] = {} if self.kind == "atlas" else {"kind": self.kind}
+        d["name"] = self.name
         if self.title:
             d["title"] = self.title
         if self.description:
@@ -347,6 +350,22 @@ class Scene:
         import tomli_w
 
         return tomli_w.dumps(self.to_dict())
+
+
+@dataclass(frozen=True, eq=False)
+class DesignScene(Scene):
+    """A validated design (``kind = "design"``): an atlas in physical coordinates.
+
+    ``axes`` and ``fixed`` hold the model's physical parameters
+    (:attr:`~sprag_atlas.vocabulary.Model.physical`: m, k, k2, [kc,] L, theta, mu0, C_mu;
+    their units in :data:`~sprag_atlas.vocabulary.PHYSICAL`); ``outputs`` are the atlas's
+    (``growth_rate``, ``eigenvalues``, ...), which a design's file holds in SI units
+    (:mod:`sprag_atlas.vocabulary.designs`).  The engine sweeps it as it sweeps a
+    :class:`Scene`, each point mapped to the atlas's coordinates on the way
+    (:mod:`sprag_atlas.models.dimensional`)."""
+
+    name: str = "design"
+    kind: ClassVar[str] = "design"
 
 
 def _scene_dict_from_text(text: str, source: str) -> dict[str, Any]:
@@ -461,7 +480,16 @@ def build_scene(
         outs = check_outputs(mdl, parts["outputs"], "outputs")
     else:
         outs = DEFAULT_OUTPUTS[mdl]
-    scene_name = name if name is not None else (parts["name"] or "sweep")
+    return _scene_of(Scene, mdl, parts, axes, fixed, outs, name=name, title=title, nonlinear=nonlinear,
+                     max_points=max_points, outputs_field=outputs_field)
+
+
+def _scene_of(cls, mdl: str, parts: Mapping[str, Any], axes: Mapping[str, tuple[Any, Values]],
+              fixed: dict[str, float], outs: tuple[str, ...], *, name: str | None, title: str | None,
+              nonlinear: Mapping[str, Any] | None, max_points: int | None, outputs_field: str):
+    """The scene of class ``cls`` (:class:`Scene`, :class:`DesignScene`) from its checked
+    parts: its name checked, its grid's size checked before its axes are built."""
+    scene_name = name if name is not None else (parts["name"] or cls.name)
     if not re.fullmatch(r"[A-Za-z0-9_.\-]+", scene_name):
         raise InputError("name", f"must be letters, digits, '_', '-' or '.', got {scene_name!r}")
     if nonlinear and not any(o in V.NONLINEAR_OUTPUTS for o in outs):
@@ -471,7 +499,7 @@ def build_scene(
                          f"{', '.join(V.NONLINEAR_OUTPUTS)}")
     _check_grid_size(mdl, outs, axes, max_points)
     arrays = {nm: _built(nm, spec) for nm, (_, spec) in axes.items()}
-    return Scene(
+    return cls(
         model=mdl, axes=arrays, fixed=fixed, outputs=outs, name=scene_name,
         title=title if title is not None else (parts["title"] or ""),
         description=parts["description"] or "",
@@ -479,6 +507,77 @@ def build_scene(
                for nm, (value, _) in axes.items()},
         nonlinear=_nonlinear({**(parts.get("nonlinear") or {}), **(nonlinear or {})}, outs),
     )
+
+
+#: The physical parameters a design file may sweep or fix (V is for simulations).
+DESIGN_PARAMETERS: tuple[str, ...] = tuple(n for n in V.PHYSICAL if n != "V")
+
+
+def build_design(
+    scene: str | Path | Mapping[str, Any] | Scene | None = None,
+    *,
+    model: str | None = None,
+    outputs: str | Sequence[str] | None = None,
+    name: str | None = None,
+    title: str | None = None,
+    outputs_field: str = "vars",
+    max_points: int | None = DEFAULT_MAX_POINTS,
+    nonlinear: Mapping[str, Any] | None = None,
+    **params: Any,
+) -> DesignScene:
+    """A validated :class:`DesignScene` from a design file (or table, or scene) and overrides.
+
+    As :func:`build_scene`, with the physical parameters (``m``, ``k``, ``k2``, ``kc``,
+    ``L``, ``theta``, ``mu0``, ``C_mu``) for the atlas's: each in the axis syntax, a
+    number fixes it, a list or range sweeps it (a new axis goes after the file's);
+    ``None`` means "not given".  ``outputs`` are the atlas's (a design's file holds
+    them in SI units); ``growth_rate_per_s``, ``frequency_hz`` and ``normal_force`` name
+    the outputs they hold.  Every bad input raises :class:`InputError` naming the field.
+    """
+    from .vocabulary import designs
+
+    _check_max_points(max_points)
+    parts = scene_parts(_raw_table(scene), "design", parameters=DESIGN_PARAMETERS)
+    mdl = model if model is not None else parts["model"] or "1d"
+    if mdl not in V.DESIGN_MODELS:
+        raise InputError("model", f"a design is {' or '.join(V.DESIGN_MODELS)}, got {mdl!r}")
+    axes, fixed = _design_entries(mdl, parts, params)
+    given, where = (outputs, outputs_field) if outputs is not None else (parts["outputs"], "outputs")
+    if given is None:
+        outs = DEFAULT_OUTPUTS[mdl]  # the atlas's: a design is an atlas in physical units
+    else:
+        items = [p.strip() for p in given.split(",") if p.strip()] if isinstance(given, str) else given
+        outs = check_outputs(mdl, [designs.OUTPUT_ALIASES.get(o, o) for o in items], where)
+    return _scene_of(DesignScene, mdl, parts, axes, fixed, outs, name=name, title=title, nonlinear=nonlinear,
+                     max_points=max_points, outputs_field=outputs_field)
+
+
+def _design_entries(mdl: str, parts: Mapping[str, Any], params: Mapping[str, Any]):
+    """A design's axes (as written, parsed, not built) and fixed values (checked): the
+    file's entries in file order, a flag replacing the file's value in its place."""
+    entries = {n: (v, "axes") for n, v in parts["axes"].items()}
+    entries.update({n: (v, "fixed") for n, v in parts["fixed"].items()})
+    entries.update({n: (v, None) for n, v in params.items() if v is not None})
+    required = V.MODELS[mdl].physical
+    for n in required:
+        if n not in entries:
+            p = V.PHYSICAL[n]
+            raise InputError(n, f"missing: a {mdl} design needs {', '.join(required)} ({n}: {p.long_name} "
+                                f"[{p.units}])")
+    extra = [n for n in entries if n not in required]
+    if extra:
+        raise InputError(extra[0], f"not a parameter of the {mdl} design")
+    axes: dict[str, tuple[Any, Values]] = {}
+    fixed: dict[str, float] = {}
+    for n, (value, where) in entries.items():
+        spec = parse(n, value)
+        if where == "axes" or (where is None and not spec.scalar):
+            axes[n] = (value, spec)
+        else:
+            values = spec.array()
+            check_values(n, values)
+            fixed[n] = float(values[0])
+    return axes, fixed
 
 
 def _nonlinear(table: Mapping[str, Any] | None, outputs: tuple[str, ...]) -> dict[str, Any]:
@@ -633,6 +732,7 @@ class SimulationScene:
     law: Mapping[str, Any] = field(default_factory=dict)
     run: Mapping[str, Any] = field(default_factory=dict)
     text: str = ""
+    kind: ClassVar[str] = "simulation"
 
     def __post_init__(self) -> None:
         for table in ("point", "axes", "law", "run"):
@@ -666,6 +766,19 @@ class SimulationScene:
             if values:
                 data[table] = dict(values)
         return tomli_w.dumps(data)
+
+
+def scene_kind(scene: Any, params: Mapping[str, Any] | None = None) -> str:
+    """``"atlas"``, ``"design"`` or ``"simulation"``: a scene object's kind, a file's or a
+    table's ``kind`` (checked when it is built), and without one an atlas -- or a design
+    where ``params`` give physical parameters the atlas does not have (m, k, L, ...)."""
+    if isinstance(scene, (Scene, SimulationScene)):
+        return scene.kind
+    raw = _raw_table(scene)
+    if "kind" in raw:
+        return str(raw["kind"])
+    given = {k for k, v in (params or {}).items() if v is not None}
+    return "design" if given & (set(V.PHYSICAL) - set(V.PARAMETERS)) else "atlas"
 
 
 def parse_axis(name: str, value: Any) -> np.ndarray:

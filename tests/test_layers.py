@@ -186,8 +186,8 @@ LAYERS = (
     ("sprag_atlas.costs",),
     ("sprag_atlas.scenes", "sprag_atlas.outputs", "sprag_atlas.progress", "sprag_atlas.executors"),
     ("sprag_atlas.store",),
-    ("sprag_atlas.engine", "sprag_atlas.plan", "sprag_atlas.simulate", "sprag_atlas.design"),
-    ("sprag_atlas.api", "sprag_atlas.runs", "sprag_atlas.intervals", "sprag_atlas.export", "sprag_atlas.trace"),
+    ("sprag_atlas.engine", "sprag_atlas.plan", "sprag_atlas.simulate", "sprag_atlas.physical"),
+    ("sprag_atlas.api", "sprag_atlas.design", "sprag_atlas.runs", "sprag_atlas.intervals", "sprag_atlas.export", "sprag_atlas.trace"),
     ("sprag_atlas.plot",),
     ("sprag_atlas.commands", "sprag_atlas.cli"),
 )

@@ -76,6 +76,7 @@ def test_counts_and_choices_are_checked():
 
 def test_flags_and_help_come_from_the_entry():
     assert V.SIMULATE["t_end"].flag == "--t-end"
-    assert V.SIMULATE["perturbation"].cli_help() == "The small start's x'(0)/V [default 0.01]."
-    assert V.LAW["belt_speed"].cli_help() == "Belt speed V [m s-1] [default: 1/decay_rate]."
+    assert V.SIMULATE["perturbation"].cli_help() == "The small start's x'(0)/V [default: 0.01]."
+    assert V.LAW["belt_speed"].cli_help() == "Belt speed V [m/s] [default: 1/decay_rate]."
+    assert V.SIMULATE["method"].cli_help().startswith("Integrator: RK45, DOP853, ")
     assert V.PHYSICAL["C_mu"].flag == "--C-mu" and V.PHYSICAL["kc"].flag == "--kc"

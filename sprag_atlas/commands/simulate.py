@@ -9,7 +9,6 @@ a failed integration is reported here as ``error: integration: ...``, exit 1.
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Optional
 
@@ -17,16 +16,12 @@ import typer
 
 from sprag_atlas.errors import InputError
 from sprag_atlas import vocabulary as V
-from sprag_atlas import vocabulary as V
 from sprag_atlas.vocabulary import check_number
-from sprag_atlas.commands.options import cli_text
+from sprag_atlas.commands.options import cli_text, given, option, parameter_option, with_options
 from sprag_atlas.progress import Progress
 from sprag_atlas.simulate import integrate
 from sprag_atlas.scenes import SimulationScene, load_simulation_scene
 from sprag_atlas.store import check_netcdf_target, history_line, write_series
-
-DEFAULT_MAX_T_END = V.SETTLE_T_END.default
-DEFAULT_ALPHA = V.LAW["alpha"].default
 
 EXIT_INTEGRATION_FAILED = 1
 
@@ -60,30 +55,6 @@ Examples:
 _HELP = _HELP.replace("{ranges}", "; ".join(V.PARAMETERS[n].range_text for n in ("mu0", "sigma", "beta", "gamma")))
 
 
-def _float_or_none(name: str, value: Optional[float]) -> Optional[float]:
-    return None if value is None else check_number(name, value)
-
-
-def _count_or_none(name: str, value: Optional[str]) -> Optional[int]:
-    """An integer >= 1 from the command line ("200000", "2e5"; exact for long integers)."""
-    if value is None:
-        return None
-    text = value.strip().replace("_", "")
-    try:
-        number = int(text)
-    except ValueError:
-        try:
-            number = float(text)
-        except ValueError:
-            raise InputError(name, f"must be an integer >= 1, got {value!r}") from None
-        if not (math.isfinite(number) and number.is_integer()):
-            raise InputError(name, f"must be an integer >= 1, got {value!r}")
-        number = int(number)
-    if number < 1:
-        raise InputError(name, f"must be an integer >= 1, got {value!r}")
-    return number
-
-
 #: Seconds before the progress bar appears (on a terminal): short runs print nothing.
 PROGRESS_DELAY = 2.0
 
@@ -115,55 +86,34 @@ def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, pr
     return real, result
 
 
+#: the run's length: the longest run until the motion settles, or (--no-settle) exactly this
+_T_END_HELP = (f"{V.SETTLE_T_END.help} [default: {V.format_value(V.SETTLE_T_END.default)}]; "
+               f"with --no-settle the run's length [default: {V.format_value(V.SIMULATE['t_end'].default)}].")
+#: the atlas point, the [simulate] and the [law] tables' options: generated from the vocabulary
+_POINT = [parameter_option(n, number=True) for n in V.PARAMETERS]
+_RUN = [option(V.SIMULATE[n], given=True, help=_T_END_HELP if n == "t_end" else None) for n in V.SIMULATE]
+_LAW = [option(V.LAW[n], given=True) for n in V.LAW]
+
+
+@with_options(_POINT, _RUN, _LAW, after="model")
 def simulate(
     scene_path: Optional[Path] = typer.Argument(None, metavar="scene", help="A simulation scene (TOML)."),
     output: Path = typer.Option(..., "-o", "--output", help="The NetCDF file to write."),
     model: Optional[str] = typer.Option(None, "--model", help="1d (Eq. 5) or 2d (Eqs. 24-25)."),
-    eps: Optional[float] = typer.Option(None, "--eps", help="Sprag parameter eps = 1 - mu0 tan(theta)."),
-    theta: Optional[float] = typer.Option(None, "--theta", help="Inclination angle [deg], 0 < theta < 180."),
-    mu0: Optional[float] = typer.Option(None, "--mu0", help="Friction coefficient at steady sliding."),
-    sigma: Optional[float] = typer.Option(None, "--sigma", help="Stiffness ratio k2/k > 0."),
-    beta: Optional[float] = typer.Option(None, "--beta", help="Friction-slope parameter C_mu L/sqrt(m k2)."),
-    gamma: Optional[float] = typer.Option(None, "--gamma", help="kc/k > 0 (2-DOF only)."),
-    t_end: Optional[float] = typer.Option(None, "--t-end", help=f"Longest run in tau = t sqrt(k2/m) [default: {DEFAULT_MAX_T_END:g}]; "
-                                                                   f"with --no-settle the run's length [default: {integrate.DEFAULT_T_END:g}]."),
     settle: bool = typer.Option(True, "--settle/--no-settle", help=f"Run until the motion settles (steady sliding, "
-                                f"a limit cycle, contact lost), --t-end the maximum [default: {DEFAULT_MAX_T_END:g}]; "
-                                "--no-settle runs exactly --t-end."),
-    method: Optional[str] = typer.Option(
-        None, "--method", help=f"One of {', '.join(integrate.METHODS)} [default: {integrate.DEFAULT_METHOD}]."
-    ),
-    rtol: Optional[float] = typer.Option(None, "--rtol", help=f"Relative tolerance [default: {integrate.DEFAULT_RTOL:g}]."),
-    perturbation: Optional[float] = typer.Option(None, "--perturbation", help="Initial dx/dt over V [default: 0.01]."),
-    output_step: Optional[float] = typer.Option(None, "--output-step", help=f"Sampling step in tau [default: {integrate.DEFAULT_OUTPUT_STEP:g}]."),
-    max_steps: Optional[str] = typer.Option(
-        None, "--max-steps", metavar="N", help=f"Step budget (scene key max_steps): a run that needs more ends with "
-        f"one error line, exit 2 [default: {integrate.DEFAULT_MAX_STEPS}]."
-    ),
-    max_samples: Optional[str] = typer.Option(
-        None, "--max-samples", metavar="N", help=f"Limit on the samples, t_end/output_step + 1, checked before the run "
-        f"(scene key max_samples) [default: {integrate.DEFAULT_MAX_SAMPLES}]."
-    ),
-    alpha: Optional[float] = typer.Option(None, "--alpha", help=f"Eq. 53's regularisation rate [s/m] [default: {DEFAULT_ALPHA:g}]."),
-    decay_rate: Optional[float] = typer.Option(None, "--decay-rate", help="Eq. 53's decay rate mu_s -> mu_k [s/m]."),
-    mu_static: Optional[float] = typer.Option(None, "--mu-static", help="mu_s of Eq. 53 (default: scaled to mu0)."),
-    mu_kinetic: Optional[float] = typer.Option(None, "--mu-kinetic", help="mu_k of Eq. 53 (default: scaled to mu0)."),
-    belt_speed: Optional[float] = typer.Option(None, "--belt-speed", help="V [m/s] (default 1/decay_rate)."),
+                                f"a limit cycle, contact lost), --t-end the maximum [default: "
+                                f"{V.format_value(V.SETTLE_T_END.default)}]; --no-settle runs exactly --t-end."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing output file."),
     as_json: bool = typer.Option(False, "--json", help="Print the report as JSON."),
+    **values,
 ) -> None:
     target = check_netcdf_target(output, overwrite, inputs=(scene_path,))
     scene = _scene(scene_path, model)
-    if eps is not None and theta is not None:
+    if values["eps"] is not None and values["theta"] is not None:
         raise InputError("eps", "give exactly one of --eps and --theta")
-    point = _floats(eps=eps, theta=theta, mu0=mu0, sigma=sigma, beta=beta, gamma=gamma)
-    law = _floats(alpha=alpha, decay_rate=decay_rate, mu_static=mu_static, mu_kinetic=mu_kinetic,
-                  belt_speed=belt_speed)
-    run = {**_floats(t_end=t_end), **({} if method is None else {"method": method}),
-           **_floats(rtol=rtol, perturbation=perturbation, output_step=output_step),
-           **{k: _count_or_none(k, v) for k, v in (("max_steps", max_steps), ("max_samples", max_samples))
-              if v is not None}}
-    run_and_report(scene, point, law, run, target, overwrite=overwrite, as_json=as_json, settle=settle)
+    point = {n: check_number(n, values[n]) for n in V.PARAMETERS if values[n] is not None}
+    run_and_report(scene, point, given(V.LAW, values), given(V.SIMULATE, values), target, overwrite=overwrite,
+                   as_json=as_json, settle=settle)
 
 
 def run_and_report(scene: SimulationScene, point: dict, law: dict, run: dict, target: Path, *, overwrite: bool,
@@ -197,11 +147,6 @@ def _scene(scene_path: Optional[Path], model: Optional[str]) -> SimulationScene:
             raise InputError("model", f"must be {' or '.join(V.RUN_MODELS)}, got {model!r}")
         scene = scene.with_overrides(model=model)
     return scene
-
-
-def _floats(**values: Optional[float]) -> dict[str, float]:
-    """The given flags (those not None) as finite floats, checked in order."""
-    return {k: _float_or_none(k, v) for k, v in values.items() if v is not None}
 
 
 def _report(target: Path, real, result) -> dict:

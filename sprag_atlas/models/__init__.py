@@ -95,44 +95,61 @@ def evaluate_grid_into(
     or a block it has written, so that a sweep does not pay for fresh memory pages
     block after block.  ``checked``: the values are a checked scene's (the engine
     checks them once a sweep), so the per-value range checks are skipped."""
-    from .kernels import FIXED
-
     axes = list(axes.items()) if isinstance(axes, Mapping) else list(axes)
     fixed = dict(fixed or {})
-    outputs = set(outputs)
     names = [n for n, _ in axes] + list(fixed)
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise InputError(dup, "given twice (as an axis and fixed, or twice)")
-    kind, wanted = _resolve(model, names)
     if len(axes) > 5:
+        raise InputError("axes", "at most 5 swept axes")
+    for n, v in fixed.items():
+        if np.size(v) != 1:
+            raise InputError(n, "a fixed parameter takes one number")
+    params = {n: (v, d) for d, (n, v) in enumerate(axes)} | {n: (v, None) for n, v in fixed.items()}
+    shape = tuple(np.size(v) for _, v in axes)
+    return evaluate_mapped_into(out, model, shape, params, outputs, dtype, checked=checked)
+
+
+def evaluate_mapped_into(
+    out: Mapping[str, np.ndarray] | None,
+    model: str,
+    shape: tuple[int, ...],
+    params: Mapping[str, tuple[np.ndarray | float, int | None]],
+    outputs: Collection[str] = ("regime",),
+    dtype=np.float64,
+    *,
+    checked: bool = False,
+) -> dict[str, np.ndarray]:
+    """The model on a block of ``shape`` (at most 5 dimensions) in which each parameter
+    varies along one dimension at most: ``params`` maps each to ``(values, dim)``, a 1-D
+    array along dimension ``dim`` (as long as it), or to ``(value, None)``, one number.
+    Several parameters may vary along one dimension (a design's sigma = k2/k and
+    gamma = kc/k both along k): :func:`evaluate_grid_into` is this with one parameter a
+    dimension.  ``out`` and ``checked`` as there."""
+    from .kernels import FIXED
+
+    kind, wanted = _resolve(model, params)
+    if len(shape) > 5:
         raise InputError("axes", "at most 5 swept axes")
     _check_outputs(model, outputs)
     dtype = _check_dtype(dtype)
-
-    values: dict[str, np.ndarray] = {}
-    dims: dict[str, int] = {}
-    shape = [1] * 5
-    for d, (n, v) in enumerate(axes):
-        arr = np.ascontiguousarray(np.asarray(v, dtype=np.float64).ravel())
+    vals, dims = [], []
+    for n in wanted:
+        value, dim = params[n]
+        arr = np.ascontiguousarray(np.asarray(value, dtype=np.float64).ravel())
+        if arr.size != (1 if dim is None else shape[dim]):
+            raise InputError(n, f"{arr.size} values along a dimension of {1 if dim is None else shape[dim]}")
         if not checked:
             V.check_values(n, arr)
-        values[n], dims[n] = arr, d
-        shape[d] = arr.size
-    for n, v in fixed.items():
-        arr = np.asarray([v], dtype=np.float64).ravel()
-        if arr.size != 1:
-            raise InputError(n, "a fixed parameter takes one number")
-        if not checked:
-            V.check_values(n, arr)
-        values[n], dims[n] = arr, FIXED
-    out_shape = tuple(shape[: len(axes)])
+        vals.append(arr)
+        dims.append(FIXED if dim is None else int(dim))
     # rows run along the last dimension longer than 1 (trailing length-1 dimensions do
     # not change the memory layout)
-    inner = max([d for d in range(len(axes)) if shape[d] > 1], default=0)
-    flat = _run(model, kind, [values[n] for n in wanted], [dims[n] for n in wanted], shape,
-                inner, outputs, dtype, out)
-    return {k: v.reshape(out_shape + v.shape[1:]) for k, v in flat.items()}
+    inner = max([d for d in range(len(shape)) if shape[d] > 1], default=0)
+    full = list(shape) + [1] * (5 - len(shape))
+    flat = _run(model, kind, vals, dims, full, inner, set(outputs), dtype, out)
+    return {k: v.reshape(tuple(shape) + v.shape[1:]) for k, v in flat.items()}
 
 
 def evaluate_points(model: str, outputs: Collection[str] = ("regime",), dtype=np.float64,
@@ -304,6 +321,11 @@ def _stored(values: np.ndarray, dtype) -> np.ndarray:
     if over.any():
         out[over] = np.copysign(_F32.max, values[over]).astype(np.float32)
     return out
+
+
+def as_stored(values: np.ndarray, dtype) -> np.ndarray:
+    """``values`` (float64) as a file stores them in ``dtype`` (see :func:`_stored`)."""
+    return _stored(values, dtype)
 
 
 def point(model: str = "1d", **params) -> dict:

@@ -68,6 +68,50 @@ def time_scale(m, k2):
     return np.sqrt(check("m", m) / check("k2", k2))
 
 
+def _eps(p):
+    from .geometry import eps_from_thetas  # numba, once a design is converted
+
+    theta, mu0 = np.broadcast_arrays(np.asarray(p["theta"], np.float64), np.asarray(p["mu0"], np.float64))
+    return np.asarray(eps_from_thetas(theta, mu0), dtype=np.float64).reshape(theta.shape)
+
+
+#: Each atlas coordinate of a design's point from its physical parameters, and the time
+#: scale T (what each depends on: :data:`sprag_atlas.vocabulary.designs.DERIVED`).
+COORDINATES = {
+    "theta": lambda p: p["theta"],
+    "mu0": lambda p: p["mu0"],
+    "eps": _eps,  # Eq. 12: -inf or +inf at 90 deg exactly
+    "sigma": lambda p: p["k2"] / p["k"],  # Eq. 33
+    "beta": lambda p: p["C_mu"] * p["L"] / np.sqrt(p["m"] * p["k2"]),  # Eq. 14
+    "gamma": lambda p: p["kc"] / p["k"],  # Eq. 34
+    "time_scale": lambda p: np.sqrt(p["m"] / p["k2"]),  # tau = t sqrt(k2/m)
+}
+#: The conversions of :data:`sprag_atlas.vocabulary.designs.SCALES`: an atlas value ``x``
+#: in SI units, from the physical parameters ``p`` (T = sqrt(m/k2) the unit of tau),
+#: written into ``out`` where given (numpy-style).
+SCALES = {
+    "per_second": lambda x, p, out: np.divide(x, np.sqrt(p["m"] / p["k2"]), out=out),  # 1/tau -> 1/s
+    "hertz": lambda x, p, out: np.divide(x, 2.0 * math.pi * np.sqrt(p["m"] / p["k2"]), out=out),  # -> Hz
+    "second": lambda x, p, out: np.multiply(x, np.sqrt(p["m"] / p["k2"]), out=out),  # tau -> s
+    "newton": lambda x, p, out: np.multiply(x, p["L"], out=out),  # N/L -> N (Eqs. 17, 36)
+    "metre": lambda x, p, out: np.multiply(x, p["L"] / p["k2"], out=out),  # L/k2 -> m
+}
+
+
+def coordinate(name: str, values) -> np.ndarray:
+    """Atlas coordinate (or ``time_scale`` [s]) ``name`` from the physical parameters
+    ``values`` (arrays that broadcast, or numbers; not checked: :func:`atlas_coordinates`
+    checks them)."""
+    return COORDINATES[name](values)
+
+
+def to_si(scale: str, x, values, out: np.ndarray | None = None):
+    """The atlas value ``x`` in SI units by ``scale`` (:data:`SCALES`), from the physical
+    parameters ``values`` (arrays that broadcast against ``x``, or numbers); into ``out``
+    where given."""
+    return SCALES[scale](np.asarray(x, dtype=np.float64), values, out)
+
+
 def atlas_coordinates(*, m, k, k2, L, theta, mu0, C_mu, kc=None) -> dict[str, np.ndarray]:
     """The atlas's coordinates of a dimensional design (Eqs. 12, 14, 33, 34), point by point.
 
@@ -99,27 +143,18 @@ def atlas_coordinates(*, m, k, k2, L, theta, mu0, C_mu, kc=None) -> dict[str, np
     dict of numpy.ndarray
         The atlas coordinates [1], theta [deg] and time_scale [s].
     """
-    m, k, k2, L = (check(n, v) for n, v in (("m", m), ("k", k), ("k2", k2), ("L", L)))
-    theta, mu0, c_mu = check("theta", theta), check("mu0", mu0), check("C_mu", C_mu)
-    out = {
-        "theta": theta,
-        "mu0": mu0,
-        "sigma": k2 / k,  # Eq. 33
-        "beta": c_mu * L / np.sqrt(m * k2),  # Eq. 14
-        "time_scale": np.sqrt(m / k2),  # tau = t sqrt(k2/m)
-    }
-    if kc is not None:
-        out["gamma"] = check("kc", kc) / k  # Eq. 34
+    given = dict(m=m, k=k, k2=k2, L=L, theta=theta, mu0=mu0, C_mu=C_mu, **({} if kc is None else {"kc": kc}))
+    p = {n: check(n, v) for n, v in given.items()}
+    out = {n: coordinate(n, p) for n in COORDINATES if n != "eps" and (n != "gamma" or kc is not None)}
     shape = np.broadcast_shapes(*(np.shape(v) for v in out.values()))
     out = {n: np.broadcast_to(v, shape).astype(np.float64) for n, v in out.items()}
-    from .geometry import eps_from_thetas  # numba, once a design is converted
-
-    out["eps"] = np.asarray(eps_from_thetas(out["theta"], out["mu0"]), dtype=np.float64).reshape(shape)
+    out["eps"] = coordinate("eps", out)
     return out
 
 
 def growth_rate_per_s(growth_rate, time_scale_s):
-    """max Re(lambda) [1/s] from the atlas's growth rate [1/tau]: divided by T = sqrt(m/k2).
+    """max Re(lambda) [1/s] from the atlas's growth rate [1/tau]: divided by T = sqrt(m/k2)
+    (the scale ``per_second`` of :func:`to_si`, given T).
 
     Parameters
     ----------

@@ -609,6 +609,9 @@ def choose_axes(da: xr.DataArray, x: str | None, y: str | None, facet: str | Non
         facet = free.pop(0)
     if free:
         raise InputError("--sel", f"too many swept axes; fix {', '.join(free)} with --sel AXIS=VALUE")
+    if x is None and not [d for d in da.dims if d != "root"]:
+        raise InputError("file", "the file holds one point (no swept axis): nothing to map; info and export "
+                         "show its values")
     if x is None:
         raise InputError("--x", "the selection has no swept axis left to plot")
     return x, y, facet

@@ -182,8 +182,14 @@ def _point_values(axes, fixed) -> tuple[tuple[int, ...], dict[str, np.ndarray]]:
 def evaluate_nonlinear(axes, fixed, outputs, nonlinear: dict | None = None, dtype=np.float64) -> dict:
     """The nonlinear ``outputs`` of the 1-DOF model on the outer product of ``axes``
     (a list of (name, values)), ``fixed`` held: arrays of the grid's shape."""
-    nonlinear = V.check_nonlinear(nonlinear)
     shape, values = _point_values(list(axes), dict(fixed))
+    return evaluate_nonlinear_points(shape, values, outputs, nonlinear, dtype)
+
+
+def evaluate_nonlinear_points(shape, values, outputs, nonlinear: dict | None = None, dtype=np.float64) -> dict:
+    """The nonlinear ``outputs`` at points: ``values``, every parameter's value at each
+    point (flat arrays, C order of ``shape``); arrays of ``shape``."""
+    nonlinear = V.check_nonlinear(nonlinear)
     kind = V.check_geometry(values)
     mu0 = values.get("mu0", np.full(math.prod(shape), V.DEFAULTS["mu0"]))
     options = options_of(nonlinear)

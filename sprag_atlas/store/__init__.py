@@ -77,6 +77,10 @@ from ..errors import InputError
 from ..models.regimes import FLAG_VALUES
 from ..outputs import atomic_output, check_netcdf_name, check_target, discard, new_temp, publish, write_error
 from ..scenes import Scene
+from .layout import flag_attrs as _flag_attrs
+from .layout import layout
+from .layout import method as file_method
+from .layout import title as file_title
 
 COMPRESSIONS = V.EXECUTION["compression"].choices
 DEFAULT_COMPRESSION = V.EXECUTION["compression"].default
@@ -90,8 +94,8 @@ CONVENTIONS = "CF-1.10"
 #: HDF5 chunk cache per variable while writing: smaller than a block, see AtlasWriter.open
 WRITE_CHUNK_CACHE_BYTES = 2**20
 
-#: units and long_name of each parameter coordinate (from the vocabulary).
-COORDINATE_ATTRS: dict[str, dict[str, str]] = {n: p.attrs for n, p in V.PARAMETERS.items()}
+#: units and long_name of each parameter coordinate, an atlas's or a design's (from the vocabulary).
+COORDINATE_ATTRS: dict[str, dict[str, str]] = {n: p.attrs for n, p in V.ALL_PARAMETERS.items()}
 
 #: attributes of each data variable (from the vocabulary), in file order
 VARIABLE_ATTRS: dict[str, dict[str, str]] = {n: a.attrs for n, a in V.ARRAYS.items()}
@@ -100,21 +104,8 @@ VARIABLE_ATTRS: dict[str, dict[str, str]] = {n: a.attrs for n, a in V.ARRAYS.ite
 variables_for = V.arrays_for
 
 
-def _n_roots(scene: Scene) -> int:
-    return V.MODELS[scene.model].n_roots
-
-
-def _has_roots(variables) -> bool:
-    """Whether any of ``variables`` has the trailing ``root`` dimension."""
-    return any(V.ARRAYS[v].per_root for v in variables)
-
-
-def method_for(scene: Scene) -> str:
-    """The ``method`` attribute: how the model was evaluated (``Model.method`` of the vocabulary)."""
-    text = V.MODELS[scene.model].method
-    if V.MODELS[scene.model].dynamic and not V.needs_roots(scene.outputs):
-        text += "; regime only: eigenvalues formed only where the criteria need them (2d, beta != 0)"
-    return text
+#: The ``method`` attribute: how the model was evaluated (``Model.method`` of the vocabulary).
+method_for = file_method
 
 
 def check_compression(compression: str, complevel: int | None = None) -> tuple[str, int]:
@@ -171,8 +162,7 @@ def global_attrs(scene: Scene, history: str) -> dict[str, str]:
 
     return {
         "Conventions": CONVENTIONS,
-        "title": scene.title or (f"sprag-atlas {scene.model} sweep" if scene.name == "sweep"
-                                 else f"sprag-atlas {scene.model} sweep {scene.name}"),
+        "title": file_title(scene),
         "source": f"sprag-atlas {__version__}",
         "history": history,
         "scene": scene.to_toml(),
@@ -181,27 +171,8 @@ def global_attrs(scene: Scene, history: str) -> dict[str, str]:
     }
 
 
-def _flag_attrs(name: str) -> dict[str, Any]:
-    """CF ``flag_values`` (int8 0, 1, ...) and ``flag_meanings`` of a flag array (the vocabulary's)."""
-    meanings = V.ARRAYS[name].flag_meanings
-    if meanings:
-        return {"flag_values": np.arange(len(meanings), dtype=np.int8), "flag_meanings": " ".join(meanings)}
-    return {}
-
-
-def _var_dims(scene: Scene, name: str) -> tuple[str, ...]:
-    return scene.dims + (("root",) if V.ARRAYS[name].per_root else ())
-
-
 def _var_dtype(name: str, dtype: type) -> type:
     return np.int8 if V.ARRAYS[name].flag else dtype
-
-
-def _coordinates_attr(scene: Scene) -> str | None:
-    from ..models.geometry import companion_axis  # numba: only where a file is made
-
-    companion = companion_axis(scene.axes, scene.fixed)
-    return " ".join([*scene.fixed, *([companion[0]] if companion else [])]) or None
 
 
 class AtlasWriter:
@@ -236,7 +207,10 @@ class AtlasWriter:
         self.dtype = check_dtype(dtype)
         self.chunk_shape = tuple(int(c) for c in chunk_shape)
         self.history = history if history is not None else history_line()
-        self.variables = variables_for(scene.outputs)
+        self.layout = layout(scene)
+        self.variables = tuple(v.name for v in self.layout.variables)
+        #: (least, greatest) finite value so far of each variable that records its actual_range
+        self.ranges: dict[str, list] = {v.name: [None, None] for v in self.layout.variables if v.actual_range}
         self._ds = None
         self._tmp: str | None = None
 
@@ -276,64 +250,64 @@ class AtlasWriter:
             netCDF4.set_chunk_cache(*previous)
 
     def _define(self) -> None:
-        ds, scene = self._ds, self.scene
-        for name, values in scene.axes.items():
+        ds, scene, lay = self._ds, self.scene, self.layout
+        for name, values in lay.axes.items():
             ds.createDimension(name, len(values))
             var = ds.createVariable(name, "f8", (name,), fill_value=False)
             var.setncatts(COORDINATE_ATTRS[name])
             var[:] = values
-        for name, value in scene.fixed.items():
+        for name, value in lay.fixed.items():
             var = ds.createVariable(name, "f8", (), fill_value=False)
             var.setncatts(COORDINATE_ATTRS[name])
             var.assignValue(value)
-        from ..models.geometry import companion_axis  # numba: only where a file is made
-
-        companion = companion_axis(scene.axes, scene.fixed)
-        if companion:  # the other geometry axis, an auxiliary coordinate (theta of eps, eps of theta)
-            name, dim, values = companion
-            var = ds.createVariable(name, "f8", (dim,), fill_value=False)
-            var.setncatts(COORDINATE_ATTRS[name])
-            var[:] = values
-        nroot = _n_roots(scene)
-        if _has_roots(self.variables):
-            ds.createDimension("root", nroot)
+        for name, dims, values, attrs in lay.auxiliary:  # written once: an atlas's other geometry axis, ...
+            var = ds.createVariable(name, "f8", dims, fill_value=False)
+            var.setncatts(attrs)
+            if dims:
+                var[:] = values
+            else:
+                var.assignValue(values)
+        if lay.has_roots:
+            ds.createDimension("root", lay.n_roots)
             var = ds.createVariable("root", "i4", ("root",), fill_value=False)
             var.long_name = V.ROOT_LONG_NAME
-            var[:] = np.arange(nroot, dtype=np.int32)
-        coords = _coordinates_attr(scene)
-        for name in self.variables:
-            dims = _var_dims(scene, name)
-            chunks = list(self.chunk_shape) + ([nroot] if "root" in dims else [])
-            vtype = _var_dtype(name, self.dtype)
-            kwargs: dict[str, Any] = {"chunksizes": chunks}
-            if self.compression != "none":
-                kwargs.update(
-                    compression=self.compression,
-                    complevel=self.complevel,
-                    shuffle=True,
-                )
+            var[:] = np.arange(lay.n_roots, dtype=np.int32)
+        for v in lay.variables:
+            vtype = np.int8 if v.flag else self.dtype
+            kwargs: dict[str, Any] = {}
+            if v.dims:  # (a one-point design's variables have none: nothing to chunk)
+                kwargs["chunksizes"] = list(self.chunk_shape) + ([lay.n_roots] if v.per_root else [])
+                if self.compression != "none":
+                    kwargs.update(compression=self.compression, complevel=self.complevel, shuffle=True)
             fill = False if vtype is np.int8 else vtype(np.nan)
-            var = ds.createVariable(name, vtype, dims, fill_value=fill, **kwargs)
+            var = ds.createVariable(v.name, vtype, v.dims, fill_value=fill, **kwargs)
             var.set_auto_maskandscale(False)
-            attrs = dict(VARIABLE_ATTRS[name])
-            attrs.update(_flag_attrs(name))
-            if coords:
-                attrs["coordinates"] = coords
-            var.setncatts(attrs)
+            var.setncatts(v.attrs)
         ds.setncatts(global_attrs(scene, self.history))
 
     def write(self, index: tuple[slice, ...], results: Mapping[str, np.ndarray]) -> None:
         """Write one block's results (as returned by ``evaluate_grid``) at ``index``."""
-        for name in self.variables:
-            arr = np.asarray(results[name])
-            vtype = _var_dtype(name, self.dtype)
+        for v in self.layout.variables:
+            arr = np.asarray(results[v.name])
+            vtype = np.int8 if v.flag else self.dtype
             if arr.dtype != vtype:
                 arr = arr.astype(vtype)
-            key = tuple(index) + ((slice(None),) if V.ARRAYS[name].per_root else ())
+            key = tuple(index) + ((slice(None),) if v.per_root else ())
             try:
-                self._ds.variables[name][key] = arr
+                self._ds.variables[v.name][key] = arr
             except (OSError, RuntimeError) as exc:
                 raise self._write_error(exc) from None
+            if v.name in self.ranges:
+                self._track(v.name, arr)
+
+    def _track(self, name: str, arr: np.ndarray) -> None:
+        """Widen the recorded range of ``name`` by a block's finite values."""
+        with np.errstate(invalid="ignore"):
+            low, high = np.fmin.reduce(arr, axis=None), np.fmax.reduce(arr, axis=None)
+        if np.isfinite(low):
+            seen = self.ranges[name]
+            seen[0] = low if seen[0] is None else min(seen[0], low)
+            seen[1] = high if seen[1] is None else max(seen[1], high)
 
     def _write_error(self, exc: Exception) -> Exception:
         return write_error(exc, self.path)
@@ -342,6 +316,9 @@ class AtlasWriter:
         """Close the temporary file and publish it (:func:`sprag_atlas.outputs.publish`)."""
         try:
             try:
+                for name, (low, high) in self.ranges.items():
+                    if low is not None:  # CF: the least and greatest value, in the variable's type
+                        self._ds.variables[name].actual_range = np.array([low, high], dtype=self.dtype)
                 self._ds.close()
             except (OSError, RuntimeError) as exc:
                 self._ds = None
@@ -412,11 +389,11 @@ class MemoryStore:
         self.scene = scene
         self.dtype = check_dtype(dtype)
         self.history = history if history is not None else history_line()
-        self.variables = variables_for(scene.outputs)
-        nroot = _n_roots(scene)
-        layout = {name: (scene.shape + ((nroot,) if V.ARRAYS[name].per_root else ()), _var_dtype(name, self.dtype))
-                  for name in self.variables}
-        need = scene.n_points * V.MODELS[scene.model].stored_bytes_per_point(scene.outputs, self.dtype)
+        self.layout = layout(scene)
+        self.variables = tuple(v.name for v in self.layout.variables)
+        shapes = {v.name: (scene.shape + ((self.layout.n_roots,) if v.per_root else ()),
+                           np.int8 if v.flag else self.dtype) for v in self.layout.variables}
+        need = scene.n_points * self.layout.bytes_per_point(self.dtype)
         free = available_memory()
         if free is not None and need > free:
             raise InputError("output", f"the atlas takes {format_bytes(need)} in memory, more than the "
@@ -424,7 +401,7 @@ class MemoryStore:
                              "or sweep fewer points")
         # not filled: the blocks tile the grid and each writes every variable
         self.arrays: dict[str, np.ndarray] = {name: np.empty(shape, dtype=vtype)
-                                              for name, (shape, vtype) in layout.items()}
+                                              for name, (shape, vtype) in shapes.items()}
 
     def out(self, index: tuple[slice, ...]) -> dict[str, np.ndarray] | None:
         """The store's own arrays at block ``index``, for the kernels to write into
@@ -444,29 +421,22 @@ class MemoryStore:
     def dataset(self):
         import xarray as xr
 
-        scene = self.scene
+        lay = self.layout
         coords: dict[str, Any] = {}
-        for name, values in scene.axes.items():
+        for name, values in lay.axes.items():
             coords[name] = xr.Variable((name,), np.array(values), COORDINATE_ATTRS[name])
-        for name, value in scene.fixed.items():
+        for name, value in lay.fixed.items():
             coords[name] = xr.Variable((), np.float64(value), COORDINATE_ATTRS[name])
-        from ..models.geometry import companion_axis  # numba: only where a file is made
-
-        companion = companion_axis(scene.axes, scene.fixed)
-        if companion:
-            coords[companion[0]] = xr.Variable((companion[1],), companion[2], COORDINATE_ATTRS[companion[0]])
-        if _has_roots(self.variables):
-            coords["root"] = xr.Variable(
-                ("root",),
-                np.arange(_n_roots(scene), dtype=np.int32),
-                {"long_name": V.ROOT_LONG_NAME},
-            )
+        for name, dims, values, attrs in lay.auxiliary:
+            coords[name] = xr.Variable(dims, np.asarray(values, np.float64), attrs)
+        if lay.has_roots:
+            coords["root"] = xr.Variable(("root",), np.arange(lay.n_roots, dtype=np.int32),
+                                         {"long_name": V.ROOT_LONG_NAME})
         data = {}
-        for name in self.variables:
-            attrs = dict(VARIABLE_ATTRS[name])
-            attrs.update(_flag_attrs(name))
-            data[name] = xr.Variable(_var_dims(scene, name), self.arrays[name], attrs)
-        return xr.Dataset(data, coords=coords, attrs=global_attrs(scene, self.history))
+        for v in lay.variables:
+            attrs = {k: a for k, a in v.attrs.items() if k != "coordinates"}  # (xarray's own business)
+            (coords if v.coordinate else data)[v.name] = xr.Variable(v.dims, self.arrays[v.name], attrs)
+        return xr.Dataset(data, coords=coords, attrs=global_attrs(self.scene, self.history))
 
 
 #: the data variables an atlas may hold (any one makes a file an atlas)
@@ -508,6 +478,12 @@ def open_checked(path: str | Path, kinds=None, field: str = "file", **options):
     return open_file(path, ALL_KINDS if kinds is None else kinds, field, **options)
 
 
+def is_design(ds) -> bool:
+    """A design's file (``sprag-atlas design``): its coordinates are physical parameters."""
+    physical = set(V.PHYSICAL) - set(V.PARAMETERS)
+    return any(name in physical for name in ds.coords)
+
+
 def is_simulation(ds) -> bool:
     """A time series written by ``sprag-atlas simulate`` (a ``time`` axis and a run status)."""
     return "time" in ds.dims and "status" in ds.attrs
@@ -544,6 +520,8 @@ def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22, name: str =
     codes = np.asarray(flag_values, dtype=np.int64)
     counts = np.zeros(int(codes.max()) + 1, dtype=np.int64)
     reg = ds[name]
+    if reg.ndim == 0:  # a one-point design
+        reg = reg.expand_dims("point")
     lead = reg.dims[0]
     row = int(np.prod(reg.shape[1:], dtype=np.int64)) or 1
     step = max(1, block_bytes // row)  # bounded memory whatever the file size
@@ -558,6 +536,26 @@ def regime_counts(ds, path: str | Path, *, block_bytes: int = 2**22, name: str =
             )
         counts += np.bincount(block.astype(np.int64), minlength=counts.size)
     return counts
+
+
+def value_range(ds, name: str, path: str | Path, *, block_bytes: int = 2**24) -> tuple[float | None, float | None]:
+    """The least and greatest finite value of variable ``name`` (None, None: none), read
+    in bounded blocks along its leading dimension (a file of any size)."""
+    var = ds[name]
+    if var.ndim == 0:
+        blocks = [read_values(var, path).reshape(1)]
+    else:
+        row = int(np.prod(var.shape[1:], dtype=np.int64)) * var.dtype.itemsize or 1
+        step = max(1, block_bytes // row)
+        lead = var.dims[0]
+        blocks = (read_values(var.isel({lead: slice(i, i + step)}), path) for i in range(0, var.shape[0], step))
+    low = high = None
+    for block in blocks:
+        finite = block[np.isfinite(block)]
+        if finite.size:
+            low = float(finite.min()) if low is None else min(low, float(finite.min()))
+            high = float(finite.max()) if high is None else max(high, float(finite.max()))
+    return low, high
 
 
 def check_codes(values, name: str, flag_values, path: str | Path | None = None) -> None:

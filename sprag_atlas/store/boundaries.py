@@ -58,7 +58,7 @@ def _flags(**extra) -> dict:
 
 
 def _axis_attrs(name: str, what: str) -> dict:
-    p = V.PARAMETERS[name]
+    p = V.ALL_PARAMETERS[name]
     return {"units": p.units, "long_name": f"{p.long_name}: {what}"}
 
 
@@ -261,7 +261,7 @@ def critical_dataset(run, tol: float, history: str) -> xr.Dataset:
     shape = tuple(v.size for v in run.others.values())
     dims = tuple(run.others)
     a = run.along
-    coords = {k: xr.Variable((k,), v, V.PARAMETERS[k].attrs) for k, v in run.others.items()}
+    coords = {k: xr.Variable((k,), v, V.ALL_PARAMETERS[k].attrs) for k, v in run.others.items()}
     data: dict = {}
     levels = [(t, cr) for t, cr in zip(run.targets, run.crossings) if t.is_level]
     for t, cr in zip(run.targets, run.crossings):

@@ -82,10 +82,13 @@ class Target:
 
     variable: str | None = None
     value: float = 0.0
+    #: the output that brings ``variable`` where it is not its own name (a design's
+    #: ``growth_rate_per_s`` comes with ``growth_rate``)
+    output: str | None = None
 
     @property
     def outputs(self) -> tuple[str, ...]:
-        return ("regime",) if self.variable is None else (self.variable,)
+        return ("regime",) if self.variable is None else (self.output or self.variable,)
 
     @property
     def is_level(self) -> bool:
@@ -116,22 +119,27 @@ class Target:
         return "regime" if self.variable is None else f"{self.variable}={self.value:g}"
 
 
-def parse_level(model: str, text: str) -> Target:
-    """``VAR=VALUE`` as a :class:`Target`, or InputError("level", ...)."""
+def parse_level(model: str, text: str, design: bool = False) -> Target:
+    """``VAR=VALUE`` as a :class:`Target`, or InputError("level", ...); on a design, VAR is
+    an output in SI units (``growth_rate_per_s=50``: :mod:`sprag_atlas.vocabulary.designs`)."""
+    from ..vocabulary import designs as VD
+
     name, sep, value = str(text).partition("=")
     name = name.strip()
+    allowed = tuple(VD.design_name(o) for o in LEVEL_OUTPUTS) if design else LEVEL_OUTPUTS
     if not sep:
-        raise InputError("level", f"expected VAR=VALUE (e.g. growth_rate=0.05), got {text!r}")
-    if name not in LEVEL_OUTPUTS:
-        raise InputError("level", f"a level is put on one of {', '.join(LEVEL_OUTPUTS)}, got {name!r}")
-    V.check_output(model, name, "level")
+        raise InputError("level", f"expected VAR=VALUE (e.g. {allowed[0]}=0.05), got {text!r}")
+    if name not in allowed:
+        raise InputError("level", f"a level is put on one of {', '.join(allowed)}, got {name!r}")
+    output = VD.OUTPUT_ALIASES.get(name, name)
+    V.check_output(model, output, "level")
     try:
         x = float(value)
     except ValueError:
         raise InputError("level", f"cannot read {value.strip()!r} as a number in {text!r}") from None
     if not math.isfinite(x):
         raise InputError("level", f"the level value must be finite, got {value.strip()!r}")
-    return Target(name, x)
+    return Target(name, x, output if output != name else None)
 
 
 @dataclass
@@ -148,6 +156,8 @@ class Probe:
     executor: Any = None
     chunk_points: int = V.TRACE["chunk_points"].default
     count: int = 0
+    #: the parameters are a design's, physical (:func:`sprag_atlas.physical.evaluate_design_points`)
+    design: bool = False
     _on_cluster: bool = field(default=False, init=False)
 
     def __post_init__(self) -> None:
@@ -161,10 +171,10 @@ class Probe:
         full = {k: np.full(n, v, dtype=np.float64) for k, v in self.fixed.items() if k not in params}
         full.update({k: np.ascontiguousarray(v, dtype=np.float64).ravel() for k, v in params.items()})
         if self.executor is None or (n <= self.chunk_points and not self._on_cluster):
-            return evaluate_points_task(self.model, outputs, full)
+            return evaluate_points_task(self.model, outputs, full, self.design)
         cuts = list(itertools.pairwise([*range(0, n, self.chunk_points), n]))
         futures = [self.executor.submit(evaluate_points_task, self.model, outputs,
-                                        {k: v[a:b] for k, v in full.items()}) for a, b in cuts]
+                                        {k: v[a:b] for k, v in full.items()}, self.design) for a, b in cuts]
         parts = []
         for f, (a, b) in zip(futures, cuts):
             self.executor.wait(f)  # bounded on a cluster: one that loses its workers is an InputError

@@ -58,7 +58,7 @@ class RunOptions:
 
 def _targets(scene: Scene, levels: Sequence[str], regimes: bool = True) -> list[Target]:
     out = [Target()] if regimes else []
-    out += [parse_level(scene.model, text) for text in levels]
+    out += [parse_level(scene.model, text, scene.kind == "design") for text in levels]
     return out
 
 
@@ -117,7 +117,7 @@ def trace_scene(run: BoundaryRun, tol: float = DEFAULT_TOL, options: RunOptions 
             row = []
             for combo in combos:
                 fixed = {**run.scene.fixed, **dict(zip(run.facets, combo))}
-                probe = Probe(run.scene.model, fixed, ex, _chunk(options))
+                probe = Probe(run.scene.model, fixed, ex, _chunk(options), design=run.scene.kind == "design")
                 row.append(trace_slice(probe, target, run.x, run.y, tol=tol,
                                        resolution=run.resolution, refine=run.refine))
                 run.evaluations += probe.count
@@ -206,7 +206,7 @@ def critical_scene(run: CriticalRun, tol: float = DEFAULT_TOL, options: RunOptio
     points = _grid_points(run.others)
     with point_executor(options.workers, options.scheduler, options.scheduler_timeout) as ex:
         for target in run.targets:
-            probe = Probe(run.scene.model, dict(run.scene.fixed), ex, _chunk(options))
+            probe = Probe(run.scene.model, dict(run.scene.fixed), ex, _chunk(options), design=run.scene.kind == "design")
             cr = crossings_along(probe, target, run.along, points, tol, run.cells)
             run.crossings.append(cr)
             run.folds.append(_folds_of(run, probe, target, cr, tol) if run.fold is not None else {})

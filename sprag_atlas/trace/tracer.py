@@ -137,8 +137,10 @@ class _Slice:
         return self.probe.labels(self.target, {self.x.name: self.x.values(u), self.y.name: self.y.values(v)})
 
     def values(self, u: np.ndarray, v: np.ndarray, variable: str | None = None) -> np.ndarray:
+        """The traced level's variable (or ``variable``: an output of the same name) at (u, v)."""
+        outputs = self.target.outputs if variable is None else (variable,)
         variable = variable or self.target.variable
-        res = self.probe.evaluate((variable,), {self.x.name: self.x.values(u), self.y.name: self.y.values(v)})
+        res = self.probe.evaluate(outputs, {self.x.name: self.x.values(u), self.y.name: self.y.values(v)})
         return np.asarray(res[variable], np.float64)
 
 

@@ -43,6 +43,7 @@ V         belt speed (simulations only)                              m s-1
 
 from __future__ import annotations
 
+from . import designs
 from .figures import DEFAULT_QUALITY, FIGURES, QUALITIES, figures_text, qualities_text
 from .models import (
     DESIGN_MODELS,
@@ -115,6 +116,6 @@ __all__ = [
     "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS", "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS",
     "PARAMETERS", "PHYSICAL", "REGIME_NAMES", "RESPONSE_FLAGS", "ROOT_LONG_NAME", "STABILITY_NAMES", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "SETTLE_T_END", "SIMULATE", "SMOOTH_METHODS",
     "TABLES", "TRACE", "Array", "Model", "Option", "Output", "Parameter", "arrays_for", "check_geometry",
-    "check_model", "check_nonlinear", "flag_of", "check_number", "check_output", "check_parameter", "check_values",
+    "check_model", "check_nonlinear", "designs", "flag_of", "check_number", "check_output", "check_parameter", "check_values",
     "format_value", "in_range", "needs_roots", "option",
 ]

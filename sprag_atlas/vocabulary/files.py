@@ -20,8 +20,9 @@ one per fixed parameter).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
+from . import designs
 from .models import DESIGN_MODELS, MODELS, RUN_MODELS
 from .outputs import ARRAYS, FLAG_REASONS, LEVEL_OUTPUTS, LEVEL_SIDES, REGIME_NAMES, ROOT_LONG_NAME
 from .parameters import PARAMETERS, PHYSICAL
@@ -162,7 +163,7 @@ ATLAS = FileKind(
     "atlas", "an atlas file", "sprag-atlas sweep", markers=tuple(ARRAYS),
     attributes=_table(*_COMMON, _MODEL, _text("method")),
     variables=_table(
-        *(_array_variable(n) for n in ARRAYS),
+        *(_array_variable(n) for n, a in ARRAYS.items() if not a.design_only),
         *_parameter_coordinates(_PARAMETER_NAMES),
         Variable("root", ("root",), "int", None, ROOT_LONG_NAME, nan=False, low=0),
     ),
@@ -172,18 +173,19 @@ ATLAS = FileKind(
 )
 
 # ----------------------------------------------------------------------------- design
-#: The outputs of a design (:mod:`sprag_atlas.design`): (units, long_name).
+def _design_variable(name: str) -> Variable:
+    """An atlas array as a design's file holds it: in SI units (:mod:`.designs`), or as it is."""
+    v = _array_variable(name)
+    si = designs.SI.get(name)
+    return v if si is None else replace(v, name=si.name, units=si.units, long_name=si.long_name)
+
+
+#: The outputs of a design (:mod:`.designs`: every atlas array, in SI units where it has
+#: them): (units, long_name).
 DESIGN_OUTPUTS: dict[str, tuple[str | None, str]] = {
-    "regime": (None, ARRAYS["regime"].long_name),
-    "growth_rate_per_s": ("s-1", "growth rate max Re(lambda) of the linearisation"),
-    "frequency_hz": ("Hz", "frequency |Im(lambda)|/(2 pi) of the leading root"),
-    "normal_force": ("N", "normal contact force N at steady sliding"),
-}
+    v.name: (v.units, v.long_name) for v in map(_design_variable, ARRAYS)}
 #: The atlas coordinates a design's points map to (auxiliary coordinates): (units, long_name).
-DESIGN_DERIVED: dict[str, tuple[str, str]] = {
-    **{n: (PARAMETERS[n].units, PARAMETERS[n].long_name) for n in ("eps", "sigma", "beta", "gamma")},
-    "time_scale": ("s", "time scale sqrt(m/k2) of tau = t sqrt(k2/m)"),
-}
+DESIGN_DERIVED: dict[str, tuple[str, str]] = {n: (d.units, d.long_name) for n, d in designs.DERIVED.items()}
 #: The physical parameters a design file may sweep or fix (V is for simulations).
 DESIGN_PARAMETERS: tuple[str, ...] = tuple(n for n in PHYSICAL if n != "V")
 #: The physical parameters each model's design needs.
@@ -191,19 +193,19 @@ DESIGN_REQUIRED: dict[str, tuple[str, ...]] = {m.name: m.physical for m in MODEL
 
 DESIGN = FileKind(
     "design", "a design file", "sprag-atlas design",
-    markers=tuple(n for n in DESIGN_OUTPUTS if n != "regime") + ("time_scale", "C_mu", "k2", "kc"),
+    markers=tuple(si.name for si in designs.SI.values()) + ("time_scale", "C_mu", "k2", "kc"),
     attributes=_table(*_COMMON, _text("model", True, choices=DESIGN_MODELS), _text("method")),
     variables=_table(
-        *(Variable(n, ("*",), "flag" if n == "regime" else "float", u, ln,
-                   flag_meanings=REGIME_NAMES if n == "regime" else None)
-          for n, (u, ln) in DESIGN_OUTPUTS.items()),
+        *map(_design_variable, ARRAYS),
         *(Variable(n, (n,), "float", PHYSICAL[n].units, PHYSICAL[n].long_name, nan=False, parameter=f"physical:{n}",
                    distinct=True) for n in DESIGN_PARAMETERS),
         # derived: one value, or one a point (over the design's axes); eps is +-inf at theta = 90
         *(Variable(n, ("*",), "float", u, ln, nan=False, inf=n == "eps",
                    parameter=None if n in ("eps", "time_scale") else n, low=0 if n == "time_scale" else -math.inf)
           for n, (u, ln) in DESIGN_DERIVED.items()),
+        Variable("root", ("root",), "int", None, ROOT_LONG_NAME, nan=False, low=0),
     ),
+    trailing=("root",),
 )
 
 # ------------------------------------------------------------------------ time series

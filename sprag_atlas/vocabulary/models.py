@@ -62,10 +62,11 @@ class Model:
         """Bytes of the kernels' output arrays a grid point for ``outputs``."""
         return sum(ARRAYS[a].bytes_per_point(self.n_roots) for a in self.computed_arrays(outputs))
 
-    def stored_bytes_per_point(self, outputs, floats: Any = np.float64) -> int:
+    def stored_bytes_per_point(self, outputs, floats: Any = np.float64, design: bool = False) -> int:
         """Bytes a grid point of the variables a file (or an in-memory atlas) of
-        ``outputs`` holds, uncompressed, its floats as ``floats`` (a numpy dtype or its name)."""
-        return sum(ARRAYS[a].bytes_per_point(self.n_roots, floats) for a in arrays_for(outputs))
+        ``outputs`` holds, uncompressed, its floats as ``floats`` (a numpy dtype or its name);
+        of a design's file with ``design`` (its derived coordinates apart)."""
+        return sum(ARRAYS[a].bytes_per_point(self.n_roots, floats) for a in arrays_for(outputs, design))
 
 
 _STATIC_OUTPUTS = ("regime", "stability", "normal_force_ratio")

@@ -29,10 +29,12 @@ class Option:
     """One option: a number in [low, high] (``integer``: a count), a choice among
     ``choices``, a switch (``default`` a bool) or a text (an address; ``text``).
 
-    ``default`` None means "chosen at run time" (``default_text`` says how); ``units``
-    as in a NetCDF ``units`` attribute, ``tau`` for the atlas's dimensionless time, ""
-    for a choice or a count; ``flags``: the command-line spelling where it is not
-    ``--name`` with dashes; ``tables``: the scene tables that may hold it."""
+    ``help`` is what it means, as its flag's help says it (units as a reader writes
+    them: "[s/m]", "in tau"); ``default`` None means "chosen at run time"
+    (``default_text`` says how); ``units`` as in a NetCDF ``units`` attribute, ``tau``
+    for the atlas's dimensionless time, "" for a choice, a count or a ratio; ``flags``:
+    the command-line spelling where it is not ``--name`` with dashes; ``tables``: the
+    scene tables that may hold it."""
 
     name: str
     default: Any
@@ -66,17 +68,18 @@ class Option:
             return "> 0"
         return f"{low} ... {high}"
 
-    def cli_help(self) -> str:
-        """The flag's help: meaning, units, default (``[default 0.01]``)."""
-        text = self.help[0].upper() + self.help[1:]
-        if self.units:
-            text += f" [{self.units}]"
-        if self.choices:
+    def cli_help(self, default: bool = True) -> str:
+        """The flag's help: meaning (and the choices), default (``[default 0.01]``; not
+        with ``default`` False: the command line shows it itself)."""
+        text = self.help
+        if self.choices and not all(c in self.help for c in self.choices):
             text += f": {', '.join(self.choices)}"
-        if self.default_text:
+        if not default:
+            pass
+        elif self.default_text:
             text += f" [default: {self.default_text}]"
         elif self.default is not None and not isinstance(self.default, bool):
-            text += f" [default {format_value(self.default) if isinstance(self.default, float) else self.default}]"
+            text += f" [default: {format_value(self.default) if isinstance(self.default, float) else self.default}]"
         return text + "."
 
     def check(self, value: Any) -> Any:
@@ -107,9 +110,9 @@ def _table(*options: Option) -> dict[str, Option]:
 #: The friction law of Eq. 53 and the realisation's free choices
 #: (:func:`sprag_atlas.simulate.realise.realise`); alpha, decay_rate and kinetic_ratio
 #: also shape the nonlinear atlas's law.
-ALPHA = Option("alpha", 100.0, "regularisation rate of Eq. 53's law", "s m-1", low=1e-6, high=1e12,
+ALPHA = Option("alpha", 100.0, "Eq. 53's regularisation rate [s/m]", "s m-1", low=1e-6, high=1e12,
                tables=("law", "nonlinear"))  # 100x the decay rate: the rise is 1 % of the fall's width
-DECAY_RATE = Option("decay_rate", 1.0, "Eq. 53's decay rate mu_s -> mu_k", "s m-1", low=1e-6, high=1e6,
+DECAY_RATE = Option("decay_rate", 1.0, "Eq. 53's decay rate mu_s -> mu_k [s/m]", "s m-1", low=1e-6, high=1e6,
                     tables=("law", "nonlinear"))
 KINETIC_RATIO = Option("kinetic_ratio", 0.5, "mu_k/mu_s of the falling law", low=1e-6, high=1e6,
                        tables=("law", "nonlinear"))
@@ -117,11 +120,12 @@ LAW: dict[str, Option] = _table(
     Option("mu_static", None, "mu_s of Eq. 53", default_text="scaled to mu0", tables=("law",)),
     Option("mu_kinetic", None, "mu_k of Eq. 53", default_text="scaled to mu0", tables=("law",)),
     ALPHA, DECAY_RATE, KINETIC_RATIO,
-    Option("belt_speed", None, "belt speed V", "m s-1", low=0.0, default_text="1/decay_rate", tables=("law",)),
+    Option("belt_speed", None, "Belt speed V [m/s]", "m s-1", low=0.0, default_text="1/decay_rate",
+           tables=("law",)),
     # m = 1 kg and k2 = 1 N/m: physical time t [s] is then the atlas's tau
-    Option("mass", 1.0, "mass m", "kg", low=0.0, tables=("law",)),
-    Option("lateral_stiffness", 1.0, "lateral stiffness k2", "N m-1", low=0.0, tables=("law",)),
-    Option("preload", 1.0, "pre-load L where beta = 0 leaves it free (Eq. 14)", "N", low=0.0, tables=("law",)),
+    Option("mass", 1.0, "Mass m [kg]", "kg", low=0.0, tables=("law",)),
+    Option("lateral_stiffness", 1.0, "Lateral stiffness k2 [N/m]", "N m-1", low=0.0, tables=("law",)),
+    Option("preload", 1.0, "Pre-load L [N] where beta = 0 leaves it free (Eq. 14)", "N", low=0.0, tables=("law",)),
 )
 
 # ------------------------------------------------------------------ time-domain runs
@@ -130,27 +134,27 @@ SMOOTH_METHODS: tuple[str, ...] = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 EVENT_DRIVEN = "event-driven"
 #: rtol 1e-6: with it the event-driven method gives the limit cycle's period and amplitude
 #: to <= 1.2e-7 and 6e-7 of its rtol-1e-12 reference (benchmarks/bench_integrators.py)
-RTOL = Option("rtol", 1e-6, "relative tolerance of the integration", low=1e-13, high=0.1,
+RTOL = Option("rtol", 1e-6, "Relative tolerance of the integration", low=1e-13, high=0.1,
               tables=("simulate", "nonlinear"))
 #: the run's length: long enough for the paper's cycles to settle (Figs. 15-17)
-T_END = Option("t_end", 300.0, "run length", "tau", low=0.0, tables=("simulate", "nonlinear"))
-PERTURBATION = Option("perturbation", 0.01, "the small start's x'(0)/V", low=-1.0, high=1.0,
+T_END = Option("t_end", 300.0, "Run length in tau = t sqrt(k2/m)", "tau", low=0.0, tables=("simulate", "nonlinear"))
+PERTURBATION = Option("perturbation", 0.01, "The small start's x'(0)/V", low=-1.0, high=1.0,
                       tables=("simulate", "nonlinear"))
 #: measured on the paper's Case V: the default run takes 1,000 (event-driven) to 20,000
 #: (Radau) steps; one that cannot finish ends after about 5 s (LSODA) to 45 s (Radau)
-MAX_STEPS = Option("max_steps", 100_000, "integrator steps a run at most", low=1, integer=True,
-                   tables=("simulate", "nonlinear"))
+MAX_STEPS = Option("max_steps", 100_000, "Step budget (scene key max_steps): a run that needs more ends with one "
+                   "error line, exit 2", low=1, integer=True, tables=("simulate", "nonlinear"))
 SIMULATE: dict[str, Option] = _table(
-    Option("method", EVENT_DRIVEN, "integrator", choices=SMOOTH_METHODS + (EVENT_DRIVEN,), tables=("simulate",)),
+    Option("method", EVENT_DRIVEN, "Integrator", choices=SMOOTH_METHODS + (EVENT_DRIVEN,), tables=("simulate",)),
     RTOL, T_END, PERTURBATION,
-    Option("output_step", 0.05, "sampling step", "tau", low=0.0, tables=("simulate",)),
+    Option("output_step", 0.05, "Sampling step in tau", "tau", low=0.0, tables=("simulate",)),
     MAX_STEPS,
     # 10^7 samples are 490 MB of 1-DOF time series (the default run has 6,001)
-    Option("max_samples", 10_000_000, "samples of a run at most, t_end/output_step + 1", low=1, integer=True,
-           tables=("simulate",)),
+    Option("max_samples", 10_000_000, "Limit on the samples, t_end/output_step + 1, checked before the run "
+           "(scene key max_samples)", low=1, integer=True, tables=("simulate",)),
 )
 #: The longest run of one that goes on until it settles (:mod:`sprag_atlas.simulate.settle`): ten default runs.
-SETTLE_T_END = Option("t_end", 10 * T_END.default, "longest run (the run goes on until it settles)", "tau", low=0.0)
+SETTLE_T_END = Option("t_end", 10 * T_END.default, "Longest run in tau = t sqrt(k2/m)", "tau", low=0.0)
 #: Options of the simulation scenes' tables that are counts (integers >= 1).
 RUN_COUNT_KEYS: tuple[str, ...] = tuple(n for n, o in SIMULATE.items() if o.integer)
 
@@ -158,18 +162,18 @@ RUN_COUNT_KEYS: tuple[str, ...] = tuple(n for n, o in SIMULATE.items() if o.inte
 #: The keys of ``[nonlinear]``: the law, the realisation's free choices (as the
 #: simulation scenes' [law]), the run (as [simulate]), the ladder of coexistence.
 NONLINEAR: dict[str, Option] = _table(
-    Option("law", "eq53", "friction law: Eq. 53, or the Stribeck-type extension", choices=("eq53", "stribeck"),
+    Option("law", "eq53", "Friction law: Eq. 53, or the Stribeck-type extension", choices=("eq53", "stribeck"),
            tables=("nonlinear",)),
-    Option("method", EVENT_DRIVEN, "alpha -> infinity with exact stick/slip, or the smooth law",
+    Option("method", EVENT_DRIVEN, "Alpha -> infinity with exact stick/slip, or the smooth law",
            choices=(EVENT_DRIVEN, "smooth"), tables=("nonlinear",)),
     RTOL,
-    replace(T_END, help="longest run", low=1e-3, high=1e7),
+    replace(T_END, help="Longest run [tau]", low=1e-3, high=1e7),
     replace(PERTURBATION, low=1e-12, high=1.0),
-    Option("rungs", 4, "initial disturbances of the coexistence ladder", low=1, high=64, integer=True,
+    Option("rungs", 4, "Initial disturbances of the coexistence ladder", low=1, high=64, integer=True,
            tables=("nonlinear",)),
     replace(MAX_STEPS, high=1e9),
     ALPHA, DECAY_RATE, KINETIC_RATIO,
-    Option("stribeck_speed", 1.0, "Stribeck speed v_s", "m s-1", low=1e-6, high=1e6, tables=("nonlinear",)),
+    Option("stribeck_speed", 1.0, "Stribeck speed v_s [m/s]", "m s-1", low=1e-6, high=1e6, tables=("nonlinear",)),
     # c v_s / mu_s = 0.1: the minimum at v_s ln 5 = 1.61 v_s with mu_k/mu_s = 1/2
     Option("viscous_ratio", 0.1, "c v_s/mu_s of the Stribeck law", low=1e-9, high=1.0, tables=("nonlinear",)),
 )
@@ -209,34 +213,36 @@ MAX_CHUNK_POINTS = 2**26
 #: about 40 s and 2 GB of output regime-only, an hour and 150 GB with every 2-DOF output.
 DEFAULT_MAX_POINTS = 2 * 10**9
 EXECUTION: dict[str, Option] = _table(
-    Option("workers", 2, "worker threads (local scheduler)", low=1, high=MAX_WORKERS, integer=True),
-    Option("scheduler", None, "address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786", text=True,
+    Option("workers", 2, f"Worker threads (local scheduler), 1..{MAX_WORKERS}", low=1, high=MAX_WORKERS,
+           integer=True),
+    Option("scheduler", None, "Address of a dask.distributed scheduler, e.g. tcp://127.0.0.1:8786", text=True,
            default_text="local threads"),
     # 30 s: a cluster's scheduler answers in well under a second; a worker may take a while to join
-    Option("scheduler_timeout", 30.0, "seconds to wait for the scheduler to answer, and for a worker while the "
+    Option("scheduler_timeout", 30.0, "Seconds to wait for the scheduler to answer, and for a worker while the "
            "cluster has none; then exit 2 with one line", "s", low=0.0, high=24 * 3600.0),
-    Option("chunk_points", None, "points per block (and per HDF5 chunk)", low=1, high=MAX_CHUNK_POINTS,
-           integer=True, default_text="about 32 MiB of outputs a block"),
+    Option("chunk_points", None, "Points per block (and per HDF5 chunk)", low=1, high=MAX_CHUNK_POINTS,
+           integer=True, default_text="about 32 MiB of outputs a block, a power of two up to 2^20; smaller for "
+           "grids that would give fewer than 4 blocks a worker"),
     # zlib level 1 + shuffle: most of the size reduction of higher levels and of zstd at a
     # fraction of their write time (sprag_atlas.store)
-    Option("compression", "zlib", "HDF5 compression: zlib (level 1 + shuffle)", choices=("none", "zlib", "zstd")),
-    Option("complevel", 1, "compression level", low=0, high=9, integer=True),
-    Option("dtype", "float64", "type of the float variables", choices=("float64", "float32")),
-    Option("max_points", DEFAULT_MAX_POINTS, "refuse grids of more points than this (checked before anything "
+    Option("compression", "zlib", "none, zlib (level 1 + shuffle) or zstd", choices=("none", "zlib", "zstd")),
+    Option("complevel", 1, "Compression level", low=0, high=9, integer=True),
+    Option("dtype", "float64", "float64 or float32 for the float variables", choices=("float64", "float32")),
+    Option("max_points", DEFAULT_MAX_POINTS, "Refuse grids of more points than this (checked before anything "
            "is built)", low=1, integer=True),
 )
 
 # ------------------------------------------------- traced boundaries and critical values
 TRACE: dict[str, Option] = _table(
-    Option("tol", 1e-12, "every vertex within this of the true curve, relative to the axis' span in its own "
+    Option("tol", 1e-12, "Every vertex within this of the true curve, relative to the axis' span in its own "
            "scale (log for a log axis)", low=0.0, high=0.1),
-    Option("resolution", 1.0 / 64, "smallest feature the coarse pass is guaranteed to see, relative to the "
-           "spans", low=1e-6, high=0.5),
-    Option("refine", 3, "fine cells per coarse cell where labels change: 2^REFINE along each axis", low=0,
-           high=8, integer=True),
-    Option("fold", "auto", "other axis over which the crossings' maxima and minima are located (auto: the first "
+    Option("resolution", 1.0 / 64, "Smallest feature the coarse pass is guaranteed to see: every region "
+           "containing a square of this side (relative to the spans) is found", low=1e-6, high=0.5),
+    Option("refine", 3, "Fine cells per coarse cell where labels change: 2^REFINE along each axis (the "
+           "polylines' node spacing)", low=0, high=8, integer=True),
+    Option("fold", "auto", "Other axis over which the crossings' maxima and minima are located (auto: the first "
            "with 3 or more values; none: no extrema)", text=True),
-    Option("chunk_points", 2**16, "points a task", low=1, high=MAX_CHUNK_POINTS, integer=True),
+    Option("chunk_points", 2**16, "Points a task", low=1, high=MAX_CHUNK_POINTS, integer=True),
 )
 
 

@@ -32,6 +32,8 @@ class Array:
     nonlinear: bool = False
     #: a flag's meanings, by code 0, 1, ... (CF flag_meanings)
     flag_meanings: tuple[str, ...] | None = None
+    #: held by a design's files only (:mod:`.designs`), formed from the others after the kernels
+    design_only: bool = False
 
     @property
     def dtype(self) -> type:
@@ -93,6 +95,9 @@ ARRAYS: dict[str, Array] = {
               from_roots=True),
         Array("eig_imag", f"imaginary parts of the eigenvalues, {_TIME_NOTE}", per_root=True,
               from_roots=True),
+        # each mode's damping ratio: a design shows which modes grow (a second unstable mode)
+        Array("eig_damping_ratio", "damping ratio -Re/|lambda| of each eigenvalue (negative where its mode grows)",
+              per_root=True, from_roots=True, derived=True, design_only=True),
         Array("ill_conditioned", "eigenvalues computed near a multiple root (reduced accuracy)",
               None, flag=True, from_roots=True, flag_meanings=("well_conditioned", "ill_conditioned")),
         # the nonlinear atlas: one run of Eq. 5 a point (sprag_atlas.simulate.grid)
@@ -143,7 +148,7 @@ OUTPUTS: dict[str, Output] = {
         Output("frequency", ("frequency", "ill_conditioned"), "|Im| of the leading eigenvalue"),
         Output("damping_ratio", ("damping_ratio", "ill_conditioned"),
                "damping ratio of the leading eigenvalue"),
-        Output("eigenvalues", ("eig_real", "eig_imag", "ill_conditioned"), "every eigenvalue"),
+        Output("eigenvalues", ("eig_real", "eig_imag", "eig_damping_ratio", "ill_conditioned"), "every eigenvalue"),
         Output("normal_force_ratio", ("normal_force_ratio",), "N/L at steady sliding"),
         Output("response", ("response",), "nonlinear outcome of a small perturbation (int8 code)"),
         Output("cycle_period", ("cycle_period",), "limit cycle's period [tau]"),
@@ -168,10 +173,11 @@ LEVEL_OUTPUTS = ("growth_rate", "frequency", "normal_force_ratio")
 NONLINEAR_OUTPUTS = tuple(o.name for o in OUTPUTS.values() if all(ARRAYS[a].nonlinear for a in o.arrays))
 
 
-def arrays_for(outputs) -> tuple[str, ...]:
-    """The arrays (file variables) the ``outputs`` bring, in file order."""
+def arrays_for(outputs, design: bool = False) -> tuple[str, ...]:
+    """The arrays (file variables) the ``outputs`` bring, in file order (of a design's
+    file, with ``design``: its own too)."""
     wanted = {a for o in outputs for a in OUTPUTS[o].arrays}
-    return tuple(a for a in ARRAYS if a in wanted)
+    return tuple(a for a, spec in ARRAYS.items() if a in wanted and (design or not spec.design_only))
 
 
 def needs_roots(outputs) -> bool:

@@ -47,10 +47,11 @@ class Parameter:
         """The NetCDF attributes of the parameter's coordinate (in file order)."""
         return {"units": self.units, "long_name": self.long_name}
 
-    def cli_help(self, extra: str = "") -> str:
-        """The help text of the parameter's CLI flag (``extra`` before the default)."""
+    def cli_help(self, extra: str = "", default: bool = True) -> str:
+        """The help text of the parameter's CLI flag (``extra`` before the default; no
+        default with ``default`` False: a design's parameters have none)."""
         text = self.help + (f": {extra}" if extra else "")
-        if self.default is not None:
+        if default and self.default is not None:
             text += f" [default: {self.default:g}]"
         return text + "."
 
