@@ -5,13 +5,17 @@ Read from the sources (every module outside the vocabulary), so a copy cannot hi
 
 * no function parameter, module constant ``DEFAULT_<NAME>``, dataclass field or
   command-line option named after an option or a parameter of the vocabulary carries a
-  literal copy of its default.
+  literal copy of its default;
+* no ``flag_meanings`` or ``flag_values`` (CF flags) is written as a literal;
+* no ``units`` is written as a literal, nor a ``(units, long_name)`` pair.
 """
 
 from __future__ import annotations
 
 import ast
 from pathlib import Path
+
+import pytest
 
 import sprag_atlas
 from sprag_atlas import vocabulary as V
@@ -32,6 +36,7 @@ for _n, _p in V.ALL_PARAMETERS.items():
 #: every unit string the vocabulary declares
 UNITS = {p.units for p in V.ALL_PARAMETERS.values()} | {a.units for a in V.ARRAYS.values() if a.units}
 UNITS |= {o.units for t in (*V.TABLES.values(), V.EXECUTION) for o in t.values() if o.units}
+UNITS |= {a.units for a in V.designs.SI.values()} | {d.units for d in V.designs.DERIVED.values()}
 UNITS -= {"1"}
 
 
@@ -125,3 +130,12 @@ def test_the_scan_finds_what_it_looks_for():
 
 def test_no_default_is_written_twice():
     assert sorted(_copied_defaults()) == []
+
+
+@pytest.mark.parametrize("key", ["flag_meanings", "flag_values"])
+def test_no_flag_table_is_written_twice(key):
+    assert sorted(_keyed_literals(key)) == []
+
+
+def test_no_unit_string_is_written_twice():
+    assert sorted(_keyed_literals("units")) + sorted(_unit_pairs()) == []

@@ -638,18 +638,13 @@ def _series_variables(result) -> dict:
         if values is not None:
             variables[name] = xr.Variable(("time",), np.asarray(values, float),
                                           {"units": units, "long_name": long_name})
-    variables["sticking"] = xr.Variable(
-        ("time",), result.sticking.astype(np.int8),
-        {"long_name": "mass sticks to the belt", "flag_values": np.array([0, 1], np.int8),
-         "flag_meanings": "slipping sticking"},
-    )
+    schema = FILES.SERIES_KIND.variables  # (the time series' file schema)
+    variables["sticking"] = xr.Variable(("time",), result.sticking.astype(np.int8), schema["sticking"].cf_attrs)
     for end, column in (("start", 0), ("end", 1)):
         variables[f"stick_{end}"] = xr.Variable(("stick_interval",), result.stick_intervals[:, column],
-                                                {"units": "s", "long_name": f"time a stick interval {end}s"})
-    variables["section_time"] = xr.Variable(
-        ("section_crossing",), result.section_times,
-        {"units": "s", "long_name": "upward crossings of the Poincare section x = x0"},
-    )
+                                                schema[f"stick_{end}"].cf_attrs)
+    variables["section_time"] = xr.Variable(("section_crossing",), result.section_times,
+                                            schema["section_time"].cf_attrs)
     return variables
 
 

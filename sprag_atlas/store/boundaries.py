@@ -34,6 +34,7 @@ import xarray as xr
 
 from .. import vocabulary as V
 from ..errors import InputError
+from ..vocabulary import files as FILES
 from ..models.regimes import FLAG_MEANINGS, FLAG_VALUES, REGIME_NAMES
 from ..outputs import NETCDF_SUFFIXES, atomic_output, check_target
 from . import traced_kind
@@ -281,8 +282,8 @@ def critical_dataset(run, tol: float, history: str) -> xr.Dataset:
         ldims = ("level",) + dims + ("level_crossing",)
         data["level_crossing_value"] = xr.Variable(ldims, vals, _axis_attrs(a.name, "where the output crosses the level"))
         data["level_side_before"] = xr.Variable(ldims, side, {
-            "long_name": f"side of the level before the crossing (smaller {a.name})",
-            "flag_values": np.arange(3, dtype=np.int8), "flag_meanings": "below equal above"})
+            **FILES.CRITICAL.variables["level_side_before"].cf_attrs,
+            "long_name": f"side of the level before the crossing (smaller {a.name})"})
         data["level_variable"] = xr.Variable(("level",), np.array([t.variable for t, _ in levels], dtype=object))
         data["level_value"] = xr.Variable(("level",), np.array([t.value for t, _ in levels]))
     if run.fold is not None:
@@ -316,9 +317,7 @@ def _fold_vars(run, shape: tuple) -> dict:
     return {
         "extremum_value": xr.Variable(d, val.reshape(s), _axis_attrs(run.along.name, f"extreme crossing over {run.fold.name}")),
         f"extremum_{run.fold.name}": xr.Variable(d, at.reshape(s), _axis_attrs(run.fold.name, "where the crossing is extreme")),
-        "extremum_kind": xr.Variable(d, kind.reshape(s), {"long_name": "1 a maximum, -1 a minimum of the crossing",
-                                                          "flag_values": np.array([-1, 0, 1], np.int8),
-                                                          "flag_meanings": "minimum none maximum"}),
+        "extremum_kind": xr.Variable(d, kind.reshape(s), FILES.CRITICAL.variables["extremum_kind"].cf_attrs),
         "extremum_merge": xr.Variable(d, merge.reshape(s), {
             "long_name": "1 where two crossings along the axis meet and vanish (the fold axis' value is "
                          "extreme), 0 where a crossing's value is extreme over the fold axis"}),

@@ -22,6 +22,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from . import designs
 from .models import DESIGN_MODELS, MODELS, RUN_MODELS
 from .outputs import ARRAYS, FLAG_REASONS, LEVEL_OUTPUTS, LEVEL_SIDES, REGIME_NAMES, ROOT_LONG_NAME
@@ -104,6 +106,15 @@ class Variable:
     def attrs(self) -> dict[str, str]:
         """``units`` and ``long_name`` as a writer sets them (None left out)."""
         return {k: v for k, v in (("units", self.units), ("long_name", self.long_name)) if v is not None}
+
+    @property
+    def cf_attrs(self) -> dict:
+        """:attr:`attrs` and, for flags, CF ``flag_values`` (int8) and ``flag_meanings``:
+        what a writer sets on the variable."""
+        out: dict = dict(self.attrs)
+        if self.flag_meanings is not None and not self.masks:
+            out.update(flag_values=np.array(self.codes, dtype=np.int8), flag_meanings=" ".join(self.flag_meanings))
+        return out
 
 
 @dataclass(frozen=True)
