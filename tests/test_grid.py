@@ -202,3 +202,24 @@ def test_a_law_that_realises_no_point_of_the_scene_is_one_line_and_nothing_writt
         names = ds.response.attrs["flag_meanings"].split()
         by_beta = {float(b): {names[int(c)] for c in ds.response.sel(beta=b).values} for b in ds.beta.values}
     assert by_beta[-1.0] == {"no_realisation"} and "no_realisation" not in by_beta[0.5]
+
+
+def test_the_limit_cycle_tests_cycles_are_a_nonlinear_option(tmp_path):
+    """[nonlinear] cycles (issue 26's example of a new option: one vocabulary entry, its
+    physics reading it): the batch integrator compares that many cycles; at most the
+    kernels' own bound."""
+    from sprag_atlas.simulate import _batch_kernels as K
+    from sprag_atlas.simulate.grid import options_of
+
+    assert V.NONLINEAR["cycles"].high == K.MAX_CYCLES
+    assert options_of(V.check_nonlinear({"cycles": 6})).cycles == 6
+    with pytest.raises(InputError) as err:
+        V.check_nonlinear({"cycles": 17})
+    assert err.value.field == "cycles"
+    three = sweep(eps="0.9,1.0", beta=-0.1, outputs=["response", "cycle_period", "settle_time"])
+    six = sweep(eps="0.9,1.0", beta=-0.1, outputs=["response", "cycle_period", "settle_time"],
+                nonlinear={"cycles": 6})
+    np.testing.assert_array_equal(three.response.values, six.response.values)
+    # the same cycle, measured over a longer run (the run stops once the compared cycles agree)
+    np.testing.assert_allclose(six.cycle_period.values, three.cycle_period.values, rtol=1e-6)
+    assert not np.array_equal(six.cycle_period.values, three.cycle_period.values)

@@ -60,8 +60,8 @@ _MODES = {EVENT_DRIVEN: K.MODE_LIMIT, SMOOTH: K.MODE_SMOOTH}
 #: The response flags, in code order (int8 values 0, 1, ...; CF flag_meanings).
 RESPONSES = V.RESPONSE_FLAGS
 RESPONSE_CODES = {name: code for code, name in enumerate(RESPONSES)}
-#: Cycles compared by the limit-cycle test (as :data:`integrate.LIMIT_CYCLE_CYCLES`).
-DEFAULT_CYCLES = 3
+#: Cycles compared by the limit-cycle test (the vocabulary's ``[nonlinear]`` cycles).
+DEFAULT_CYCLES = V.NONLINEAR["cycles"].default
 
 
 @dataclass(frozen=True)

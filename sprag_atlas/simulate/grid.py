@@ -165,7 +165,7 @@ def _linear_scales(rows: np.ndarray, mu0: np.ndarray, code: np.ndarray) -> None:
 def options_of(nonlinear: dict) -> BatchOptions:
     """The batch options of a checked ``[nonlinear]`` table."""
     return BatchOptions(method=nonlinear["method"], rtol=nonlinear["rtol"], t_end=nonlinear["t_end"],
-                        max_steps=nonlinear["max_steps"])
+                        max_steps=nonlinear["max_steps"], cycles=nonlinear["cycles"])
 
 
 def _point_values(axes, fixed) -> tuple[tuple[int, ...], dict[str, np.ndarray]]:

@@ -171,6 +171,9 @@ NONLINEAR: dict[str, Option] = _table(
     replace(PERTURBATION, low=1e-12, high=1.0),
     Option("rungs", 4, "Initial disturbances of the coexistence ladder", low=1, high=64, integer=True,
            tables=("nonlinear",)),
+    # 3: as the simulations' own test (simulate/integrate.py); at most the kernels' MAX_CYCLES, 16
+    Option("cycles", 3, "Cycles the limit-cycle test compares (their periods and amplitudes agree to 1e-3)",
+           low=1, high=16, integer=True, tables=("nonlinear",)),
     replace(MAX_STEPS, high=1e9),
     ALPHA, DECAY_RATE, KINETIC_RATIO,
     Option("stribeck_speed", 1.0, "Stribeck speed v_s [m/s]", "m s-1", low=1e-6, high=1e6, tables=("nonlinear",)),
