@@ -42,7 +42,7 @@ def parameter_option(name: str, *, number: bool = False, axis: bool = True, as_n
     fixes it, a list or a range sweeps it; ``axis`` False: one number, as text), or with
     ``number`` one number; ``as_name``: the command's keyword for it; ``extra``: words
     after the help; ``default`` False: no default named (a design's parameters have none)."""
-    p = V.ALL_PARAMETERS[name]
+    p = V.PARAMETERS[name] if name in V.PARAMETERS else V.PHYSICAL[name]  # (the atlas's entry, as it is now)
     flags = p.flags or (p.flag,)
     syntax = axis and not number and (name in V.GEOMETRY or p.default is None or not default)
     text = p.cli_help(AXIS_HELP if syntax else "", default) + (f" {extra}" if extra else "")
