@@ -413,8 +413,8 @@ def _design(ds, attrs, axes, variables, path, refuse) -> None:
     for name in F.DESIGN_PARAMETERS:
         if name in ds.variables and name not in F.DESIGN_REQUIRED[model]:
             raise refuse(f"{name!r} is not a parameter of the {model} design")
-    if "gamma" in ds.variables and model != "2d":
-        raise refuse("a 1d design has no 'gamma' (kc/k)")
+    if "gamma" in ds.variables and "gamma" not in V.MODELS[model].parameters:
+        raise refuse(f"a {model} design has no 'gamma' (kc/k)")
     if not any(n in ds.data_vars for n in F.DESIGN_OUTPUTS):
         raise refuse(f"holds none of a design's outputs ({', '.join(F.DESIGN_OUTPUTS)})")
 
@@ -425,7 +425,7 @@ def _series(ds, attrs, axes, variables, path, refuse) -> None:
         raise refuse("holds no samples ('time' is empty)")
     if np.any(np.diff(time) < 0):
         raise refuse("'time' is not in increasing order")
-    if attrs["model"] == "2d":
+    if V.MODELS[attrs["model"]].dof == 2:
         for name in F.SERIES_2D:
             if name not in ds.variables:
                 raise refuse(f"a 2d run has {name!r}; this file has not")
