@@ -71,7 +71,9 @@ def plot(
         from ..plot.traced import boundary_overlay
 
         overlay = boundary_overlay(boundaries)
-    ds, _ = open_checked(file, ("atlas", "design", "series"))  # validated before any use
+    # validated before any use; an atlas that needs no CF decoding through netCDF4 alone
+    # (store/plain.py, drawn as plot/labelled.py's arrays: no xarray, pandas or dask to import)
+    ds, _ = open_checked(file, ("atlas", "design", "series"), plain=True)
     try:
         if overlay is not None and overlay.model != ds.attrs.get("model"):
             raise InputError("boundaries", f"{str(boundaries)!r} traces the {overlay.model} model; "

@@ -13,14 +13,13 @@ from __future__ import annotations
 
 import re
 import textwrap
-from typing import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Iterable, Mapping, Sequence
 
 import matplotlib as mpl
 import matplotlib.colors as mcolors
 import matplotlib.patches as mpatches
 import matplotlib.ticker as mticker
 import numpy as np
-import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -34,6 +33,9 @@ from ..vocabulary.parameters import units_text  # noqa: F401  (maps.units_text: 
 from .overlays import draw_overlays
 from .spec import PLOTTABLE, PLOTTABLE_TEXT
 from .styles import CURVE_COLORS, STYLE, is_log_spaced, overlay_curve  # noqa: F401  (maps.STYLE, ...)
+
+if TYPE_CHECKING:  # xarray is imported where a Dataset is made: a plain file is drawn without it (.labelled)
+    import xarray as xr
 
 #: Okabe-Ito colours by regime code.
 REGIME_COLORS: dict[int, str] = {
@@ -468,12 +470,35 @@ def snap_selections(ds, sel: Mapping[str, float]) -> tuple[dict[str, float], lis
     return exact, notes
 
 
+def data_array(ds, var: str):
+    """``ds[var]`` with its coordinates: xarray's DataArray, or for a file read through
+    netCDF4 alone (:class:`sprag_atlas.store.plain.PlainDataset`) a :class:`.labelled.LabelledArray`."""
+    from ..store.plain import PlainDataset
+
+    if isinstance(ds, PlainDataset):
+        from .labelled import from_plain
+
+        return from_plain(ds, var)
+    return ds[var]
+
+
+def _new_array(like, values, dims, attrs):
+    """A coordinate array of the kind of ``like`` (xarray's, or a :class:`.labelled.LabelledArray`)."""
+    from .labelled import LabelledArray
+
+    if isinstance(like, LabelledArray):
+        return LabelledArray(values, dims=dims, attrs=attrs)
+    import xarray as xr
+
+    return xr.DataArray(values, dims=dims, attrs=attrs)
+
+
 def select(ds: xr.Dataset, var: str, sel: Mapping[str, float]) -> xr.DataArray:
     """The variable with ``sel`` applied (nearest grid value); clear errors for bad input."""
     if var not in ds.data_vars:
         allowed = ", ".join(plottable_variables(ds)) or "none"
         raise InputError("--var", f"{var!r} is not in the file; available: {allowed}")
-    da = ds[var]
+    da = data_array(ds, var)
     exact, _ = snap_selections(ds, sel)
     for name, value in exact.items():
         coord = _selectable(da, name)
@@ -494,7 +519,7 @@ def _derived_companion(da: xr.DataArray, name: str, flag: str):
     if "mu0" not in da.coords or da["mu0"].ndim != 0:
         raise InputError(flag, f"{name!r} varies with mu0 too on this grid; fix mu0 with --sel mu0=VALUE")
     _, dim, values = companion_axis({geom: da[geom].values}, {"mu0": float(da["mu0"])})
-    return xr.DataArray(values, dims=(dim,), attrs={"units": "degree" if name == "theta" else "1"})
+    return _new_array(da, values, (dim,), {"units": "degree" if name == "theta" else "1"})
 
 
 def with_axes(da: xr.DataArray, named: Mapping[str, str | None]) -> xr.DataArray:

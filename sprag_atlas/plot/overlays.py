@@ -23,14 +23,18 @@ theta gets the same curves as one in eps.  No physics here beyond that conversio
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
 from matplotlib.axes import Axes
 
 from .. import vocabulary as V
 from ..models import boundaries as bd
 from ..models.geometry import eps_from_thetas, thetas_from_eps
 from .styles import COUPLING_STYLE, REAL_COMPLEX_STYLE, SPRAG_STYLE, is_log_spaced, overlay_curve
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 GEOMETRY = V.GEOMETRY
 #: samples along a dense overlay curve

@@ -10,14 +10,17 @@ each axis labelled with the file's units.  No physics here: only what the file h
 from __future__ import annotations
 
 import textwrap
+from typing import TYPE_CHECKING
 
 import matplotlib as mpl
 import numpy as np
-import xarray as xr
 from matplotlib.figure import Figure
 
 from ..errors import InputError
 from . import maps
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 #: the variable drawn against time when --var is not given
 DEFAULT_VARIABLE = "velocity"

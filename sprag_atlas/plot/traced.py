@@ -9,14 +9,17 @@ facet values are those of the panel and whose axes are the panel's (either way r
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 from matplotlib.axes import Axes
 
 from ..errors import InputError
 from ..store.boundaries import traced_fixed
 from .maps import overlay_curve
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 #: Two facet values are the same panel within this (relative).
 SAME = 1e-9

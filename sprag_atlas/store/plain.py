@@ -1,13 +1,14 @@
-"""A read-only view of a plain NetCDF file through netCDF4 alone, for ``info``.
+"""A read-only view of a plain NetCDF file through netCDF4 alone, for ``info`` and ``plot``.
 
 ``xarray`` (with pandas, and dask where installed) takes 0.5-0.8 s of CPU to import:
-more than ``sprag-atlas info`` may take in all.  The files ``info`` reads most, atlases,
+more than ``sprag-atlas info`` may take in all.  The files ``info`` and ``plot`` read
+most (``plot`` draws a variable as :mod:`sprag_atlas.plot.labelled`'s array), atlases,
 need none of xarray's decoding: numbers, CF flags, a ``_FillValue`` of NaN and
 ``coordinates`` attributes.  :func:`open_plain` opens such a file as a
 :class:`PlainDataset`, which answers exactly what :mod:`.validate` and ``info`` ask
 of an ``xarray.Dataset`` (``attrs``, ``variables``, ``dims``, ``sizes``, ``coords``,
-``data_vars``; a variable's ``dims``, ``shape``, ``dtype``, ``attrs``, ``values``,
-``isel`` of slices) with the values, names, orders and attributes xarray gives
+``data_vars``, ``encoding["source"]``; a variable's ``dims``, ``shape``, ``dtype``,
+``attrs``, ``values``, ``isel`` of slices) with the values, names, orders and attributes xarray gives
 (``tests/test_store_plain.py`` compares the two on every kind of file).  A file
 that needs more (a CF time, or units xarray may read as a time difference -- a design's
 ``time_scale`` in seconds --, scale factors, a fill value that is not NaN, text or char
@@ -16,6 +17,7 @@ arrays, groups) is not opened: :func:`open_plain` returns None and the reader us
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -89,6 +91,8 @@ class PlainDataset:
     def __init__(self, nc, variables: dict[str, PlainVariable], coord_names: set[str]):
         self._nc = nc
         self.attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
+        #: the absolute path, as xarray's ``encoding["source"]``
+        self.encoding = {"source": os.path.abspath(os.path.expanduser(nc.filepath()))}
         data = {n: v for n, v in variables.items() if n not in coord_names}
         coords = {n: v for n, v in variables.items() if n in coord_names}
         self.variables = {**data, **coords}
