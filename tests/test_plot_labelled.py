@@ -140,7 +140,7 @@ PLOTS = [
     ("1d.nc", ["--sel", "beta=-1", "--sel", "sigma=0.3"]), ("1d.nc", ["--var", "ill_conditioned", "--sel", "beta=-1"]),
     ("1d_theta.nc", ["--x", "eps"]), ("1d_theta.nc", ["--var", "damping_ratio"]), ("1d_theta.nc", ["--var", "stability"]),
     ("2d.nc", []), ("2d.nc", ["--var", "stability"]), ("2d.nc", ["--var", "growth_rate", "--x", "eps"]),
-    ("static.nc", []), ("static.nc", ["--x", "eps", "--y", "mu0"]),
+    ("static.nc", []), ("static.nc", ["--x", "eps", "--sel", "mu0=0.7"]),
     ("nonlinear.nc", ["--var", "response"]), ("nonlinear.nc", ["--var", "cycle_period"]),
 ]
 
@@ -155,10 +155,16 @@ def files(tmp_path_factory):
     return folder
 
 
-def _plot(files, name, args, out):
+#: refusals, which must read the same through either reader
+REFUSED = [("static.nc", ["--x", "eps", "--y", "mu0"]), ("1d.nc", ["--sel", "beta=5"]), ("1d.nc", ["--var", "nope"]),
+           ("1d.nc", ["--facet", "sigma"]), ("2d.nc", ["--var", "eig_real"])]
+
+
+def _plot(files, name, args, out, code=0):
     res = CliRunner().invoke(cli.app, ["plot", str(files / name), *args, "-o", str(out)])
-    assert res.exit_code == 0, (name, args, res.output)
-    return out.read_bytes(), res.output
+    assert res.exit_code == code, (name, args, res.output)
+    image = out.read_bytes() if code == 0 else out.exists()
+    return image, res.output.replace(str(out), "OUT")  # (the notes on --sel, and the image's name)
 
 
 @pytest.mark.timeout(600)
@@ -166,13 +172,14 @@ def test_the_plot_command_draws_the_same_bytes_through_either_reader(files, tmp_
     opened = []
     real = plain.open_plain
     monkeypatch.setattr(plain, "open_plain", lambda p: opened.append(p) or real(p))
-    for i, (name, args) in enumerate(PLOTS):
-        through_plain = _plot(files, name, args, tmp_path / f"plain{i}.png")
+    for i, (name, args) in enumerate(PLOTS + REFUSED):
+        code = 2 if i >= len(PLOTS) else 0
+        through_plain = _plot(files, name, args, tmp_path / f"plain{i}.png", code)
         assert opened and plain.open_plain(files / name) is not None, name  # the file is read plain
         opened.clear()
         with monkeypatch.context() as m:
             m.setattr(plain, "open_plain", lambda p: None)  # every file through xarray
-            through_xarray = _plot(files, name, args, tmp_path / f"xarray{i}.png")
+            through_xarray = _plot(files, name, args, tmp_path / f"xarray{i}.png", code)
         assert through_plain == through_xarray, (name, args)
 
 
