@@ -127,3 +127,18 @@ def test_compile_variants_takes_every_variant_of_the_1d_loop(monkeypatch):
                   (variant, K.ALONG_BETA, K.CENTRE_NEVER)}
         every |= {(variant, K.ALONG_SIGMA, c) for c in (K.CENTRE_NEVER, K.CENTRE_ALWAYS, K.CENTRE_ROWS)}
     assert taken == every and len(every) == 15
+
+
+@pytest.mark.timeout(300)
+def test_a_one_point_sweep_imports_no_xarray_pandas_or_matplotlib(tmp_path):
+    # the sweep command called api.sweep, which reopened the written file with xarray
+    # (pandas, dask.array) only for the command to close it: 0.5 s of CPU of every sweep
+    out = tmp_path / "one.nc"
+    code = ("import sprag_atlas.cli\n"
+            "rc = sprag_atlas.cli.app(['sweep', '--model', '1d', '--eps', '0.5:0.5:1', '--sigma', '0.3', "
+            f"'--beta=-0.1', '-o', {str(out)!r}, '--no-progress'], standalone_mode=False)\n"
+            "assert rc == 0, rc\n"
+            "import sys\n"
+            "assert not [m for m in sys.modules if m.startswith(('dask.array', 'dask.dataframe'))]\n")
+    assert _loaded_of(code, {"xarray", "pandas", "matplotlib", "pydantic", "distributed"}) == []
+    assert out.stat().st_size > 0
