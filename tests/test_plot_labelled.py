@@ -109,6 +109,21 @@ def test_every_operation_of_the_maps_gives_what_xarray_gives(tmp_path, ds, data)
         assert view.encoding["source"] == xds.encoding["source"]  # (a refusal names the file by it)
 
 
+def test_a_selection_reads_only_its_slice(tmp_path):
+    # plot --sel of a large atlas must not read the whole variable: the slab keeps the
+    # integers until the values are asked for, and then reads that slice of the file
+    from sprag_atlas.plot.labelled import _Slab
+
+    data = np.arange(4 * 3 * 2, dtype=np.float64).reshape(4, 3, 2)
+    xr.Dataset({"v": (("eps", "sigma", "beta"), data)},
+               coords={n: AXES[n][:k] for n, k in (("eps", 4), ("sigma", 3), ("beta", 2))}).to_netcdf(tmp_path / "c.nc")
+    with plain.open_plain(tmp_path / "c.nc") as view:
+        a = from_plain(view, "v").isel({"beta": 1}).isel({"eps": 2})
+        assert isinstance(a._data, _Slab) and a._data.index == (2, slice(None), 1) and a.shape == (3,)
+        assert np.array_equal(a.values, data[2, :, 1]) and a.dims == ("sigma",)
+        assert float(a["beta"]) == AXES["beta"][1] and a["eps"].ndim == 0
+
+
 def test_a_scalar_converts_and_a_coordinate_shares_its_attributes():
     a = LabelledArray(np.array([1.0, 2.0]), ("eps",), {"eps": LabelledArray(np.array([0.0, 1.0]), ("eps",)),
                                                        "mu0": LabelledArray(np.array(0.7), ())})
