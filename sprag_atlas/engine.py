@@ -290,7 +290,8 @@ def check_scene(scene: Scene) -> None:
         from .physical import check_design
 
         check_design(scene)
-    if any(o in V.NONLINEAR_OUTPUTS for o in scene.outputs):
+    if any(o in V.NONLINEAR_OUTPUTS for o in scene.outputs) and not getattr(scene, "table", ()):
+        # (a design's friction table is the law of every point: mu0 and C_mu are its own at V)
         from .simulate.grid import check_realisable
 
         # beta has the sign of C_mu (Eq. 14: beta = C_mu L/sqrt(m k2)), which is what the law's branch needs

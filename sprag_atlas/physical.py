@@ -161,7 +161,7 @@ def evaluate_design_block(model: str, axes: list[tuple[str, np.ndarray]], fixed:
 
         points = {n: _flat_param(p, grid, shape) for n, p in params.items()}
         res.update(evaluate_nonlinear_points(shape, points, [o for o in outputs if o in V.NONLINEAR_OUTPUTS],
-                                             nonlinear, model=model))
+                                             nonlinear, model=model, table=_table_runs(table, values, shape)))
     arrays = V.arrays_for(outputs, design=True)
     got = _si(res, arrays, values, out, any(V.ARRAYS[a].per_root for a in arrays))
     got = {k: v if v.dtype == np.int8 else as_stored(v, np.dtype(dtype)) for k, v in got.items()}
@@ -169,6 +169,23 @@ def evaluate_design_block(model: str, axes: list[tuple[str, np.ndarray]], fixed:
         if _dims_of(_depends(VD.DERIVED[name].depends, table), axes):
             got[name] = np.broadcast_to(np.asarray(_coordinate(name, values), np.float64), shape)
     return {**res, **got}
+
+
+def _table_runs(table: tuple, values: dict, shape):
+    """A friction table as the law of the block's nonlinear runs (issue 27; None without
+    one): the curve as measured, and at each point (C order) the disc speed V [m/s] and
+    the velocity unit L/sqrt(m k2) [m/s] of the dimensionless Eq. 13
+    (:class:`sprag_atlas.simulate.grid.TableRuns`)."""
+    if not table:
+        return None
+    from .simulate.grid import TableRuns
+    from .simulate.table import FrictionTable, TableLaw
+
+    def flat(x):
+        return np.broadcast_to(np.asarray(x, np.float64), shape).ravel()
+
+    unit = flat(values["L"]) / np.sqrt(flat(values["m"]) * flat(values["k2"]))
+    return TableRuns(TableLaw(FrictionTable(*table)), flat(values["V"]), unit)
 
 
 def _flat_param(param, grid, shape) -> np.ndarray:

@@ -653,13 +653,12 @@ def build_design(
     else:
         items = [p.strip() for p in given.split(",") if p.strip()] if isinstance(given, str) else given
         outs = check_outputs(mdl, [designs.OUTPUT_ALIASES.get(o, o) for o in items], where)
-    if table and any(o in V.NONLINEAR_OUTPUTS for o in outs):
-        raise InputError(where, "a friction table is the law of design --simulate's run, not yet of the nonlinear "
-                                "sweeps (their batched integrator runs Eq. 53 or the Stribeck law): ask for the "
-                                "linear outputs, or run one speed with --simulate")
-    return _scene_of(DesignScene, mdl, parts, axes, fixed, outs, name=name, title=title, nonlinear=nonlinear,
-                     max_points=max_points, outputs_field=outputs_field, ends_only=ends_only,
-                     friction_table=path, table=table)
+    design = _scene_of(DesignScene, mdl, parts, axes, fixed, outs, name=name, title=title, nonlinear=nonlinear,
+                       max_points=max_points, outputs_field=outputs_field, ends_only=ends_only,
+                       friction_table=path, table=table)
+    if table and design.nonlinear:
+        V.check_table_runs(design.nonlinear)  # the law is the table: event-driven, not Stribeck
+    return design
 
 
 def _friction_table(scene, raw: Mapping[str, Any], given) -> tuple[str, tuple]:

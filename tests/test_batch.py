@@ -274,3 +274,69 @@ def test_an_unsettled_decay_says_when_it_would_settle():
     assert simulate_batch([real], BatchOptions(t_end=0.8 * suggested)).response[0] == RESPONSE_CODES["unsettled"]
     settled = simulate_batch([realise(**CASE_V)]).dimensionless()
     assert np.isnan(settled["suggested_t_end"][0])  # only unsettled runs get one
+
+
+# ------------------------------------------------------- a friction table as the law (issue 27)
+def _table_point(model="1d", **extra):
+    """Case V realised on the sample friction table (sweeps/pad_friction.csv) at V = 0.1 m/s,
+    where it falls, its curve scaled to mu0 = 0.7."""
+    from sprag_atlas.scenes import read_friction_table
+
+    from conftest import REPO
+
+    rows = read_friction_table(REPO / "sweeps" / "pad_friction.csv")
+    return realise(**CASE_V, model=model, friction_table=rows, belt_speed=0.1, **extra)
+
+
+def test_a_table_rows_level_is_the_table_laws_own():
+    """The kernels' level of a row with a friction table is TableLaw.level_scalar's, bit for
+    bit (the same scaled cubics, the same interval, the same Horner arithmetic), at the
+    rows, between them and past both ends; the slope is the cubic's derivative (0 held)."""
+    from sprag_atlas.simulate.batch import kernel_rows, table_rows
+
+    real = _table_point()
+    law = real.law
+    assert law.scale != 1.0  # scaled, as an atlas point's run scales it
+    row = kernel_rows(parameter_rows([real], 300.0), table_rows([law]), "event-driven")[0]
+    assert row[K.P_TABLE] == K.N_PARAMS and row[K.P_MU_S] == law.mu_static
+    speeds = np.concatenate([law.table.speed, np.linspace(0.0, 5.0, 2001), [1e-300, np.nextafter(0.2, 0.0), 9.0]])
+    assert [K.level(row, a) for a in speeds] == [law.level_scalar(a) for a in speeds]
+    inside = np.linspace(0.003, 3.99, 500)
+    assert np.allclose([K.level_slope(row, a) for a in inside], law.slope(inside), rtol=1e-12, atol=1e-15)
+    assert K.level_slope(row, 4.5) == 0.0
+    eq53 = parameter_rows([realise(**CASE_V)], 300.0)[0]
+    assert eq53[K.P_TABLE] == 0.0 and K.level(eq53, 0.3) == realise(**CASE_V).law.limit_coefficient(0.3)
+
+
+@pytest.mark.parametrize("model, extra, t_end", [("1d", {}, 300.0), ("2d", {"gamma": 20.0, "zeta_y": 0.01}, 3000.0)])
+def test_a_dense_table_of_eq53_gives_the_eq53_batched_cycle(model, extra, t_end):
+    """A 4001-row table of Eq. 53's limit law (tests/test_table.py) as the batched runs' law
+    gives Eq. 53's batched stick-slip cycle to the interpolation error, 1e-5."""
+    from test_table import _eq53_as_a_table
+
+    point = dict(CASE_V, model=model, zeta_x=0.01, **extra)
+    eq53 = realise(**point)
+    tabled = realise(**point, friction_table=_eq53_as_a_table(eq53), belt_speed=eq53.belt_speed)
+    a, b = (simulate_batch([r], BatchOptions(t_end=t_end)) for r in (eq53, tabled))
+    assert a.response[0] == b.response[0] == RESPONSE_CODES["stick_slip"]
+    for got, want in ((b.period, a.period), (b.amplitude, a.amplitude), (b.velocity_amplitude, a.velocity_amplitude)):
+        assert abs(got[0] / want[0] - 1.0) <= 1e-5
+    assert abs(b.stick_fraction[0] - a.stick_fraction[0]) <= 1e-5
+    if model == "2d":
+        assert abs(b.amplitude_y[0] / a.amplitude_y[0] - 1.0) <= 1e-5
+
+
+def test_a_tables_run_is_simulates_and_refuses_the_smooth_law():
+    """A realisation on the sample table through the batched kernels: simulate's cycle
+    (TableLaw in the slip phases, event-driven at the same rtol); mixed with an Eq. 53 row in
+    one batch, each row keeps its own law; the smooth method refuses a table in one line."""
+    real = _table_point()
+    rtol = 1e-8
+    reference = simulate(real, rtol=rtol).limit_cycle
+    both = simulate_batch([realise(**CASE_V), real], BatchOptions(rtol=rtol))
+    assert abs(both.period[1] / reference.period - 1.0) <= 100 * rtol  # (the table's kinks: see test_design)
+    assert abs(both.amplitude[1] / reference.amplitude - 1.0) <= 100 * rtol
+    alone = simulate_batch([realise(**CASE_V)], BatchOptions(rtol=rtol))
+    assert np.array_equal(both.rows[0], alone.rows[0], equal_nan=True)  # the Eq. 53 row's run, bit for bit
+    with pytest.raises(InputError, match="method: a friction table is the law of the event-driven"):
+        simulate_batch([real], BatchOptions(method="smooth"))

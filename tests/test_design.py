@@ -298,10 +298,98 @@ def test_a_table_design_simulation_runs_the_tables_law(sweeps_dir, tmp_path):
         assert settled == ("limit_cycle" if v == 0.1 else "steady_sliding"), (v, settled)
 
 
-def test_a_table_is_not_yet_the_nonlinear_sweeps_law(sweeps_dir):
-    with pytest.raises(InputError) as err:
-        build_design(sweeps_dir / "design_pad_speed.toml", outputs="regime,response", V="0.1:1:3")
-    assert err.value.field == "vars" and "not yet of the nonlinear sweeps" in err.value.message
+def test_a_table_is_the_nonlinear_sweeps_law_event_driven_only(sweeps_dir):
+    # (was test_a_table_is_not_yet_the_nonlinear_sweeps_law: build_design refused a table with a
+    # nonlinear output until the batched kernels took the table's law, issue 27 item 4)
+    scene = sweeps_dir / "design_pad_speed.toml"
+    d = build_design(scene, outputs="regime,response", V="0.1:1:3")
+    assert d.table and "response" in d.outputs
+    for option, field in (({"method": "smooth"}, "method"), ({"law": "stribeck"}, "law")):
+        with pytest.raises(InputError) as err:
+            build_design(scene, outputs="regime,response", V="0.1:1:3", nonlinear=option)
+        assert err.value.field == field and "friction table" in err.value.message
+
+
+def _table_design(model: str, **axes):
+    """A design on the sample friction table (sweeps/pad_friction.csv) over the disc speed V
+    in its falling range and theta: the pad's springs, c_x = 2 N s/m (2-DOF: c_y = 200 N s/m,
+    whose stick-slip cycles then settle within 300 tau)."""
+    from conftest import REPO
+
+    fixed = {"m": 0.2, "k": 2e5, "k2": 1e5, "L": 500.0, "c_x": 2.0}
+    if model == "2d":
+        fixed.update(kc=4e5, c_y=200.0)
+    return {"kind": "design", "model": model, "friction_table": str(REPO / "sweeps" / "pad_friction.csv"),
+            "axes": axes, "fixed": fixed}
+
+
+@pytest.mark.parametrize("model, axes, t_end", [
+    ("1d", {"V": "0.02:0.18:10", "theta": "10:40:5"}, 100.0),
+    ("2d", {"V": "0.02:0.14:10", "theta": "5:25:5"}, 300.0),
+])
+def test_a_table_designs_nonlinear_sweep_is_simulates_tables_runs(model, axes, t_end):
+    # the batched kernels' table law (through the design's atlas-unit runs: m = k2 = 1, L the
+    # velocity unit L/sqrt(m k2)) against simulate's event-driven run of each point, realised in SI
+    # units as design --simulate realises it (TableLaw in the slip phases), at the same rtol:
+    # 50 points, each a stick-slip cycle in both, period, amplitude and stick fraction within
+    # 100 rtol.  Not 10 rtol: the PCHIP law is C^1 only, and the embedded error estimates of
+    # both integrators miss its kinks at the rows; measured (session 3), the same-rtol runs
+    # differ by up to 5.3e-5 (1-DOF) and 1.9e-5 (2-DOF) -- at rtol 1e-12 they agree to 1e-9,
+    # and on a 4001-row table of Eq. 53 to 7e-8 at rtol 1e-6 (tests/test_batch.py).
+    from sprag_atlas.api import design
+    from sprag_atlas.scenes import read_friction_table
+    from sprag_atlas.simulate import simulate
+    from sprag_atlas.simulate.design import design_point
+    from sprag_atlas.simulate.realise import realise
+    from sprag_atlas.simulate.table import FrictionTable
+
+    rtol = 1e-6
+    scene = _table_design(model, **axes)
+    ds = design(scene, outputs="response,cycle_period,cycle_amplitude,stick_fraction",
+                nonlinear={"t_end": t_end, "rtol": rtol})
+    assert ds.cycle_period_s.attrs["units"] == "s" and ds.cycle_amplitude_m.attrs["units"] == "m"
+    table = FrictionTable(*read_friction_table(scene["friction_table"]))
+    assert ds.response.size >= 50
+    for i, v in enumerate(ds.V.values):
+        for j, theta in enumerate(ds.theta.values):
+            mu0, c_mu = (float(a) for a in table.operating_point(v))
+            point, law = design_point(model=model, theta=float(theta), mu0=mu0, C_mu=c_mu, V=float(v),
+                                      friction_table=scene["friction_table"], **scene["fixed"])
+            law["friction_table"] = table
+            cycle = simulate(realise(model=model, **point, **law), rtol=rtol, t_end=t_end).limit_cycle
+            assert cycle is not None and cycle.stick_fraction > 0
+            assert ds.response.values[i, j] == 1  # stick_slip
+            assert ds.cycle_period_s.values[i, j] == pytest.approx(cycle.period, rel=100 * rtol)
+            assert ds.cycle_amplitude_m.values[i, j] == pytest.approx(cycle.amplitude, rel=100 * rtol)
+            assert ds.stick_fraction.values[i, j] == pytest.approx(cycle.stick_fraction, abs=100 * rtol)
+
+
+def test_a_speed_sweep_with_nonlinear_outputs_through_the_command_line(sweeps_dir, tmp_path):
+    # the sample design (2-DOF, 20 N s/m dampers) with --vars response,cycle_period,...: the cycle in
+    # seconds and metres, that of design --simulate at the same speed (the table's law, SI units)
+    from sprag_atlas.store import open_series
+
+    out = tmp_path / "speed.nc"
+    r = CliRunner().invoke(app, ["design", str(sweeps_dir / "design_pad_speed.toml"), "--V", "1,2.9",
+                                 "--vars", "regime,response,cycle_period,cycle_amplitude,cycle_amplitude_y",
+                                 "--nonlinear", "t_end=1000", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    with xr.open_dataset(out) as ds:
+        assert ds.cycle_period_s.attrs["units"] == "s" and ds.cycle_amplitude_m.attrs["units"] == "m"
+        names = ds.response.attrs["flag_meanings"].split()
+        assert [names[c] for c in ds.response.values] == ["steady_sliding", "slip_cycle"]
+        period, amplitude = float(ds.cycle_period_s[1]), float(ds.cycle_amplitude_m[1])
+        amplitude_y = float(ds.cycle_amplitude_y_m[1])
+    assert 1e-3 < period < 1e-2 and 1e-4 < amplitude < 1e-2  # a squeal of ~160 Hz, a fraction of a mm
+    sim = tmp_path / "squeal.nc"
+    r = CliRunner().invoke(app, ["design", str(sweeps_dir / "design_pad_speed.toml"), "--V", "2.9", "--simulate",
+                                 "-o", str(sim)])
+    assert r.exit_code == 0, r.output
+    with open_series(sim) as ds:  # (it stops at the first cycles that agree to 1e-3: within that)
+        assert ds.attrs["settling"] == "limit_cycle" and ds.attrs["stick_fraction"] == 0.0
+        assert period == pytest.approx(float(ds.attrs["period"]), rel=1e-3)
+        assert amplitude == pytest.approx(float(ds.attrs["amplitude"]), rel=1e-3)
+        assert amplitude_y == pytest.approx(float(ds.attrs["amplitude_y"]), rel=1e-3)
 
 
 def test_critical_along_c_x_gives_the_damping_that_holds_the_pad(tmp_path):

@@ -28,7 +28,11 @@ Two laws (:data:`MODE_LIMIT`, :data:`MODE_SMOOTH`), each from one parameter row:
 The level of both is mu_k + (mu_s - mu_k) exp(-r |w|) + c |w|: Eq. 53 of the paper is
 r = its decay rate, c = 0; the Stribeck-type extension of :mod:`.laws` has r = 1/v_s and
 a viscous c > 0; r = inf is the step (Coulomb) law mu_s / mu_k of the classical
-mass-on-a-belt problem.
+mass-on-a-belt problem.  A row with a friction table (issue 27; ``P_TABLE`` non-zero)
+takes the table's piecewise cubics as the level instead (:func:`table_level`: the
+same PCHIP cubics, scaled, and the same arithmetic as :class:`.table.TableLaw`, the law
+of ``simulate``'s slip phases), with the stiction limit mu_s of its row; it runs the
+limit law only (the smooth law regularises Eq. 53 or the Stribeck law).
 
 Every run records, as :mod:`.integrate` does, the upward crossings of the Poincare
 section x = x0, the extrema of x (amplitude) and of x' (velocity amplitude), the stick
@@ -69,11 +73,16 @@ P_MU_S, P_MU_K, P_RATE, P_VISCOUS, P_ALPHA, P_BAND = 6, 7, 8, 9, 10, 11
 P_TIME_SCALE, P_T_STOP, P_MAX_STEP, P_STABLE = 12, 13, 14, 15
 P_CX = 16  # the sliding damper c_x [N s/m] (issue 27; 0: none)
 P_GROWTH = 17  # the linearisation's largest real part [1/s] (what an unsettled decay needs)
-N_PARAMS = 18
+#: the column where the row's friction table starts (issue 27; 0: the law is the level below)
+P_TABLE = 18
+N_PARAMS = 19
 # the 2-DOF row (:mod:`._batch_kernels_2d`) is this one and: Q = k sin^2 + kc, kc, y0 and
 # the normal damper c_y [N s/m]
-P_Q, P_KC, P_Y0, P_CY = 18, 19, 20, 21
-N_PARAMS_2D = 22
+P_Q, P_KC, P_Y0, P_CY = 19, 20, 21, 22
+N_PARAMS_2D = 23
+# a friction table's columns, from p[P_TABLE] on: the count n of its cubics, the
+# breakpoints x_0 < ... < x_n [m/s], then each cubic's c3, c2, c1, c0 (in that order;
+# mu = ((c3 d + c2) d + c1) d + c0 at d = a - x_i on [x_i, x_i+1]: TableLaw's pieces)
 
 MODE_LIMIT = 0
 MODE_SMOOTH = 1
@@ -104,7 +113,10 @@ MAX_CYCLES = 16
 # ------------------------------------------------------------------------ the law
 @njit(**_INLINE)
 def level(p, a):
-    """mu_k + (mu_s - mu_k) exp(-r a) + c a for a = |w| >= 0 (r = inf: mu_k)."""
+    """mu_k + (mu_s - mu_k) exp(-r a) + c a for a = |w| >= 0 (r = inf: mu_k), or the row's
+    friction table at a (:func:`table_level`)."""
+    if p[P_TABLE] != 0.0:
+        return table_level(p, a)
     r = p[P_RATE]
     e = 0.0 if r == np.inf else math.exp(-r * a)
     return p[P_MU_K] + (p[P_MU_S] - p[P_MU_K]) * e + p[P_VISCOUS] * a
@@ -113,9 +125,50 @@ def level(p, a):
 @njit(**_INLINE)
 def level_slope(p, a):
     """d level / d a."""
+    if p[P_TABLE] != 0.0:
+        return table_slope(p, a)
     r = p[P_RATE]
     e = 0.0 if r == np.inf else r * math.exp(-r * a)
     return -(p[P_MU_S] - p[P_MU_K]) * e + p[P_VISCOUS]
+
+
+@njit(**_INLINE)
+def table_piece(p, a):
+    """(the column of c3 of the cubic that a >= 0 [m/s] falls in, a held to the table's
+    speeds): bisection over the breakpoints, the interval of :func:`bisect.bisect_right`
+    as :meth:`.table.TableLaw.level_scalar` finds it."""
+    t = int(p[P_TABLE])
+    n = int(p[t])
+    lo, hi = 0, n + 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a < p[t + 1 + mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return t + n + 2 + 4 * min(max(lo - 1, 0), n - 1), t + 1 + min(max(lo - 1, 0), n - 1)
+
+
+@njit(**_OPTS)
+def table_level(p, a):
+    """The friction table's mu at a = |w| >= 0 [m/s], held at its end values outside its
+    speeds: its cubic in Horner form, the arithmetic of :meth:`.table.TableLaw.level_scalar`."""
+    t = int(p[P_TABLE])
+    a = min(max(a, p[t + 1]), p[t + 1 + int(p[t])])
+    c, x = table_piece(p, a)
+    d = a - p[x]
+    return ((p[c] * d + p[c + 1]) * d + p[c + 2]) * d + p[c + 3]
+
+
+@njit(**_OPTS)
+def table_slope(p, a):
+    """d mu/d a [s/m] of the friction table at a = |w| >= 0 (0 where it is held)."""
+    t = int(p[P_TABLE])
+    if not (p[t + 1] <= a <= p[t + 1 + int(p[t])]):
+        return 0.0
+    c, x = table_piece(p, a)
+    d = a - p[x]
+    return (3.0 * p[c] * d + 2.0 * p[c + 1]) * d + p[c + 2]
 
 
 @njit(**_INLINE)

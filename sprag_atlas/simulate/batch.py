@@ -102,9 +102,13 @@ class BatchOptions:
 
 def _law_row(law) -> tuple[float, float, float, float, float, float]:
     """(mu_s, mu_k, rate, viscous, alpha, band) of a law: Eq. 53 (:class:`.friction.FrictionLaw`)
-    or one of :mod:`.laws`, whose ``level_parameters`` say it themselves."""
+    or one of :mod:`.laws`, whose ``level_parameters`` say it themselves; a friction
+    table's (:class:`.table.TableLaw`) is its stiction mu_s, the rest NaN (its cubics are
+    its :func:`table_columns`)."""
     if hasattr(law, "level_parameters"):
         return law.level_parameters()
+    if hasattr(law, "pieces"):
+        return law.mu_static, math.nan, math.nan, math.nan, math.inf, 0.0
     peak = law.peak_speed()
     band = peak if peak is not None else 1.0 / law.alpha
     return law.mu_static, law.mu_kinetic, law.decay_rate, 0.0, law.alpha, band
@@ -188,6 +192,46 @@ def parameter_rows(reals, t_end: float) -> np.ndarray:
     return rows
 
 
+def table_columns(law) -> np.ndarray | None:
+    """A friction table's columns of a kernel row (:data:`._batch_kernels.P_TABLE`): the
+    count of its cubics, the breakpoints [m/s] and each cubic's c3, c2, c1, c0 -- the
+    pieces of :class:`.table.TableLaw`, scaled as it scales them; None for a law without."""
+    if not hasattr(law, "pieces"):
+        return None
+    x, c = law.pieces()
+    return np.concatenate([[float(c.shape[0])], x, c.ravel()])
+
+
+def table_rows(laws) -> np.ndarray | None:
+    """The friction-table columns of each law, one row a law, padded with zeros to one
+    width (a row of zeros: a law without a table); None where no law has one."""
+    blocks = [table_columns(law) for law in laws]
+    if all(b is None for b in blocks):
+        return None
+    out = np.zeros((len(blocks), max(b.size for b in blocks if b is not None)))
+    for i, b in enumerate(blocks):
+        if b is not None:
+            out[i, :b.size] = b
+    return out
+
+
+def kernel_rows(params: np.ndarray, tables, method: str) -> np.ndarray:
+    """The rows the kernels take: ``params`` itself (no table), or each row followed by its
+    friction table's columns (``tables``: :func:`table_rows`, one a row), ``P_TABLE``
+    pointing at them where the row has a table.  A table runs the limit law only."""
+    if tables is None:
+        return params
+    tables = np.asarray(tables, dtype=float)
+    if tables.ndim != 2 or tables.shape[0] != params.shape[0]:
+        raise InputError("tables", f"must have one row a parameter row ({params.shape[0]}), got shape {tables.shape}")
+    if method != EVENT_DRIVEN:
+        raise InputError("method", f"a friction table is the law of the {EVENT_DRIVEN} runs' slip phases (exact "
+                                   f"stick and slip); {method} integrates a regularised law (Eq. 53 or Stribeck)")
+    rows = np.hstack([params, tables])
+    rows[:, K.P_TABLE] = np.where(tables[:, 0] > 0.0, float(params.shape[1]), 0.0) if tables.shape[1] else 0.0
+    return rows
+
+
 def is_two_dof(params: np.ndarray) -> bool:
     """Whether kernel rows are 2-DOF rows (by their width)."""
     if params.ndim != 2 or params.shape[1] not in (K.N_PARAMS, K.N_PARAMS_2D):
@@ -255,27 +299,30 @@ def _checked(params, starts):
     return params, starts
 
 
-def run_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions) -> BatchResult:
+def run_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions, tables=None) -> BatchResult:
     """Run the kernels over parameter rows from ``starts`` [SI]: (n, 2) = (x, x') for 1-DOF
-    rows, (n, 4) = (x, x', y, y') for 2-DOF rows."""
+    rows, (n, 4) = (x, x', y, y') for 2-DOF rows; ``tables``: the rows' friction tables
+    (:func:`table_rows`), or None."""
     params, starts = _checked(params, starts)
+    rows = kernel_rows(params, tables, options.method)
     out = np.empty((params.shape[0], K.N_RESULTS))
-    _kernel(params)(_MODES[options.method], params, options.vector(), starts, out, np.empty((params.shape[0], 0)))
+    _kernel(params)(_MODES[options.method], rows, options.vector(), starts, out, np.empty((params.shape[0], 0)))
     return BatchResult(out, params)
 
 
-def sampled_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions, output_step: float):
+def sampled_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions, output_step: float, tables=None):
     """As :func:`run_rows`, and x' [m/s] every ``output_step`` tau from t = 0 to t_end
     (NaN after a run's end): ``(result, velocity)`` with velocity (n, samples).  The
     early stop is off (the samples cover the whole run)."""
     if not (math.isfinite(output_step) and 0.0 < output_step <= options.t_end):
         raise InputError("output_step", f"must be in (0, t_end], got {output_step!r}")
     params, starts = _checked(params, starts)
+    rows = kernel_rows(params, tables, options.method)
     out = np.empty((params.shape[0], K.N_RESULTS))
     velocity = np.full((params.shape[0], int(options.t_end / output_step + 1e-9) + 1), np.nan)
     vector = replace(options, stop_tolerance=0.0).vector()
     vector[K.O_SAMPLE_STEP] = output_step
-    _kernel(params)(_MODES[options.method], params, vector, starts, out, velocity)
+    _kernel(params)(_MODES[options.method], rows, vector, starts, out, velocity)
     return BatchResult(out, params), velocity
 
 
@@ -298,7 +345,8 @@ def small_perturbation_starts(params: np.ndarray, perturbation: float = DEFAULT_
 
 def simulate_batch(reals, options: BatchOptions | None = None, perturbation: float = DEFAULT_PERTURBATION) -> BatchResult:
     """Run realisations (all 1-DOF or all 2-DOF) from x = x0, x' = perturbation V (and
-    y = y0, y' = 0; see the module docstring)."""
+    y = y0, y' = 0; see the module docstring); a realisation's friction table
+    (:class:`.table.TableLaw`) is its law."""
     options = options or BatchOptions()
     params = parameter_rows(reals, options.t_end)
-    return run_rows(params, small_perturbation_starts(params, perturbation), options)
+    return run_rows(params, small_perturbation_starts(params, perturbation), options, table_rows(r.law for r in reals))

@@ -33,6 +33,7 @@ from sprag_atlas.simulate.batch import (
     BatchOptions,
     parameter_rows,
     run_rows,
+    table_rows,
     velocity_starts,
 )
 
@@ -53,14 +54,16 @@ def ladder(rungs: int, perturbation: float = DEFAULT_PERTURBATION) -> np.ndarray
 
 
 def coexistence_rows(params: np.ndarray, options: BatchOptions, rungs: int = DEFAULT_RUNGS,
-                     perturbation: float = DEFAULT_PERTURBATION) -> dict[str, np.ndarray]:
+                     perturbation: float = DEFAULT_PERTURBATION, tables=None) -> dict[str, np.ndarray]:
     """Run every point (1-DOF or 2-DOF rows) from every start of :func:`ladder`; the small
     start's outputs (:meth:`.batch.BatchResult.dimensionless`) plus ``coexistence``,
-    ``basin_fraction`` and the coexisting cycle's (module docstring)."""
+    ``basin_fraction`` and the coexisting cycle's (module docstring).  ``tables``: the
+    rows' friction tables (:func:`.batch.table_rows`), or None."""
     speeds = ladder(rungs, perturbation)
     n, m = params.shape[0], speeds.size
     every = np.repeat(params, m, axis=0)
-    result = run_rows(every, velocity_starts(every, np.tile(speeds, n)), options)
+    tables = None if tables is None else np.repeat(tables, m, axis=0)
+    result = run_rows(every, velocity_starts(every, np.tile(speeds, n)), options, tables)
     flags = result.response.reshape(n, m)
     runs = {name: values.reshape(n, m) for name, values in result.dimensionless().items()}
     out = {name: values[:, 0] for name, values in runs.items()}
@@ -86,4 +89,4 @@ def coexisting_cycle(sticks: np.ndarray, runs: dict[str, np.ndarray], coexistenc
 def coexistence_batch(reals, options: BatchOptions | None = None, rungs: int = DEFAULT_RUNGS) -> dict[str, np.ndarray]:
     """:func:`coexistence_rows` for realisations (all 1-DOF or all 2-DOF)."""
     options = options or BatchOptions()
-    return coexistence_rows(parameter_rows(reals, options.t_end), options, rungs)
+    return coexistence_rows(parameter_rows(reals, options.t_end), options, rungs, tables=table_rows(r.law for r in reals))

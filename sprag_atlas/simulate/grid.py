@@ -40,6 +40,7 @@ from sprag_atlas.simulate.batch import (
     linear_scales_2d,
     run_rows,
     small_perturbation_starts,
+    table_columns,
 )
 from sprag_atlas.simulate.coexistence import coexistence_rows
 from sprag_atlas.simulate.laws import realise_stribeck
@@ -58,6 +59,30 @@ class _Branch:
     law_row: tuple[float, ...]  # (mu_s, mu_k, rate, viscous, alpha, band) at mu0 = 1
     belt_speed: float
     slope: float  # C_mu at mu0 = 1 [s/m]
+
+
+@dataclass(frozen=True)
+class TableRuns:
+    """A measured friction curve as the law of a design's nonlinear runs (issue 27).
+
+    Each point runs in the atlas's units, m = 1 kg and k2 = 1 N/m (t is tau), with the
+    pre-load ``velocity_unit`` = L/sqrt(m k2) of the design's point [m/s, as a number of
+    N]: the velocity unit L/sqrt(m k2) of the dimensionless Eq. 13 is then the design's,
+    so the run's sliding speeds are the design's in m/s, its belt speed is the design's
+    V, and the law is the table's curve as measured (``law``: a
+    :class:`.table.TableLaw` of scale 1, mu_s its value at w -> 0 unless given), C_mu =
+    mu'(V) and beta = C_mu L (Eq. 14) the design's.  Periods come back in tau and
+    amplitudes in L/k2, as every nonlinear output (the design converts them to SI).
+    """
+
+    law: object  # a TableLaw
+    belt_speed: np.ndarray  # V [m/s] at each point
+    velocity_unit: np.ndarray  # L/sqrt(m k2) [m/s] at each point
+
+    def columns(self, n: int) -> np.ndarray:
+        """The kernel rows' friction-table columns of ``n`` points (the same at every point)."""
+        block = table_columns(self.law)
+        return np.broadcast_to(block, (n, block.size))
 
 
 def _realiser(options: dict):
@@ -112,11 +137,13 @@ def _trig(kind: str, geometry: np.ndarray, mu0: np.ndarray) -> tuple[np.ndarray,
 
 
 def realise_rows(kind: str, geometry, mu0, sigma, beta, options: dict, t_end: float,
-                 zeta_x=DEFAULT_ZETA_X, *, gamma=None, zeta_y=DEFAULT_ZETA_Y):
+                 zeta_x=DEFAULT_ZETA_X, *, gamma=None, zeta_y=DEFAULT_ZETA_Y, table: TableRuns | None = None):
     """Kernel parameter rows of 1-D arrays of points, and a response code for each point
     that cannot be run (-1 where it can): ``(rows, code)``.  ``gamma`` (kc/k, Eq. 34)
     given: 2-DOF rows (Eqs. 24-27).  ``zeta_x``, ``zeta_y`` (numbers or arrays like the
-    others): the dampers, c = 2 zeta sqrt(m k2) (zeta_y: 2-DOF)."""
+    others): the dampers, c = 2 zeta sqrt(m k2) (zeta_y: 2-DOF).  ``table``: a friction
+    table's law, V and L at each point (:class:`TableRuns`; its columns go beside the
+    rows, :meth:`TableRuns.columns`) in place of the law of ``options``."""
     geometry, mu0, sigma, beta = (np.asarray(a, dtype=float).ravel() for a in (geometry, mu0, sigma, beta))
     n = geometry.size
     two_dof = gamma is not None
@@ -130,7 +157,7 @@ def realise_rows(kind: str, geometry, mu0, sigma, beta, options: dict, t_end: fl
         code[sigma + eps_cos2 + sigma * (s * s) / gamma <= 0.0] = _NO_STEADY  # Case I_2D (Eq. 35)
     else:
         code[sigma + eps_cos2 <= 0.0] = _NO_STEADY  # Case I (Eq. 16)
-    c_mu = _law_columns(rows, code, mu0, beta, options)
+    c_mu = _law_columns(rows, code, mu0, beta, options) if table is None else _table_columns(rows, table)
     rows[:, K.P_MASS] = 1.0
     rows[:, K.P_K] = k * (c * c) + 1.0
     rows[:, K.P_P] = k * (s * c)
@@ -173,6 +200,15 @@ def _law_columns(rows, code, mu0, beta, options) -> np.ndarray:
         rows[here, K.P_VISCOUS] *= mu0[here]
         c_mu_all[here] = c_mu
     return c_mu_all
+
+
+def _table_columns(rows, table: TableRuns) -> np.ndarray:
+    """A friction table's law (its stiction mu_s; the cubics are its own columns), V and
+    L = L/sqrt(m k2) of the design's points (:class:`TableRuns`); returns C_mu = mu'(V)."""
+    rows[:, K.P_L] = table.velocity_unit
+    rows[:, K.P_V] = table.belt_speed
+    rows[:, K.P_MU_S:K.P_TIME_SCALE] = _law_row(table.law)
+    return np.asarray(table.law.slope(table.belt_speed), dtype=float)
 
 
 def _steady_sliding_2d(rows, code, k, s, mu0, gamma, zeta_y) -> None:
@@ -241,12 +277,14 @@ def evaluate_nonlinear(axes, fixed, outputs, nonlinear: dict | None = None, dtyp
 
 
 def evaluate_nonlinear_points(shape, values, outputs, nonlinear: dict | None = None, dtype=np.float64,
-                              model: str = "1d") -> dict:
+                              model: str = "1d", table: TableRuns | None = None) -> dict:
     """The nonlinear ``outputs`` of ``model`` (1d or 2d) at points: ``values``, every
     parameter's value at each point (flat arrays, C order of ``shape``); arrays of
     ``shape``.  The dampers zeta_x, zeta_y are taken from the values where given (0
-    otherwise)."""
+    otherwise).  ``table``: a design's friction table as the law (:class:`TableRuns`)."""
     nonlinear = V.check_nonlinear(nonlinear)
+    if table is not None:
+        V.check_table_runs(nonlinear)
     if model not in V.RUN_MODELS:
         raise InputError("model", f"nonlinear runs integrate the 1d or 2d model, not {model!r}")
     kind = V.check_geometry(values)
@@ -256,13 +294,14 @@ def evaluate_nonlinear_points(shape, values, outputs, nonlinear: dict | None = N
     extra = {"gamma": values.get("gamma", np.full(n, V.DEFAULTS["gamma"])),
              "zeta_y": values.get("zeta_y", 0.0)} if model == "2d" else {}
     rows, code = realise_rows(kind, values[kind], mu0, values["sigma"], values["beta"], nonlinear, options.t_end,
-                              values.get("zeta_x", 0.0), **extra)
+                              values.get("zeta_x", 0.0), table=table, **extra)
     ok = code < 0
+    tables = None if table is None else table.columns(n)[ok]
     if any(o in outputs for o in _COEXISTENCE_OUTPUTS):
-        got = coexistence_rows(rows[ok], options, nonlinear["rungs"], nonlinear["perturbation"])
+        got = coexistence_rows(rows[ok], options, nonlinear["rungs"], nonlinear["perturbation"], tables)
     else:
         got = run_rows(rows[ok], small_perturbation_starts(rows[ok], nonlinear["perturbation"]),
-                       options).dimensionless()
+                       options, tables).dimensionless()
     out = {}
     for name in V.arrays_for(outputs):
         flag = V.ARRAYS[name].flag

@@ -144,6 +144,13 @@ class TableLaw:
         d = a - x[i]
         return ((c3 * d + c2) * d + c1) * d + c0
 
+    def pieces(self) -> tuple[np.ndarray, np.ndarray]:
+        """(breakpoints x_0 < ... < x_n [m/s], (n, 4) coefficients c3, c2, c1, c0 of each
+        interval's cubic in d = a - x_i, scaled by s): the cubics of :meth:`level_scalar`,
+        for the batched kernels' rows."""
+        x, coeffs = self._pieces
+        return np.array(x, dtype=np.float64), np.array(coeffs, dtype=np.float64).reshape(-1, 4)
+
     def peak_speed(self) -> None:
         """None: a table's law has no regularising rise (:meth:`FrictionLaw.peak_speed`)."""
         return None

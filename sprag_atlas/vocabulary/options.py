@@ -214,6 +214,18 @@ def check_nonlinear(table: Any) -> dict[str, Any]:
     return out
 
 
+def check_table_runs(nonlinear: dict[str, Any]) -> None:
+    """InputError where a friction table (:data:`FRICTION_TABLE`, issue 27) cannot be the law
+    of the runs of a checked ``[nonlinear]`` table: it replaces the law (no Stribeck) and
+    is the law of the event-driven runs' slip phases (the smooth method regularises a law)."""
+    if nonlinear["method"] != EVENT_DRIVEN:
+        raise InputError("method", f"a friction table is the law of the {EVENT_DRIVEN} runs' slip phases (exact "
+                                   f"stick and slip); {nonlinear['method']} integrates a regularised law")
+    if nonlinear["law"] != NONLINEAR["law"].default:
+        raise InputError("law", f"a friction table is the law of the runs; law = {nonlinear['law']!r} cannot be "
+                                "used with it")
+
+
 # ------------------------------------------------------------- how a run runs
 #: Local worker threads at most (the kernels release the GIL).
 MAX_WORKERS = 256
