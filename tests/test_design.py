@@ -334,8 +334,9 @@ def test_a_table_designs_nonlinear_sweep_is_simulates_tables_runs(model, axes, t
     # 50 points, each a stick-slip cycle in both, period, amplitude and stick fraction within
     # 100 rtol.  Not 10 rtol: the PCHIP law is C^1 only, and the embedded error estimates of
     # both integrators miss its kinks at the rows; measured (session 3), the same-rtol runs
-    # differ by up to 5.3e-5 (1-DOF) and 1.9e-5 (2-DOF) -- at rtol 1e-12 they agree to 1e-9,
-    # and on a 4001-row table of Eq. 53 to 7e-8 at rtol 1e-6 (tests/test_batch.py).
+    # differ by up to 5.3e-5 (1-DOF) and 1.9e-5 (2-DOF); where they differ most, the batched runs
+    # are within 1e-5 of runs at rtol 1e-12 (where the two agree to about 1e-9); on a 4001-row table of Eq. 53
+    # (Case V) both are within 7e-8 of such a run at rtol 1e-6.
     from sprag_atlas.api import design
     from sprag_atlas.scenes import read_friction_table
     from sprag_atlas.simulate import simulate
