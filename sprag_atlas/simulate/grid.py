@@ -66,13 +66,13 @@ class TableRuns:
     """A measured friction curve as the law of a design's nonlinear runs (issue 27).
 
     Each point runs in the atlas's units, m = 1 kg and k2 = 1 N/m (t is tau), with the
-    pre-load ``velocity_unit`` = L/sqrt(m k2) of the design's point [m/s, as a number of
-    N]: the velocity unit L/sqrt(m k2) of the dimensionless Eq. 13 is then the design's,
-    so the run's sliding speeds are the design's in m/s, its belt speed is the design's
-    V, and the law is the table's curve as measured (``law``: a
-    :class:`.table.TableLaw` of scale 1, mu_s its value at w -> 0 unless given), C_mu =
-    mu'(V) and beta = C_mu L (Eq. 14) the design's.  Periods come back in tau and
-    amplitudes in L/k2, as every nonlinear output (the design converts them to SI).
+    pre-load L [N] equal in number to the design point's velocity unit L/sqrt(m k2) of
+    the dimensionless Eq. 13 [m/s] (``velocity_unit``): the run's unit is then the
+    design's, so its sliding speeds are the design's in m/s, its belt speed is the
+    design's V, and the law is the table's curve as measured (``law``: a
+    :class:`.table.TableLaw` of scale 1, mu_s its value at w -> 0); C_mu = mu'(V) and
+    beta = C_mu L (Eq. 14) are the design's.  Periods come back in tau and amplitudes in
+    L/k2, as every nonlinear output (the design converts them to SI).
     """
 
     law: object  # a TableLaw
