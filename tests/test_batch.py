@@ -289,9 +289,10 @@ def _table_point(model="1d", **extra):
 
 
 def test_a_table_rows_level_is_the_table_laws_own():
-    """The kernels' level of a row with a friction table is TableLaw.level_scalar's, bit for
-    bit (the same scaled cubics, the same interval, the same Horner arithmetic), at the
-    rows, between them and past both ends; the slope is the cubic's derivative (0 held)."""
+    """The kernels' law of a row with a friction table (MODE_TABLE) is TableLaw.level_scalar's,
+    bit for bit (the same scaled cubics, the same interval, the same Horner arithmetic), at
+    the rows, between them and past both ends, odd in w; the slope is the cubic's derivative
+    (0 where the table is held)."""
     from sprag_atlas.simulate.batch import kernel_rows, table_rows
 
     real = _table_point()
@@ -300,11 +301,15 @@ def test_a_table_rows_level_is_the_table_laws_own():
     row = kernel_rows(parameter_rows([real], 300.0), table_rows([law]), "event-driven")[0]
     assert row[K.P_TABLE] == K.N_PARAMS and row[K.P_MU_S] == law.mu_static
     speeds = np.concatenate([law.table.speed, np.linspace(0.0, 5.0, 2001), [1e-300, np.nextafter(0.2, 0.0), 9.0]])
-    assert [K.level(row, a) for a in speeds] == [law.level_scalar(a) for a in speeds]
-    inside = np.linspace(0.003, 3.99, 500)
-    assert np.allclose([K.level_slope(row, a) for a in inside], law.slope(inside), rtol=1e-12, atol=1e-15)
-    assert K.level_slope(row, 4.5) == 0.0
+    got = [K.friction(K.MODE_TABLE, 1.0, row, a) for a in speeds]
+    assert [g[0] for g in got] == [law.level_scalar(a) for a in speeds]
+    assert [K.friction(K.MODE_TABLE, -1.0, row, -a)[0] for a in speeds] == [-law.level_scalar(a) for a in speeds]
+    inside = (speeds > 0.0) & (speeds < 4.0)
+    assert np.allclose([g[1] for g, i in zip(got, inside) if i], law.slope(speeds[inside]), rtol=1e-12, atol=1e-15)
+    assert K.table_slope(row, 4.5) == 0.0
+    # the law of a row's run: the table's where the row has one and the limit law runs
     eq53 = parameter_rows([realise(**CASE_V)], 300.0)[0]
+    assert K.row_mode(K.MODE_LIMIT, row) == K.MODE_TABLE and K.row_mode(K.MODE_LIMIT, eq53) == K.MODE_LIMIT
     assert eq53[K.P_TABLE] == 0.0 and K.level(eq53, 0.3) == realise(**CASE_V).law.limit_coefficient(0.3)
 
 

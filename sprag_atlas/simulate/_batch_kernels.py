@@ -29,10 +29,10 @@ The level of both is mu_k + (mu_s - mu_k) exp(-r |w|) + c |w|: Eq. 53 of the pap
 r = its decay rate, c = 0; the Stribeck-type extension of :mod:`.laws` has r = 1/v_s and
 a viscous c > 0; r = inf is the step (Coulomb) law mu_s / mu_k of the classical
 mass-on-a-belt problem.  A row with a friction table (issue 27; ``P_TABLE`` non-zero)
-takes the table's piecewise cubics as the level instead (:func:`table_level`: the
-same PCHIP cubics, scaled, and the same arithmetic as :class:`.table.TableLaw`, the law
-of ``simulate``'s slip phases), with the stiction limit mu_s of its row; it runs the
-limit law only (the smooth law regularises Eq. 53 or the Stribeck law).
+runs the limit law on the table's piecewise cubics instead (:data:`MODE_TABLE`,
+:func:`table_level`: the same PCHIP cubics, scaled, and the same arithmetic as
+:class:`.table.TableLaw`, the law of ``simulate``'s slip phases), with the stiction
+limit mu_s of its row (the smooth law regularises Eq. 53 or the Stribeck law).
 
 Every run records, as :mod:`.integrate` does, the upward crossings of the Poincare
 section x = x0, the extrema of x (amplitude) and of x' (velocity amplitude), the stick
@@ -86,6 +86,12 @@ N_PARAMS_2D = 23
 
 MODE_LIMIT = 0
 MODE_SMOOTH = 1
+#: the limit law on the row's friction table (issue 27): the mode of a row's run where
+#: P_TABLE != 0 (:func:`row_mode`).  The slip phases are called with the law as a constant
+#: (``_event_driven``), so numba compiles Eq. 53's and the table's apart and prunes the
+#: other's branch from each: a branch on the law at each evaluation of friction cost
+#: Eq. 53's runs 3-8 % (1-DOF; 10 % 2-DOF), measured in one process against main's kernels.
+MODE_TABLE = 2
 
 # ---- event functions (:func:`event_value`)
 EV_W, EV_N, EV_SECTION, EV_V, EV_A, EV_BAND_HI, EV_BAND_LO = 0, 1, 2, 3, 4, 5, 6
@@ -113,10 +119,7 @@ MAX_CYCLES = 16
 # ------------------------------------------------------------------------ the law
 @njit(**_INLINE)
 def level(p, a):
-    """mu_k + (mu_s - mu_k) exp(-r a) + c a for a = |w| >= 0 (r = inf: mu_k), or the row's
-    friction table at a (:func:`table_level`)."""
-    if p[P_TABLE] != 0.0:
-        return table_level(p, a)
+    """mu_k + (mu_s - mu_k) exp(-r a) + c a for a = |w| >= 0 (r = inf: mu_k)."""
     r = p[P_RATE]
     e = 0.0 if r == np.inf else math.exp(-r * a)
     return p[P_MU_K] + (p[P_MU_S] - p[P_MU_K]) * e + p[P_VISCOUS] * a
@@ -125,8 +128,6 @@ def level(p, a):
 @njit(**_INLINE)
 def level_slope(p, a):
     """d level / d a."""
-    if p[P_TABLE] != 0.0:
-        return table_slope(p, a)
     r = p[P_RATE]
     e = 0.0 if r == np.inf else r * math.exp(-r * a)
     return -(p[P_MU_S] - p[P_MU_K]) * e + p[P_VISCOUS]
@@ -173,10 +174,13 @@ def table_slope(p, a):
 
 @njit(**_INLINE)
 def friction(mode, sign, p, w):
-    """mu and d mu / d w: the limit law on the side ``sign`` of w = 0, or the smooth law."""
+    """mu and d mu / d w: the limit law on the side ``sign`` of w = 0 (on the row's friction
+    table for MODE_TABLE), or the smooth law."""
     a = abs(w)
     if mode == MODE_LIMIT:
         return sign * level(p, a), level_slope(p, a)
+    if mode == MODE_TABLE:
+        return sign * table_level(p, a), table_slope(p, a)
     g = -math.expm1(-p[P_ALPHA] * a)
     lv = level(p, a)
     mu = g * lv if w >= 0.0 else -g * lv
@@ -561,7 +565,7 @@ def _terminal(mode, sign, p, x, v, xn, vn, h, tol, ev, n, kx, kv, state):
     best, why = np.inf, -1
     g0, n0 = p[P_V] - v, p[P_L] + p[P_P] * x
     hw, g1, hn, n1 = _bracket(p, sign, ev, n, h, p[P_V] - vn, p[P_L] + p[P_P] * xn)
-    if mode == MODE_LIMIT and sign * g0 > 0.0 and sign * g1 <= 0.0:
+    if mode != MODE_SMOOTH and sign * g0 > 0.0 and sign * g1 <= 0.0:
         best = locate(EV_W, mode, sign, p, x, v, hw, g0, g1, hw * g0 / (g0 - g1), tol, kx, kv, state)
         why = END_LANDED
     if n0 > 0.0 and n1 <= 0.0:
@@ -644,7 +648,7 @@ def slip(mode, sign, p, o, t, x, v, h, on_surface, st, ring, kx, kv, ev, fd, sta
             rejected = True
             continue
         an = kv[12]
-        if on_surface and mode == MODE_LIMIT and sign * (p[P_V] - vn) <= 0.0:
+        if on_surface and mode != MODE_SMOOTH and sign * (p[P_V] - vn) <= 0.0:
             if h > o[O_STEP_OFF]:  # back on w = 0 within the step: resolve the excursion
                 h = max(0.1 * h, o[O_STEP_OFF])
                 continue
@@ -777,8 +781,9 @@ def _land(p, o, x):
 
 
 @njit(**_OPTS)
-def _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state, samples):
-    """Slip phases to w = 0, stick phases to the cone's edge, until the run ends: (t, x, END_*)."""
+def _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples):
+    """Slip phases to w = 0 (the limit law of ``mode``), stick phases to the cone's edge,
+    until the run ends: (t, x, END_*)."""
     t, h = 0.0, 0.1 * p[P_MAX_STEP]
     sign = 1.0 if p[P_V] - v > 0.0 else -1.0
     landing = v == p[P_V]
@@ -794,8 +799,12 @@ def _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state, samples):
                 if st[S_STEPS] > o[O_MAX_STEPS]:
                     return t, x, END_BUDGET
             v = p[P_V]
-        t, x, v, h, end = slip(MODE_LIMIT, sign, p, o, t, x, v, h, landing, st, ring, kx, kv, ev, fd, state,
-                               samples)
+        if mode == MODE_TABLE:  # (constants: numba compiles each law's slip apart, see MODE_TABLE)
+            t, x, v, h, end = slip(MODE_TABLE, sign, p, o, t, x, v, h, landing, st, ring, kx, kv, ev, fd, state,
+                                   samples)
+        else:
+            t, x, v, h, end = slip(MODE_LIMIT, sign, p, o, t, x, v, h, landing, st, ring, kx, kv, ev, fd, state,
+                                   samples)
         if end != END_LANDED:
             return t, x, end
         if _repeats(p, o, st, ring):
@@ -822,8 +831,8 @@ def run_one(mode, p, o, x, v, out, samples):
     if samples.size:
         samples[0] = v
         st[S_NEXT_SAMPLE] = 1.0
-    if mode == MODE_LIMIT:
-        t, x, end = _event_driven(p, o, x, v, st, ring, kx, kv, ev, fd, state, samples)
+    if mode != MODE_SMOOTH:
+        t, x, end = _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples)
     else:
         t, x, v, _, end = slip(MODE_SMOOTH, 1.0, p, o, 0.0, x, v, 0.1 * p[P_MAX_STEP], False, st, ring, kx, kv,
                                ev, fd, state, samples)
@@ -920,6 +929,12 @@ def _cycle_change(ring, a, b):
 STEP_OFF = 1e-7
 
 
+@njit(**_INLINE)
+def row_mode(mode, p):
+    """The law of row p's run: MODE_TABLE for the limit law on a row with a friction table."""
+    return MODE_TABLE if mode == MODE_LIMIT and p[P_TABLE] != 0.0 else mode
+
+
 @njit(**_OPTS)
 def run_batch_scaled(mode, params, options, starts, out, samples):
     """Run i from starts[i] = (x, x') with params[i], results in out[i] (:func:`run_one`);
@@ -932,4 +947,4 @@ def run_batch_scaled(mode, params, options, starts, out, samples):
         o[O_ATOL_V] = o[O_RTOL] * p[P_V]
         o[O_STEP_OFF] = STEP_OFF * p[P_TIME_SCALE]
         o[O_SAMPLE_STEP] = options[O_SAMPLE_STEP] * p[P_TIME_SCALE]
-        run_one(mode, p, o, starts[i, 0], starts[i, 1], out[i], samples[i])
+        run_one(row_mode(mode, p), p, o, starts[i, 0], starts[i, 1], out[i], samples[i])

@@ -56,7 +56,7 @@ from sprag_atlas.simulate._batch_kernels import (
     _A, _A_EXTRA, _B, _D, _E3, _E5, _EXPONENT, _INLINE, _MAX_FACTOR, _MIN_FACTOR, _OPTS, _SAFETY,
     C_AMPLITUDE, C_AMPLITUDE_Y, C_PERIOD, C_START, C_STICK_FRACTION, C_VELOCITY_AMPLITUDE,
     END_BUDGET, END_CONTACT, END_CYCLE, END_LANDED, END_STEADY, END_STUCK, END_T_STOP, END_ZENO,
-    CYCLE_MIN_AMPLITUDE, MAX_CYCLES, MAX_SWITCHES, MODE_LIMIT, MODE_SMOOTH, N_STATS,
+    CYCLE_MIN_AMPLITUDE, MAX_CYCLES, MAX_SWITCHES, MODE_LIMIT, MODE_SMOOTH, MODE_TABLE, N_STATS,
     O_ATOL_U, O_ATOL_V, O_ATOL_X, O_ATOL_Y, O_CYCLE_TOL, O_CYCLES, O_MAX_STEPS, O_RTOL, O_SAMPLE_STEP,
     O_STEP_OFF, O_STOP_TOL,
     P_BAND, P_CX, P_CY, P_K, P_KC, P_L, P_MASS, P_MAX_STEP, P_MU_S, P_P, P_Q, P_STABLE, P_T_STOP,
@@ -463,7 +463,7 @@ def _terminal(mode, phase, sign, p, z, zn, h, tol, ev, n, k, state, scratch):
             hw, g1 = ev[0, i], p[P_V] - ev[2, i]
         if ev[1, i] == 5.0 and hn == h and -p[P_KC] * ev[2, i] <= 0.0:
             hn, n1 = ev[0, i], -p[P_KC] * ev[2, i]
-    if phase == PH_SLIP and mode == MODE_LIMIT and sign * g0 > 0.0 and sign * g1 <= 0.0:
+    if phase == PH_SLIP and mode != MODE_SMOOTH and sign * g0 > 0.0 and sign * g1 <= 0.0:
         best = locate(EV_W, mode, phase, sign, p, z, hw, g0, g1, hw * g0 / (g0 - g1), tol, k, state)
         why = END_LANDED
     if phase == PH_STICK:
@@ -656,8 +656,9 @@ def _stick(p, o, t, z, h, st, ring, w):
 
 
 @njit(**_OPTS)
-def _event_driven(p, o, z, st, ring, w):
-    """Slip phases to w = 0, stick phases to the cone's edge, until the run ends: (t, END_*)."""
+def _event_driven(mode, p, o, z, st, ring, w):
+    """Slip phases to w = 0 (the limit law of ``mode``), stick phases to the cone's edge,
+    until the run ends: (t, END_*)."""
     t, h = 0.0, 0.1 * p[P_MAX_STEP]
     sign = 1.0 if p[P_V] - z[1] > 0.0 else -1.0
     landing = z[1] == p[P_V]
@@ -671,7 +672,10 @@ def _event_driven(p, o, z, st, ring, w):
                 if end != END_EXIT:
                     return t, end
             z[1] = p[P_V]
-        t, h, end, _ = phase_run(MODE_LIMIT, PH_SLIP, sign, p, o, t, z, h, landing, st, ring, w)
+        if mode == MODE_TABLE:  # (constants: each law's slip compiled apart, see K1.MODE_TABLE)
+            t, h, end, _ = phase_run(MODE_TABLE, PH_SLIP, sign, p, o, t, z, h, landing, st, ring, w)
+        else:
+            t, h, end, _ = phase_run(MODE_LIMIT, PH_SLIP, sign, p, o, t, z, h, landing, st, ring, w)
         if end != END_LANDED:
             return t, end
         if _repeats(p, o, st, ring):
@@ -694,8 +698,8 @@ def run_one(mode, p, o, z0, out, samples):
     if samples.size:
         samples[0] = z[1]
         st[S_NEXT_SAMPLE] = 1.0
-    if mode == MODE_LIMIT:
-        t, end = _event_driven(p, o, z, st, ring, w)
+    if mode != MODE_SMOOTH:
+        t, end = _event_driven(mode, p, o, z, st, ring, w)
     else:
         t, _, end, _ = phase_run(MODE_SMOOTH, PH_SLIP, 1.0, p, o, 0.0, z, 0.1 * p[P_MAX_STEP], False, st, ring, w)
     _finish(p, o, t, end, st, ring, out)
@@ -754,4 +758,4 @@ def run_batch_scaled(mode, params, options, starts, out, samples):
         o[O_ATOL_U] = o[O_RTOL] * p[P_V] * ys / xs
         o[O_STEP_OFF] = STEP_OFF * p[P_TIME_SCALE]
         o[O_SAMPLE_STEP] = options[O_SAMPLE_STEP] * p[P_TIME_SCALE]
-        run_one(mode, p, o, starts[i], out[i], samples[i])
+        run_one(K1.row_mode(mode, p), p, o, starts[i], out[i], samples[i])
