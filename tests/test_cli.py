@@ -540,3 +540,22 @@ def test_boundaries_over_a_damper_axis(tmp_path):
                "--x", "eps", "--y", "zeta_x", "--format", "csv", "-o", out)
     assert r.exit_code == 0, r.stderr
     assert "spiral_out" in out.read_text() and "spiral_in" in out.read_text()
+
+
+def test_plot_without_var_draws_a_file_without_regime(tmp_path):
+    """plot's default --var is the regime, or the file's first variable where it has none
+    (a sweep of other outputs, a nonlinear atlas): was 'regime' is not in the file."""
+    from sprag_atlas.plot.maps import default_variable
+
+    made = {"g.nc": ("--vars", "growth_rate"), "n.nc": ("--vars", "response,cycle_period"),
+            "r.nc": ("--vars", "growth_rate,regime")}
+    expected = {"g.nc": "growth_rate", "n.nc": "response", "r.nc": "regime"}
+    for name, vars_ in made.items():
+        nc = tmp_path / name
+        r = invoke("sweep", "--eps=-0.5:1.5:5", "--beta=-1:-0.2:4", "--mu0", "0.7", "--sigma", "0.3", *vars_, "-o", nc)
+        assert r.exit_code == 0, r.stderr
+        with xr.open_dataset(nc) as ds:
+            assert default_variable(ds) == expected[name]
+        r = invoke("plot", nc, "-o", tmp_path / f"{name}.png")
+        assert r.exit_code == 0, r.stderr
+        assert (tmp_path / f"{name}.png").stat().st_size > 0

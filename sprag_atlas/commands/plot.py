@@ -36,7 +36,7 @@ def plot(
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="Image to write (.png, .svg, .pdf) [default: FILE with .png]."),
     var: Optional[str] = typer.Option(None, "--var", help=f"The variable to draw: {PLOTTABLE_TEXT}, or any other of the file's "
                                      "(a nonlinear atlas's response or cycle_period, a design's, a simulation's) "
-                                     "[default: regime; velocity for a simulation]."),
+                                     "[default: regime, or the file's first variable where it has none; velocity for a simulation]."),
     sel: List[str] = typer.Option([], "--sel", help="Fix an axis: AXIS=VALUE (nearest grid value); repeatable."),
     x: Optional[str] = typer.Option(None, "--x", help="Axis along x (eps or theta on either geometry) [default: the first swept axis]."),
     y: Optional[str] = typer.Option(None, "--y", help="Axis along y [default: the next one]."),
@@ -54,7 +54,8 @@ def plot(
       sprag-atlas plot design.nc --x theta --var stability
       sprag-atlas plot sim.nc --var relative_velocity   # a time series and its phase plane
 
-    --var defaults to regime (atlas) or velocity (simulation); any int8 flag variable
+    --var defaults to regime (an atlas without one: its first variable, e.g. a nonlinear
+    atlas's response) or velocity (simulation); any int8 flag variable
     (CF flag_values / flag_meanings) is drawn as categories. --sel outside the grid's
     range is refused; a value between grid points takes the nearest and says which.
     """
@@ -115,7 +116,10 @@ def _draw(ds, file: Path, var, selections, x, y, facet, overlay=None):
             raise InputError("--sel", "a simulation file has one time axis; --sel, --x, --y and --facet are for atlases")
         with open_series(file) as sim:
             return plot_simulation(sim, var)
-    var = var or "regime"
+    if var is None:
+        from ..plot.maps import default_variable
+
+        var = default_variable(ds)
     exact, notes = snap_selections(ds, selections)
     for note in notes:
         typer.echo(note, err=True)

@@ -432,6 +432,14 @@ def plottable_variables(ds: xr.Dataset) -> list[str]:
     return [v for v in PLOTTABLE if v in own] + [v for v in own if v not in PLOTTABLE]
 
 
+def default_variable(ds: xr.Dataset) -> str:
+    """What ``plot`` draws without ``--var``: the regime, or in a file without one (a sweep
+    of other outputs, a nonlinear atlas) the first of :func:`plottable_variables` (the
+    explorer's first map too)."""
+    names = plottable_variables(ds)
+    return "regime" if "regime" in names or not names else names[0]
+
+
 def _selectable(ds, name: str):
     """The 1-D coordinate ``--sel NAME`` picks along: a swept axis or a coordinate along one."""
     if name in ds.dims and name in ds.coords and name != "root":
