@@ -345,3 +345,33 @@ def test_a_tables_run_is_simulates_and_refuses_the_smooth_law():
     assert np.array_equal(both.rows[0], alone.rows[0], equal_nan=True)  # the Eq. 53 row's run, bit for bit
     with pytest.raises(InputError, match="method: a friction table is the law of the event-driven"):
         simulate_batch([real], BatchOptions(method="smooth"))
+
+
+def test_each_batched_kernel_compiles_without_literal_arguments():
+    """issue 29 item 5: numba types a Python int or bool constant passed from one compiled
+    kernel to another as a literal, and compiles the callee -- and all it calls -- once per
+    value: event_value had 6 copies, locate 4.  The kernels pass numpy integers and
+    booleans (the EV_*, PH_*, YES, NO), so no kernel's cache entry, 1-DOF or 2-DOF, either
+    method, has a literal argument type but the law's (``mode``: compiled in per law on
+    purpose, issue 27's MODE_TABLE)."""
+    import inspect
+
+    from numba import types
+    from numba.core.registry import CPUDispatcher
+
+    from sprag_atlas.simulate import _batch_kernels_2d as K2
+
+    for real in (realise(**CASE_V), realise(model="2d", gamma=2.0, theta=120.0, mu0=0.5, beta=-0.2, sigma=1.5)):
+        for method in ("event-driven", "smooth"):
+            simulate_batch([real], BatchOptions(method=method, t_end=5.0))
+    checked = 0
+    for module in (K, K2):
+        for name, kernel in vars(module).items():
+            if isinstance(kernel, CPUDispatcher) and kernel.py_func.__module__ == module.__name__:
+                names = list(inspect.signature(kernel.py_func).parameters)
+                signatures = [key[0] for key in kernel._cache._cache_file._load_index()]
+                literal = [(names[i], str(t)) for sig in signatures for i, t in enumerate(sig)
+                           if isinstance(t, types.Literal) and names[i] != "mode"]
+                assert not literal, (module.__name__, name, literal)
+                checked += bool(signatures)
+    assert checked >= 40  # the kernels compiled on their own (the inlined ones are not)

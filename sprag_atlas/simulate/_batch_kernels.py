@@ -92,9 +92,18 @@ MODE_SMOOTH = 1
 #: other's branch from each: a branch on the law at each evaluation of friction cost
 #: Eq. 53's runs 3-8 % (1-DOF; 10 % 2-DOF), measured in one process against main's kernels.
 MODE_TABLE = 2
+# The other switches that kernels pass to kernels (the event function, the 2-DOF phase)
+# are numpy integers, not Python ints: numba types a Python int constant passed to a
+# compiled function as a literal and compiles a copy of the callee (and of all it calls)
+# for each value -- event_value had 6 copies, locate 4 -- while an np.int64 is typed
+# int64, so one copy serves every value and the branch is taken at run time (the same
+# arithmetic, so the same bits).  For the same reason a constant True or False passed
+# to a kernel is YES or NO (np.bool_), and last_min is inlined.  The law alone is passed
+# as a literal, on purpose (above).
+YES, NO = np.bool_(True), np.bool_(False)
 
 # ---- event functions (:func:`event_value`)
-EV_W, EV_N, EV_SECTION, EV_V, EV_A, EV_BAND_HI, EV_BAND_LO = 0, 1, 2, 3, 4, 5, 6
+EV_W, EV_N, EV_SECTION, EV_V, EV_A, EV_BAND_HI, EV_BAND_LO = (np.int64(i) for i in range(7))
 
 # ---- the result row of one run
 R_FLAG, R_PERIOD, R_AMPLITUDE, R_VELOCITY_AMPLITUDE, R_STICK_FRACTION = 0, 1, 2, 3, 4
@@ -440,7 +449,7 @@ def section(st, ring, cycles, t, v):
     """An upward crossing of x = x0 at time t: the cycle since the last one is complete."""
     sticking = st[S_STICKING] == 1.0
     if st[S_N_SECTIONS] >= 1.0:
-        stick_toggle(st, t, False)
+        stick_toggle(st, t, NO)
         period = t - st[S_SEC_LAST]
         i = int(st[S_N_DONE]) % MAX_CYCLES
         ring[C_PERIOD, i] = period
@@ -480,7 +489,7 @@ def entry(n, back):
     return (n - 1 - back) % MAX_CYCLES
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def last_min(ring, row, n, count):
     """The least of ring[row] over the last ``count`` cycles."""
     m = np.inf
@@ -513,7 +522,7 @@ def _step_events(mode, sign, p, x, v, a, xn, vn, an, h, tend, ev, fd, kx, kv, ou
     dense output: kinds 0 section (value: x' there), 1 extremum of x (value: x),
     2 extremum of x' (value: x'), 3/4 |w| leaves/enters the smooth law's sticking band.
     Returns how many, sorted by time."""
-    n = 0
+    n = np.int64(0)  # not a literal 0 (see MODE_LIMIT)
     have_dense = False
     for which in (EV_SECTION, EV_V, EV_A, EV_BAND_HI, EV_BAND_LO):
         if which >= EV_BAND_HI and mode != MODE_SMOOTH:
@@ -746,7 +755,7 @@ def stick(p, o, t, xs, st, ring, samples):
         if d_lo < d:
             d, s_exit = d_lo, -1.0
     st[S_STEPS] += 1.0
-    stick_toggle(st, t, True)
+    stick_toggle(st, t, YES)
     extremum_v(st, V)
     t_end = min(t + d, p[P_T_STOP])
     if samples.size:
@@ -761,7 +770,7 @@ def stick(p, o, t, xs, st, ring, samples):
         return p[P_T_STOP], xs + V * (t_end - t), 0.0, END_STUCK
     if t + d >= p[P_T_STOP]:
         return p[P_T_STOP], xs + V * (t_end - t), 0.0, END_T_STOP
-    stick_toggle(st, t + d, False)
+    stick_toggle(st, t + d, NO)
     return t + d, xs + V * d, s_exit, END_LANDED
 
 
@@ -834,7 +843,7 @@ def run_one(mode, p, o, x, v, out, samples):
     if mode != MODE_SMOOTH:
         t, x, end = _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples)
     else:
-        t, x, v, _, end = slip(MODE_SMOOTH, 1.0, p, o, 0.0, x, v, 0.1 * p[P_MAX_STEP], False, st, ring, kx, kv,
+        t, x, v, _, end = slip(MODE_SMOOTH, 1.0, p, o, 0.0, x, v, 0.1 * p[P_MAX_STEP], NO, st, ring, kx, kv,
                                ev, fd, state, samples)
     _finish(p, o, t, end, st, ring, out)
     if out[R_FLAG] == F_UNSETTLED and end != END_BUDGET and end != END_ZENO:

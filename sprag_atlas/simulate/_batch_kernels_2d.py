@@ -69,13 +69,15 @@ from sprag_atlas.simulate._batch_kernels import (
     illinois,
 )
 
-PH_SLIP, PH_STICK = 0, 1
+PH_SLIP, PH_STICK = np.int64(0), np.int64(1)  # numpy integers, not literals (:mod:`._batch_kernels`)
 #: the slip that ends a stick at the upper / lower cone edge (why a phase ended)
 END_EXIT = 8
 
 # event functions (:func:`event_value`): those of the 1-DOF kernels, and
-EV_W, EV_N, EV_SECTION, EV_V, EV_A, EV_BAND_HI, EV_BAND_LO = 0, 1, 2, 3, 4, 5, 6
-EV_U, EV_EXIT_HI, EV_EXIT_LO = 7, 8, 9  # y' (extremum of y), F -+ mu_s N (the cone's edges)
+EV_W, EV_N, EV_SECTION, EV_V, EV_A, EV_BAND_HI, EV_BAND_LO = K1.EV_W, K1.EV_N, K1.EV_SECTION, K1.EV_V, K1.EV_A, \
+    K1.EV_BAND_HI, K1.EV_BAND_LO
+# y' (extremum of y), F -+ mu_s N (the cone's edges)
+EV_U, EV_EXIT_HI, EV_EXIT_LO = np.int64(7), np.int64(8), np.int64(9)
 
 # the extra running statistics of a 2-DOF run (after the 1-DOF ones)
 S_Y_MIN, S_Y_MAX, S_N_Y_EXTREMA = N_STATS, N_STATS + 1, N_STATS + 2
@@ -417,7 +419,7 @@ def _step_events(mode, phase, sign, p, z, zn, h, ev, fd, k, out):
     """The non-terminal events of the step z -> zn on its dense output: kinds 0 section
     (value: x'), 1 extremum of x (x), 2 extremum of x' (x'), 3/4 the smooth law's band
     left/entered, 5 extremum of y (y).  Returns how many, sorted by time."""
-    n = 0
+    n = np.int64(0)  # not a literal 0 (:data:`._batch_kernels.MODE_LIMIT`)
     have_dense = False
     for which in (EV_SECTION, EV_V, EV_A, EV_U, EV_BAND_HI, EV_BAND_LO):
         if phase == PH_STICK and (which == EV_V or which == EV_A):
@@ -645,11 +647,11 @@ def never_unsticks(p):
 def _stick(p, o, t, z, h, st, ring, w):
     """A stick phase from (t, z) on the belt: (t, h, END_*, sign of w after it)."""
     z[1] = p[P_V]
-    K1.stick_toggle(st, t, True)
+    K1.stick_toggle(st, t, K1.YES)
     K1.extremum_v(st, p[P_V])
-    t, h, end, after = phase_run(MODE_LIMIT, PH_STICK, 0.0, p, o, t, z, h, False, st, ring, w)
+    t, h, end, after = phase_run(MODE_LIMIT, PH_STICK, 0.0, p, o, t, z, h, K1.NO, st, ring, w)
     if end == END_EXIT:
-        K1.stick_toggle(st, t, False)
+        K1.stick_toggle(st, t, K1.NO)
     elif end == END_T_STOP and never_unsticks(p):
         end = END_STUCK
     return t, h, end, after
@@ -701,7 +703,7 @@ def run_one(mode, p, o, z0, out, samples):
     if mode != MODE_SMOOTH:
         t, end = _event_driven(mode, p, o, z, st, ring, w)
     else:
-        t, _, end, _ = phase_run(MODE_SMOOTH, PH_SLIP, 1.0, p, o, 0.0, z, 0.1 * p[P_MAX_STEP], False, st, ring, w)
+        t, _, end, _ = phase_run(MODE_SMOOTH, PH_SLIP, 1.0, p, o, 0.0, z, 0.1 * p[P_MAX_STEP], K1.NO, st, ring, w)
     _finish(p, o, t, end, st, ring, out)
     if out[R_FLAG] == F_UNSETTLED and end != END_BUDGET and end != END_ZENO:
         out[R_SUGGESTED] = K1.suggest_stop(p, o, t, _deviation(p, z), st, ring, x_scale(p))
