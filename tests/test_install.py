@@ -248,3 +248,31 @@ def test_every_kernel_is_compiled_through_the_packages_njit():
             if isinstance(node, ast.Attribute) and ast.unparse(node) in ("numba.njit", "numba.jit"):
                 offenders.append(str(path.relative_to(package)))
     assert offenders == []
+
+
+def test_entries_are_saved_under_the_cache_folders_lock(monkeypatch):
+    # numba picks the first free data file name of a kernel's index for a new signature:
+    # two processes saving two signatures at once (an atlas and the helper compiling
+    # ahead of it, Dask workers) could both write '.1.nbc', the index then naming the
+    # other signature's machine code.  The save holds an exclusive lock on the folder.
+    import fcntl
+
+    from numba.core import caching
+
+    import sprag_atlas.models.criteria as c
+
+    held = []
+
+    def save(self, sig, data):
+        with open(os.path.join(self._cache_path, _cache.LOCK_NAME)) as other:
+            try:
+                fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                held.append(True)
+            else:
+                held.append(False)
+                fcntl.flock(other, fcntl.LOCK_UN)
+
+    monkeypatch.setattr(caching.FunctionCache, "save_overload", save)
+    _cache.PackageFunctionCache(c.certain_sign.py_func).save_overload((), object())
+    assert held == [True]

@@ -48,6 +48,7 @@ every numba cache of the process, the user's too; that is why it is not done.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import hashlib
 import os
 import re
@@ -253,11 +254,40 @@ class PackageFunctionCache(caching.FunctionCache):
         """Save the compiled entry of ``sig``, if the disk lets it: the cache is an
         optimisation, so a write it cannot make (a full disk, a file-size limit, a
         read-only cache folder) leaves the kernel compiled in this process and the run
-        goes on (numba raised the OSError, which ended the command that compiled)."""
+        goes on (numba raised the OSError, which ended the command that compiled).
+
+        Saves are serialised across processes (:func:`_saving_lock`): numba reads a
+        kernel's index, picks the first free data file name for a new signature and
+        writes both, so two processes saving two signatures of one kernel at once (the
+        atlas compiles ahead in a second process; Dask workers) could both pick
+        ``.1.nbc``, and the index could then name the other signature's machine code."""
         try:
-            super().save_overload(sig, data)
+            with _saving_lock(self._cache_path):
+                super().save_overload(sig, data)
         except OSError:
             pass
+
+
+#: the lock file of a cache folder (:meth:`PackageFunctionCache.save_overload`)
+LOCK_NAME = ".save.lock"
+
+
+@contextlib.contextmanager
+def _saving_lock(folder: str):
+    """An exclusive ``flock`` on the cache folder's :data:`LOCK_NAME` while held (where
+    the platform has none, no lock: numba's own behaviour).  A process killed while it
+    holds the lock releases it (the kernel closes its files)."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX
+        yield
+        return
+    with open(os.path.join(folder, LOCK_NAME), "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
 
 
 def njit(*args, **options):

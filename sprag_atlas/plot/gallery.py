@@ -20,6 +20,7 @@ from .. import __version__
 from ..errors import InputError
 from ..outputs import atomic_output, check_folder, check_target, output_error, reset_published
 from . import figures, nonlinear, nonlinear_map, squeal_map
+from .ahead import compiling_ahead
 from .spec import FigureSpec
 
 
@@ -62,7 +63,9 @@ def render_atlas(
     (:func:`sprag_atlas.outputs.atomic_output`): the page is valid at every moment and
     shows each figure as soon as it is done.  ``report`` is told the index's path at
     once and each image's when it is published.  Each image is rendered to a
-    temporary file beside its target and published whole.  If a figure fails, the
+    temporary file beside its target and published whole.  Meanwhile a second process
+    compiles the kernels of the figures to come (:func:`.ahead.compiling_ahead`; killed
+    when this returns or raises).  If a figure fails, the
     index is published once more without it (and without the reload) and the error
     raised; a folder this run created is removed again if no figure was done.
     """
@@ -81,13 +84,14 @@ def render_atlas(
         reset_published()  # (the gallery is complete with its last index only: a signal before is a failure)
         if report:
             report(f"index: {index} (updated as each figure is done)")
-        for n in chosen:
-            entries.append(_render_one(figures[n], out_dir / f"{n}{suffix}", quality))
-            _publish_index(index, entries, chosen[len(entries):], quality)
-            if len(entries) < len(chosen):
-                reset_published()
-            if report:
-                report(f"{n}: {out_dir / entries[-1].image} ({entries[-1].seconds:.1f} s)")
+        with compiling_ahead(chosen, quality):
+            for n in chosen:
+                entries.append(_render_one(figures[n], out_dir / f"{n}{suffix}", quality))
+                _publish_index(index, entries, chosen[len(entries):], quality)
+                if len(entries) < len(chosen):
+                    reset_published()
+                if report:
+                    report(f"{n}: {out_dir / entries[-1].image} ({entries[-1].seconds:.1f} s)")
     except BaseException:
         if created is not None and not entries:
             shutil.rmtree(created, ignore_errors=True)
