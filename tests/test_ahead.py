@@ -1,5 +1,6 @@
-"""Compiling ahead (sprag_atlas.plot.ahead): the helper process of an atlas renders the
-figures to come at the quality test, the last first, and never outlives the atlas."""
+"""Compiling ahead (sprag_atlas.plot.ahead, and its helper process .ahead_helper): the
+helper of an atlas renders the figures to come at the quality test, the last first, and
+never outlives the atlas."""
 
 from __future__ import annotations
 
@@ -63,7 +64,7 @@ def test_no_helper_where_the_cache_cannot_be_written(tmp_path, monkeypatch):
 
 
 def test_the_helper_renders_at_the_test_quality_and_skips_what_fails(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "sprag_atlas.plot.ahead", str(os.getpid()), str(tmp_path),
+    proc = subprocess.run([sys.executable, "-m", "sprag_atlas.plot.ahead_helper", str(os.getpid()), str(tmp_path),
                            "fig99", "fig14"], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig14.png"]
@@ -93,7 +94,7 @@ def test_the_helper_stops_where_the_cache_already_holds_what_it_would_compile(tm
     # nonlinear figures come after the linear ones)
     def helper(folder):
         folder.mkdir()
-        proc = subprocess.run([sys.executable, "-m", "sprag_atlas.plot.ahead", str(os.getpid()), str(folder),
+        proc = subprocess.run([sys.executable, "-m", "sprag_atlas.plot.ahead_helper", str(os.getpid()), str(folder),
                                "fig14", "fig07"], capture_output=True, text=True, timeout=300)
         assert proc.returncode == 0, proc.stderr
         return sorted(p.name for p in folder.iterdir())

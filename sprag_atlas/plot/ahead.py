@@ -3,14 +3,14 @@
 Most of an atlas from an empty kernel cache is numba compiling, on one core (the
 figures are rendered one after another, and a compilation holds its process), while
 the other core idles.  :func:`compiling_ahead` starts a helper process beside the
-atlas that compiles the batched nonlinear integrators first (:func:`compile_batched`:
-no linear figure shares their kernels, so the two processes do not compile the same
-ones at once), then renders the figures still to come, the last first and the
-nonlinear ones after the linear ones, at the quality ``test`` (tiny grids and short
-runs, but the same compiled kernels: the 2-DOF and damped models) into a temporary
-folder the atlas removes again, until two tasks in a row compiled nothing (a warm
-cache, or the atlas has caught up).  Whatever the
-helper compiles goes into the same on-disk cache (:mod:`sprag_atlas.models._cache`),
+atlas (:mod:`.ahead_helper`) that compiles the batched nonlinear integrators first (no
+linear figure shares their kernels, so the two processes do not compile the same ones
+at once), then renders the figures still to come, the last first and the nonlinear
+ones after the linear ones, at the quality ``test`` (tiny grids and short runs, but the
+same compiled kernels: the 2-DOF and damped models) into a temporary folder the atlas
+removes again, until two tasks in a row compiled nothing (a warm cache, or the atlas
+has caught up).  Whatever the helper compiles goes into the same on-disk cache
+(:mod:`sprag_atlas.models._cache`),
 where the atlas, reaching that figure, loads it instead of compiling it.
 
 The helper is only an optimisation: it writes nothing but cache entries (saved under
@@ -31,9 +31,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import threading
-import time
-from pathlib import Path
 from typing import Iterator, Sequence
 
 #: the quality the helper renders at (the figures' tiny grids, same kernels)
@@ -43,6 +40,9 @@ PARENT_POLL = 0.5
 #: the helper stops after this many tasks in a row that compiled nothing: the cache held
 #: their kernels already (a warm cache), or the atlas got there first
 IDLE_TASKS = 2
+#: the helper process's module (:mod:`sprag_atlas.plot.ahead_helper`: it imports the
+#: gallery, which imports this module)
+HELPER = "sprag_atlas.plot.ahead_helper"
 
 
 def helper_figures(chosen: Sequence[str], quality: str) -> list[str]:
@@ -74,7 +74,7 @@ def compiling_ahead(chosen: Sequence[str], quality: str) -> Iterator[subprocess.
     if names and _cache_writable():
         try:
             folder = tempfile.mkdtemp(prefix="sprag-atlas-ahead-")
-            proc = subprocess.Popen([sys.executable, "-m", __name__, str(os.getpid()), folder, *names],
+            proc = subprocess.Popen([sys.executable, "-m", HELPER, str(os.getpid()), folder, *names],
                                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.DEVNULL, close_fds=True)
         except OSError:
@@ -87,70 +87,3 @@ def compiling_ahead(chosen: Sequence[str], quality: str) -> Iterator[subprocess.
             proc.wait()
         if folder is not None:
             shutil.rmtree(folder, ignore_errors=True)
-
-
-def _exit_with_parent(parent: int, folder: str) -> None:
-    """End this process, and remove ``folder``, as soon as ``parent`` is no longer its
-    parent (the atlas died without killing it)."""
-    def watch():
-        while os.getppid() == parent:
-            time.sleep(PARENT_POLL)
-        shutil.rmtree(folder, ignore_errors=True)
-        os._exit(0)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
-def main(argv: Sequence[str]) -> int:
-    """The helper: ``python -m sprag_atlas.plot.ahead PARENT_PID FOLDER NAME ...`` renders
-    each named figure at :data:`QUALITY` into FOLDER (the atlas removes it), in the order
-    given but the nonlinear figures last, after the batched integrators first
-    (:func:`compile_batched`: the nonlinear figures' costliest kernels); a figure that
-    fails is skipped (the atlas compiles, and reports, what this could not)."""
-    parent, folder, names = int(argv[0]), argv[1], list(argv[2:])
-    _exit_with_parent(parent, folder)
-    from .gallery import all_figures
-
-    figures = all_figures()
-    known = [name for name in names if name in figures]
-    nonlinear = [name for name in known if "nonlinear" in figures[name].tags]
-    tasks = [(name, figures[name].render) for name in known if name not in nonlinear]
-    tasks += [(name, figures[name].render) for name in nonlinear]
-    if nonlinear:
-        tasks.insert(0, ("batched", lambda out, quality: compile_batched()))
-    idle = 0
-    for name, render in tasks:
-        before = entry_count()
-        try:
-            render(Path(folder) / f"{name}.png", QUALITY)
-        except Exception:  # noqa: BLE001 -- an optimisation only: the atlas has the error to report
-            pass
-        idle = idle + 1 if entry_count() == before else 0
-        if idle == IDLE_TASKS:
-            break
-    return 0
-
-
-def entry_count() -> int:
-    """How many compiled entries the cache holds for the package's current sources."""
-    from ..models import _cache
-
-    return sum(1 for _ in _cache.cache_root().glob(f"*_{_cache.entries_key()}/*.nbc"))
-
-
-def compile_batched() -> None:
-    """Compile (or load) the batched nonlinear integrators, 1-DOF and 2-DOF, both laws: one
-    short run each.  The helper does this first: they are the costliest kernels of the
-    nonlinear figures and no linear figure shares them, so the atlas, compiling the
-    first figures' kernels meanwhile, does not compile the same kernels at the same time."""
-    from ..simulate import realise
-    from ..simulate.batch import BatchOptions, simulate_batch
-
-    for real in (realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9),
-                 realise(model="2d", gamma=2.0, theta=120.0, mu0=0.5, beta=-0.2, sigma=1.5)):
-        for method in ("event-driven", "smooth"):
-            simulate_batch([real], BatchOptions(method=method, t_end=5.0))
-
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
