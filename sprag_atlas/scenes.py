@@ -356,8 +356,8 @@ class Scene:
         d["outputs"] = list(self.outputs)
         d["axes"] = axes
         d["fixed"] = {k: float(v) for k, v in self.fixed.items()}
-        if self.nonlinear:
-            d["nonlinear"] = dict(self.nonlinear)
+        if self.nonlinear:  # (a key at None is chosen at run time: mu_static, the table's stiction)
+            d["nonlinear"] = {k: v for k, v in self.nonlinear.items() if v is not None}
         if getattr(self, "friction_table", ""):  # mu0 and C_mu come from it again
             d["friction_table"] = self.friction_table
             d["fixed"] = {k: v for k, v in d["fixed"].items() if k not in FROM_TABLE}
@@ -587,13 +587,16 @@ def _scene_of(cls, mdl: str, parts: Mapping[str, Any], axes: Mapping[str, tuple[
                          f"{', '.join(V.NONLINEAR_OUTPUTS)}")
     _check_grid_size(mdl, outs, {nm: a for nm, a in axes.items() if nm not in ends_only}, max_points)
     arrays = {nm: _built(nm, spec, nm in ends_only) for nm, (_, spec) in axes.items()}
+    runs = _nonlinear({**(parts.get("nonlinear") or {}), **(nonlinear or {})}, outs)
+    if runs:  # the law is a friction table's (event-driven, not Stribeck) or Eq. 53's (no mu_static)
+        V.check_law_runs(runs, bool(extra.get("table")))
     return cls(
         model=mdl, axes=arrays, fixed=fixed, outputs=outs, name=scene_name,
         title=title if title is not None else (parts["title"] or ""),
         description=parts["description"] or "",
         specs={nm: value.strip() if isinstance(value, str) else arrays[nm].tolist()
                for nm, (value, _) in axes.items()},
-        nonlinear=_nonlinear({**(parts.get("nonlinear") or {}), **(nonlinear or {})}, outs),
+        nonlinear=runs,
         **extra,
     )
 
@@ -656,8 +659,6 @@ def build_design(
     design = _scene_of(DesignScene, mdl, parts, axes, fixed, outs, name=name, title=title, nonlinear=nonlinear,
                        max_points=max_points, outputs_field=outputs_field, ends_only=ends_only,
                        friction_table=path, table=table)
-    if table and design.nonlinear:
-        V.check_table_runs(design.nonlinear)  # the law is the table: event-driven, not Stribeck
     return design
 
 

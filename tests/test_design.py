@@ -365,6 +365,44 @@ def test_a_table_designs_nonlinear_sweep_is_simulates_tables_runs(model, axes, t
             assert ds.stick_fraction.values[i, j] == pytest.approx(cycle.stick_fraction, abs=100 * rtol)
 
 
+def test_a_table_designs_runs_take_a_given_stiction(tmp_path):
+    # issue 27 item 4: mu_s is the table's value at v -> 0 (0.55) "unless given": [nonlinear]
+    # mu_static is the stiction of the batched runs, as simulate's TableLaw(mu_static=) takes it
+    # (same cycles to 100 rtol, as above); 0.7 sticks longer than 0.55; with Eq. 53 (an atlas, or
+    # a design without a table) it is refused in one line, exit 2, nothing written
+    from sprag_atlas.api import design
+    from sprag_atlas.scenes import read_friction_table
+    from sprag_atlas.simulate import simulate
+    from sprag_atlas.simulate.design import design_point
+    from sprag_atlas.simulate.realise import realise
+    from sprag_atlas.simulate.table import FrictionTable
+
+    rtol, scene = 1e-6, _table_design("1d", V="0.04:0.16:3", theta="15:35:2")
+    outs = "response,cycle_period,cycle_amplitude,stick_fraction"
+    given = design(scene, outputs=outs, nonlinear={"t_end": 300.0, "rtol": rtol, "mu_static": 0.7})
+    table_s = design(scene, outputs=outs, nonlinear={"t_end": 300.0, "rtol": rtol})
+    assert np.all(given.stick_fraction.values > table_s.stick_fraction.values)
+    table = FrictionTable(*read_friction_table(scene["friction_table"]))
+    for i, v in enumerate(given.V.values):
+        for j, theta in enumerate(given.theta.values):
+            mu0, c_mu = (float(a) for a in table.operating_point(v))
+            point, law = design_point(model="1d", theta=float(theta), mu0=mu0, C_mu=c_mu, V=float(v),
+                                      friction_table=scene["friction_table"], **scene["fixed"])
+            law.update(friction_table=table, mu_static=0.7)
+            cycle = simulate(realise(model="1d", **point, **law), rtol=rtol, t_end=300.0).limit_cycle
+            assert given.response.values[i, j] == 1 and cycle is not None
+            assert given.cycle_period_s.values[i, j] == pytest.approx(cycle.period, rel=100 * rtol)
+            assert given.stick_fraction.values[i, j] == pytest.approx(cycle.stick_fraction, abs=100 * rtol)
+    for args in (["sweep", "--eps", "0.9", "--beta=-0.1,0.02", "--sigma", "0.3", "--vars", "response"],
+                 ["design", "--m", "0.2", "--k", "2e5", "--k2", "1e5", "--L", "500", "--mu0", "0.5",
+                  "--C-mu=-0.01", "--theta", "15:35:2", "--vars", "response"]):
+        out = tmp_path / "refused.nc"
+        r = CliRunner().invoke(app, [*args, "--nonlinear", "mu_static=0.7", "-o", str(out)])
+        assert r.exit_code == 2 and r.output.count("\n") == 1, r.output
+        assert r.output.startswith("error: mu_static: is the stiction of a friction table's runs")
+        assert not out.exists()
+
+
 def test_a_speed_sweep_with_nonlinear_outputs_through_the_command_line(sweeps_dir, tmp_path):
     # the sample design (2-DOF, 20 N s/m dampers) with --vars response,cycle_period,...: the cycle in
     # seconds and metres, that of design --simulate at the same speed (the table's law, SI units)

@@ -184,4 +184,7 @@ def test_the_nonlinear_keys_table_of_the_page_is_the_vocabularys():
     keys = {k: v for k, v in rows if k in V.NONLINEAR_KEYS}
     assert list(keys) == list(V.NONLINEAR_KEYS)
     for name, key in V.NONLINEAR_KEYS.items():
-        assert (keys[name] == key.default) if isinstance(key.default, str) else float(keys[name]) == key.default
+        if key.default is None:  # chosen at run time: the page gives the vocabulary's words for it
+            assert keys[name].replace("→", "->") == key.default_text, name
+        else:
+            assert (keys[name] == key.default) if isinstance(key.default, str) else float(keys[name]) == key.default

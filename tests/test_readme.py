@@ -42,7 +42,9 @@ def test_the_nonlinear_atlas_tables_are_the_vocabularys():
     keys = {r[0].strip("`"): r[1].strip("`") for r in _rows(section, "| key |")}
     assert list(keys) == list(V.NONLINEAR_KEYS)
     for name, key in V.NONLINEAR_KEYS.items():
-        if isinstance(key.default, str):
+        if key.default is None:  # chosen at run time: the vocabulary's words for it
+            assert keys[name].replace("→", "->") == key.default_text, name
+        elif isinstance(key.default, str):
             assert keys[name] == key.default, name
         else:
             assert float(keys[name]) == key.default, name

@@ -26,7 +26,7 @@ scene cannot realise is an InputError before any block runs (:func:`check_realis
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -283,8 +283,9 @@ def evaluate_nonlinear_points(shape, values, outputs, nonlinear: dict | None = N
     ``shape``.  The dampers zeta_x, zeta_y are taken from the values where given (0
     otherwise).  ``table``: a design's friction table as the law (:class:`TableRuns`)."""
     nonlinear = V.check_nonlinear(nonlinear)
-    if table is not None:
-        V.check_table_runs(nonlinear)
+    V.check_law_runs(nonlinear, table is not None)
+    if table is not None and nonlinear["mu_static"] is not None:  # the stiction given, not the table's first row
+        table = replace(table, law=replace(table.law, mu_static=nonlinear["mu_static"]))
     if model not in V.RUN_MODELS:
         raise InputError("model", f"nonlinear runs integrate the 1d or 2d model, not {model!r}")
     kind = V.check_geometry(values)

@@ -82,6 +82,7 @@ from .options import (
     TRACE,
     Option,
     check_nonlinear,
+    check_law_runs,
     check_table_runs,
     flag_of,
     option,
@@ -129,6 +130,6 @@ __all__ = [
     "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS", "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS",
     "PARAMETERS", "PHYSICAL", "REGIME_NAMES", "RESPONSE_FLAGS", "ROOT_LONG_NAME", "STABILITY_NAMES", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "SETTLE_T_END", "SIMULATE", "SMOOTH_METHODS",
     "TABLES", "TRACE", "Array", "Model", "Option", "Output", "Parameter", "arrays_for", "check_geometry",
-    "check_model", "check_nonlinear", "check_table_runs", "designs", "flag_of", "check_friction_table", "check_number", "check_output", "check_parameter", "check_values",
+    "check_model", "check_nonlinear", "check_law_runs", "check_table_runs", "designs", "flag_of", "check_friction_table", "check_number", "check_output", "check_parameter", "check_values",
     "format_value", "in_range", "needs_roots", "nonlinear_outputs", "option",
 ]

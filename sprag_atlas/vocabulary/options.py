@@ -122,9 +122,12 @@ FRICTION_TABLE = Option("friction_table", None, "A measured friction curve, a CS
                         "(PCHIP-interpolated): the law of the slip phases instead of Eq. 53, scaled so that "
                         "mu(V) = mu0 at the belt speed V, which it needs; mu_s its value at v -> 0 unless given",
                         text=True, default_text="Eq. 53", tables=("law",))
+#: mu_s: Eq. 53's (a simulation's [law]), or a friction table's stiction (also a design's
+#: nonlinear runs on a table, [nonlinear]: there only with a table)
+MU_STATIC = Option("mu_static", None, "mu_s of Eq. 53 (with a friction table: its stiction)", default_text="scaled to mu0",
+                   tables=("law",))
 LAW: dict[str, Option] = _table(
-    Option("mu_static", None, "mu_s of Eq. 53 (with a friction table: its stiction)", default_text="scaled to mu0",
-           tables=("law",)),
+    MU_STATIC,
     Option("mu_kinetic", None, "mu_k of Eq. 53", default_text="scaled to mu0", tables=("law",)),
     ALPHA, DECAY_RATE, KINETIC_RATIO,
     Option("belt_speed", None, "Belt speed V [m/s]", "m s-1", low=0.0, default_text="1/decay_rate",
@@ -187,6 +190,8 @@ NONLINEAR: dict[str, Option] = _table(
     Option("stribeck_speed", 1.0, "Stribeck speed v_s [m/s]", "m s-1", low=1e-6, high=1e6, tables=("nonlinear",)),
     # c v_s / mu_s = 0.1: the minimum at v_s ln 5 = 1.61 v_s with mu_k/mu_s = 1/2
     Option("viscous_ratio", 0.1, "c v_s/mu_s of the Stribeck law", low=1e-9, high=1.0, tables=("nonlinear",)),
+    replace(MU_STATIC, help="Stiction mu_s of a friction table's runs (a design with a friction table only)",
+            default_text="the table's value at v -> 0", low=1e-9, high=1e3, tables=("nonlinear",)),
 )
 
 #: The tables of the scene files, by name.
@@ -224,6 +229,17 @@ def check_table_runs(nonlinear: dict[str, Any]) -> None:
     if nonlinear["law"] != NONLINEAR["law"].default:
         raise InputError("law", f"a friction table is the law of the runs; law = {nonlinear['law']!r} cannot be "
                                 "used with it")
+
+
+def check_law_runs(nonlinear: dict[str, Any], table: bool) -> None:
+    """InputError where a checked ``[nonlinear]`` table does not fit the runs' law: a
+    friction table's (:func:`check_table_runs`), or Eq. 53 / Stribeck, whose mu_s follows
+    mu0 at every point, so that ``mu_static`` (a table's stiction) has no meaning there."""
+    if table:
+        check_table_runs(nonlinear)
+    elif nonlinear.get("mu_static") is not None:
+        raise InputError("mu_static", "is the stiction of a friction table's runs (a design with a friction table); "
+                                      f"the {nonlinear['law']} law's mu_s follows mu0 at every point")
 
 
 # ------------------------------------------------------------- how a run runs
