@@ -21,6 +21,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..store.plain import Shaped
+
 
 class _Slab:
     """A netCDF4 variable and the index (integers and slices) still to be read of it."""
@@ -57,7 +59,7 @@ def _promoted(dtype: np.dtype) -> np.dtype:
     raise NotImplementedError(f"no missing value for {dtype}")
 
 
-class LabelledArray:
+class LabelledArray(Shaped):
     """Values over named dimensions with coordinates and attributes (see the module docstring).
 
     Parameters
@@ -96,14 +98,6 @@ class LabelledArray:
     @property
     def dtype(self) -> np.dtype:
         return self._data.dtype
-
-    @property
-    def ndim(self) -> int:
-        return len(self.dims)
-
-    @property
-    def size(self) -> int:
-        return int(np.prod(self.shape, dtype=np.int64))
 
     @property
     def sizes(self) -> dict[str, int]:

@@ -32,13 +32,9 @@ _TIME_UNITS = frozenset({"days", "day", "d", "hours", "hour", "hr", "h", "minute
                          "microsecond", "usec", "us", "nanoseconds", "nanosecond", "nsec", "ns"})
 
 
-class PlainVariable:
-    """One variable (or a slice of it along its leading dimension), read on ``values``."""
-
-    def __init__(self, name: str, var, dims: tuple[str, ...], shape: tuple[int, ...], attrs: dict[str, Any],
-                 index: tuple = ()):
-        self.name, self._var, self.dims, self.shape, self.attrs, self._index = name, var, dims, shape, attrs, index
-        self.dtype = np.dtype(var.dtype)
+class Shaped:
+    """``ndim`` and ``size`` of anything with ``dims`` and ``shape``, as xarray's: a plain
+    file's variable, and what plot draws from it (:class:`sprag_atlas.plot.labelled.LabelledArray`)."""
 
     @property
     def ndim(self) -> int:
@@ -47,6 +43,15 @@ class PlainVariable:
     @property
     def size(self) -> int:
         return int(np.prod(self.shape, dtype=np.int64))
+
+
+class PlainVariable(Shaped):
+    """One variable (or a slice of it along its leading dimension), read on ``values``."""
+
+    def __init__(self, name: str, var, dims: tuple[str, ...], shape: tuple[int, ...], attrs: dict[str, Any],
+                 index: tuple = ()):
+        self.name, self._var, self.dims, self.shape, self.attrs, self._index = name, var, dims, shape, attrs, index
+        self.dtype = np.dtype(var.dtype)
 
     @property
     def values(self) -> np.ndarray:
