@@ -142,3 +142,38 @@ def test_a_one_point_sweep_imports_no_xarray_pandas_or_matplotlib(tmp_path):
             "assert not [m for m in sys.modules if m.startswith(('dask.array', 'dask.dataframe'))]\n")
     assert _loaded_of(code, {"xarray", "pandas", "matplotlib", "pydantic", "distributed"}) == []
     assert out.stat().st_size > 0
+
+
+@pytest.mark.timeout(120)
+def test_the_console_entry_point_ends_without_the_interpreters_teardown():
+    # sprag_atlas.launch (the ``sprag-atlas`` script) ended with sys.exit: the interpreter
+    # then collected every module, 0.2-0.4 s of a 2-DOF sweep of 8e6 points.  Now it ends
+    # as the CLI's end_process does: atexit handlers run and the streams are flushed, but
+    # no object of the process is finalised.  (A finaliser of a module global runs at a
+    # normal exit and not after os._exit; the atexit line shows the handlers still ran.)
+    code = ("import atexit, sys\n"
+            "class Finalised:\n"
+            "    def __del__(self):\n"
+            "        sys.stdout.write('teardown\\n'); sys.stdout.flush()\n"
+            "keep = Finalised()\n"
+            "atexit.register(lambda: sys.stdout.write('atexit\\n'))\n"
+            "sys.argv = ['sprag-atlas', '--version']\n"
+            "from sprag_atlas.launch import main\n"
+            "main()\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("sprag-atlas ") and "atexit" in lines and "teardown" not in lines
+
+
+@pytest.mark.timeout(120)
+def test_the_version_is_read_without_importlib_metadata():
+    # importlib.metadata.version() took 0.04 s in a 200-package environment, paid by every
+    # command that writes a file (its 'source' attribute) and by the gallery's import
+    code = ("import sys, sprag_atlas\n"
+            "v = sprag_atlas.__version__\n"
+            "assert 'importlib.metadata' not in sys.modules, 'looked up'\n"
+            "import importlib.metadata as md\n"
+            "assert v == md.version('sprag-atlas'), (v, md.version('sprag-atlas'))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
