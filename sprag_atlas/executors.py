@@ -4,8 +4,8 @@ The executor of :func:`sprag_atlas.engine.run` (and of the tracers' scattered po
 :func:`point_executor`) is a :class:`concurrent.futures.Executor` in both cases:
 
 * local (default): Dask's threaded-scheduler pool of ``workers`` threads (the
-  compiled kernels release the GIL), or Dask's synchronous executor for a one-block
-  sweep (computed in the calling thread);
+  compiled kernels release the GIL), or for a one-block sweep the calling thread
+  itself (:class:`InThread`: nothing to distribute, and no 0.1 s import of dask);
 * ``scheduler="tcp://host:port"``: the scheduler's :class:`dask.distributed.Client`
   as an executor (``Client.get_executor``): each block is a ``Client.submit``.
   Every wait on a cluster is bounded by ``scheduler_timeout`` (connecting, the
@@ -64,26 +64,49 @@ def executor(client: Any, workers: int, timeout: float, blocks: int) -> Iterator
         ex.close()
 
 
+class InThread(cf.Executor):
+    """The executor of a one-block sweep: the block is computed in the calling thread,
+    when submitted (the Future it returns is done).  This is what Dask's
+    ``dask.local.SynchronousExecutor`` does, without importing dask for it: dask's
+    import (its config, widgets, ``yaml``, ``jinja2``) took 0.09-0.12 s of a 1-point
+    sweep's 0.9-1.1 s (measured, ``python -X importtime``)."""
+
+    def __init__(self) -> None:
+        self._shut = False
+
+    def submit(self, fn: Callable, /, *args: Any, **kwargs: Any) -> cf.Future:
+        if self._shut:
+            raise RuntimeError("cannot schedule new futures after shutdown")
+        fut: cf.Future = cf.Future()
+        fut.set_running_or_notify_cancel()
+        try:
+            fut.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # Ctrl-C too, as dask's: the caller's result() raises it
+            fut.set_exception(exc)
+        return fut
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._shut = True
+
+
 class _Threads:
-    """Local threads: Dask's own executors, the ones its local schedulers run on --
-    the threaded scheduler's pool (:class:`dask.threaded.ContextAwareThreadPoolExecutor`,
-    ``workers`` threads), or for a one-block sweep the synchronous scheduler's
-    (:class:`dask.local.SynchronousExecutor`: the block computed in the calling
-    thread, no thread started; measured on the atlas's small sweeps, paired rounds:
-    a pool started for every sweep took 1.18x the time)."""
+    """Local threads: the pool of Dask's threaded scheduler
+    (:class:`dask.threaded.ContextAwareThreadPoolExecutor`, ``workers`` threads), or
+    for a one-block sweep :class:`InThread` (the block computed in the calling thread,
+    no thread started; measured on the atlas's small sweeps, paired rounds: a pool
+    started for every sweep took 1.18x the time)."""
 
     #: blocks run in this process: they can write into the store's arrays, or a written block's
     local = True
 
     def __init__(self, workers: int, blocks: int) -> None:
-        from dask.local import SynchronousExecutor
-        from dask.threaded import ContextAwareThreadPoolExecutor
-
         if blocks > 1:
+            from dask.threaded import ContextAwareThreadPoolExecutor
+
             self.pool = ContextAwareThreadPoolExecutor(int(workers), thread_name_prefix="sprag-worker")
             self.in_flight = IN_FLIGHT_PER_THREAD * int(workers)
         else:
-            self.pool, self.in_flight = SynchronousExecutor(), 1
+            self.pool, self.in_flight = InThread(), 1
 
     def submit(self, fn: Callable, *args: Any, **kwargs: Any) -> cf.Future:
         return self.pool.submit(fn, *args, **kwargs)

@@ -193,13 +193,14 @@ def test_blocks_in_flight_are_bounded(monkeypatch):
 
 def test_local_blocks_run_on_dasks_own_executors(monkeypatch):
     """Several blocks run in the threads of Dask's threaded-scheduler pool; a one-block
-    sweep runs in the calling thread, through Dask's synchronous executor."""
-    from dask.local import SynchronousExecutor
+    sweep runs in the calling thread (executors.InThread: nothing to distribute)."""
     from dask.threaded import ContextAwareThreadPoolExecutor
+
+    from sprag_atlas.executors import InThread
 
     made, ran_in = [], []
     original = engine.evaluate_block
-    for cls in (ContextAwareThreadPoolExecutor, SynchronousExecutor):
+    for cls in (ContextAwareThreadPoolExecutor, InThread):
         monkeypatch.setattr(cls, "submit", _recording(cls.submit, made), raising=True)
 
     def where(*args, **kwargs):
@@ -214,7 +215,26 @@ def test_local_blocks_run_on_dasks_own_executors(monkeypatch):
     assert {t.name.split("_")[0] for t in ran_in} == {"sprag-worker"}
     made.clear(), ran_in.clear()
     engine.run(scene, MemoryStore(scene), block=scene.shape, workers=2, progress=False)
-    assert made == ["SynchronousExecutor"] and ran_in == [threading.current_thread()]
+    assert made == ["InThread"] and ran_in == [threading.current_thread()]
+
+
+def test_the_in_thread_executor_keeps_a_blocks_error_for_its_result():
+    # (as Dask's synchronous executor did: the engine's result() raises it, Ctrl-C too)
+    from sprag_atlas.executors import InThread
+
+    ex = InThread()
+    assert ex.submit(divmod, 7, 2).result() == (3, 1)
+
+    def interrupted():
+        raise KeyboardInterrupt
+
+    fut = ex.submit(interrupted)
+    assert fut.done() and isinstance(fut.exception(), KeyboardInterrupt)
+    with pytest.raises(ZeroDivisionError):
+        ex.submit(divmod, 1, 0).result()
+    ex.shutdown()
+    with pytest.raises(RuntimeError, match="shutdown"):
+        ex.submit(divmod, 1, 1)
 
 
 def _recording(submit, made):

@@ -130,9 +130,10 @@ def test_compile_variants_takes_every_variant_of_the_1d_loop(monkeypatch):
 
 
 @pytest.mark.timeout(300)
-def test_a_one_point_sweep_imports_no_xarray_pandas_or_matplotlib(tmp_path):
+def test_a_one_point_sweep_imports_no_xarray_pandas_matplotlib_or_dask(tmp_path):
     # the sweep command called api.sweep, which reopened the written file with xarray
-    # (pandas, dask.array) only for the command to close it: 0.5 s of CPU of every sweep
+    # (pandas, dask.array) only for the command to close it: 0.5 s of CPU of every sweep;
+    # and a one-block sweep imported dask for its synchronous executor (0.1 s)
     out = tmp_path / "one.nc"
     code = ("import sprag_atlas.cli\n"
             "rc = sprag_atlas.cli.app(['sweep', '--model', '1d', '--eps', '0.5:0.5:1', '--sigma', '0.3', "
@@ -140,7 +141,7 @@ def test_a_one_point_sweep_imports_no_xarray_pandas_or_matplotlib(tmp_path):
             "assert rc == 0, rc\n"
             "import sys\n"
             "assert not [m for m in sys.modules if m.startswith(('dask.array', 'dask.dataframe'))]\n")
-    assert _loaded_of(code, {"xarray", "pandas", "matplotlib", "pydantic", "distributed"}) == []
+    assert _loaded_of(code, {"xarray", "pandas", "matplotlib", "pydantic", "distributed", "dask"}) == []
     assert out.stat().st_size > 0
 
 
