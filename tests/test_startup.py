@@ -64,6 +64,13 @@ COMMANDS = ("sweep", "point", "info", "plot", "figure", "atlas", "explore", "sim
             "boundaries", "critical")
 
 
+def _python(code: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    """``code`` run in a fresh interpreter; its exit status 0 is asserted."""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stderr
+    return proc
+
+
 @pytest.mark.timeout(300)
 def test_no_help_imports_numpy_or_pydantic():
     # the vocabulary imported numpy, commands/simulate.py the store and the integrators,
@@ -100,8 +107,7 @@ def test_a_point_loads_the_kernels_of_its_model_and_outputs_only():
         "print(json.dumps({'variants': K.grid_1d_kernel.cache_info().currsize,\n"
         "                  'roots': K.grid_1d_kernel(K.ROOTS, K.TILES, K.CENTRE_NEVER).signatures != [],\n"
         "                  'other': [k.__name__ for k in (K.grid_2d, K.grid_static) if k.signatures]}))\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
+    proc = _python(code, timeout=300)
     assert json.loads(proc.stdout.strip().splitlines()[-1]) == {"variants": 1, "roots": True, "other": []}
 
 
@@ -161,9 +167,7 @@ def test_the_console_entry_point_ends_without_the_interpreters_teardown():
             "sys.argv = ['sprag-atlas', '--version']\n"
             "from sprag_atlas.launch import main\n"
             "main()\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    lines = proc.stdout.splitlines()
+    lines = _python(code).stdout.splitlines()
     assert lines[0].startswith("sprag-atlas ") and "atexit" in lines and "teardown" not in lines
 
 
@@ -176,5 +180,4 @@ def test_the_version_is_read_without_importlib_metadata():
             "assert 'importlib.metadata' not in sys.modules, 'looked up'\n"
             "import importlib.metadata as md\n"
             "assert v == md.version('sprag-atlas'), (v, md.version('sprag-atlas'))\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
+    _python(code)
