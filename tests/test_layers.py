@@ -35,23 +35,30 @@ def _module_name(path: Path) -> str:
     return ".".join(parts)
 
 
-def _imports(path: Path) -> set[str]:
-    """Every module ``path`` imports, absolute (relative imports resolved), with the
-    names of ``from X import name`` as ``X.name`` too (it may be a submodule)."""
+def _import_nodes(path: Path):
+    """(module, names) of every import in ``path``: ``import a.b`` as ("a.b", ()), and
+    ``from X import n, m`` as (X, ("n", "m")) with a relative X made absolute."""
     name = _module_name(path)
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    found = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
         if isinstance(node, ast.Import):
-            found.update(alias.name for alias in node.names)
+            yield from ((alias.name, ()) for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package.split(".")[: len(package.split(".")) - node.level + 1]
                 module = ".".join(base + ([node.module] if node.module else []))
             else:
                 module = node.module
-            found.add(module)
-            found.update(f"{module}.{alias.name}" for alias in node.names)
+            yield module, tuple(alias.name for alias in node.names)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every module ``path`` imports, absolute (relative imports resolved), with the
+    names of ``from X import name`` as ``X.name`` too (it may be a submodule)."""
+    found = set()
+    for module, names in _import_nodes(path):
+        found.add(module)
+        found.update(f"{module}.{n}" for n in names)
     return found
 
 
@@ -225,23 +232,13 @@ def test_every_import_points_down_the_layer_table():
 def _targets(path: Path) -> set[str]:
     """The package's modules ``path`` imports (lazy imports included): ``from P import n``
     is module ``P.n`` where that is a module of the package, else ``P``."""
-    name = _module_name(path)
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
-        if isinstance(node, ast.Import):
-            found.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")[: len(package.split(".")) - node.level + 1]
-                module = ".".join(base + ([node.module] if node.module else []))
-            else:
-                module = node.module
-            subs = {f"{module}.{alias.name}" for alias in node.names} & set(SOURCES)
-            found.update(subs)
-            if len(subs) < len(node.names):
-                found.add(module)
-    return {m for m in found if m in SOURCES and m != name}
+    for module, names in _import_nodes(path):
+        subs = {f"{module}.{n}" for n in names} & set(SOURCES)
+        found.update(subs)
+        if len(subs) < len(names) or not names:
+            found.add(module)
+    return {m for m in found if m in SOURCES and m != _module_name(path)}
 
 
 def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
