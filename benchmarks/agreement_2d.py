@@ -100,7 +100,7 @@ def compare(point: dict, rtol: float, t_end: float, method: str) -> dict:
            "scipy_seconds": t1 - t0, "batch_seconds": t2 - t1}
     lc = ref.limit_cycle
     if lc is not None:
-        out["scipy"] = "stick_slip" if lc.stick_fraction > 0 else "slip_cycle"
+        out["scipy"] = V.cycle_response(lc.stick_fraction)
         out["period_error"] = abs(got.period[0] / lc.period - 1)
         out["amplitude_error"] = abs(got.amplitude[0] / lc.amplitude - 1)
         out["amplitude_y_error"] = abs(got.amplitude_y[0] / lc.amplitude_y - 1)
@@ -115,7 +115,7 @@ def compare(point: dict, rtol: float, t_end: float, method: str) -> dict:
                 out["batch_vs_tight"] = max(abs(a / b - 1) for a, b in zip(ours, truth))
                 out["scipy_vs_tight"] = max(abs(a / b - 1) for a, b in zip(theirs, truth))
     else:
-        out["scipy"] = {"loss_of_contact": "contact_lost"}.get(ref.status, "no_cycle")
+        out["scipy"] = ref.status if ref.status != "completed" else "no_cycle"  # (contact_lost, stuck: the flags' words)
     return out
 
 
@@ -158,9 +158,9 @@ def main() -> None:
     for m in MECHANISMS:
         sel = [r for r in rows if r["mechanism"] == m]
         cyc = [r for r in sel if "period_error" in r]
-        same = sum(r["scipy"] == r["batch"] or (r["scipy"] == "no_cycle" and r["batch"] in ("unsettled", "stuck",
+        same = sum(r["scipy"] == r["batch"] or (r["scipy"] == "no_cycle" and r["batch"] in ("unsettled",
                                                                                           "steady_sliding"))
-                   for r in sel)
+                   for r in sel)  # (stuck and contact_lost: the same word in both)
         worst = {k: max((r[k] for r in cyc), default=math.nan) for k in
                  ("period_error", "amplitude_error", "amplitude_y_error", "stick_fraction_error")}
         ok = sum(r["period_error"] <= 10 * args.rtol and r["amplitude_error"] <= 10 * args.rtol

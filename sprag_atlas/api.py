@@ -308,7 +308,9 @@ def simulate(scene=None, *, output: str | Path | None = None, overwrite: bool = 
     ----------
     scene : str, Path or SimulationScene, optional
         The run's scene [TOML file or SimulationScene] (``kind = "simulation"``, e.g.
-        ``sweeps/fig15.toml``), or a design (then ``V`` [m s-1] too).
+        ``sweeps/fig15.toml``), or a design (then ``V`` [m s-1] too, and ``t_end`` and
+        ``output_step`` in seconds [s], as the design is in physical units; an atlas
+        point's are in tau).
     output : str or Path, optional
         The NetCDF file to write [path] (atomically).
     overwrite : bool
@@ -365,22 +367,23 @@ def _simulate_design(scene, output, overwrite, progress, history, values: dict):
     """:func:`simulate` of one point of a design (every physical parameter one value) at
     belt speed ``V`` [m s-1]: m, k2, L, V and the dampers as given, Eq. 53's decay rate
     solved so that its slope at V is C_mu (:mod:`sprag_atlas.simulate.design`), or the
-    design's friction table as the law."""
-    from .runs import design_scene, run_scene
+    design's friction table as the law; ``t_end`` and ``output_step`` in seconds
+    (:data:`~sprag_atlas.vocabulary.DESIGN_SIMULATE`, :func:`sprag_atlas.runs.design_run`)."""
+    from .runs import design_run, design_scene, run_scene
 
     from .scenes import friction_table_of
 
     values = dict(values)
-    belt_speed, run = values.pop("V", None), {k: values.pop(k) for k in list(values) if k in V.SIMULATE}
+    belt_speed, run = values.pop("V", None), {k: values.pop(k) for k in list(values) if k in V.DESIGN_SIMULATE}
     tabled = values.get("friction_table") is not None or bool(friction_table_of(scene))
     d = _scene(scene, "design", {**values, **({"V": belt_speed} if tabled else {})}, 1)
     if d.axes:
         raise InputError(next(iter(d.axes)), "a design's simulation runs one point: give every parameter one value")
     if belt_speed is None:
         raise InputError("V", f"a design's simulation needs the belt speed V [{V.PHYSICAL['V'].units}]")
-    sc = design_scene(d.fixed, d.model, V.check_number("V", belt_speed, positive=True), run=run,
+    sc = design_scene(d.fixed, d.model, V.check_number("V", belt_speed, positive=True), run=design_run(d.fixed, run),
                       friction_table=d.friction_table, table=d.table)
-    real, result = run_scene(sc, settle=True, progress=progress)
+    real, result = run_scene(sc, settle=True, progress=progress, seconds=True)
     return _series(sc, result, output, overwrite, history)
 
 

@@ -41,7 +41,7 @@ def test_simulate_takes_the_scenes_tables_by_name():
 
 
 def test_a_design_point_is_simulated_in_its_own_units():
-    ds = api.simulate(**PAD, theta=120.0, C_mu=-0.01, V=2.0, t_end=10.0)
+    ds = api.simulate(**PAD, theta=120.0, C_mu=-0.01, V=2.0, t_end=10.0 * (0.5 / 2e5) ** 0.5)  # (10 tau, in s)
     assert ds.attrs["realisation_preload"] == pytest.approx(1000.0, rel=1e-12)
     assert ds.attrs["realisation_belt_speed"] == pytest.approx(2.0, rel=1e-12)
     with pytest.raises(InputError) as err:

@@ -70,7 +70,7 @@ def test_event_driven_matches_simulate_anywhere(eps, beta, sigma):
     rtol = 1e-7
     ref = simulate(real, rtol=rtol)
     batch = simulate_batch([real], BatchOptions(rtol=rtol))
-    if ref.status == "loss_of_contact":
+    if ref.status == "contact_lost":
         assert batch.response[0] == RESPONSE_CODES["contact_lost"]
     elif ref.limit_cycle is not None:
         _assert_matches(batch, 0, ref.limit_cycle, rtol)
@@ -176,7 +176,7 @@ def test_contact_loss_as_simulate():
     real = realise(mu0=0.7, beta=-2.0, sigma=0.3, eps=0.2)
     ref = simulate(real)
     batch = simulate_batch([real])
-    assert ref.status == "loss_of_contact" and batch.response[0] == RESPONSE_CODES["contact_lost"]
+    assert ref.status == "contact_lost" and batch.response[0] == RESPONSE_CODES["contact_lost"]
     assert abs(batch.rows[0, K.R_STOP_TIME] / ref.stop_time - 1) < 1e-5
     assert batch.min_normal_force_ratio[0] == 0.0
 

@@ -88,7 +88,7 @@ def test_contact_loss_as_simulate():
     real = realise(model="2d", mu0=0.7, beta=-0.3, sigma=0.3, eps=2.0, gamma=1.0)
     ref = simulate(real)
     got = simulate_batch([real])
-    assert ref.status == "loss_of_contact" and got.response[0] == RESPONSE_CODES["contact_lost"]
+    assert ref.status == "contact_lost" and got.response[0] == RESPONSE_CODES["contact_lost"]
     assert abs(got.rows[0, K.R_STOP_TIME] / ref.stop_time - 1) < 1e-5
     assert got.min_normal_force_ratio[0] == 0.0
 

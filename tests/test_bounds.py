@@ -360,8 +360,8 @@ def test_a_long_names_temporary_files_are_found_again(tmp_path):
 def test_design_simulate_advises_what_design_has_and_refuses_vars(tmp_path):
     base = ["design", "--model", "2d", "--m", "0.5", "--k", "1e5", "--k2", "2e5", "--kc", "4e5", "--L", "1000",
             "--mu0", "0.5", "--C-mu=-0.01", "--theta", "120", "--V", "2", "--simulate", "-o", tmp_path / "r.nc"]
-    r = invoke(*base, "--t-end", "1e7")
-    refused(r, "output_step", "design --simulate takes only --t-end")
+    r = invoke(*base, "--t-end", "1e7")  # (1e7 s; it was 1e7 tau, refused on output_step: now on t_end, in s)
+    refused(r, "t_end", "design --simulate takes only --t-end")
     assert "use --output-step" not in r.stderr  # was: advice of flags design does not have
     refused(invoke(*base, "--vars", "regime"), "vars", "--simulate")  # was: silently ignored
     assert listing(tmp_path) == []

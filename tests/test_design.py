@@ -295,7 +295,7 @@ def test_a_table_design_simulation_runs_the_tables_law(sweeps_dir, tmp_path):
                                rtol=1e-15, atol=0)
             settled = ds.attrs["settling"]
         # 0.1 m/s: the Stribeck fall beyond the dampers (groan, stick-slip); 1 m/s: rising, held
-        assert settled == ("limit_cycle" if v == 0.1 else "steady_sliding"), (v, settled)
+        assert settled == ("stick_slip" if v == 0.1 else "steady_sliding"), (v, settled)
 
 
 def test_a_table_is_the_nonlinear_sweeps_law_event_driven_only(sweeps_dir):
@@ -425,7 +425,7 @@ def test_a_speed_sweep_with_nonlinear_outputs_through_the_command_line(sweeps_di
                                  "-o", str(sim)])
     assert r.exit_code == 0, r.output
     with open_series(sim) as ds:  # (it stops at the first cycles that agree to 1e-3: within that)
-        assert ds.attrs["settling"] == "limit_cycle" and ds.attrs["stick_fraction"] == 0.0
+        assert ds.attrs["settling"] == "slip_cycle" and ds.attrs["stick_fraction"] == 0.0  # the sweep's word
         assert period == pytest.approx(float(ds.attrs["period"]), rel=1e-3)
         assert amplitude == pytest.approx(float(ds.attrs["amplitude"]), rel=1e-3)
         assert amplitude_y == pytest.approx(float(ds.attrs["amplitude_y"]), rel=1e-3)
@@ -584,3 +584,91 @@ def test_opening_a_design_reads_its_coordinates_a_slab_at_a_time(pad, tmp_path, 
     whole.to_netcdf(bad, encoding={"sigma": {"chunksizes": (1, 3)}})
     with pytest.raises(InputError, match="'sigma' holds NaN"):
         open_atlas(bad)
+
+
+# ------------------------------------------- a design's simulation takes its times in seconds
+#: the design page's example (docs/commands/design.md): T = sqrt(m/k2) = 1.58 ms
+RUN = ["design", "--model", "2d", "--m", "0.5", "--k", "1e5", "--k2", "2e5", "--kc", "4e5", "--L", "1000", "--mu0",
+       "0.5", "--C-mu=-0.01", "--theta", "120", "--V", "2", "--simulate"]
+T_RUN = math.sqrt(0.5 / 2e5)
+
+
+def test_design_simulate_takes_t_end_in_seconds(tmp_path):
+    # --t-end 0.2 was 0.2 tau (0.32 ms, 5 samples); it is 0.2 s, and every time told is in s
+    from sprag_atlas.store import open_series
+
+    res = CliRunner().invoke(app, [*RUN, "--t-end", "0.2", "-o", str(tmp_path / "r.nc")])
+    assert res.exit_code == 0, res.output
+    assert "samples to t = 0.2 s" in res.output and "tau" not in res.output
+    with open_series(tmp_path / "r.nc") as ds:
+        assert ds.attrs["stop_time"] == pytest.approx(0.2, rel=4e-16)
+        assert ds.sizes["time"] == math.floor(0.2 / T_RUN / 0.05 + 1e-9) + 1
+        message, suggested = ds.attrs["settling_message"], ds.attrs["suggested_t_end"]
+        assert ds.attrs["settling"] == "unsettled" and message.startswith("not settled by t = 0.2 s: ")
+    assert "tau" not in message
+    hint = float(message.rsplit("`t_end=", 1)[1].split("`")[0])  # in s: at least the suggested length in tau
+    assert hint / T_RUN >= suggested and f"try --t-end {hint:g} (s)" in res.output
+    text = CliRunner().invoke(app, ["design", "--help"]).output
+    assert "the longest run [s]" in " ".join(text.split()) and "own --t-end is in tau" in " ".join(text.split())
+
+
+@pytest.mark.parametrize("value, words", [
+    ("-1", "must be > 0, got -1"), ("0", "must be > 0, got 0"), ("nan", "finite"), ("inf", "finite"),
+    ("1e-300", "shorter than one sampling step"), ("1e-5", "shorter than one sampling step, 7.906e-05 s"),
+    ("1e300", "more than max_samples"), ("1000", "at most 790.6 s"),
+])
+def test_a_bad_design_t_end_is_one_line_in_seconds(tmp_path, value, words):
+    out = tmp_path / "r.nc"
+    res = CliRunner().invoke(app, [*RUN, f"--t-end={value}", "-o", str(out)])
+    lines = res.stderr.splitlines()
+    assert res.exit_code == 2 and len(lines) == 1 and lines[0].startswith("error: t_end: "), res.output
+    assert words in lines[0] and "tau" not in lines[0].split(";")[0]
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_the_api_takes_a_designs_times_in_seconds_and_it_is_the_atlas_run():
+    # api.simulate of a design: t_end and output_step in s; the same run as the atlas's simulate
+    # of the design's realised scene at t_end/T and output_step/T in tau, sample for sample
+    from sprag_atlas import api
+    from sprag_atlas.runs import design_run, design_scene
+
+    pad = dict(m=0.5, k=1e5, k2=2e5, kc=4e5, L=1000.0, mu0=0.5, theta=120.0, C_mu=-0.01)
+    ds = api.simulate(model="2d", **pad, V=2.0, t_end=0.05, output_step=1e-4)
+    assert ds.attrs["stop_time"] == pytest.approx(0.05, rel=4e-16) and ds.sizes["time"] == 501
+    tau = design_run(pad, {"t_end": 0.05, "output_step": 1e-4})
+    assert tau == {"t_end": 0.05 / T_RUN, "output_step": 1e-4 / T_RUN}
+    atlas = api.simulate(design_scene(pad, "2d", 2.0), **tau)
+    for name in ("time", "displacement", "vertical_displacement", "sticking"):
+        assert ds[name].values.tobytes() == atlas[name].values.tobytes(), name
+    with pytest.raises(InputError) as err:
+        api.simulate(model="2d", **pad, V=2.0, t_end=-0.05)
+    assert err.value.field == "t_end" and "> 0" in err.value.message
+
+
+def test_seconds_convert_to_tau_and_back_to_the_same_run_length():
+    """A design's t_end [s] is t_end/T tau; the integrator runs to (t_end/T) T [s]
+    (Realisation.time_scale, the same T): within an ulp or two of the seconds given, over
+    designs whose T spans 3e-6 ... 3e1 s and lengths of 0.03 ... 10^6 T."""
+    from hypothesis import given, settings, strategies as st
+
+    from sprag_atlas.runs import design_run
+    from sprag_atlas.simulate.realise import realise
+
+    @settings(max_examples=300, deadline=None, derandomize=True)
+    @given(m=st.floats(-3.0, 3.0).map(lambda e: 10.0**e), k2=st.floats(-3.0, 9.0).map(lambda e: 10.0**e),
+           length=st.floats(-1.5, 6.0))
+    def back(m, k2, length):
+        seconds = 10.0**length * math.sqrt(m / k2)
+        try:
+            tau = design_run({"m": m, "k2": k2}, {"t_end": seconds})["t_end"]
+        except InputError as exc:  # only a length the samples cannot fit, in seconds
+            assert exc.field == "t_end" and ("sampling step" in exc.message or "max_samples" in exc.message)
+            return
+        real = realise(mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9, mass=m, lateral_stiffness=k2)
+        assert abs(tau * real.time_scale - seconds) <= 2 * math.ulp(seconds)
+        assert tau == seconds / math.sqrt(m / k2)
+        ran.append(tau)
+
+    ran = []
+    back()
+    assert len(ran) > 200  # (most lengths fit: 0.05 T ... 5e5 T)

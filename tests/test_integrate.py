@@ -181,6 +181,52 @@ def test_stiction_sprag_sticks_for_good():
     assert np.all(res.velocity[late] == r.belt_speed) and np.all(res.sticking[late])
 
 
+#: the stuck sprag above with a stiff contact (tests/test_batch_2d.py's stuck point): the first
+#: stick's cone edges recede and it lasts to t_end
+STUCK_2D = dict(model="2d", gamma=100.0, zeta_y=0.1, mu0=0.7, beta=-0.5, sigma=0.05, eps=0.0)
+
+
+def test_a_2dof_stick_that_never_ends_is_stuck_as_the_batch_says():
+    # simulate --model 2d said "completed" for this run, where the batched runs say stuck
+    r = realise(**STUCK_2D)
+    assert integrate._System(r).never_unsticks()
+    res = simulate(r, method=EVENT_DRIVEN, t_end=60)
+    assert res.status == integrate.STATUS_STUCK == "stuck" and "never ends" in res.message
+    assert res.stick_intervals[-1, 1] == res.stop_time == pytest.approx(60.0)
+    assert f"stuck from t = {res.stick_intervals[-1, 0]:.6g} s on" in res.message
+    # a 2-DOF stick whose edges do not both recede, still on at t_end, has completed the run
+    # (Case V with a contact, gamma = 20: its first stick is 85.66 ... 85.82 tau)
+    cut = simulate(realise(model="2d", gamma=20.0, zeta_y=0.05, mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9), t_end=85.75)
+    assert cut.stick_intervals[-1, 1] == cut.stop_time and cut.status == STATUS_COMPLETED
+
+
+def test_the_stuck_test_is_the_batched_kernels():
+    """_System.never_unsticks is the 2-DOF kernel's never_unsticks, decision for decision, over
+    random 2-DOF realisations (the two paths' rows of the same runs)."""
+    from hypothesis import given, settings, strategies as st
+
+    from sprag_atlas.simulate import _batch_kernels_2d as K2
+    from sprag_atlas.simulate.batch import parameter_rows
+
+    @settings(max_examples=150, deadline=None, derandomize=True)
+    @given(mu0=st.floats(0.3, 1.2), sigma=st.floats(-2.0, 0.0).map(lambda e: 10.0**e), eps=st.floats(-1.0, 0.5),
+           gamma=st.floats(0.0, 3.0).map(lambda e: 10.0**e), beta=st.floats(-2.0, 2.0))
+    def same(mu0, sigma, eps, gamma, beta):
+        try:
+            r = realise(model="2d", mu0=mu0, sigma=sigma, eps=eps, gamma=gamma, beta=beta)
+        except InputError:
+            return
+        stuck = bool(integrate._System(r).never_unsticks())
+        assert stuck == bool(K2.never_unsticks(parameter_rows([r], 10.0)[0]))
+        seen.add(stuck)
+
+    seen = set()
+    same()
+    assert seen == {True, False}  # (both decisions drawn: about 1 point in 5 is stuck)
+    r = realise(**STUCK_2D)
+    assert K2.never_unsticks(parameter_rows([r], 10.0)[0])
+
+
 # ------------------------------------------------------------- bounded runs (issue 10, part 4)
 def test_sample_count_is_exact():
     # the old float count, floor(t_end/step + 1e-9) + 1, on ordinary values

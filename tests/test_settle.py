@@ -33,10 +33,10 @@ def test_the_designers_run_finds_its_cycle_without_a_hand_set_t_end(tmp_path):
     assert res.exit_code == 0, res.output
     report = json.loads(res.stdout)
     assert report["limit_cycle"]["period"] == pytest.approx(5.49, abs=0.01)
-    assert report["settling"]["state"] == "limit_cycle" and report["settling"]["settled"]
+    assert report["settling"]["state"] == "stick_slip" and report["settling"]["settled"]
     assert integrate.DEFAULT_T_END < report["settling"]["t_end"] <= settle.DEFAULT_MAX_T_END
     with open_series(tmp_path / "s.nc") as ds:  # and the file says so
-        assert ds.attrs["settling"] == "limit_cycle" and "period" in ds.attrs
+        assert ds.attrs["settling"] == "stick_slip" and "period" in ds.attrs
 
 
 def test_an_unsettled_run_says_so_and_its_suggestion_settles(tmp_path):
@@ -47,7 +47,7 @@ def test_an_unsettled_run_says_so_and_its_suggestion_settles(tmp_path):
     suggested = float(warning[0].rsplit("--t-end ", 1)[1])
     assert 300 < suggested < 1500
     with open_series(tmp_path / "a.nc") as ds:
-        assert ds.attrs["settling"] == "not_settled" and ds.attrs["suggested_t_end"] == suggested
+        assert ds.attrs["settling"] == "unsettled" and ds.attrs["suggested_t_end"] == suggested
     res = _run("simulate", *DESIGN, "--t-end", suggested, "--no-settle", "--json", "-o", tmp_path / "b.nc")
     assert json.loads(res.stdout)["limit_cycle"]["period"] == pytest.approx(5.4875, abs=1e-3)
 
@@ -106,3 +106,34 @@ def test_the_closing_line_of_a_nonlinear_sweep():
     assert "; 1 show no converging trend" in line
     done = UnsettledTally.of_block(n, np.array([0, 1]), np.array([np.nan, np.nan]))
     assert done.line(300.0, u) == "nonlinear runs: every one of the 2 points settled by t_end = 300 tau"
+
+
+#: one point a response of the batched runs, 1-DOF and 2-DOF (tests/test_integrate.py,
+#: tests/test_batch.py and tests/test_batch_2d.py name them)
+SAME_PHYSICS = [
+    (dict(model="1d", mu0=0.7, beta=0.3, sigma=0.3, eps=0.5), "steady_sliding"),
+    (dict(model="1d", mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9), "stick_slip"),  # Case V
+    (dict(model="1d", mu0=0.7, beta=-0.1, sigma=0.3, eps=0.5), "contact_lost"),
+    (dict(model="1d", mu0=0.7, beta=-0.5, sigma=0.05, eps=0.0), "stuck"),  # the sprag under stiction
+    (dict(model="2d", mu0=0.7, beta=0.5, sigma=0.3, eps=0.5, gamma=1.0), "steady_sliding"),
+    (dict(model="2d", mu0=0.7, beta=-0.1, sigma=0.3, eps=0.9, gamma=20.0, zeta_y=0.05), "stick_slip"),
+    (dict(model="2d", mu0=0.7, beta=-0.3, sigma=0.3, eps=2.0, gamma=1.0), "contact_lost"),  # flutter to N = 0
+    (dict(model="2d", mu0=0.7, beta=-0.5, sigma=0.05, eps=0.0, gamma=100.0, zeta_y=0.1), "stuck"),
+]
+
+
+@pytest.mark.parametrize("point,response", SAME_PHYSICS)
+def test_a_run_says_what_the_sweep_says(point, response):
+    # one vocabulary: simulate's status and settling are the response flag the batched runs
+    # (a nonlinear sweep's `response`) give the same run; 2-DOF "stuck" was "completed" and
+    # the words were loss_of_contact, limit_cycle and not_settled
+    from sprag_atlas import vocabulary as V
+    from sprag_atlas.simulate import realise
+    from sprag_atlas.simulate.batch import BatchOptions, simulate_batch
+
+    real = realise(**point)
+    result, state = settle.simulate_until_settled(real, t_end=300.0)
+    batch = simulate_batch([real], BatchOptions(t_end=300.0))
+    assert state.state == V.RESPONSE_FLAGS[batch.response[0]] == response
+    assert state.state in V.SETTLING_STATES and result.status in V.RUN_STATUSES
+    assert result.status == (response if response in ("contact_lost", "stuck") else "completed")

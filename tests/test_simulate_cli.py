@@ -86,9 +86,68 @@ def test_loss_of_contact_is_reported_and_written(app, tmp_path):
     assert res.exit_code == 0
     assert "loss of contact" in res.output
     with xr.open_dataset(out, decode_times=False) as ds:
-        assert ds.attrs["status"] == "loss_of_contact"
+        assert ds.attrs["status"] == "contact_lost"
         assert "no longer holds" in ds.attrs["status_message"]
         assert ds["time"].values[-1] <= ds.attrs["stop_time"] < 300
+
+
+#: tests/test_batch_2d.py's stuck point: the sprag under stiction with a stiff contact
+STUCK_2D = ["--model", "2d", "--gamma", 100, "--zeta-y", 0.1, "--mu0", 0.7, "--beta=-0.5", "--sigma", 0.05, "--eps", 0]
+
+
+def test_a_2dof_stick_that_never_ends_says_stuck_everywhere(app, tmp_path):
+    # was "completed" (file, --json, no warning) where the nonlinear sweep says stuck
+    out = tmp_path / "stuck.nc"
+    res = run(app, *STUCK_2D, "--t-end", 60, "--no-settle", "-o", out)
+    assert res.exit_code == 0, res.output
+    warning = [line for line in res.stderr.splitlines() if line.startswith("warning:")]
+    assert len(warning) == 1 and warning[0].startswith("warning: stuck from t = ") and "never ends" in warning[0]
+    with xr.open_dataset(out, decode_times=False) as ds:
+        assert ds.attrs["status"] == "stuck" and ds.attrs["status_message"] == warning[0].removeprefix("warning: ")
+    res = run(app, *STUCK_2D, "--t-end", 60, "--json", "-o", tmp_path / "settled.nc")
+    report = json.loads(res.stdout)
+    assert report["status"] == "stuck" and report["settling"]["state"] == "stuck" and report["settling"]["settled"]
+    with xr.open_dataset(tmp_path / "settled.nc", decode_times=False) as ds:
+        assert ds.attrs["settling"] == "stuck" and ds.attrs["settling_message"] == "settled: stuck by t = 60 tau"
+
+
+def test_a_file_of_the_former_words_reads_as_written(app, tmp_path):
+    # series written before the words were the response flags' (loss_of_contact, limit_cycle,
+    # not_settled) open, and info shows what they said; a word of neither vocabulary is refused
+    from sprag_atlas.cli import app as cli
+    from sprag_atlas.store import open_series
+
+    out = tmp_path / "old.nc"
+    assert run(app, "--eps", 0.5, "--beta", -0.1, "-o", out).exit_code == 0
+    with xr.open_dataset(out, decode_times=False) as ds:
+        old = ds.load()
+    old.attrs.update(status="loss_of_contact", settling="loss_of_contact",
+                     settling_message="settled: loss of contact by t = 22.6 tau")
+    old.to_netcdf(tmp_path / "former.nc")
+    with open_series(tmp_path / "former.nc") as ds:
+        assert ds.attrs["status"] == "loss_of_contact" and ds.attrs["settling"] == "loss_of_contact"
+    info = CliRunner().invoke(cli, ["info", str(tmp_path / "former.nc")])
+    assert info.exit_code == 0 and "settled: loss of contact by t = 22.6 tau" in info.output
+    for key in ("status", "settling"):
+        bad = old.copy()
+        bad.attrs[key] = "exploded"
+        bad.to_netcdf(tmp_path / f"bad_{key}.nc")
+        res = CliRunner().invoke(cli, ["info", str(tmp_path / f"bad_{key}.nc")])
+        assert res.exit_code == 2 and res.stderr.startswith("error: file: ") and len(res.stderr.splitlines()) == 1
+        assert f"attribute '{key}' is 'exploded'" in res.stderr
+
+
+def test_the_pages_words_of_a_run_are_the_vocabularys():
+    # docs/commands/simulate.md's table of status and settling words: the vocabulary's, which
+    # are the response flags' (one vocabulary for a run and a sweep's point)
+    from sprag_atlas import vocabulary as V
+
+    page = (SWEEPS.parent / "docs" / "commands" / "simulate.md").read_text(encoding="utf-8")
+    rows = {line.split("|")[1].split("`")[1]: line.split("|")[2] for line in page.splitlines()
+            if line.startswith("| `status`") or line.startswith("| `settling`")}
+    words = {k: tuple(w.strip("` ") for w in v.split(",")) for k, v in rows.items()}
+    assert words == {"status": V.RUN_STATUSES, "settling": V.SETTLING_STATES}
+    assert set(V.RUN_STATUSES[1:]) <= set(V.SETTLING_STATES) <= set(V.RESPONSE_FLAGS)
 
 
 @pytest.mark.parametrize("args,field", [

@@ -29,8 +29,8 @@ _VARS = (f"Outputs, comma-separated: the atlas's ({', '.join(V.OUTPUTS)}), writt
 @with_options(OVERWRITE, RUN, FILE, NONLINEAR, [
     parameter_option("V", as_name="belt_speed", extra="With --simulate (one number), or with --friction-table "
                      "(the disc speed, an axis like any other: a number, a list or a range)."),
-    option(V.SETTLE_T_END, given=True, help="With --simulate: the longest run, in tau = t sqrt(k2/m) (the run "
-           "goes on until it settles)."),
+    option(V.DESIGN_SIMULATE["t_end"], given=True, help="With --simulate: the longest run [s] (the run goes on until "
+           f"it settles) [default: {V.DESIGN_SIMULATE['t_end'].default_text}]; simulate's own --t-end is in tau."),
     option(V.FRICTION_TABLE, given=True, help="A measured friction curve (CSV: sliding speed [m/s], mu): mu0 and "
            "C_mu come from it at the disc speed --V (with --simulate it is the run's law too) [default: the file's "
            "friction_table]."),
@@ -82,7 +82,7 @@ def design(
             raise InputError("vars", "is for a design sweep; --simulate writes the time series of one run "
                              "(its variables are the run's)")
         _simulate(d, None if speed is None else V.check_number("V", speed, positive=True), common["t_end"], output,
-                  common["overwrite"], command_history(ctx))
+                  common["overwrite"], command_history(ctx))  # (t_end in seconds)
         return
     if common["t_end"] is not None:
         raise InputError("t_end", "is for --simulate (a design sweep is linear)")
@@ -102,8 +102,9 @@ def _sweep(d, output: Path, progress: bool, common: dict, history: str) -> None:
 
 
 def _simulate(d, v, t_end, output: Path, overwrite: bool, history: str) -> None:
-    """``--simulate``: the design's one point run as `simulate` runs an atlas point."""
-    from ..runs import design_scene
+    """``--simulate``: the design's one point run as `simulate` runs an atlas point, its
+    longest run ``t_end`` [s] (:func:`sprag_atlas.runs.design_run`: to tau)."""
+    from ..runs import design_run, design_scene
     from ..store import check_netcdf_target
     from .simulate import run_and_report
 
@@ -113,8 +114,8 @@ def _simulate(d, v, t_end, output: Path, overwrite: bool, history: str) -> None:
         raise InputError("V", f"--simulate needs the belt speed --V [{V.PHYSICAL['V'].units}]")
     target = check_netcdf_target(output, overwrite)
     scene = design_scene(d.fixed, d.model, v, friction_table=d.friction_table, table=d.table)  # L, k, kc, V as given
-    run = {} if t_end is None else {"t_end": float(t_end)}
     try:
+        run = design_run(d.fixed, {} if t_end is None else {"t_end": t_end})
         run_and_report(scene, {}, {}, run, target, overwrite=overwrite, as_json=False, settle=True, history=history,
                        physical=True)
     except InputError as exc:

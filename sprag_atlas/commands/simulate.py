@@ -61,25 +61,30 @@ _HELP = _HELP.replace("{ranges}", "; ".join(V.PARAMETERS[n].range_text for n in 
 PROGRESS_DELAY = 2.0
 
 
-def _progress_bar(t_end: float) -> Progress:
+def _progress_bar(t_end: float, time_scale: float | None = None) -> Progress:
+    """The bar of a run of ``t_end`` [tau], told in tau, or in seconds given T = ``time_scale`` [s]."""
     from sprag_atlas.progress import Progress
 
-    return Progress(t_end, delay=PROGRESS_DELAY,
-                    describe=lambda done, total, elapsed: f"t = {done:.4g} / {total:.4g} tau  {elapsed:.0f} s")
+    if time_scale is None:
+        return Progress(t_end, delay=PROGRESS_DELAY,
+                        describe=lambda done, total, elapsed: f"t = {done:.4g} / {total:.4g} tau  {elapsed:.0f} s")
+    return Progress(t_end, delay=PROGRESS_DELAY, describe=lambda done, total, elapsed: (
+        f"t = {done * time_scale:.4g} / {total * time_scale:.4g} s  ({elapsed:.0f} s)"))
 
 
 def run_simulation(scene: SimulationScene, point: dict, law: dict, run: dict, progress: bool = False,
-                   settle: bool = False):
+                   settle: bool = False, seconds: bool = False):
     """Realise and integrate one point (:func:`sprag_atlas.runs.run_scene`): the scene's
     values with ``point``/``law``/``run`` on top; with ``settle``, until the motion settles
-    (``t_end`` the maximum, ``result.settling`` how); with ``progress``, a bar."""
+    (``t_end`` the maximum, ``result.settling`` how: in seconds with ``seconds``, a
+    design's run); with ``progress``, a bar (in seconds too)."""
     from ..runs import check_point, run_scene, run_t_end
 
     scene = scene.with_overrides(point, law, run)
     check_point(scene)
-    bar = _progress_bar(run_t_end(scene, settle)) if progress else None
+    bar = _progress_bar(run_t_end(scene, settle), _time_scale(scene) if seconds else None) if progress else None
     try:
-        real, result = run_scene(scene, settle=settle, progress=None if bar is None else bar.set)
+        real, result = run_scene(scene, settle=settle, progress=None if bar is None else bar.set, seconds=seconds)
     except BaseException:
         if bar is not None:
             bar.clear()  # the error is then the only line
@@ -132,7 +137,7 @@ def run_and_report(scene: SimulationScene, point: dict, law: dict, run: dict, ta
     from sprag_atlas.store import write_series
 
     try:
-        real, result = run_simulation(scene, point, law, run, progress=True, settle=settle)
+        real, result = run_simulation(scene, point, law, run, progress=True, settle=settle, seconds=physical)
     except integrate.IntegrationError as exc:
         typer.echo(f"error: integration: {' '.join(cli_text(exc).split())}", err=True)
         raise typer.Exit(EXIT_INTEGRATION_FAILED)
@@ -147,21 +152,15 @@ def run_and_report(scene: SimulationScene, point: dict, law: dict, run: dict, ta
     if result.status != integrate.STATUS_COMPLETED:
         typer.echo(f"warning: {cli_text(result.message)}", err=True)
     elif result.settling is not None and not result.settling.settled:
-        typer.echo(f"warning: {_settling_text(result.settling, real, physical)}", err=True)
+        typer.echo(f"warning: {cli_text(result.settling.message)}", err=True)
 
 
-def _settling_text(settling, real, physical: bool) -> str:
-    """How the run settled: its own message (tau, its names as flags), or in seconds
-    (``physical``; the --t-end a hint names stays in tau, as the flag takes it)."""
-    if not physical:
-        return cli_text(settling.message)
-    ts = real.time_scale
-    if settling.settled:
-        return (f"settled: {settling.state.replace('_', ' ')} by t = {settling.t_end * ts:.6g} s"
-                + (" (run extended until it settled)" if settling.extended else ""))
-    hint = (f"; try --t-end {settling.suggested_t_end:g} (tau, = {settling.suggested_t_end * ts:.6g} s)"
-            if settling.suggested_t_end else "")
-    return f"not settled by t = {settling.t_end * ts:.6g} s: {cli_text(settling.reason)}{hint}"
+def _time_scale(scene: SimulationScene) -> float:
+    """T = sqrt(m/k2) [s] of the scene's realisation (a design's m and k2, in its [law])."""
+    from sprag_atlas.models.dimensional import time_scale
+
+    return float(time_scale(scene.law.get("mass", V.LAW["mass"].default),
+                            scene.law.get("lateral_stiffness", V.LAW["lateral_stiffness"].default)))
 
 
 def _scene(scene_path: Optional[Path], model: Optional[str]) -> SimulationScene:
@@ -218,7 +217,7 @@ def _print_report(target: Path, real, result, report: dict, physical: bool = Fal
     else:
         typer.echo("  no limit cycle detected")
     if result.settling is not None:
-        typer.echo(f"  {_settling_text(result.settling, real, physical)}")
+        typer.echo(f"  {cli_text(result.settling.message)}")  # (in seconds for a design's run)
 
 
 def register(app: typer.Typer) -> None:

@@ -108,6 +108,19 @@ SCALES = {
 }
 
 
+#: The inverse of a conversion of :data:`SCALES`: an SI value back in the atlas's units (a
+#: design's run length and output step [s] as the tau the integrator takes).
+FROM_SI = {
+    "second": lambda x, p: np.divide(x, np.sqrt(p["m"] / p["k2"])),  # s -> tau = t/T
+}
+
+
+def from_si(scale: str, x, values) -> np.ndarray:
+    """The SI value ``x`` back in the atlas's units by ``scale`` (:data:`FROM_SI`; ``second``:
+    [s] to tau = t sqrt(k2/m)), from the physical parameters ``values``."""
+    return FROM_SI[scale](np.asarray(x, dtype=np.float64), values)
+
+
 def coordinate(name: str, values) -> np.ndarray:
     """Atlas coordinate (or ``time_scale`` [s]) ``name`` from the physical parameters
     ``values`` (arrays that broadcast, or numbers; not checked: :func:`atlas_coordinates`

@@ -92,9 +92,11 @@ _FLOAT_SERIES = {m.dof: 4 + 2 * m.dof for m in V.MODELS.values() if m.runs}
 LIMIT_CYCLE_TOLERANCE = 1e-3
 LIMIT_CYCLE_CYCLES = 3
 
-STATUS_COMPLETED = "completed"
-STATUS_LOSS_OF_CONTACT = "loss_of_contact"
-STATUS_STUCK = "stuck"
+#: How a run stopped (:data:`sprag_atlas.vocabulary.RUN_STATUSES`, the response flags'
+#: words): at t_end, where N fell to 0, or in a stick that never ends.
+STATUS_COMPLETED, STATUS_CONTACT_LOST, STATUS_STUCK = V.RUN_STATUSES
+#: (the former name of :data:`STATUS_CONTACT_LOST`, whose word was ``loss_of_contact``)
+STATUS_LOSS_OF_CONTACT = STATUS_CONTACT_LOST
 
 
 class IntegrationError(RuntimeError):
@@ -320,6 +322,22 @@ class _System:
         if 0.0 < g_lo <= tol:
             return -f_dot - mu_s * n_dot < 0.0
         return False
+
+    def never_unsticks(self) -> bool:
+        """2-DOF: whether a stick still on at t_end never ends -- both cone edges recede
+        along the quasi-static stick, as the batched kernels decide ``stuck``
+        (:func:`._batch_kernels_2d.never_unsticks`, the same arithmetic).
+
+        While sticking x' = V and, quasi-statically, y = -(P x + L)/Q, so y' = -P V/Q;
+        F = K x + P y + c_x V and N = -kc y change at V (K - P^2/Q) and V kc P/Q, and the
+        edges F - mu_s N, -F - mu_s N at V (K - (P + mu_s kc) P/Q) and
+        V (-K + (P - mu_s kc) P/Q): both <= 0 is the 2-DOF form of the 1-DOF condition
+        K -+ mu_s P (no edge ahead, :meth:`stick_exit`).
+        """
+        kc, mu_s, q = self.kc, self.mu_s, self.Q
+        hi = self.K - (self.P + mu_s * kc) * self.P / q
+        lo = -self.K + (self.P - mu_s * kc) * self.P / q
+        return bool(hi <= 0.0 and lo <= 0.0)
 
     def stick_exit(self, xs: float) -> tuple[float, float]:
         """1-DOF stick from x = xs: (time to the exit, sgn(w) after it), or (inf, 0) for none.
@@ -617,8 +635,11 @@ def simulate(real: Realisation, *, method: str = DEFAULT_METHOD, rtol: float = D
     Returns
     -------
     SimulationResult
-        ``status`` is ``"completed"``, ``"loss_of_contact"`` (N <= 0 reached: stopped
-        there, see ``message``) or ``"stuck"`` (a stick phase that never ends).
+        ``status`` is ``"completed"``, ``"contact_lost"`` (N <= 0 reached: stopped
+        there, see ``message``) or ``"stuck"`` (a stick phase that never ends: 1-DOF, no
+        cone edge ahead; 2-DOF, a stick on at t_end whose cone edges recede,
+        :meth:`_System.never_unsticks`) -- the words of the response flags
+        (:data:`sprag_atlas.vocabulary.RUN_STATUSES`).
 
     Raises
     ------
@@ -713,8 +734,17 @@ def _completed(run: _Run) -> _Stop:
     return _Stop(STATUS_COMPLETED, "completed", float(run.t_stop))
 
 
+def _stuck(t_in: float, t_stop: float, condition: str = "(both edges of the friction cone recede along the "
+           "stick: K - (P + mu_s kc) P/Q <= 0 and -K + (P - mu_s kc) P/Q <= 0)") -> _Stop:
+    """A stick from ``t_in`` [s] that never ends (1-DOF: no cone edge ahead; 2-DOF: its
+    edges recede, :meth:`_System.never_unsticks`), reported at ``t_stop`` [s]."""
+    return _Stop(STATUS_STUCK, (
+        f"stuck from t = {t_in:.6g} s on: the static friction mu_s N grows faster than the spring force "
+        f"{condition}, so the stick phase never ends; the run stops at t_end"), t_stop)
+
+
 def _loss_of_contact(t: float, real: Realisation) -> _Stop:
-    return _Stop(STATUS_LOSS_OF_CONTACT, (
+    return _Stop(STATUS_CONTACT_LOST, (
         f"loss of contact at t = {t:.6g} s: the normal force N fell to 0; the model "
         f"({'Eqs. 5-6' if real.model == '1d' else 'Eqs. 24-25'}) assumes N > 0 and no longer holds, so the run stops here"
     ), t)
@@ -1022,10 +1052,7 @@ class _EventDriven:
         record.add(te, np.vstack([xs + V * (te - t), np.full(te.size, V)]), True)
         record.sticks.append((t, t_end_stick))
         if not math.isfinite(d_exit):
-            return replace(phase, stop=_Stop(STATUS_STUCK, (
-                f"stuck from t = {t:.6g} s on: the static friction mu_s N grows faster than the spring force "
-                "(k cos^2 (1 - mu_s tan theta) + k2 <= 0), so the stick phase never ends; the run stops at t_end"
-            ), t_stop))
+            return replace(phase, stop=_stuck(t, t_stop, "(k cos^2 (1 - mu_s tan theta) + k2 <= 0)"))
         if t + d_exit >= t_stop:
             return replace(phase, stop=_completed(self.run))
         return _Phase(t + d_exit, np.array([xs + V * d_exit, V]), "slip", s_exit)
@@ -1051,7 +1078,7 @@ class _EventDriven:
         hits = [(float(h[0]), s, i) for h, s, i in ((sol.t_events[2], 1.0, 2), (sol.t_events[3], -1.0, 3)) if h.size]
         if not hits:
             record.sticks.append((t_in, t_stop))
-            return replace(phase, stop=_completed(self.run))
+            return replace(phase, stop=_stuck(t_in, t_stop) if sysm.never_unsticks() else _completed(self.run))
         t, sign, i = min(hits)
         z = np.array(sol.y_events[i][0], float)
         z[1] = sysm.V

@@ -2,11 +2,17 @@
 
 A run has *settled* when it
 
-* lost contact (N <= 0, where the model stops) or stuck for good (status ``stuck``);
-* found a limit cycle (:func:`~.integrate.detect_limit_cycle`);
+* lost contact (N <= 0, where the model stops: ``contact_lost``) or stuck for good
+  (``stuck``);
+* found a limit cycle (:func:`~.integrate.detect_limit_cycle`): ``stick_slip`` if it
+  sticks, else ``slip_cycle``;
 * returned to steady sliding: over the last tenth of the run |x - x0| and |dx/dt|
   stay below :data:`SETTLED_DEVIATION` times |x0| and V (the level below which
-  :func:`~.integrate.detect_limit_cycle` calls an amplitude decayed).
+  :func:`~.integrate.detect_limit_cycle` calls an amplitude decayed): ``steady_sliding``.
+
+The states are the response flags' words (:data:`sprag_atlas.vocabulary.SETTLING_STATES`):
+a run says what a nonlinear sweep's point says of the same run; one that has not settled
+is ``unsettled``.
 
 :func:`simulate_until_settled` runs the lengths t1 = min(DEFAULT_T_END, maximum), 2 t1,
 4 t1, ... up to the maximum, each from the start, and returns the first that settled
@@ -34,33 +40,43 @@ DEFAULT_MAX_T_END = V.SETTLE_T_END.default
 SETTLED_DEVIATION = 1e-6
 #: A suggested length is the extrapolated one times this margin, rounded up to 2 digits.
 SUGGESTION_MARGIN = 1.25
+#: The state of a run that has not settled by the longest run (a response flag).
+UNSETTLED = "unsettled"
 
 
 @dataclass(frozen=True)
 class Settling:
-    """How a run ended up: ``state`` is ``limit_cycle``, ``steady_sliding``,
-    ``loss_of_contact``, ``stuck`` or ``not_settled``; ``t_end`` the length run [tau];
-    for ``not_settled``, ``suggested_t_end`` [tau] and the ``reason``."""
+    """How a run ended up: ``state`` is one of :data:`sprag_atlas.vocabulary.SETTLING_STATES`
+    (``steady_sliding``, ``stick_slip``, ``slip_cycle``, ``contact_lost``, ``stuck``, or
+    ``unsettled``); ``t_end`` the length run [tau]; for ``unsettled``,
+    ``suggested_t_end`` [tau] and the ``reason``."""
 
     state: str
     t_end: float
     suggested_t_end: float | None = None
     reason: str = ""
     extended: bool = False  # run longer than the first length to settle
+    #: T = sqrt(m/k2) [s] where the run's times are told in seconds (a design's run: its
+    #: ``t_end`` is given in s); None: in tau
+    time_scale: float | None = None
 
     @property
     def settled(self) -> bool:
-        return self.state != "not_settled"
+        return self.state != UNSETTLED
 
     @property
     def message(self) -> str:
         """One line for the report."""
-        if self.settled:
-            words = self.state.replace("_", " ")
-            return f"settled: {words} by t = {self.t_end:g} tau" + (" (run extended until it settled)"
-                                                                     if self.extended else "")
-        hint = f"; try {name('t_end', f'{self.suggested_t_end:g}')}" if self.suggested_t_end else ""
-        return f"not settled by t = {self.t_end:g} tau: {self.reason}{hint}"
+        ts = self.time_scale
+        t = f"{self.t_end:g} tau" if ts is None else f"{self.t_end * ts:.6g} s"
+        if self.settled:  # (the state's word as a sweep's response names it: stick_slip, ...)
+            return f"settled: {self.state} by t = {t}" + (" (run extended until it settled)" if self.extended else "")
+        hint = ""
+        if self.suggested_t_end and ts is None:
+            hint = f"; try {name('t_end', f'{self.suggested_t_end:g}')}"
+        elif self.suggested_t_end:  # in seconds, rounded up again (at least the length in tau)
+            hint = f"; try {name('t_end', f'{_round_up(self.suggested_t_end * ts):g}')} (s)"
+        return f"not settled by t = {t}: {self.reason}{hint}"
 
     def to_attrs(self) -> dict:
         """File attributes: ``settling`` (the state), ``settling_message``, ``suggested_t_end`` [tau]."""
@@ -118,8 +134,10 @@ def _round_up(x: float) -> float:
     return math.ceil(x / scale) * scale
 
 
-def suggest_t_end(result: integrate.SimulationResult, tolerance: float = integrate.LIMIT_CYCLE_TOLERANCE):
-    """(length [tau] that would settle the run, why it has not yet), from its trend.
+def suggest_t_end(result: integrate.SimulationResult, tolerance: float = integrate.LIMIT_CYCLE_TOLERANCE,
+                  seconds: bool = False):
+    """(length [tau] that would settle the run, why it has not yet), from its trend
+    (``seconds``: the reason's rates per second, as a design's run tells them).
 
     A decay to steady sliding (Re(lambda) < 0 and the deviation falling) is
     extrapolated at the linear growth rate to the time the deviation reaches
@@ -135,8 +153,9 @@ def suggest_t_end(result: integrate.SimulationResult, tolerance: float = integra
     growth = float(result.linear_eigenvalues[0].real) if result.linear_eigenvalues.size else 0.0
     if growth < 0 and deviation(result, 2) > dev > SETTLED_DEVIATION:  # decaying to steady sliding
         t_star = t_now + math.log(dev / SETTLED_DEVIATION) / -growth
+        rate = f"{growth / ts:.3g} 1/s" if seconds else f"{growth:.3g} /tau"
         return _round_up(SUGGESTION_MARGIN * t_star), (
-            f"still decaying to steady sliding (deviation {dev:.1e}, growth rate {growth:.3g} /tau)")
+            f"still decaying to steady sliding (deviation {dev:.1e}, growth rate {rate})")
     ends, change = _cycle_changes(result)
     if change.size >= 4:
         late = slice(change.size // 2, None)
@@ -152,21 +171,25 @@ def suggest_t_end(result: integrate.SimulationResult, tolerance: float = integra
     return _round_up(2.0 * t_now), f"the motion is still growing or irregular (deviation {dev:.1e})"
 
 
-def settling(result: integrate.SimulationResult, tolerance: float = integrate.LIMIT_CYCLE_TOLERANCE) -> Settling:
-    """Whether ``result`` settled, and how (a suggestion when it did not)."""
-    t_end = result.stop_time / result.realisation.time_scale
-    if result.status != integrate.STATUS_COMPLETED:
-        return Settling(result.status, t_end)
+def settling(result: integrate.SimulationResult, tolerance: float = integrate.LIMIT_CYCLE_TOLERANCE,
+             seconds: bool = False) -> Settling:
+    """Whether ``result`` settled, and how (a suggestion when it did not); ``seconds``: told
+    in seconds (:attr:`Settling.time_scale`; the lengths stay in tau)."""
+    ts = result.realisation.time_scale
+    t_end, told = result.stop_time / ts, ts if seconds else None
+    if result.status != integrate.STATUS_COMPLETED:  # contact_lost or stuck: the status's word
+        return Settling(result.status, t_end, time_scale=told)
     if result.limit_cycle is not None:
-        return Settling("limit_cycle", t_end)
+        return Settling(V.cycle_response(result.limit_cycle.stick_fraction), t_end, time_scale=told)
     if deviation(result) <= SETTLED_DEVIATION:
-        return Settling("steady_sliding", t_end)
-    suggestion, reason = suggest_t_end(result, tolerance)
-    return Settling("not_settled", t_end, suggestion, reason)
+        return Settling("steady_sliding", t_end, time_scale=told)
+    suggestion, reason = suggest_t_end(result, tolerance, seconds)
+    return Settling(UNSETTLED, t_end, suggestion, reason, time_scale=told)
 
 
-def simulate_until_settled(real, *, t_end: float | None = None, progress=None, **options):
-    """:func:`~.integrate.simulate` until it settles, ``t_end`` [tau] the maximum.
+def simulate_until_settled(real, *, t_end: float | None = None, progress=None, seconds: bool = False, **options):
+    """:func:`~.integrate.simulate` until it settles, ``t_end`` [tau] the maximum
+    (``seconds``: the settling told in seconds, :func:`settling`).
 
     ``t_end`` None means :data:`DEFAULT_MAX_T_END`; then a longer run that its limits
     refuse (``max_steps``, ``max_samples``) ends the extension there, with the reason.
@@ -186,7 +209,7 @@ def simulate_until_settled(real, *, t_end: float | None = None, progress=None, *
             if result is None or exc.field not in ("max_steps", "output_step"):
                 raise
             return result, replace(state, reason=f"{state.reason}; a longer run is refused: {exc.message}")
-        state = settling(result, tolerance)
+        state = settling(result, tolerance, seconds)
         if state.settled:
             return result, replace(state, extended=length > lengths[0])
     return result, state

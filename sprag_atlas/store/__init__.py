@@ -45,12 +45,15 @@ The time series of one simulation has a schema of its own, here too
 * global attributes: ``Conventions``, ``title``, ``source``, ``history``; the atlas
   point (``mu0``, ``beta``, ``eps``, ``theta_deg``, ``sigma``[, ``gamma``]); the
   realisation (``realisation_*``, ``law_*``); ``method``, ``rtol``, ``atol``,
-  ``perturbation``; ``status`` and ``status_message``; ``linear_growth_rate`` and
+  ``perturbation``; ``status`` (completed, contact_lost or stuck:
+  :data:`sprag_atlas.vocabulary.RUN_STATUSES`) and ``status_message``; ``linear_growth_rate`` and
   ``linear_frequency`` [1/tau] of the atlas at this point; and, once a limit cycle is
   found, ``period`` [s], ``amplitude`` [m] and ``stick_fraction`` [1]; for a run until
-  it settles (:mod:`sprag_atlas.simulate.settle`), ``settling`` (limit_cycle,
-  steady_sliding, loss_of_contact, stuck or not_settled), ``settling_message`` and,
-  when not settled, ``suggested_t_end`` [tau];
+  it settles (:mod:`sprag_atlas.simulate.settle`), ``settling`` (a response flag:
+  steady_sliding, stick_slip, slip_cycle, contact_lost, stuck or unsettled; files
+  written before say limit_cycle, loss_of_contact or not_settled, and are read as they
+  are), ``settling_message`` (in seconds for a design's run) and, when not settled,
+  ``suggested_t_end`` [tau];
 * ``scene``: the TOML text of the run setup, when it came from one.
 
 Compression: ``zlib`` (level 1, with the shuffle filter) is the default: on atlas

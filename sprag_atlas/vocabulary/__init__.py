@@ -64,6 +64,7 @@ from .models import (
 )
 from .options import (
     DEFAULT_MAX_POINTS,
+    DESIGN_SIMULATE,
     EVENT_DRIVEN,
     EXECUTION,
     FRICTION_TABLE,
@@ -91,6 +92,7 @@ from .outputs import (
     ARRAYS,
     FLAG_REASONS,
     FLOAT_DTYPES,
+    FORMER_OUTCOMES,
     LADDER_OUTPUTS,
     LEVEL_OUTPUTS,
     LEVEL_SIDES,
@@ -99,10 +101,13 @@ from .outputs import (
     REGIME_NAMES,
     RESPONSE_FLAGS,
     ROOT_LONG_NAME,
+    RUN_STATUSES,
+    SETTLING_STATES,
     STABILITY_NAMES,
     Array,
     Output,
     arrays_for,
+    cycle_response,
     needs_roots,
     nonlinear_outputs,
 )
@@ -125,11 +130,11 @@ from .files import FILE_KINDS, FileKind  # noqa: E402  (files.py reads the table
 
 __all__ = [
     "DEFAULT_QUALITY", "FIGURES", "QUALITIES", "figures_text", "qualities_text",
-    "ALL_PARAMETERS", "ARRAYS", "DAMPING", "DEFAULTS", "DESIGN_MODELS", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FILE_KINDS",
-    "FLAG_REASONS", "FLOAT_DTYPES", "FRICTION_TABLE", "FileKind", "GEOMETRY", "LADDER_OUTPUTS", "LAW", "LAW_KEYS", "LEVEL_OUTPUTS", "LEVEL_SIDES",
+    "ALL_PARAMETERS", "ARRAYS", "DAMPING", "DEFAULTS", "DESIGN_MODELS", "DESIGN_SIMULATE", "DEFAULT_MAX_POINTS", "EVENT_DRIVEN", "EXECUTION", "FILE_KINDS",
+    "FLAG_REASONS", "FLOAT_DTYPES", "FORMER_OUTCOMES", "FRICTION_TABLE", "FileKind", "GEOMETRY", "LADDER_OUTPUTS", "LAW", "LAW_KEYS", "LEVEL_OUTPUTS", "LEVEL_SIDES",
     "MAX_CHUNK_POINTS", "MAX_WORKERS", "MODELS", "NONLINEAR", "NONLINEAR_KEYS", "NONLINEAR_OUTPUTS", "OUTPUTS",
-    "PARAMETERS", "PHYSICAL", "REGIME_NAMES", "RESPONSE_FLAGS", "ROOT_LONG_NAME", "STABILITY_NAMES", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "SETTLE_T_END", "SIMULATE", "SMOOTH_METHODS",
-    "TABLES", "TRACE", "Array", "Model", "Option", "Output", "Parameter", "arrays_for", "check_geometry",
+    "PARAMETERS", "PHYSICAL", "REGIME_NAMES", "RESPONSE_FLAGS", "ROOT_LONG_NAME", "STABILITY_NAMES", "RUN_COUNT_KEYS", "RUN_KEYS", "RUN_MODELS", "RUN_STATUSES", "SETTLE_T_END", "SETTLING_STATES", "SIMULATE", "SMOOTH_METHODS",
+    "TABLES", "TRACE", "Array", "Model", "Option", "Output", "Parameter", "arrays_for", "check_geometry", "cycle_response",
     "check_model", "check_nonlinear", "check_law_runs", "check_table_runs", "designs", "flag_of", "check_friction_table", "check_number", "check_output", "check_parameter", "check_values",
     "format_value", "in_range", "needs_roots", "nonlinear_outputs", "option",
 ]

@@ -86,6 +86,13 @@ SI: dict[str, SIArray] = {
 }
 
 
+#: The run options of a design's simulation (``design --simulate``) given in SI units, by
+#: name (:data:`sprag_atlas.vocabulary.DESIGN_SIMULATE`: units, help), and the scale whose
+#: inverse turns each into the atlas's option (:func:`sprag_atlas.models.dimensional.from_si`:
+#: seconds to tau); the atlas's own ``simulate`` takes them in tau.
+SI_OPTIONS: dict[str, str] = {"t_end": "second", "output_step": "second"}
+
+
 def design_name(array: str) -> str:
     """The name of atlas array ``array`` in a design's file."""
     return SI[array].name if array in SI else array

@@ -24,7 +24,8 @@ from dataclasses import dataclass, field, replace
 
 from . import designs
 from .models import DESIGN_MODELS, MODELS, RUN_MODELS
-from .outputs import ARRAYS, FLAG_REASONS, LEVEL_OUTPUTS, LEVEL_SIDES, REGIME_NAMES, ROOT_LONG_NAME
+from .outputs import (ARRAYS, FLAG_REASONS, FORMER_OUTCOMES, LEVEL_OUTPUTS, LEVEL_SIDES, REGIME_NAMES, ROOT_LONG_NAME,
+                      RUN_STATUSES, SETTLING_STATES)
 from .parameters import PARAMETERS, PHYSICAL
 
 # ------------------------------------------------------------------ free-text bounds
@@ -242,8 +243,10 @@ SERIES: dict[str, tuple[str, str]] = {
 }
 #: the series only the 2-DOF model has
 SERIES_2D = ("vertical_displacement", "vertical_velocity")
-#: the states a run until it settles ends in (sprag_atlas.simulate.settle)
-SETTLING_STATES = ("limit_cycle", "steady_sliding", "loss_of_contact", "stuck", "not_settled")
+#: a run's ``status`` and ``settling`` (the response flags' words, outputs.py), and the words
+#: files written before used (FORMER_OUTCOMES: such a file reads as it was written)
+_STATUSES = RUN_STATUSES + tuple(w for w in FORMER_OUTCOMES if w == "loss_of_contact")
+_SETTLINGS = SETTLING_STATES + tuple(FORMER_OUTCOMES)
 # (eps is -inf or +inf at theta = 90 degrees exactly)
 _POINT = tuple(_number(n, n != "gamma", parameter=n) for n in ("mu0", "beta", "sigma", "gamma")) + (
     _number("eps", True, inf=True),)
@@ -257,7 +260,7 @@ SERIES_KIND = FileKind(
     attributes=_table(
         *_COMMON, _text("model", True, choices=RUN_MODELS), *_POINT,
         _number("theta_deg", True, low=0, high=180), _text("method", True), _number("rtol", True, low=0),
-        Attribute("atol", "numbers", low=0), _number("perturbation"), _text("status", True),
+        Attribute("atol", "numbers", low=0), _number("perturbation"), _text("status", True, choices=_STATUSES),
         _text("status_message"), _number("stop_time", low=0), Attribute("rhs_evaluations", "integer", low=0),
         _number("cpu_time", low=0), _number("linear_growth_rate", nan=True), _number("linear_frequency", nan=True, low=0),
         _number("stick_fraction_total", low=0, high=1),
@@ -271,7 +274,7 @@ SERIES_KIND = FileKind(
         _number("amplitude_y", low=0),  # (a 2-DOF cycle's normal amplitude)
         _number("stick_fraction", low=0, high=1), _number("limit_cycle_start_time", low=0),
         Attribute("limit_cycle_cycles_checked", "integer", low=0),
-        _text("settling", choices=SETTLING_STATES), _text("settling_message"), _number("suggested_t_end", low=0),
+        _text("settling", choices=_SETTLINGS), _text("settling_message"), _number("suggested_t_end", low=0),
     ),
     variables=_table(
         Variable("time", ("time",), "float", TIME_UNITS, "time since the start of the run", required=True,

@@ -166,6 +166,19 @@ SIMULATE: dict[str, Option] = _table(
 )
 #: The longest run of one that goes on until it settles (:mod:`sprag_atlas.simulate.settle`): ten default runs.
 SETTLE_T_END = Option("t_end", 10 * T_END.default, "Longest run in tau = t sqrt(k2/m)", "tau", low=0.0)
+#: The run options of a design's simulation (``design --simulate``, ``api.simulate`` of a
+#: design): a design is in physical units, so its run length and output step are in
+#: seconds (each converted to tau by its scale, :data:`.designs.SI_OPTIONS`); the others
+#: are :data:`SIMULATE`'s.  The atlas's own ``simulate`` keeps tau.
+_T = "T = sqrt(m/k2)"
+DESIGN_SIMULATE: dict[str, Option] = {
+    **SIMULATE,
+    "t_end": Option("t_end", None, "The longest run [s] (the run goes on until it settles)", "s", low=0.0,
+                    default_text=f"{format_value(SETTLE_T_END.default)} T, {_T}, the atlas's "
+                                 f"{format_value(SETTLE_T_END.default)} tau"),
+    "output_step": Option("output_step", None, "Sampling step [s]", "s", low=0.0,
+                          default_text=f"{format_value(SIMULATE['output_step'].default)} T, {_T}"),
+}
 #: Options of the simulation scenes' tables that are counts (integers >= 1).
 RUN_COUNT_KEYS: tuple[str, ...] = tuple(n for n, o in SIMULATE.items() if o.integer)
 

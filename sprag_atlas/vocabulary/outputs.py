@@ -79,6 +79,27 @@ _COEXISTING = ("where coexistence is 1: the cycle reached from the start stickin
 #: The codes of the nonlinear ``response`` flag (int8 0, 1, ...).
 RESPONSE_FLAGS = ("steady_sliding", "stick_slip", "slip_cycle", "contact_lost", "unsettled", "no_steady_sliding",
                   "stuck", "no_realisation")
+#: How a time-domain run stopped (``sprag-atlas simulate``'s ``status``): it ran to t_end
+#: (``completed``), or it ended on one of the responses that end a run, named as the
+#: response flags name them (``contact_lost``: N fell to 0; ``stuck``: a stick that never
+#: ends), so that a run and a nonlinear sweep's point say the same thing.
+RUN_STATUSES = ("completed", "contact_lost", "stuck")
+#: How a run until it settles ended up (``sprag-atlas simulate``'s ``settling``): the
+#: response flag a nonlinear sweep gives the same run (a limit cycle is ``stick_slip`` or
+#: ``slip_cycle`` by whether it sticks; ``unsettled``: none of them by the longest run).
+SETTLING_STATES = tuple(f for f in RESPONSE_FLAGS if f not in ("no_steady_sliding", "no_realisation"))
+#: The words of time series written before a run's words were the response flags' (files
+#: of December 2026 and earlier), and the word for the same outcome now: such a file is
+#: read as it was written (its ``status`` and ``settling`` say what they said).
+FORMER_OUTCOMES = {"loss_of_contact": "contact_lost", "limit_cycle": "stick_slip or slip_cycle",
+                   "not_settled": "unsettled"}
+
+
+def cycle_response(stick_fraction: float) -> str:
+    """The response flag of a limit cycle: ``stick_slip`` if it sticks at all (its stick
+    fraction > 0), else ``slip_cycle`` (as the batched runs flag it)."""
+    return "stick_slip" if stick_fraction > 0.0 else "slip_cycle"
+
 
 #: Every array, in the order of the variables of a file.
 ARRAYS: dict[str, Array] = {
