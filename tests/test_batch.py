@@ -375,3 +375,62 @@ def test_each_batched_kernel_compiles_without_literal_arguments():
                 assert not literal, (module.__name__, name, literal)
                 checked += bool(signatures)
     assert checked >= 40  # the kernels compiled on their own (the inlined ones are not)
+
+
+
+def _compiled_fresh(kernel, **named):
+    """A kernel compiled anew (no cache) for the argument types ``named`` by parameter name
+    (those not named: float64 arrays, 1-D or by the table below); its callees load from
+    the kernel cache as in a run.  Returns (the compile result, the signature)."""
+    import inspect
+
+    import numba
+    from numba import types
+
+    arr1, arr2 = types.float64[::1], types.float64[:, ::1]
+    by_name = {"mode": types.int64, "phase": types.int64, "x": types.float64, "v": types.float64,
+               "sign": types.float64, "t": types.float64, "h": types.float64, "on_surface": types.boolean,
+               "ring": arr2, "ev": arr2, "fd": arr2, **named}
+    sig = tuple(by_name.get(name, arr1) for name in inspect.signature(kernel.py_func).parameters)
+    fresh = numba.njit(nogil=True, error_model="numpy")(kernel.py_func)
+    fresh.compile(sig)
+    return fresh, sig
+
+
+def test_a_batch_without_a_table_does_not_type_the_tables_law():
+    """Runs without a friction table (every atlas: ``table`` None) reach no slip phase on the
+    table's law (MODE_TABLE), so no copy of it is compiled: numba types both sides of a
+    branch on a literal law, and prunes only branches on None.  On main 8570ea1 the
+    event-driven loops of both models called the table's slip for every run (slip,
+    phase_run, rk_step, locate, ... a copy each: a cold 2-DOF compile about 15 s more)."""
+    import numba
+    from numba import types
+
+    from sprag_atlas.simulate import _batch_kernels_2d as K2
+
+    work = numba.typeof(K2.Work(*[np.empty(4)] * 8)._replace(k=np.empty((16, 4)), ev=np.empty((3, 8)),
+                                                                fd=np.empty((7, 4))))
+    for kernel, named in ((K._event_driven, {}), (K2._event_driven, {"w": work})):
+        fresh, sig = _compiled_fresh(kernel, table=types.none, **named)
+        laws = {s.args[0].literal_value for s in fresh.overloads[sig].fndesc.calltypes.values()
+                if s is not None and s.args and isinstance(s.args[0], types.Literal)}
+        assert laws == {K.MODE_LIMIT}, (kernel.py_func.__module__, laws)
+
+
+def test_the_smooth_laws_2dof_phase_loop_does_not_test_on_surface():
+    """The smooth law's copy of the 2-DOF phase loop does not read ``on_surface`` (a slip
+    starting on w = 0: never, for the smooth law).  Since 127a69a it is a run-time bool, not
+    a literal False, and the loop tested it before the law: LLVM kept the landing test
+    and its block in the smooth copy, and the 2-DOF smooth runs took 10-15 % longer (fails
+    on main 8570ea1)."""
+    import numba
+    from numba import types
+
+    from sprag_atlas.simulate import _batch_kernels_2d as K2
+
+    work = numba.typeof(K2.Work(*[np.empty(4)] * 8)._replace(k=np.empty((16, 4)), ev=np.empty((3, 8)),
+                                                                fd=np.empty((7, 4))))
+    fresh, sig = _compiled_fresh(K2.phase_run, mode=types.literal(K.MODE_SMOOTH), w=work)
+    lines = fresh.inspect_llvm(sig).splitlines()
+    assert any(line.startswith("define") and "%arg.on_surface" in line for line in lines)  # the argument
+    assert not [line for line in lines if "%arg.on_surface" in line and not line.startswith("define")]

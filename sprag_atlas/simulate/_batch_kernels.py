@@ -88,9 +88,12 @@ MODE_LIMIT = 0
 MODE_SMOOTH = 1
 #: the limit law on the row's friction table (issue 27): the mode of a row's run where
 #: P_TABLE != 0 (:func:`row_mode`).  The slip phases are called with the law as a constant
-#: (``_event_driven``), so numba compiles Eq. 53's and the table's apart and prunes the
-#: other's branch from each: a branch on the law at each evaluation of friction cost
+#: (``_event_driven``), so numba compiles Eq. 53's and the table's apart and LLVM folds the
+#: other's branch out of each: a branch on the law at each evaluation of friction cost
 #: Eq. 53's runs 3-8 % (1-DOF; 10 % 2-DOF), measured in one process against main's kernels.
+#: Numba itself types both sides of a branch on a literal (it prunes branches on None
+#: only), so the table's slip is reached only through a ``table is not None`` test: a
+#: batch without a table (``table`` None) does not compile it (:func:`run_batch_scaled`).
 MODE_TABLE = 2
 # The other switches that kernels pass to kernels (the event function, the 2-DOF phase)
 # are numpy integers, not Python ints: numba types a Python int constant passed to a
@@ -790,9 +793,10 @@ def _land(p, o, x):
 
 
 @njit(**_OPTS)
-def _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples):
+def _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples, table):
     """Slip phases to w = 0 (the limit law of ``mode``), stick phases to the cone's edge,
-    until the run ends: (t, x, END_*)."""
+    until the run ends: (t, x, END_*).  ``table``: None where no row has a friction table
+    (the table's slip is then not compiled, :func:`run_batch_scaled`)."""
     t, h = 0.0, 0.1 * p[P_MAX_STEP]
     sign = 1.0 if p[P_V] - v > 0.0 else -1.0
     landing = v == p[P_V]
@@ -808,7 +812,7 @@ def _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples):
                 if st[S_STEPS] > o[O_MAX_STEPS]:
                     return t, x, END_BUDGET
             v = p[P_V]
-        if mode == MODE_TABLE:  # (constants: numba compiles each law's slip apart, see MODE_TABLE)
+        if table is not None and mode == MODE_TABLE:  # (the law a constant: each law's slip compiled apart)
             t, x, v, h, end = slip(MODE_TABLE, sign, p, o, t, x, v, h, landing, st, ring, kx, kv, ev, fd, state,
                                    samples)
         else:
@@ -824,10 +828,10 @@ def _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples):
 
 
 @njit(**_OPTS)
-def run_one(mode, p, o, x, v, out, samples):
+def run_one(mode, p, o, x, v, out, samples, table):
     """One run from (x, v) at t = 0; its results in out[R_*] (SI units; flag F_*), and
     x' every o[O_SAMPLE_STEP] seconds from t = 0 in ``samples`` (if it is not empty;
-    samples after the run's end are left as they are)."""
+    samples after the run's end are left as they are); ``table`` as :func:`run_batch_scaled`."""
     kx = np.empty(16)
     kv = np.empty(16)
     ev = np.empty((3, 8))
@@ -841,7 +845,7 @@ def run_one(mode, p, o, x, v, out, samples):
         samples[0] = v
         st[S_NEXT_SAMPLE] = 1.0
     if mode != MODE_SMOOTH:
-        t, x, end = _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples)
+        t, x, end = _event_driven(mode, p, o, x, v, st, ring, kx, kv, ev, fd, state, samples, table)
     else:
         t, x, v, _, end = slip(MODE_SMOOTH, 1.0, p, o, 0.0, x, v, 0.1 * p[P_MAX_STEP], NO, st, ring, kx, kv,
                                ev, fd, state, samples)
@@ -945,10 +949,13 @@ def row_mode(mode, p):
 
 
 @njit(**_OPTS)
-def run_batch_scaled(mode, params, options, starts, out, samples):
+def run_batch_scaled(mode, params, options, starts, out, samples, table):
     """Run i from starts[i] = (x, x') with params[i], results in out[i] (:func:`run_one`);
     atol is rtol times |x0| and V of each run, as in :func:`.integrate.simulate`;
-    ``samples`` (n, m): x' every options[O_SAMPLE_STEP] tau of each run, or (n, 0)."""
+    ``samples`` (n, m): x' every options[O_SAMPLE_STEP] tau of each run, or (n, 0).
+    ``table``: YES where rows may have a friction table (P_TABLE), None where none has:
+    numba prunes the branch on ``table is None`` before typing, so a batch without a
+    table never compiles the table's slip (MODE_TABLE) and all it calls."""
     o = options.copy()
     for i in range(params.shape[0]):
         p = params[i]
@@ -956,4 +963,4 @@ def run_batch_scaled(mode, params, options, starts, out, samples):
         o[O_ATOL_V] = o[O_RTOL] * p[P_V]
         o[O_STEP_OFF] = STEP_OFF * p[P_TIME_SCALE]
         o[O_SAMPLE_STEP] = options[O_SAMPLE_STEP] * p[P_TIME_SCALE]
-        run_one(row_mode(mode, p), p, o, starts[i, 0], starts[i, 1], out[i], samples[i])
+        run_one(row_mode(mode, p), p, o, starts[i, 0], starts[i, 1], out[i], samples[i], table)

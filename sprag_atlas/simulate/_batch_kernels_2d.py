@@ -540,7 +540,9 @@ def phase_run(mode, phase, sign, p, o, t, z, h, on_surface, st, ring, w):
             h *= max(_MIN_FACTOR, _SAFETY * err ** _EXPONENT) if math.isfinite(err) else _MIN_FACTOR
             rejected = True
             continue
-        if on_surface and sign * (p[P_V] - zn[1]) <= 0.0:
+        # (mode first: the smooth law's copy drops this test, as the 1-DOF slip does; with
+        # on_surface a run-time bool (K1.NO) in its place its runs took 10-15 % longer)
+        if mode != MODE_SMOOTH and on_surface and sign * (p[P_V] - zn[1]) <= 0.0:
             if h > o[O_STEP_OFF]:  # back on w = 0 within the step: resolve the excursion
                 h = max(0.1 * h, o[O_STEP_OFF])
                 continue
@@ -658,9 +660,9 @@ def _stick(p, o, t, z, h, st, ring, w):
 
 
 @njit(**_OPTS)
-def _event_driven(mode, p, o, z, st, ring, w):
+def _event_driven(mode, p, o, z, st, ring, w, table):
     """Slip phases to w = 0 (the limit law of ``mode``), stick phases to the cone's edge,
-    until the run ends: (t, END_*)."""
+    until the run ends: (t, END_*); ``table`` as :func:`._batch_kernels.run_batch_scaled`."""
     t, h = 0.0, 0.1 * p[P_MAX_STEP]
     sign = 1.0 if p[P_V] - z[1] > 0.0 else -1.0
     landing = z[1] == p[P_V]
@@ -674,7 +676,7 @@ def _event_driven(mode, p, o, z, st, ring, w):
                 if end != END_EXIT:
                     return t, end
             z[1] = p[P_V]
-        if mode == MODE_TABLE:  # (constants: each law's slip compiled apart, see K1.MODE_TABLE)
+        if table is not None and mode == MODE_TABLE:  # (the law a constant: each law's slip compiled apart)
             t, h, end, _ = phase_run(MODE_TABLE, PH_SLIP, sign, p, o, t, z, h, landing, st, ring, w)
         else:
             t, h, end, _ = phase_run(MODE_LIMIT, PH_SLIP, sign, p, o, t, z, h, landing, st, ring, w)
@@ -688,9 +690,10 @@ def _event_driven(mode, p, o, z, st, ring, w):
 
 
 @njit(**_OPTS)
-def run_one(mode, p, o, z0, out, samples):
+def run_one(mode, p, o, z0, out, samples, table):
     """One run from z0 = (x, x', y, y') at t = 0; its results in out[R_*] (SI units; flag
-    F_*), and x' every o[O_SAMPLE_STEP] seconds in ``samples`` (if it is not empty)."""
+    F_*), and x' every o[O_SAMPLE_STEP] seconds in ``samples`` (if it is not empty);
+    ``table`` as :func:`._batch_kernels.run_batch_scaled`."""
     w = Work(np.empty((16, 4)), np.empty(4), np.empty((3, 8)), np.empty((7, 4)), np.empty(4), np.empty(4),
              np.array([o[O_ATOL_X], o[O_ATOL_V], o[O_ATOL_Y], o[O_ATOL_U]]), samples)
     st = np.empty(N_STATS_2D)
@@ -701,7 +704,7 @@ def run_one(mode, p, o, z0, out, samples):
         samples[0] = z[1]
         st[S_NEXT_SAMPLE] = 1.0
     if mode != MODE_SMOOTH:
-        t, end = _event_driven(mode, p, o, z, st, ring, w)
+        t, end = _event_driven(mode, p, o, z, st, ring, w, table)
     else:
         t, _, end, _ = phase_run(MODE_SMOOTH, PH_SLIP, 1.0, p, o, 0.0, z, 0.1 * p[P_MAX_STEP], K1.NO, st, ring, w)
     _finish(p, o, t, end, st, ring, out)
@@ -745,11 +748,11 @@ def _finish(p, o, t, end, st, ring, out):
 
 
 @njit(**_OPTS)
-def run_batch_scaled(mode, params, options, starts, out, samples):
+def run_batch_scaled(mode, params, options, starts, out, samples, table):
     """Run i from starts[i] = (x, x', y, y') with params[i] (2-DOF rows), results in out[i]
     (:func:`run_one`); atol is rtol times |x0|, V, |y0| and V |y0|/|x0| of each run, as in
     :func:`.integrate.simulate`; ``samples`` (n, m): x' every options[O_SAMPLE_STEP] tau,
-    or (n, 0)."""
+    or (n, 0); ``table``: YES or None, as :func:`._batch_kernels.run_batch_scaled`."""
     o = options.copy()
     for i in range(params.shape[0]):
         p = params[i]
@@ -760,4 +763,4 @@ def run_batch_scaled(mode, params, options, starts, out, samples):
         o[O_ATOL_U] = o[O_RTOL] * p[P_V] * ys / xs
         o[O_STEP_OFF] = STEP_OFF * p[P_TIME_SCALE]
         o[O_SAMPLE_STEP] = options[O_SAMPLE_STEP] * p[P_TIME_SCALE]
-        run_one(K1.row_mode(mode, p), p, o, starts[i], out[i], samples[i])
+        run_one(K1.row_mode(mode, p), p, o, starts[i], out[i], samples[i], table)

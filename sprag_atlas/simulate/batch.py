@@ -245,6 +245,12 @@ def _kernel(params: np.ndarray):
     return K2.run_batch_scaled if is_two_dof(params) else K.run_batch_scaled
 
 
+def _table_flag(tables):
+    """The kernels' ``table`` argument: YES where the rows carry friction tables, None
+    where none does (a batch without a table then never compiles the table's law)."""
+    return None if tables is None else K.YES
+
+
 def _column(index: int, doc: str) -> property:
     """A result column of :class:`BatchResult` as a read-only property."""
     return property(lambda self: self.rows[:, index], doc=doc)
@@ -306,7 +312,8 @@ def run_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions, tabl
     params, starts = _checked(params, starts)
     rows = kernel_rows(params, tables, options.method)
     out = np.empty((params.shape[0], K.N_RESULTS))
-    _kernel(params)(_MODES[options.method], rows, options.vector(), starts, out, np.empty((params.shape[0], 0)))
+    _kernel(params)(_MODES[options.method], rows, options.vector(), starts, out, np.empty((params.shape[0], 0)),
+                    _table_flag(tables))
     return BatchResult(out, params)
 
 
@@ -322,7 +329,7 @@ def sampled_rows(params: np.ndarray, starts: np.ndarray, options: BatchOptions, 
     velocity = np.full((params.shape[0], int(options.t_end / output_step + 1e-9) + 1), np.nan)
     vector = replace(options, stop_tolerance=0.0).vector()
     vector[K.O_SAMPLE_STEP] = output_step
-    _kernel(params)(_MODES[options.method], rows, vector, starts, out, velocity)
+    _kernel(params)(_MODES[options.method], rows, vector, starts, out, velocity, _table_flag(tables))
     return BatchResult(out, params), velocity
 
 
