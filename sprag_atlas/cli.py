@@ -88,22 +88,13 @@ class _Stopped(Exception):
 
 
 def _interrupted(exc: KeyboardInterrupt) -> int:
-    """The line and status of a run a signal ended: 128 + N, nothing changed -- or, once
-    its output was published (:func:`sprag_atlas.outputs.published`), success: the file
-    is complete and the caller must be able to tell from the status that it changed."""
-    from .outputs import published
+    """The line and status of a run a signal ended (:func:`sprag_atlas.ending.report`):
+    128 + N, nothing changed -- or, once its output was published
+    (:func:`sprag_atlas.outputs.published`), success: the file is complete and the
+    caller must be able to tell from the status that it changed."""
+    from .ending import report
 
-    signum = getattr(exc, "signum", signal.SIGINT)
-    name = signal.Signals(signum).name
-    done = published()
-    if done:
-        typer.echo(f"warning: {name} arrived after {str(done[-1])!r} was published; the file is complete", err=True)
-        return 0
-    if signum != signal.SIGINT:
-        typer.echo(f"error: terminated ({name})", err=True)
-        return 128 + signum
-    typer.echo("error: interrupted", err=True)
-    return 128 + signal.SIGINT
+    return report(getattr(exc, "signum", signal.SIGINT))
 
 
 def _flush_warnings(caught: list) -> None:
@@ -588,8 +579,12 @@ _register_trace(app)
 
 
 def main() -> None:
-    """Console entry point (``sprag-atlas``): run the command, then end the process
-    (:func:`end_process`)."""
+    """Console entry point (``python -m sprag_atlas.cli``): run the command, then end the
+    process (:func:`end_process`); a terminating signal ends it within a bounded time
+    (:func:`sprag_atlas.ending.watch`)."""
+    from .ending import watch
+
+    watch()
     end_process(app(standalone_mode=False))
 
 

@@ -7,7 +7,11 @@ after it is done, a signal here is ``error: interrupted`` (exit 130) or ``error:
 terminated (SIGTERM)`` (128 + N); an import that a Ctrl-C broke (numpy's
 ``ImportError: initialization failed``) counts as the interruption it is.  Once an
 output file has been published a late signal changes nothing: the run reports
-success (exit 0), as the CLI does (:func:`sprag_atlas.outputs.published`).
+success (exit 0), as the CLI does (:func:`sprag_atlas.outputs.published`).  Where
+the main thread cannot end the run itself within a second of the signal (numba
+compiling, inside one long call of LLVM; a worker thread's block awaited), the
+entry point's watchdog ends it, with the same line and status
+(:func:`sprag_atlas.ending.watch`).
 """
 
 from __future__ import annotations
@@ -35,16 +39,9 @@ def _raise(signum, frame) -> None:
 
 
 def _report(signum: int) -> int:
-    from .outputs import published
+    from .ending import report
 
-    done = published()
-    if done:  # the target was replaced: say so, and that the run succeeded
-        sys.stderr.write(f"warning: {signal.Signals(signum).name} arrived after {str(done[-1])!r} was published; "
-                         "the file is complete\n")
-        return 0
-    name = signal.Signals(signum).name
-    sys.stderr.write("error: interrupted\n" if signum == signal.SIGINT else f"error: terminated ({name})\n")
-    return 128 + signum
+    return report(signum)
 
 
 def main() -> None:
@@ -62,6 +59,9 @@ def main() -> None:
             guarded.append(signum)
     try:
         try:
+            from .ending import watch
+
+            watch()  # (a signal the main thread cannot act on within a second: the watchdog ends the run)
             from .cli import app
         except ImportError:  # an extension's initialisation broken by the signal
             if _MET:

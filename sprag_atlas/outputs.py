@@ -22,6 +22,9 @@ gallery's ``index.html``) goes through this module, so the rules are the same fo
 * :func:`atomic_output` wraps the three: ``with atomic_output(target) as tmp:``
   write to ``tmp``; on any exception (also Ctrl-C or a handled SIGTERM) the temporary
   file is removed and an existing target is untouched.
+* :func:`abandon`, for a process that a signal ends from another thread
+  (:mod:`sprag_atlas.ending`): removes the temporary files still live and lets no
+  publication start after; one under way completes first.
 
 An ``OSError`` on the way (a full disk, a folder made read-only meanwhile), or a
 library's error on a full disk (:func:`write_error`), becomes
@@ -277,6 +280,7 @@ def new_temp(target: str | Path, *, keep_suffix: bool = False) -> Path:
         except OSError as exc:
             raise output_error(exc, target) from None
         os.close(fd)
+        _LIVE.add(path)
         return path
     raise InputError("output", f"cannot create a temporary file beside {str(target)!r}")  # pragma: no cover
 
@@ -285,6 +289,7 @@ def discard(tmp: str | Path | None) -> None:
     """Remove a temporary file if it is still there."""
     if tmp is None:
         return
+    _LIVE.discard(Path(tmp))
     try:
         os.unlink(tmp)
     except OSError:  # gone already, or not ours to remove
@@ -297,6 +302,10 @@ def discard(tmp: str | Path | None) -> None:
 _PUBLISHED: list[Path] = []
 #: the signals held while a target is moved into place
 _HELD = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n))
+#: the temporary files made by :func:`new_temp` and not yet published or discarded
+_LIVE: set[Path] = set()
+#: held while a target is moved into place and recorded, and for good by :func:`abandon`
+_PUBLISHING = threading.Lock()
 
 
 def published() -> list[Path]:
@@ -343,7 +352,8 @@ def publish(tmp: str | Path, target: str | Path, overwrite: bool) -> Path:
         raise output_error(exc, target) from None
     # the target may have changed kind while we computed: refuse again
     check_target(target, True)
-    with signals_held():  # moved into place and recorded as one step: a signal waits until both are done
+    # moved into place and recorded as one step: a signal waits until both are done
+    with signals_held(), _PUBLISHING:
         if overwrite:
             try:
                 os.replace(tmp, target)
@@ -351,9 +361,21 @@ def publish(tmp: str | Path, target: str | Path, overwrite: bool) -> Path:
                 raise output_error(exc, target) from None
         else:
             _link_exclusive(tmp, target)
+        _LIVE.discard(tmp)
         _PUBLISHED.append(target)
     _fsync_dir(target.parent)
     return target
+
+
+def abandon(timeout: float) -> list[Path]:
+    """For a process ending now from another thread (:mod:`sprag_atlas.ending`): wait
+    up to ``timeout`` seconds for a publication under way, let none start after (the
+    lock is never released), remove the live temporary files; returns
+    :func:`published`, which the run's status follows."""
+    _PUBLISHING.acquire(timeout=timeout)
+    for tmp in list(_LIVE):
+        discard(tmp)
+    return published()
 
 
 def _appeared(target: Path) -> InputError:

@@ -276,3 +276,77 @@ def test_entries_are_saved_under_the_cache_folders_lock(monkeypatch):
     monkeypatch.setattr(caching.FunctionCache, "save_overload", save)
     _cache.PackageFunctionCache(c.certain_sign.py_func).save_overload((), object())
     assert held == [True]
+
+
+def _cache_faults(folder: Path) -> dict:
+    """numba's temporary files in a cache folder, and index entries naming a missing data file."""
+    import pickle
+
+    partial = sorted(p.name for p in folder.rglob("*.tmp.*"))
+    missing = []
+    for index in folder.rglob("*.nbi"):
+        with open(index, "rb") as f:
+            pickle.load(f)  # numba's version
+            _, overloads = pickle.loads(f.read())
+        missing += [n for n in overloads.values() if not (index.parent / n).exists()]
+    return {"partial": partial, "missing": missing}
+
+
+@pytest.mark.timeout(300)
+def test_a_save_a_signal_stops_leaves_no_partial_file_and_the_cache_is_reused(tmp_path):
+    # numba removes its temporary file after an Exception, not after a KeyboardInterrupt
+    # (Ctrl-C, or SIGTERM in the CLI): the old code left '<kernel>.nbc.tmp.<hex>' behind
+    env = {**os.environ, "SPRAG_ATLAS_CACHE_DIR": str(tmp_path)}
+    call = ("from sprag_atlas.models import criteria\n"
+            "print(criteria.certain_sign(1.0, 0.0), dict(criteria.certain_sign.stats.cache_hits))\n")
+    stopped = textwrap.dedent("""
+        from numba.core import caching
+
+        def stopped(self, name, data):  # the signal arrives while the data file is written
+            with self._open_for_write(self._data_path(name)) as f:
+                f.write(b"half a file")
+                raise KeyboardInterrupt
+
+        caching.IndexDataCacheFile._save_data = stopped
+        try:
+            from sprag_atlas.models import criteria
+            criteria.certain_sign(1.0, 0.0)
+        except KeyboardInterrupt:
+            print("stopped")
+        """)
+    run = lambda code: subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,  # noqa: E731
+                                      env=env, timeout=240)
+    first = run(stopped)
+    assert first.stdout == "stopped\n", first.stderr
+    faults = _cache_faults(tmp_path)
+    assert faults["partial"] == []
+    # the index was written first and names the data file never written: numba's load
+    # takes that as no entry, compiles the kernel again and writes the file it names
+    second = run(call)
+    assert second.returncode == 0 and second.stdout.startswith("1 {}"), second
+    assert _cache_faults(tmp_path) == {"partial": [], "missing": []}
+    third = run(call)
+    assert third.returncode == 0 and third.stdout.startswith("1 {") and "{}" not in third.stdout, third
+
+
+def test_abandon_lets_the_save_under_way_finish_and_no_other_start():
+    import threading
+
+    saving = threading.Event()
+
+    def save():
+        with _cache._SAVING:
+            saving.set()
+            time.sleep(0.3)
+
+    thread = threading.Thread(target=save)
+    thread.start()
+    saving.wait()
+    start = time.monotonic()
+    try:
+        _cache.abandon(30.0)
+        assert time.monotonic() - start >= 0.2  # waited for the save
+        thread.join()
+        assert not _cache._SAVING.acquire(timeout=0.05)  # and holds the lock: no save starts
+    finally:
+        _cache._SAVING.release()

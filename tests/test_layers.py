@@ -199,7 +199,7 @@ LAYERS = (
     ("sprag_atlas.errors", "sprag_atlas.vocabulary"),
     ("sprag_atlas.models",),
     ("sprag_atlas.costs",),
-    ("sprag_atlas.scenes", "sprag_atlas.outputs", "sprag_atlas.progress", "sprag_atlas.executors"),
+    ("sprag_atlas.scenes", "sprag_atlas.outputs", "sprag_atlas.ending", "sprag_atlas.progress", "sprag_atlas.executors"),
     ("sprag_atlas.store",),
     ("sprag_atlas.engine", "sprag_atlas.plan", "sprag_atlas.simulate", "sprag_atlas.physical"),
     ("sprag_atlas.api", "sprag_atlas.design", "sprag_atlas.runs", "sprag_atlas.intervals", "sprag_atlas.export", "sprag_atlas.trace"),

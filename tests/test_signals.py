@@ -190,3 +190,106 @@ def test_a_signal_before_publication_changes_nothing(tmp_path, monkeypatch):
     assert r.exit_code == 128 + signal.SIGTERM, r.stderr
     assert r.stderr.splitlines() == ["error: terminated (SIGTERM)"]
     assert listing(tmp_path) == []
+
+
+# ------------------------------------------------ a signal while numba compiles
+#: a nonlinear sweep (the batched 1-DOF integrator, Eq. 53) of 16 points in two blocks: from
+#: an empty kernel cache its first block compiles for 40-100 s in a worker thread, which
+#: the main thread, once the signal has stopped it, awaited (the old code ended 90-110 s
+#: after a SIGTERM, measured on the shared 2-core VM)
+COLD_NONLINEAR = ["sweep", "--eps=-1:1.5:4", "--beta=-2:1:4", "--mu0", "0.7", "--sigma", "0.3",
+                  "--vars", "response", "--no-progress"]
+#: well above the watchdog's 1 s grace and the forced end's few milliseconds, well below
+#: the old code's 40-110 s
+BOUND = 5.0
+
+
+def cold_env(tmp_path: Path) -> dict:
+    """A run's environment with an empty kernel cache and its own temporary folder."""
+    import os
+
+    (tmp_path / "cache").mkdir()
+    (tmp_path / "tmp").mkdir()
+    return {**os.environ, "SPRAG_ATLAS_CACHE_DIR": str(tmp_path / "cache"), "TMPDIR": str(tmp_path / "tmp")}
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # (a shell's background job ignores it, and so would the run)
+
+
+def ended_within(proc: subprocess.Popen, sig: int, bound: float = BOUND) -> tuple[float, str]:
+    """Send ``sig``; the seconds until the process ended, and its stderr (fails at 4 x bound)."""
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    try:
+        _, err = proc.communicate(timeout=4 * bound)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail(f"still running {4 * bound:g} s after {signal.Signals(sig).name}")
+    return time.monotonic() - sent, err
+
+
+def cache_faults(cache: Path) -> list[str]:
+    """numba's temporary files left in the cache, and index entries naming a missing data file."""
+    import pickle
+
+    faults = [f"partial {p.name}" for p in cache.rglob("*.tmp.*")]
+    for index in cache.rglob("*.nbi"):
+        with open(index, "rb") as f:
+            pickle.load(f)  # numba's version
+            _, overloads = pickle.loads(f.read())
+        faults += [f"{index.name} names missing {n}" for n in overloads.values() if not (index.parent / n).exists()]
+    return faults
+
+
+@pytest.mark.parametrize("sig,line", [(signal.SIGTERM, "error: terminated (SIGTERM)"),
+                                      (signal.SIGINT, "error: interrupted")])
+def test_a_signal_while_numba_compiles_ends_the_run_within_seconds(tmp_path, sig, line):
+    env = cold_env(tmp_path)
+    (tmp_path / "out").mkdir()
+    proc = start(COLD_NONLINEAR, tmp_path / "out" / "r.nc", env=env, preexec_fn=_default_sigint)
+    wait_for_temp(proc, tmp_path / "out", "r.nc")  # the store is open: the blocks compile
+    took, err = ended_within(proc, sig)
+    assert took < BOUND, took
+    assert proc.returncode == 128 + sig, (proc.returncode, err)
+    assert err.splitlines() == [line], err
+    assert listing(tmp_path / "out") == []  # no temporary file, no target
+    assert listing(tmp_path / "tmp") == []
+    assert cache_faults(tmp_path / "cache") == []
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs /proc")
+def test_a_signal_while_the_atlas_compiles_kills_its_helper_and_leaves_nothing(tmp_path):
+    # fig19 first (a nonlinear map: the old code awaited its compiling block, 40-110 s),
+    # fig04 second: the helper process compiles fig04's kernels meanwhile
+    env = cold_env(tmp_path)
+    out = tmp_path / "atlas"
+    proc = subprocess.Popen([*CLI, "atlas", "-o", str(out), "--only", "fig19", "--only", "fig04"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    helper = _wait_for_helper(proc)
+    time.sleep(0.5)
+    took, err = ended_within(proc, signal.SIGTERM)
+    assert took < BOUND, took
+    assert proc.returncode == 128 + signal.SIGTERM, (proc.returncode, err)
+    assert err.splitlines() == ["error: terminated (SIGTERM)"], err
+    assert not out.exists()  # the folder the run created, with no figure done, is removed
+    assert listing(tmp_path / "tmp") == []  # the helper's folder too
+    state = Path(f"/proc/{helper}/stat")
+    assert not state.exists() or state.read_text().rpartition(")")[2].split()[0] == "Z"  # killed
+
+
+def _wait_for_helper(proc: subprocess.Popen, timeout: float = 120) -> int:
+    """The PID of the atlas's compile-ahead helper, once it runs."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        for entry in Path("/proc").iterdir():
+            try:
+                argv = (entry / "cmdline").read_bytes().split(b"\0")
+            except OSError:
+                continue
+            if b"sprag_atlas.plot.ahead_helper" in argv and str(proc.pid).encode() in argv:
+                return int(entry.name)
+        time.sleep(0.05)
+    proc.kill()
+    pytest.fail(f"no helper process: {proc.communicate()}")

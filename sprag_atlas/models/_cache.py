@@ -55,6 +55,7 @@ import re
 import shutil
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -260,12 +261,50 @@ class PackageFunctionCache(caching.FunctionCache):
         kernel's index, picks the first free data file name for a new signature and
         writes both, so two processes saving two signatures of one kernel at once (the
         atlas compiles ahead in a second process; Dask workers) could both pick
-        ``.1.nbc``, and the index could then name the other signature's machine code."""
+        ``.1.nbc``, and the index could then name the other signature's machine code.
+
+        A save stopped half-way (Ctrl-C, SIGTERM) leaves no partial file: numba writes
+        each file to a temporary name and renames it, and removes that temporary file on
+        an ``Exception`` but not on a ``KeyboardInterrupt``, so here every numba
+        temporary file of the folder is removed after a stopped save (under the lock,
+        no other process of the package is writing one).  The index may then name a data file not
+        written yet: numba's load takes that as no entry, and the kernel is compiled and
+        saved again.  A process that a signal ends from another thread lets the save
+        under way finish first (:func:`abandon`)."""
         try:
-            with _saving_lock(self._cache_path):
-                super().save_overload(sig, data)
+            with _SAVING, _saving_lock(self._cache_path):
+                try:
+                    super().save_overload(sig, data)
+                except BaseException:
+                    _remove_partial_writes(self._cache_path)
+                    raise
         except OSError:
             pass
+
+
+#: held while this process saves an entry, and for good by :func:`abandon`
+_SAVING = threading.Lock()
+#: numba's temporary file names (``<name>.tmp.<16 hex digits>``: ``_open_for_write``)
+_PARTIAL = re.compile(r".+\.tmp\.[0-9a-f]{16}")
+
+
+def _remove_partial_writes(folder: str) -> None:
+    """Remove numba's temporary files in ``folder`` (call with the folder's save lock held)."""
+    with contextlib.suppress(OSError):
+        for name in os.listdir(folder):
+            if _PARTIAL.fullmatch(name):
+                with contextlib.suppress(OSError):
+                    os.unlink(os.path.join(folder, name))
+
+
+def abandon(timeout: float) -> None:
+    """For a process ending now from another thread (:mod:`sprag_atlas.ending`): wait
+    up to ``timeout`` seconds for a save under way, let none start after (the lock is
+    never released), and remove this process's private cache folder, if it made one
+    (at a normal exit ``atexit`` does)."""
+    _SAVING.acquire(timeout=timeout)
+    if _private_dir is not None:
+        shutil.rmtree(_private_dir, ignore_errors=True)
 
 
 #: the lock file of a cache folder (:meth:`PackageFunctionCache.save_overload`)

@@ -17,10 +17,12 @@ The helper is only an optimisation: it writes nothing but cache entries (saved u
 the cache folder's lock, so two processes never mix up entries), its output and errors
 go nowhere, and the atlas's own figures, index, report lines and errors are exactly
 what they would be without it.  It is killed when the atlas ends, however it ends (a
-figure's error, Ctrl-C, SIGTERM), and it ends itself if the atlas process dies without
-killing it.  It is not started where it cannot help: for fewer than two figures, at
-the quality ``test`` (the atlas itself is then as cheap as the helper), or where the
-cache folder cannot be written (each process would compile into a private folder).
+figure's error, Ctrl-C, SIGTERM -- also a signal that ends the atlas from another
+thread while this process compiles: :func:`sprag_atlas.ending.on_forced_end`), and it
+ends itself if the atlas process dies without killing it.  It is not started where it
+cannot help: for fewer than two figures, at the quality ``test`` (the atlas itself is
+then as cheap as the helper), or where the cache folder cannot be written (each
+process would compile into a private folder).
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ import subprocess
 import sys
 import tempfile
 from typing import Iterator, Sequence
+
+from ..ending import on_forced_end
 
 #: the quality the helper renders at (the figures' tiny grids, same kernels)
 QUALITY = "test"
@@ -79,11 +83,18 @@ def compiling_ahead(chosen: Sequence[str], quality: str) -> Iterator[subprocess.
                                     stderr=subprocess.DEVNULL, close_fds=True)
         except OSError:
             proc = None
-    try:
-        yield proc
-    finally:
-        if proc is not None:
-            proc.kill()
+    with on_forced_end(lambda: _stop(proc, folder, wait=False)):  # (a signal while this process compiles)
+        try:
+            yield proc
+        finally:
+            _stop(proc, folder)
+
+
+def _stop(proc: subprocess.Popen | None, folder: str | None, wait: bool = True) -> None:
+    """Kill the helper (and reap it, if ``wait``) and remove its folder."""
+    if proc is not None:
+        proc.kill()
+        if wait:
             proc.wait()
-        if folder is not None:
-            shutil.rmtree(folder, ignore_errors=True)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)

@@ -18,6 +18,7 @@ from typing import Callable, Iterable
 
 from .. import __version__
 from ..errors import InputError
+from ..ending import on_forced_end
 from ..outputs import atomic_output, check_folder, check_target, output_error, reset_published
 from . import figures, nonlinear, nonlinear_map, squeal_map
 from .ahead import compiling_ahead
@@ -80,26 +81,34 @@ def render_atlas(
     entries: list[Entry] = []
     index = out_dir / "index.html"
     try:
-        _publish_index(index, entries, chosen, quality)
-        reset_published()  # (the gallery is complete with its last index only: a signal before is a failure)
-        if report:
-            report(f"index: {index} (updated as each figure is done)")
-        with compiling_ahead(chosen, quality):
-            for n in chosen:
-                entries.append(_render_one(figures[n], out_dir / f"{n}{suffix}", quality))
-                _publish_index(index, entries, chosen[len(entries):], quality)
-                if len(entries) < len(chosen):
-                    reset_published()
-                if report:
-                    report(f"{n}: {out_dir / entries[-1].image} ({entries[-1].seconds:.1f} s)")
+        with on_forced_end(lambda: _after_failure(created, entries, index, quality)):
+            _publish_index(index, entries, chosen, quality)
+            reset_published()  # (the gallery is complete with its last index only: a signal before is a failure)
+            if report:
+                report(f"index: {index} (updated as each figure is done)")
+            with compiling_ahead(chosen, quality):
+                for n in chosen:
+                    entries.append(_render_one(figures[n], out_dir / f"{n}{suffix}", quality))
+                    _publish_index(index, entries, chosen[len(entries):], quality)
+                    if len(entries) < len(chosen):
+                        reset_published()
+                    if report:
+                        report(f"{n}: {out_dir / entries[-1].image} ({entries[-1].seconds:.1f} s)")
     except BaseException:
-        if created is not None and not entries:
-            shutil.rmtree(created, ignore_errors=True)
-        elif entries:
-            _publish_index(index, entries, [], quality)
-        reset_published()
+        _after_failure(created, entries, index, quality)
         raise
     return entries
+
+
+def _after_failure(created: Path | None, entries: list[Entry], index: Path, quality: str) -> None:
+    """A gallery that failed (or a signal stopped): the folder it created removed if no
+    figure was done, else the index published with the figures done; nothing counts as
+    published (the gallery is complete with its last index only)."""
+    if created is not None and not entries:
+        shutil.rmtree(created, ignore_errors=True)
+    elif entries:
+        _publish_index(index, entries, [], quality)
+    reset_published()
 
 
 def _render_one(spec: FigureSpec, target: Path, quality: str) -> Entry:
