@@ -100,9 +100,12 @@ def watch(grace: float = GRACE) -> bool:
     global _watching
     if _watching or threading.current_thread() is not threading.main_thread():
         return _watching
-    read, write = os.pipe()
-    os.set_blocking(write, False)
     try:
+        read, write = os.pipe()
+    except OSError:  # (no file descriptor left: the run goes on, unwatched)
+        return False
+    try:
+        os.set_blocking(write, False)
         signal.set_wakeup_fd(write, warn_on_full_buffer=False)
     except (ValueError, OSError):  # pragma: no cover - not POSIX
         os.close(read)
@@ -111,6 +114,9 @@ def watch(grace: float = GRACE) -> bool:
     mask = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
     try:
         threading.Thread(target=_watchdog, args=(read, grace), name="sprag-atlas-signal-watch", daemon=True).start()
+    except RuntimeError:  # (no thread can start: the run goes on, unwatched)
+        signal.set_wakeup_fd(-1)
+        return False
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
     _watching = True

@@ -320,6 +320,10 @@ def test_a_save_a_signal_stops_leaves_no_partial_file_and_the_cache_is_reused(tm
     assert first.stdout == "stopped\n", first.stderr
     faults = _cache_faults(tmp_path)
     assert faults["partial"] == []
+    # what a save killed half-way (SIGKILL) leaves: removed by the next save to the folder
+    folder = next(tmp_path.rglob("*.nbi")).parent
+    killed = folder / "criteria.certain_sign-45.py311.9.nbc.tmp.0123456789abcdef"
+    killed.write_bytes(b"half")
     # the index was written first and names the data file never written: numba's load
     # takes that as no entry, compiles the kernel again and writes the file it names
     second = run(call)

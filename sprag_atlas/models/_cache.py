@@ -266,18 +266,18 @@ class PackageFunctionCache(caching.FunctionCache):
         A save stopped half-way (Ctrl-C, SIGTERM) leaves no partial file: numba writes
         each file to a temporary name and renames it, and removes that temporary file on
         an ``Exception`` but not on a ``KeyboardInterrupt``, so here every numba
-        temporary file of the folder is removed after a stopped save (under the lock,
-        no other process of the package is writing one).  The index may then name a data file not
-        written yet: numba's load takes that as no entry, and the kernel is compiled and
-        saved again.  A process that a signal ends from another thread lets the save
-        under way finish first (:func:`abandon`)."""
+        temporary file of the folder is removed after each save (under the lock, no
+        other process of the package is writing one: those are the files of a stopped
+        or killed save).  The index may then name a data file not written yet: numba's
+        load takes that as no entry, and the kernel is compiled and saved again.  A
+        process that a signal ends from another thread lets the save under way finish
+        first (:func:`abandon`)."""
         try:
             with _SAVING, _saving_lock(self._cache_path):
                 try:
                     super().save_overload(sig, data)
-                except BaseException:
+                finally:
                     _remove_partial_writes(self._cache_path)
-                    raise
         except OSError:
             pass
 
