@@ -1,13 +1,15 @@
 """How long a terminating signal takes to end a run that numba is compiling, and what it leaves.
 
-    python benchmarks/bench_signals.py [--cases point,sweep2d,nonlinear,atlas]
+    python benchmarks/bench_signals.py [--cases point,sweep2d,sweep2d_blocks,nonlinear,atlas]
         [--signals TERM,INT] [--delays 1,2,4] [--reuse] [--source DIR] [--json OUT.json]
 
 Each run is a user's run from an empty kernel cache (a fresh ``SPRAG_ATLAS_CACHE_DIR``), so
-that its first seconds are numba compiling: ``point --model 1d``, a small 2-DOF ``sweep``, a
-small nonlinear ``sweep`` (the batched integrator) and the ``atlas`` (with its compile-ahead
-helper process).  Once the entry point has installed its handlers, the script waits
-DELAY seconds, sends the signal and times the signal to the process's exit (wall time,
+that its first seconds are numba compiling: ``point --model 1d``, a small 2-DOF ``sweep``
+(one block: compiled in the main thread; and two blocks: in the worker threads, which
+the main thread awaits once the signal has stopped it), a small nonlinear ``sweep`` (the
+batched integrator, 8 blocks) and the ``atlas`` (with its compile-ahead helper
+process).  Once the entry point has installed its handlers, the script waits DELAY
+seconds, sends the signal and times the signal to the process's exit (wall time,
 ``time.monotonic``).  Then it lists what is left behind: the output folder's files
 (a temporary file, a target), live helper processes of the run (``ahead_helper``),
 the run's temporary folders in ``$TMPDIR`` (``sprag-atlas-ahead-*``,
@@ -41,6 +43,8 @@ CASES = {
     "point": (POINT, None),
     "sweep2d": (["sweep", "--model", "2d", "--eps=-2:4:20", "--sigma", "0.05:1.5:10", "--gamma", "1",
                  "--beta=-0.5", "--no-progress", "-o"], "a.nc"),
+    "sweep2d_blocks": (["sweep", "--model", "2d", "--eps=-2:4:20", "--sigma", "0.05:1.5:10", "--gamma", "1",
+                        "--beta=-0.5", "--chunk-points", "100", "--no-progress", "-o"], "a.nc"),
     "nonlinear": (["sweep", "--eps=-1:1.5:4", "--beta=-2:1:4", "--mu0", "0.7", "--sigma", "0.3",
                    "--vars", "response", "--no-progress", "-o"], "r.nc"),
     "atlas": (["atlas", "-o"], "atlas"),
@@ -134,7 +138,7 @@ def run_once(case: str, sig: signal.Signals, delay: float, env: dict, reuse: boo
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--cases", default="point,sweep2d,nonlinear,atlas")
+    parser.add_argument("--cases", default="point,sweep2d,sweep2d_blocks,nonlinear,atlas")
     parser.add_argument("--signals", default="TERM,INT")
     parser.add_argument("--delays", default="1,2,4")
     parser.add_argument("--reuse", action="store_true")

@@ -23,8 +23,10 @@ still there :data:`GRACE` seconds later, ends it itself (:func:`_force_end`):
    with its status (``os._exit``: no interpreter clean-up, which would wait for the
    main thread).
 
-Whichever ends the run, the main thread or the watchdog, writes the one line; the
-other writes nothing.  Only the entry points watch (a library caller's process, or a
+Where Python could not raise the signal's exception at all (it was acted on inside a
+``__del__``, and Python printed the exception and went on), the watchdog ends the run
+at once, without a traceback (:func:`_unraisable`).  Whichever ends the run, the main
+thread or the watchdog, writes the one line; the other writes nothing.  Only the entry points watch (a library caller's process, or a
 test's, is never ended by this module).
 """
 
@@ -34,7 +36,6 @@ import os
 import signal
 import sys
 import threading
-import time
 from contextlib import contextmanager
 from typing import Callable, Iterator
 
@@ -52,6 +53,8 @@ _END = threading.Lock()
 _ENDED: list[int] = []
 _CLEANUPS: list[Callable[[], None]] = []
 _watching = False
+#: set when the signal's exception was swallowed: the watchdog then ends the run at once
+_SWALLOWED = threading.Event()
 
 
 def outcome(signum: int, published: list) -> tuple[str, int]:
@@ -119,8 +122,24 @@ def watch(grace: float = GRACE) -> bool:
         return False
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    sys.unraisablehook = _unraisable(sys.unraisablehook)
     _watching = True
     return True
+
+
+def _unraisable(default: Callable) -> Callable:
+    """``sys.unraisablehook``: a KeyboardInterrupt (the signal's exception) that Python
+    cannot raise -- the signal was acted on inside a ``__del__`` or a callback of the
+    garbage collector, which printed a traceback and went on with the run -- ends the
+    run at once (the watchdog's end, without the grace), in one line; any other
+    exception is the ``default``'s."""
+    def hook(unraisable) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            _SWALLOWED.set()
+        else:
+            default(unraisable)
+
+    return hook
 
 
 def _watchdog(fd: int, grace: float) -> None:
@@ -134,7 +153,7 @@ def _watchdog(fd: int, grace: float) -> None:
         first = next((b for b in data if b in wanted), None)
         if first is not None:
             break
-    time.sleep(grace)
+    _SWALLOWED.wait(grace)
     _force_end(first)
 
 

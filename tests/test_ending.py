@@ -128,6 +128,27 @@ def test_a_run_that_ends_within_the_grace_ends_as_before(tmp_path):
     assert r.returncode == 143 and r.stderr.splitlines() == ["error: terminated (SIGTERM)"]
 
 
+def test_a_signal_python_cannot_raise_ends_the_run_at_once_in_one_line():
+    # a signal acted on inside a __del__: Python printed 'Exception ignored in ...' and
+    # the KeyboardInterrupt's traceback, and went on with the run (seen once in ~40 cold
+    # runs of `point`, SIGINT 1 s in)
+    took, r = run_stuck("""
+        ending.watch()
+        import signal
+        signal.signal(signal.SIGTERM, signal.default_int_handler)
+
+        class Slow:
+            def __del__(self):
+                print("ready", flush=True)
+                time.sleep(30)  # the signal arrives here
+
+        Slow()
+        time.sleep(30)
+        """)
+    assert took < ending.GRACE, took
+    assert r.returncode == 143 and r.stderr.splitlines() == ["error: terminated (SIGTERM)"], r
+
+
 def test_a_hanging_clean_up_still_ends_the_process(tmp_path):
     took, r = run_stuck("""
         ending.watch()

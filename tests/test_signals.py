@@ -193,7 +193,7 @@ def test_a_signal_before_publication_changes_nothing(tmp_path, monkeypatch):
 
 
 # ------------------------------------------------ a signal while numba compiles
-#: a nonlinear sweep (the batched 1-DOF integrator, Eq. 53) of 16 points in two blocks: from
+#: a nonlinear sweep (the batched 1-DOF integrator, Eq. 53) of 16 points in 8 blocks: from
 #: an empty kernel cache its first block compiles for 40-100 s in a worker thread, which
 #: the main thread, once the signal has stopped it, awaited (the old code ended 90-110 s
 #: after a SIGTERM, measured on the shared 2-core VM)
