@@ -6,8 +6,9 @@ Ctrl-C cleans up after them, and the run ends with :func:`report`'s line and sta
 But Python runs a signal's handler only between two bytecodes of the main thread:
 while that thread is inside one long C call -- LLVM optimising a kernel numba compiles,
 1-2 s a call -- or waits for a worker thread's block (the threaded executor awaits the
-running blocks, and a block that compiles the batched nonlinear integrator took 100 s
-on a loaded machine), the run did not end.  So the process's entry points also
+running blocks: a cold nonlinear sweep's SIGTERM took 91-108 s to end it, an atlas's
+8-79 s at some moments of its compilation, on the shared 2-core VM), the run did not
+end.  So the process's entry points also
 :func:`watch`: the C-level handler writes the signal's number to a pipe at once
 (:func:`signal.set_wakeup_fd`), and a daemon thread reading the pipe, if the process is
 still there :data:`GRACE` seconds later, ends it itself (:func:`_force_end`):
@@ -26,8 +27,8 @@ still there :data:`GRACE` seconds later, ends it itself (:func:`_force_end`):
 Where Python could not raise the signal's exception at all (it was acted on inside a
 ``__del__``, and Python printed the exception and went on), the watchdog ends the run
 at once, without a traceback (:func:`_unraisable`).  Whichever ends the run, the main
-thread or the watchdog, writes the one line; the other writes nothing.  Only the entry points watch (a library caller's process, or a
-test's, is never ended by this module).
+thread or the watchdog, writes the one line; the other writes nothing.  Only the entry
+points watch (a library caller's process, or a test's, is never ended by this module).
 """
 
 from __future__ import annotations
