@@ -92,7 +92,9 @@ __all__ = [
 #: The public scalar kernels are inlined into their callers at numba-IR level
 #: (inline="always"); the private helpers are not, because nested IR inlining
 #: made a cold compile take minutes (~150 s measured) for no run-time gain:
-#: LLVM inlines them anyway when the caller is compiled.
+#: LLVM inlines them anyway when the caller is compiled -- except ``_newton_step``,
+#: which it left as a call (a 5-tuple through memory each Newton step), so it is
+#: inlined here.
 _kernel = njit(nogil=True, cache=True, inline="always", error_model="numpy")
 _helper = njit(nogil=True, cache=True, error_model="numpy")
 
@@ -109,6 +111,10 @@ _RETRY_ERROR = 1e-6
 #: Relative residual (per coefficient equation) at which Newton stops:
 #: rounding level, where another step cannot improve the factors.
 _NEWTON_DONE = 2.220446049250313e-16
+
+#: Relative residual (per coefficient equation) of a refined factorisation that
+#: :func:`refine_factors` accepts as backward stable.
+_REFINED = 8.0 * _NEWTON_DONE
 
 #: Relative residual at which a starting candidate is accepted without
 #: comparing it with the alternatives (Newton removes the rest in one step).
@@ -638,7 +644,7 @@ def _biquadratic_factors(b, d):
 # --------------------------------------------------------------------------
 
 
-@_helper
+@_kernel
 def _newton_step(a, b, c, d, al1, be1, al2, be2):
     """One Newton correction of the four coefficient equations.
 
@@ -685,11 +691,14 @@ def _newton_refine(a, b, c, d, al1, be1, al2, be2):
 
     Stops as soon as every residual is at rounding level
     (``|r_k| <= _NEWTON_DONE size_k``); otherwise an iterate is kept only if
-    it lowers the componentwise relative backward error.
+    it lowers the componentwise relative backward error.  Also returns whether
+    the factors returned satisfy every equation to 8 ulps of its terms (the test of
+    :func:`refine_factors`, from the residuals formed here: at rounding level implies
+    it, and a kept iterate's residuals are kept with it).
     """
     ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, al1, be1, al2, be2)
     if _within(ra, rb, rc, rd, sa, sb, sc, sd, _NEWTON_DONE):
-        return al1, be1, al2, be2
+        return al1, be1, al2, be2, True
     err = -1.0  # formed only when needed
     for _ in range(_MAX_FACTOR_NEWTON):
         ok, da1, db1, da2, db2 = _newton_step(a, b, c, d, al1, be1, al2, be2)
@@ -701,14 +710,15 @@ def _newton_refine(a, b, c, d, al1, be1, al2, be2):
         m2 = be2 + db2
         qa, qb, qc, qd, ta, tb, tc, td = _factor_residuals(a, b, c, d, n1, m1, n2, m2)
         if _within(qa, qb, qc, qd, ta, tb, tc, td, _NEWTON_DONE):
-            return n1, m1, n2, m2
+            return n1, m1, n2, m2, True
         if err < 0.0:
             err = _relative_error(ra, rb, rc, rd, sa, sb, sc, sd)
         err_new = _relative_error(qa, qb, qc, qd, ta, tb, tc, td)
         if not err_new < err:
             break
         al1, be1, al2, be2, err = n1, m1, n2, m2, err_new
-    return al1, be1, al2, be2
+        ra, rb, rc, rd, sa, sb, sc, sd = qa, qb, qc, qd, ta, tb, tc, td
+    return al1, be1, al2, be2, _within(ra, rb, rc, rd, sa, sb, sc, sd, _REFINED)
 
 
 @_helper
@@ -716,9 +726,7 @@ def refine_factors(a, b, c, d, al1, be1, al2, be2):
     """Newton-refine a starting factorisation supplied by the caller; returns
     ``(ok, alpha1, beta1, alpha2, beta2)`` with ``ok`` True when every coefficient
     equation holds to 8 ulps of its terms (a backward-stable factorisation)."""
-    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2)
-    ra, rb, rc, rd, sa, sb, sc, sd = _factor_residuals(a, b, c, d, al1, be1, al2, be2)
-    ok = _within(ra, rb, rc, rd, sa, sb, sc, sd, 8.0 * _NEWTON_DONE)
+    al1, be1, al2, be2, ok = _newton_refine(a, b, c, d, al1, be1, al2, be2)
     return ok, al1, be1, al2, be2
 
 
@@ -763,7 +771,7 @@ def quartic_factor(a3, a2, a1, a0):
         al1, be1, al2, be2 = _biquadratic_factors(b, d)
     else:
         al1, be1, al2, be2 = _initial_factors(a, b, c, d)
-    al1, be1, al2, be2 = _newton_refine(a, b, c, d, al1, be1, al2, be2)
+    al1, be1, al2, be2, _ok = _newton_refine(a, b, c, d, al1, be1, al2, be2)
     if d == 0.0:
         if abs(be1) < abs(be2):
             be1 = 0.0

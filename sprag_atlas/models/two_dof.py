@@ -107,7 +107,7 @@ def coupling_sign(mu0, gamma, sc):
 
 @njit(nogil=True, cache=True, inline="always")
 def coefficients_2d(sigma, beta, gamma, c2, s2, s2val):
-    """(a3, a2, a1, a0) of p, and K22; ``s2val`` is S2.
+    """(a3, a2, a1, a0) of p, K22 and 1/sigma; ``s2val`` is S2.
 
     Two divisions (1/sigma, 1/S2) serve all five quantities: the products add a
     rounding or two to each coefficient, which the error bounds include."""
@@ -118,7 +118,7 @@ def coefficients_2d(sigma, beta, gamma, c2, s2, s2val):
     k22 = (s2 + gamma) * inv_sigma
     a1 = b * k22
     a0 = s2val * inv_sigma * inv_sigma
-    return b, a2, a1, a0, k22
+    return b, a2, a1, a0, k22, inv_sigma
 
 
 # Relative error bounds on the coefficients of p: the ``eta`` of the certified tests
@@ -365,10 +365,16 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
                 code = R.MARGINAL
             c_open = cs == 0
     kappa_a0 = (sigma * gamma + gamma * scale_epsc2 + sigma * s2) * abs(inv_s2) + 2.0
-    if code == R.UNDECIDED and sg == 1 and beta != 0.0:
+    # formed once, for the criteria and roots_2d alike (which the points left
+    # undecided here reach too)
+    open_type = code == R.UNDECIDED and sg == 1 and beta != 0.0
+    if want_roots or (code == R.UNDECIDED and sg == 1):
+        b, a2, a1, a0, k22, inv_sigma = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
+    else:
+        b = a2 = a1 = a0 = k22 = inv_sigma = NAN
+    if open_type:
         # the rightmost root's type: certain without roots when all four roots are
         # complex (it is then a complex pair) or all four are real
-        b, a2, a1, a0, k22 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
         n_real = real_root_count(b, a2, k22, a0, coefficient_eta(kappa_a0))
         unstable = beta < 0.0
         if n_real == 0:
@@ -386,15 +392,19 @@ def point_2d_geometry(c2, sc, s2, epsc2, epsc2_err, scale_epsc2, mu0, sigma, bet
     if not (want_roots or (code == R.UNDECIDED and sg == 1 and not c_open)):
         return code, nl, 0, False, none
     code, ill, roots = roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code,
-                                sg, kind)
+                                sg, kind, (b, a2, a1, a0, k22, inv_sigma, inv_s2))
     if c_open:
         code = R.UNDECIDED
     return code, nl, ill, want_roots, roots
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg, kind):
+def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg, kind, formed):
     """(code, ill, roots): the four sorted roots, and the label completed from them.
+
+    ``formed``: what the caller has formed already from these inputs, (b, a2, a1, a0,
+    K22, 1/sigma) of :func:`coefficients_2d` and 1/S2 (:func:`point_2d_geometry` passes
+    its own; formed again here they would be the same numbers).
 
     Roots from Eq. 49 at beta = 0, else from :func:`structured_factors` polished by
     :func:`modal_refine`.  ``ill`` is the inputs' condition (:func:`input_condition`)
@@ -403,7 +413,7 @@ def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg
     criteria left it open; what they cannot certify stays UNDECIDED, for exact
     arbitration.
     """
-    b, a2, a1, a0, k22 = coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
+    b, a2, a1, a0, k22, inv_sigma, inv_s2 = formed
     k11 = (sigma + c2) / sigma
     # C = K12 K21, from the inputs (not as K11 K22 - a0, which cancels where C is small)
     cc = (sc + mu0 * gamma) * sc / (sigma * sigma)
@@ -432,8 +442,8 @@ def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg
                 code = R.SOURCE if unstable else R.SINK
             else:
                 code = R.SPIRAL_OUT if unstable else R.SPIRAL_IN
-    kappa = input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k11, k22,
-                            cc, rr, ri)
+    kappa = input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, gamma, inv_sigma, inv_s2, b, k11,
+                            k22, cc, rr, ri)
     ill = 1 if (kappa > ILL_CONDITIONED_KAPPA or code == R.UNDECIDED) else 0
     return code, ill, (r0, i0, r1, i1, r2, i2, r3, i3)
 
@@ -466,7 +476,7 @@ def geometry_derivatives(kind, c2, sc, s2, epsc2, mu0):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k11, k22, cc, rr, ri):
+def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, gamma, inv_s, inv_v, b, k11, k22, cc, rr, ri):
     """Largest relative condition number of the four roots with respect to relative
     perturbations of the inputs (eps or theta, mu0, sigma, beta, gamma):
     max over roots l of sum_p |d l/d ln p| / |l|.
@@ -483,7 +493,6 @@ def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k1
     l^2 + K22 and l^2 + b l + K11 are both small where P' is).
     """
     dc2_g, dsc_g, de_g, dc2_m, dsc_m, de_m = geometry_derivatives(kind, c2, sc, s2, epsc2, mu0)
-    inv_s = 1.0 / sigma
     inv_s2 = inv_s * inv_s
     w = sc + mu0 * gamma
     sc_c = sigma + c2
@@ -492,7 +501,6 @@ def input_condition(kind, c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, b, k1
     k22_p = (-dc2_g * inv_s, -dc2_m * inv_s, -k22, 0.0, gamma * inv_s)
     c_p = (dsc_g * (w + sc) * inv_s2, (dsc_m * (w + sc) + sc * mu0 * gamma) * inv_s2,
            -2.0 * cc, 0.0, sc * mu0 * gamma * inv_s2)
-    inv_v = 1.0 / s2v
     lb_p = (dc2_g / sc_c - (gamma * de_g - sigma * dc2_g) * inv_v,
             dc2_m / sc_c - (gamma * de_m - sigma * dc2_m) * inv_v,
             sigma / sc_c - (sigma * gamma + sigma * s2) * inv_v,
@@ -741,7 +749,8 @@ def roots_after_arbitration(kind, g, mu0, sigma, beta, gamma, code):
     near = not s2v > s2e
     s2v = max(s2v, s2e, 1e-300)
     kappa_a0 = (sigma * gamma + gamma * scale + sigma * s2) / s2v + 2.0
+    formed = coefficients_2d(sigma, beta, gamma, c2, s2, s2v) + (1.0 / s2v,)
     _code, ill, roots = roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0,
-                                 code, 1, kind)
+                                 code, 1, kind, formed)
     nl = gamma * (sigma + c2) / s2v
     return nl, roots, 1 if near else ill
