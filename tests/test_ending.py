@@ -24,8 +24,8 @@ from sprag_atlas import ending, outputs
 
 pytestmark = pytest.mark.timeout(120)
 
-#: a main thread the signal cannot end: the KeyboardInterrupt is swallowed, for 60 s
-#: (it prints ``ready`` inside the loop that swallows it)
+#: a main thread the signal cannot end (``stuck``: the KeyboardInterrupt is swallowed, for
+#: 60 s; it prints ``ready`` inside the loop that swallows it), and one it ends (``signalled``)
 STUCK = """
 def stuck():
     ready = False
@@ -37,6 +37,16 @@ def stuck():
             time.sleep(0.1)
         except KeyboardInterrupt:
             pass
+
+
+def signalled():
+    # a main thread the signal does end: it prints ``ready`` and waits (60 s at most)
+    # for the signal's KeyboardInterrupt
+    try:
+        print("ready", flush=True)
+        time.sleep(60)
+    except KeyboardInterrupt:
+        pass
 """
 
 
@@ -100,11 +110,7 @@ def test_the_main_threads_own_end_is_the_only_line(tmp_path):
         ending.watch()
         import signal, threading
         signal.signal(signal.SIGTERM, signal.default_int_handler)
-        try:
-            print("ready", flush=True)
-            time.sleep(60)
-        except KeyboardInterrupt:
-            pass
+        signalled()
         ending.report(signal.SIGTERM)
         threading.Event().wait(60)  # an exit that waits (a thread, a library's atexit)
         """)
@@ -118,11 +124,8 @@ def test_a_run_that_ends_within_the_grace_ends_as_before(tmp_path):
         ending.watch()
         import signal
         signal.signal(signal.SIGTERM, signal.default_int_handler)
-        try:
-            print("ready", flush=True)
-            time.sleep(60)
-        except KeyboardInterrupt:
-            sys.exit(ending.report(signal.SIGTERM))
+        signalled()
+        sys.exit(ending.report(signal.SIGTERM))
         """)
     assert took < ending.GRACE, took
     assert r.returncode == 143 and r.stderr.splitlines() == ["error: terminated (SIGTERM)"]
