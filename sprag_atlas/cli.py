@@ -594,13 +594,11 @@ def end_process(code: int) -> None:
     collecting numba's, xarray's and matplotlib's modules at exit).  The streams are
     flushed and the ``atexit`` handlers run first, as at a normal exit; while another
     (non-daemon) thread runs, the exit is the normal one, which waits for it."""
+    from .ending import flush_streams
+
     if any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate()):
         sys.exit(code)
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):  # a closed pipe (| head): nothing more can be said
-            pass
+    flush_streams()
     atexit._run_exitfuncs()
     os._exit(code)
 

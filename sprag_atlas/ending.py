@@ -186,10 +186,16 @@ def _force_end(signum: int) -> None:
     _exit(code)
 
 
-def _exit(code: int) -> None:
+def flush_streams() -> None:
+    """Flush stdout and stderr, as far as they still can be (a closed pipe, ``| head``:
+    nothing more can be said): before an ``os._exit``, which does not."""
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
         except (OSError, ValueError):
             pass
+
+
+def _exit(code: int) -> None:
+    flush_streams()
     os._exit(code)
