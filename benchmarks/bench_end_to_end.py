@@ -5,10 +5,12 @@
 The case of issue 30: a 2-DOF grid with beta != 0 (eps x sigma x beta, 50 values of beta in
 [-2, 2], none 0; mu0 = 0.7, gamma = 1) of about ``--points`` points, swept by the command a
 user runs, ``sprag-atlas sweep ... --vars growth_rate --compression none -o FILE`` (a fresh
-process, the kernels cached: its wall time includes the start-up, the compute and the
-write), against ``np.linalg.eigvals`` on the stacked 4x4 state matrices of the same grid
-(timed on every k-th point, k chosen so that it takes a few seconds, and quoted for the
-whole grid).  Target: the command >= 20x eigvals.
+process, the kernels and the bytecode cached, as after an install: its wall time includes the
+start-up, the compute and the write), against ``np.linalg.eigvals`` on the stacked 4x4 state
+matrices of the same grid (timed on every k-th point, k chosen so that it takes a few seconds,
+and quoted for the whole grid: on all 8e6 matrices, in calls of 2e5 or 1e6, eigvals took
+23.8-24.4 s where the sample gave 23.4-24.1 s, measured side by side). Target: the command
+>= 20x eigvals.
 
 In the same rounds, in this process: the sweep into a store that keeps nothing (the
 compute alone) and ``sprag_atlas.api.sweep_to_file`` (compute and write): the file's
@@ -58,9 +60,13 @@ def scene_of(points: float):
 def cli_sweep(args: list[str], out: Path) -> float:
     script = Path(sys.executable).with_name("sprag-atlas")
     argv = [str(script)] if script.exists() else [sys.executable, "-m", "sprag_atlas.cli"]
+    # bytecode is written and read, as in any install (PYTHONDONTWRITEBYTECODE, set on
+    # these machines, would time the compilation of every source file the command
+    # imports to bytecode, run after run: 0.1-0.3 s, which no installed package pays)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     t0 = time.perf_counter()
     proc = subprocess.run(argv + ["sweep", *args, "--compression", "none", "--no-progress", "--overwrite",
-                                  "-o", str(out)], capture_output=True, text=True, timeout=3600)
+                                  "-o", str(out)], capture_output=True, text=True, timeout=3600, env=env)
     elapsed = time.perf_counter() - t0
     if proc.returncode != 0:
         raise SystemExit(proc.stderr)

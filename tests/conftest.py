@@ -27,3 +27,15 @@ def assert_bitwise_equal(a, b) -> None:
         x, y = a[name].values, b[name].values
         assert x.dtype == y.dtype and x.shape == y.shape, name
         assert x.tobytes() == y.tobytes(), name
+
+
+def pytest_sessionstart(session) -> None:
+    """Compile the package's bytecode once, before any test: the tests' subprocesses
+    (the CLI run as a user runs it) then read it, as an installed package's would be
+    read.  Where ``PYTHONDONTWRITEBYTECODE`` is set (these machines set it), each of
+    them would otherwise compile every source file it imports, 0.1-0.3 s a process
+    (measured: ``point`` 0.78 s of CPU against 0.47 s).  ``py_compile`` writes the files
+    whatever that setting says; ``__pycache__`` is ignored by git."""
+    import compileall
+
+    compileall.compile_dir(REPO / "sprag_atlas", quiet=2)
