@@ -59,11 +59,20 @@ DEFAULT_CHUNK_POINTS = 2**20
 #: 2^19-point blocks (26 MB) 12 % faster than 2^20; regime only, 2^20 stays best.
 DEFAULT_BLOCK_BYTES = 32 * 2**20
 #: Default blocks are made smaller for grids that would otherwise give fewer blocks
-#: than this a worker, so that every worker has work and the last ones are short.
-BLOCKS_PER_WORKER = 4
+#: than this a worker, so that every worker has work and the last ones are short: the
+#: workers finish within about one block of each other, so the sweep's tail (one worker
+#: idle) is about half a block, 1/32 of a worker's share here.  Each block costs about
+#: costs.BLOCK_SECONDS (0.5 ms) of the main thread's time besides, so this many stays
+#: cheap: it binds only for grids of fewer than 2^20 x 16 points a worker (3.4e7 on two),
+#: whose blocks are then 16 a worker or, at the 2^16 floor, fewer.  (At 4 a worker, the 8e6-point 2-DOF sweep of issue 30
+#: ran in 8 blocks of 0.2 s, and one worker idled 0.01-0.14 s at its end.)
+BLOCKS_PER_WORKER = 16
+#: ... and for nonlinear outputs, whose blocks are batches of runs (a larger batch steps
+#: more runs at once): at least this many a worker.
+NONLINEAR_BLOCKS_PER_WORKER = 4
 MIN_DEFAULT_CHUNK_POINTS = 2**16
 #: Default block of a sweep with nonlinear outputs (one run, about 0.1-1 ms, a point):
-#: about a second of work a task, and at least BLOCKS_PER_WORKER blocks a worker.
+#: about a second of work a task, and at least NONLINEAR_BLOCKS_PER_WORKER blocks a worker.
 NONLINEAR_CHUNK_POINTS = 2**11
 #: Blocks are also the HDF5 chunks, which HDF5 limits to 4 GiB (the vocabulary's bound).
 MAX_CHUNK_POINTS = V.MAX_CHUNK_POINTS
@@ -80,9 +89,10 @@ def default_chunk_points(scene: Scene, workers: int = DEFAULT_WORKERS) -> int:
     """Points per block when none are asked for: a power of two with about
     DEFAULT_BLOCK_BYTES of outputs, between 2^16 and DEFAULT_CHUNK_POINTS; fewer where
     the grid would otherwise give less than BLOCKS_PER_WORKER blocks a worker (but
-    not below 2^16 points); NONLINEAR_CHUNK_POINTS or fewer for nonlinear outputs."""
+    not below 2^16 points); NONLINEAR_CHUNK_POINTS or fewer for nonlinear outputs
+    (at least NONLINEAR_BLOCKS_PER_WORKER blocks a worker)."""
     if any(o in V.NONLINEAR_OUTPUTS for o in scene.outputs):
-        spread = -(-scene.n_points // (BLOCKS_PER_WORKER * max(1, int(workers))))
+        spread = -(-scene.n_points // (NONLINEAR_BLOCKS_PER_WORKER * max(1, int(workers))))
         return int(max(1, min(NONLINEAR_CHUNK_POINTS, spread)))
     pts = DEFAULT_BLOCK_BYTES // output_bytes_per_point(scene)
     pts = 1 << max(0, int(pts).bit_length() - 1)

@@ -85,10 +85,16 @@ def test_block_shape_fills_trailing_dimensions_first():
 
 
 def test_small_grids_get_blocks_for_every_worker():
-    scene = build_scene(model="1d", eps="-3:1:1000", sigma="0.1:1:1000", beta=-1.0)  # 10^6 points
+    scene = build_scene(model="1d", eps="-3:1:4000", sigma="0.1:1:2500", beta=-1.0)  # 10^7 points
+    per = engine.BLOCKS_PER_WORKER
+    assert per == 16
     for workers in (1, 2, 3):
         points = engine.default_chunk_points(scene, workers)
-        assert 4 * workers <= engine.n_blocks(scene.shape, engine.block_shape(scene.shape, points)) <= 4 * workers + 1
+        assert per * workers <= engine.n_blocks(scene.shape, engine.block_shape(scene.shape, points)) <= per * workers + 1
+    # the 2-DOF sweep of issue 30 (8e6 points): 34 blocks of 12 eps rows on 2 workers, not 8
+    two = build_scene(model="2d", eps="-3:2:400", sigma="log:0.01:10:400", beta="-2:2:50", mu0=0.7, gamma=1.0,
+                      outputs="growth_rate")
+    assert engine.blocks_for(two, None, 2) == (12, 400, 50)
     tiny = build_scene(model="1d", eps="-3:1:100", sigma="0.1:1:100", beta=-1.0)
     assert engine.default_chunk_points(tiny, 2) == 2**16  # no blocks below 2^16 points
 

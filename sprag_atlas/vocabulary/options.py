@@ -274,7 +274,7 @@ EXECUTION: dict[str, Option] = _table(
            "cluster has none; then exit 2 with one line", "s", low=0.0, high=24 * 3600.0),
     Option("chunk_points", None, "Points per block (and per HDF5 chunk)", low=1, high=MAX_CHUNK_POINTS,
            integer=True, default_text="about 32 MiB of outputs a block, a power of two up to 2^20; smaller for "
-           "grids that would give fewer than 4 blocks a worker"),
+           "grids that would give fewer than 16 blocks a worker"),
     # zlib level 1 + shuffle: most of the size reduction of higher levels and of zstd at a
     # fraction of their write time (sprag_atlas.store)
     Option("compression", "zlib", "none, zlib (level 1 + shuffle) or zstd", choices=("none", "zlib", "zstd")),
