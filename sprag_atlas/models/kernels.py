@@ -442,26 +442,30 @@ def grid_2d_damped(kind, gv, mv, sv, bv, cv, xv, yv, dims, shape, inner, regime,
             code, ratio, bad, has_roots, z = point_2d_damped(
                 rows[0, j], rows[1, j], rows[2, j], rows[3, j], rows[4, j], rows[5, j], rows[6, j],
                 rows[7, j], rows[8, j], rows[9, j], rows[10, j], rows[11, j], want_roots, kind)
-            _store_2d(base + j, code, ratio, bad, has_roots, z, regime, roots_re, roots_im, growth,
-                      freq, nl, ill, want_roots, want_nl, eigs)
+            # stored as _tile_2d stores them, written out here: through a function inlined
+            # with the arrays as arguments, numba counted references to all seven at every
+            # point (NRT_incref/decref: 1.4x the kernel's time, measured)
+            i = base + j
+            regime[i] = code
+            if want_nl:
+                nl[i] = ratio
+            if want_roots:
+                if has_roots:
+                    if eigs:
+                        for k in range(4):
+                            roots_re[i, k] = z[2 * k]
+                            roots_im[i, k] = z[2 * k + 1]
+                    growth[i] = z[0] + 0.0  # +0.0, not -0.0, for a marginal mode
+                    freq[i] = abs(z[1])
+                else:
+                    if eigs:
+                        for k in range(4):
+                            roots_re[i, k] = np.nan
+                            roots_im[i, k] = np.nan
+                    growth[i] = np.nan
+                    freq[i] = np.nan
+                ill[i] = bad
         base += count
-
-
-@njit(inline="always", **_OPTS)
-def _store_2d(i, code, ratio, bad, has_roots, z, regime, roots_re, roots_im, growth, freq, nl, ill,
-              want_roots, want_nl, eigs):
-    """One 2-DOF point's outputs into the block's arrays (as :func:`_tile_2d` stores them)."""
-    regime[i] = code
-    if want_nl:
-        nl[i] = ratio
-    if want_roots:
-        for k in range(4):
-            if eigs:
-                roots_re[i, k] = z[2 * k] if has_roots else np.nan
-                roots_im[i, k] = z[2 * k + 1] if has_roots else np.nan
-        growth[i] = z[0] + 0.0 if has_roots else np.nan
-        freq[i] = abs(z[1]) if has_roots else np.nan
-        ill[i] = bad
 
 
 def undecided_indices(regime: np.ndarray) -> np.ndarray:
