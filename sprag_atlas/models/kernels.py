@@ -444,7 +444,7 @@ def grid_2d_damped(kind, gv, mv, sv, bv, cv, xv, yv, dims, shape, inner, regime,
                 rows[7, j], rows[8, j], rows[9, j], rows[10, j], rows[11, j], want_roots, kind)
             # stored as _tile_2d stores them, written out here: through a function inlined
             # with the arrays as arguments, numba counted references to all seven at every
-            # point (NRT_incref/decref: 1.4x the kernel's time, measured)
+            # point (NRT_incref/decref: 1.4-1.8x the kernel's time, measured)
             i = base + j
             regime[i] = code
             if want_nl:
