@@ -26,6 +26,10 @@ SMALL = ["sweep", "--model", "1d", "--eps=-3:1:9", "--sigma", "0.1,0.3", "--beta
 pytestmark = pytest.mark.timeout(300)
 
 
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # (a shell's background job ignores it, and so would the run)
+
+
 def start(args, out: Path, **kw) -> subprocess.Popen:
     return subprocess.Popen([*CLI, *args, "-o", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, **kw)
@@ -58,7 +62,7 @@ def wait_for_temp(proc: subprocess.Popen, folder: Path, target: str, timeout: fl
      (signal.SIGHUP, "error: terminated (SIGHUP)")],
 )
 def test_signal_mid_sweep_cleans_up(tmp_path, sig, line):
-    proc = start(BIG, tmp_path / "big.nc")
+    proc = start(BIG, tmp_path / "big.nc", preexec_fn=_default_sigint)
     tmp = wait_for_temp(proc, tmp_path, "big.nc")
     assert str(proc.pid) in tmp  # the writer's PID is in the name
     proc.send_signal(sig)
@@ -131,7 +135,7 @@ def _armed(proc: subprocess.Popen, timeout: float = 60) -> None:
 def test_ctrl_c_in_the_first_second_is_one_line(tmp_path, delay):
     # was: a 25-34-line KeyboardInterrupt while the libraries were imported (once
     # "ImportError: initialization failed")
-    proc = start(SMALL, tmp_path / "a.nc")
+    proc = start(SMALL, tmp_path / "a.nc", preexec_fn=_default_sigint)
     _armed(proc)
     time.sleep(delay)
     proc.send_signal(signal.SIGINT)
@@ -211,10 +215,6 @@ def cold_env(tmp_path: Path) -> dict:
     (tmp_path / "cache").mkdir()
     (tmp_path / "tmp").mkdir()
     return {**os.environ, "SPRAG_ATLAS_CACHE_DIR": str(tmp_path / "cache"), "TMPDIR": str(tmp_path / "tmp")}
-
-
-def _default_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # (a shell's background job ignores it, and so would the run)
 
 
 def ended_within(proc: subprocess.Popen, sig: int, bound: float = BOUND) -> tuple[float, str]:
