@@ -323,16 +323,20 @@ def _table_design(model: str, **axes):
             "axes": axes, "fixed": fixed}
 
 
-@pytest.mark.parametrize("model, axes, t_end", [
-    ("1d", {"V": "0.02:0.18:10", "theta": "10:40:5"}, 100.0),
-    ("2d", {"V": "0.02:0.14:10", "theta": "5:25:5"}, 300.0),
+@pytest.mark.parametrize("model, axes, t_end, n_points", [
+    ("1d", {"V": "0.02:0.18:10", "theta": "10:40:5"}, 100.0, 50),
+    # 2-DOF: V at 0.02, 0.05 (on a row of the table), 0.08, 0.11, 0.14 -- an operating point in
+    # each of the table's intervals below 0.2 m/s, as the 10 speeds before -- and theta at both
+    # ends and the middle (was 10 x 5: 27 s, nearly all simulate's 50 runs of 300 tau; measured,
+    # the 15 differ by up to 7.7e-6, the 50 by up to 1.9e-5, against the 1e-4 below)
+    ("2d", {"V": "0.02:0.14:5", "theta": "5:25:3"}, 300.0, 15),
 ])
-def test_a_table_designs_nonlinear_sweep_is_simulates_tables_runs(model, axes, t_end):
+def test_a_table_designs_nonlinear_sweep_is_simulates_tables_runs(model, axes, t_end, n_points):
     # the batched kernels' table law (through the design's atlas-unit runs: m = k2 = 1, L the
     # velocity unit L/sqrt(m k2)) against simulate's event-driven run of each point, realised in SI
     # units as design --simulate realises it (TableLaw in the slip phases), at the same rtol:
-    # 50 points, each a stick-slip cycle in both, period, amplitude and stick fraction within
-    # 100 rtol.  Not 10 rtol: the PCHIP law is C^1 only, and the embedded error estimates of
+    # 50 points (1-DOF) and 15 (2-DOF), each a stick-slip cycle in both, period, amplitude and
+    # stick fraction within 100 rtol.  Not 10 rtol: the PCHIP law is C^1 only, and the embedded error estimates of
     # both integrators miss its kinks at the rows; measured (session 3), the same-rtol runs
     # differ by up to 5.3e-5 (1-DOF) and 1.9e-5 (2-DOF); where they differ most, the batched runs
     # are within 1e-5 of runs at rtol 1e-12 (where the two agree to about 1e-9); on a 4001-row table of Eq. 53
@@ -350,7 +354,7 @@ def test_a_table_designs_nonlinear_sweep_is_simulates_tables_runs(model, axes, t
                 nonlinear={"t_end": t_end, "rtol": rtol})
     assert ds.cycle_period_s.attrs["units"] == "s" and ds.cycle_amplitude_m.attrs["units"] == "m"
     table = FrictionTable(*read_friction_table(scene["friction_table"]))
-    assert ds.response.size >= 50
+    assert ds.response.size == n_points
     for i, v in enumerate(ds.V.values):
         for j, theta in enumerate(ds.theta.values):
             mu0, c_mu = (float(a) for a in table.operating_point(v))
