@@ -508,10 +508,15 @@ END_T_STOP, END_LANDED, END_CONTACT, END_CYCLE, END_STEADY, END_BUDGET, END_STUC
 
 @njit(**_OPTS)
 def _push_event(ev, n, tau, kind, value):
-    """Insert (tau, kind, value) into ev[:, :n], kept sorted by tau."""
+    """Insert (tau, kind, value) into ev[:, :n], kept sorted by tau.  The columns are
+    moved element by element: a slice assignment (``ev[:, i] = ev[:, i - 1]``) can raise
+    (a shape mismatch, to numba), and a callee that can raise makes every caller up to
+    the run keep the references it counts on its arrays at each call (NRT_incref/decref
+    at every step: the exception's exit skips the decref, so numba cannot pair them)."""
     i = n
     while i > 0 and ev[0, i - 1] > tau:
-        ev[:, i] = ev[:, i - 1]
+        for r in range(ev.shape[0]):
+            ev[r, i] = ev[r, i - 1]
         i -= 1
     ev[0, i] = tau
     ev[1, i] = kind
@@ -589,6 +594,41 @@ def _terminal(mode, sign, p, x, v, xn, vn, h, tol, ev, n, kx, kv, state):
             state[0], state[1] = keep0, keep1
     return best, why
 
+
+
+# Most steps have no event.  _step_events, _terminal and _after_events can raise (their
+# callees' status is checked), and numba keeps the reference counts it takes on the array
+# arguments of a function with such an exit (NRT_incref/decref, atomic) at every call:
+# 16-18 pairs a step, about 13 ns a pair in a microbenchmark.  The step loop asks these
+# two first -- no call, nothing that can raise, so no counts -- and skips the calls that
+# would find nothing (docs/performance.md, "Reference counts out of the step loops").
+@njit(**_OPTS)
+def _any_event(mode, p, x, v, a, xn, vn, an):
+    """Whether :func:`_step_events` has an event to locate in the step (x, v) -> (xn, vn):
+    its sign-change tests on the same values (:func:`event_value`'s arithmetic, written out)."""
+    g0, g1 = x - p[P_X0], xn - p[P_X0]
+    if g0 * g1 < 0.0 and not (g1 < 0.0):
+        return True
+    if v * vn < 0.0 or a * an < 0.0:
+        return True
+    if mode != MODE_SMOOTH:
+        return False
+    if (p[P_V] - v - p[P_BAND]) * (p[P_V] - vn - p[P_BAND]) < 0.0:
+        return True
+    return (p[P_V] - v + p[P_BAND]) * (p[P_V] - vn + p[P_BAND]) < 0.0
+
+
+@njit(**_OPTS)
+def _may_end(mode, sign, p, x, v, xn, vn, n):
+    """Whether :func:`_terminal` can find a terminal event in the step: with no event
+    located in it (n = 0) its brackets are the step's ends, and it finds none unless w
+    (limit law) or N changes sign there as its tests ask (written out here)."""
+    if n > 0:
+        return True
+    g0, g1 = p[P_V] - v, p[P_V] - vn
+    if mode != MODE_SMOOTH and sign * g0 > 0.0 and sign * g1 <= 0.0:
+        return True
+    return p[P_L] + p[P_P] * x > 0.0 and p[P_L] + p[P_P] * xn <= 0.0
 
 # run options o[...]
 O_RTOL, O_ATOL_X, O_ATOL_V, O_CYCLES, O_CYCLE_TOL, O_STOP_TOL, O_MAX_STEPS, O_STEP_OFF = 0, 1, 2, 3, 4, 5, 6, 7
@@ -670,13 +710,20 @@ def slip(mode, sign, p, o, t, x, v, h, on_surface, st, ring, kx, kv, ev, fd, sta
         st[S_STEPS] += 1.0
         if st[S_STEPS] > o[O_MAX_STEPS]:
             return t, x, v, h, END_BUDGET
-        n = _step_events(mode, sign, p, x, v, a, xn, vn, an, h, h, ev, fd, kx, kv, state)
+        n = np.int64(0)  # (the three calls only where they can find something: _any_event)
+        if _any_event(mode, p, x, v, a, xn, vn, an):
+            n = _step_events(mode, sign, p, x, v, a, xn, vn, an, h, h, ev, fd, kx, kv, state)
         if samples.size:
             _sample_slip(mode, sign, p, o, t, x, v, xn, vn, h, kx, kv, fd, st, samples)
-        tau, why = _terminal(mode, sign, p, x, v, xn, vn, h, 1e-3 * rtol * p[P_TIME_SCALE], ev, n, kx, kv, state)
+        tau, why = np.inf, -1
+        if _may_end(mode, sign, p, x, v, xn, vn, n):
+            tau, why = _terminal(mode, sign, p, x, v, xn, vn, h, 1e-3 * rtol * p[P_TIME_SCALE], ev, n, kx, kv,
+                                 state)
         while n > 0 and ev[0, n - 1] > tau:
             n -= 1
-        stop = _after_events(p, o, st, ring, t, ev, n)
+        stop = False
+        if n > 0:
+            stop = _after_events(p, o, st, ring, t, ev, n)
         if why >= 0:
             normal(st, p, state[0])
             if samples.size:  # the samples past the switch belong to the next phase

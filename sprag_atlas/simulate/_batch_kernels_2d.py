@@ -476,14 +476,49 @@ def _terminal(mode, phase, sign, p, z, zn, h, tol, ev, n, k, state, scratch):
                 te = locate(which, mode, phase, sign, p, z, h, e0, e1, h * e0 / (e0 - e1), tol, k, scratch)
                 if te < best:
                     best, why, after = te, END_EXIT, s_exit
-                    state[:] = scratch
+                    for c in range(4):  # (no slice assignment: :func:`._batch_kernels._push_event`)
+                        state[c] = scratch[c]
     if n0 > 0.0 and n1 <= 0.0:
         tn = locate(EV_N, mode, phase, sign, p, z, hn, n0, n1, hn * n0 / (n0 - n1), tol, k, scratch)
         if tn < best:
             best, why = tn, END_CONTACT
-            state[:] = scratch
+            for c in range(4):
+                state[c] = scratch[c]
     return best, why, after
 
+
+
+# (the step loop skips _step_events, _terminal and _after_events where they would find
+# nothing: the reference counts of :func:`._batch_kernels._any_event`)
+@njit(**_OPTS)
+def _any_event(mode, phase, p, z, zn, k):
+    """Whether :func:`_step_events` has an event to locate in the step z -> zn: its
+    sign-change tests on the same values (:func:`event_value`'s arithmetic, written out)."""
+    g0, g1 = z[0] - p[P_X0], zn[0] - p[P_X0]
+    if g0 * g1 < 0.0 and not (g1 < 0.0):
+        return True
+    if phase != PH_STICK and (z[1] * zn[1] < 0.0 or k[0, 1] * k[12, 1] < 0.0):
+        return True
+    if z[3] * zn[3] < 0.0:
+        return True
+    if mode != MODE_SMOOTH:
+        return False
+    if (p[P_V] - z[1] - p[P_BAND]) * (p[P_V] - zn[1] - p[P_BAND]) < 0.0:
+        return True
+    return (p[P_V] - z[1] + p[P_BAND]) * (p[P_V] - zn[1] + p[P_BAND]) < 0.0
+
+
+@njit(**_OPTS)
+def _may_end(mode, phase, sign, p, z, zn, n):
+    """Whether :func:`_terminal` can find a terminal event in the step: always in a stick
+    or with events located in the step (n > 0); else its brackets are the step's ends, and
+    it finds none unless w (a slip on the limit law) or N changes sign there as its tests ask."""
+    if n > 0 or phase == PH_STICK:
+        return True
+    g0, g1 = p[P_V] - z[1], p[P_V] - zn[1]
+    if mode != MODE_SMOOTH and sign * g0 > 0.0 and sign * g1 <= 0.0:
+        return True
+    return -p[P_KC] * z[2] > 0.0 and -p[P_KC] * zn[2] <= 0.0
 
 @njit(**_OPTS)
 def _after_events(p, o, st, ring, t, ev, n):
@@ -548,30 +583,39 @@ def phase_run(mode, phase, sign, p, o, t, z, h, on_surface, st, ring, w):
                 continue
             st[S_STEPS] += 1.0
             t += h
-            z[:] = zn
+            for c in range(4):  # (element by element, not z[:] = zn: _terminal's note)
+                z[c] = zn[c]
             z[1] = p[P_V]
             return t, h, END_LANDED, 0.0  # an excursion shorter than the step-off length
         on_surface = False
         st[S_STEPS] += 1.0
         if st[S_STEPS] > o[O_MAX_STEPS]:
             return t, h, END_BUDGET, 0.0
-        n = _step_events(mode, phase, sign, p, z, zn, h, ev, fd, k, state)
+        n = np.int64(0)  # (the three calls only where they can find something: _any_event)
+        if _any_event(mode, phase, p, z, zn, k):
+            n = _step_events(mode, phase, sign, p, z, zn, h, ev, fd, k, state)
         if samples.size:
             _sample(mode, phase, sign, p, o, t, z, zn, h, k, fd, st, samples, state)
-        tau, why, after = _terminal(mode, phase, sign, p, z, zn, h, 1e-3 * rtol * p[P_TIME_SCALE], ev, n, k,
-                                    state, scratch)
+        tau, why, after = np.inf, -1, 0.0
+        if _may_end(mode, phase, sign, p, z, zn, n):
+            tau, why, after = _terminal(mode, phase, sign, p, z, zn, h, 1e-3 * rtol * p[P_TIME_SCALE], ev, n, k,
+                                        state, scratch)
         while n > 0 and ev[0, n - 1] > tau:
             n -= 1
-        stop = _after_events(p, o, st, ring, t, ev, n)
+        stop = False
+        if n > 0:
+            stop = _after_events(p, o, st, ring, t, ev, n)
         if why >= 0:
-            z[:] = state
+            for c in range(4):
+                z[c] = state[c]
             normal(st, p, z[2])
             if samples.size:  # the samples past the switch belong to the next phase
                 st[S_NEXT_SAMPLE] = min(st[S_NEXT_SAMPLE], math.floor((t + tau) / o[O_SAMPLE_STEP]) + 1.0)
             return t + tau, h, why, after
         t += h
-        z[:] = zn
-        k[0, :] = k[12, :]
+        for c in range(4):
+            z[c] = zn[c]
+            k[0, c] = k[12, c]
         normal(st, p, z[2])
         if stop:
             return t, h, END_CYCLE, 0.0
