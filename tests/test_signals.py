@@ -26,8 +26,12 @@ SMALL = ["sweep", "--model", "1d", "--eps=-3:1:9", "--sigma", "0.1,0.3", "--beta
 pytestmark = pytest.mark.timeout(300)
 
 
-def _default_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # (a shell's background job ignores it, and so would the run)
+def _default_signals() -> None:
+    """The run's terminating signals at their defaults, as in a user's terminal: a shell's
+    background job inherits SIGINT ignored and ``nohup`` SIGHUP, and the run keeps an
+    ignored signal ignored (as nohup asks), so a test sending it would test nothing."""
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        signal.signal(getattr(signal, name), signal.SIG_DFL)
 
 
 def start(args, out: Path, **kw) -> subprocess.Popen:
@@ -62,7 +66,7 @@ def wait_for_temp(proc: subprocess.Popen, folder: Path, target: str, timeout: fl
      (signal.SIGHUP, "error: terminated (SIGHUP)")],
 )
 def test_signal_mid_sweep_cleans_up(tmp_path, sig, line):
-    proc = start(BIG, tmp_path / "big.nc", preexec_fn=_default_sigint)
+    proc = start(BIG, tmp_path / "big.nc", preexec_fn=_default_signals)
     tmp = wait_for_temp(proc, tmp_path, "big.nc")
     assert str(proc.pid) in tmp  # the writer's PID is in the name
     proc.send_signal(sig)
@@ -135,7 +139,7 @@ def _armed(proc: subprocess.Popen, timeout: float = 60) -> None:
 def test_ctrl_c_in_the_first_second_is_one_line(tmp_path, delay):
     # was: a 25-34-line KeyboardInterrupt while the libraries were imported (once
     # "ImportError: initialization failed")
-    proc = start(SMALL, tmp_path / "a.nc", preexec_fn=_default_sigint)
+    proc = start(SMALL, tmp_path / "a.nc", preexec_fn=_default_signals)
     _armed(proc)
     time.sleep(delay)
     proc.send_signal(signal.SIGINT)
@@ -248,7 +252,7 @@ def cache_faults(cache: Path) -> list[str]:
 def test_a_signal_while_numba_compiles_ends_the_run_within_seconds(tmp_path, sig, line):
     env = cold_env(tmp_path)
     (tmp_path / "out").mkdir()
-    proc = start(COLD_NONLINEAR, tmp_path / "out" / "r.nc", env=env, preexec_fn=_default_sigint)
+    proc = start(COLD_NONLINEAR, tmp_path / "out" / "r.nc", env=env, preexec_fn=_default_signals)
     wait_for_temp(proc, tmp_path / "out", "r.nc")  # the store is open: the blocks compile
     took, err = ended_within(proc, sig)
     assert took < BOUND, took
