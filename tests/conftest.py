@@ -7,6 +7,11 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
+#: ``scheduler_kwargs`` of the tests' ``distributed.LocalCluster``s (dashboard_address=None):
+#: the scheduler's HTTP server (health and metrics routes, which it starts even without a
+#: dashboard) on a port the system picks, not 8787, which a concurrent test's cluster (the
+#: tests run in two processes) or another program may hold (a UserWarning, then a random port)
+NO_DASHBOARD_PORT = {"dashboard_address": "127.0.0.1:0"}
 
 
 @pytest.fixture

@@ -13,7 +13,7 @@ import pytest
 import xarray as xr
 from typer.testing import CliRunner
 
-from conftest import listing
+from conftest import NO_DASHBOARD_PORT, listing
 from sprag_atlas import __version__
 from sprag_atlas.cli import app
 from sprag_atlas.scenes import build_scene, scene_from_toml
@@ -98,7 +98,7 @@ def test_sweep_on_a_local_cluster(tmp_path):
     assert invoke("sweep", *SMALL, "--chunk-points", "7", "-o", out_local).exit_code == 0
     with distributed.LocalCluster(
         n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
-        host="127.0.0.1", dashboard_address=None,
+        host="127.0.0.1", dashboard_address=None, scheduler_kwargs=NO_DASHBOARD_PORT,
     ) as cluster:
         r = invoke("sweep", *SMALL, "--scheduler", cluster.scheduler_address, "-o", out_remote)
     assert r.exit_code == 0, r.stderr

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from conftest import assert_bitwise_equal, listing
+from conftest import NO_DASHBOARD_PORT, assert_bitwise_equal, listing
 from sprag_atlas import api, engine, executors
 from sprag_atlas.errors import InputError
 from sprag_atlas.models import evaluate_grid
@@ -147,7 +147,7 @@ def test_distributed_local_cluster_on_loopback():
         processes=False,
         protocol="tcp",
         host="127.0.0.1",
-        dashboard_address=None,
+        dashboard_address=None, scheduler_kwargs=NO_DASHBOARD_PORT,
     ) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         remote = api.sweep(scene, scheduler=cluster.scheduler_address, chunk_points=60)

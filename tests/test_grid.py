@@ -11,6 +11,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
+from conftest import NO_DASHBOARD_PORT
 from sprag_atlas import vocabulary as V
 from sprag_atlas.api import sweep
 from sprag_atlas.cli import app
@@ -182,7 +183,8 @@ def test_nonlinear_sweep_on_a_local_cluster(tmp_path):
     local, remote = tmp_path / "l.nc", tmp_path / "r.nc"
     assert CliRunner().invoke(app, [*args, "-o", str(local)]).exit_code == 0
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address=None,
+                                  scheduler_kwargs=NO_DASHBOARD_PORT) as cluster:
         res = CliRunner().invoke(app, [*args, "--scheduler", cluster.scheduler_address, "-o", str(remote)])
     assert res.exit_code == 0, res.output
     with xr.open_dataset(local) as a, xr.open_dataset(remote) as b:
@@ -373,7 +375,8 @@ def test_2d_nonlinear_sweep_on_a_local_cluster(tmp_path):
     local, remote = tmp_path / "l.nc", tmp_path / "r.nc"
     assert CliRunner().invoke(app, [*args, "-o", str(local)]).exit_code == 0
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address=None,
+                                  scheduler_kwargs=NO_DASHBOARD_PORT) as cluster:
         res = CliRunner().invoke(app, [*args, "--scheduler", cluster.scheduler_address, "-o", str(remote)])
     assert res.exit_code == 0, res.output
     with xr.open_dataset(local) as a, xr.open_dataset(remote) as b:

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import NO_DASHBOARD_PORT
 from sprag_atlas.models import boundaries as B
 from sprag_atlas.scenes import build_scene
 from sprag_atlas.trace.bisect import bisect_segments
@@ -243,7 +244,8 @@ def test_bit_identical_on_the_distributed_scheduler():
     distributed = pytest.importorskip("distributed")
     reference = _traced(RunOptions(workers=2))
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, protocol="tcp",
-                                  host="127.0.0.1", dashboard_address=None) as cluster:
+                                  host="127.0.0.1", dashboard_address=None,
+                                  scheduler_kwargs=NO_DASHBOARD_PORT) as cluster:
         remote = _traced(RunOptions(scheduler=cluster.scheduler_address, chunk_points=4096))
     _same(reference, remote)
 
