@@ -28,7 +28,6 @@ removed first).
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import sys
 import time
@@ -37,6 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
+from verify_kernel_2d_bits import digest
+
 ROOT = Path(__file__).resolve().parent.parent
 SLABS = 8
 CYCLE = "response,cycle_period,cycle_amplitude,cycle_velocity_amplitude,stick_fraction,min_normal_force_ratio," \
@@ -44,18 +45,10 @@ CYCLE = "response,cycle_period,cycle_amplitude,cycle_velocity_amplitude,stick_fr
 COEXIST = "coexistence,basin_fraction,coexisting_period,coexisting_amplitude,coexisting_stick_fraction"
 
 
-def _digest(a: np.ndarray) -> list[str]:
-    a = np.ascontiguousarray(a)
-    if a.ndim == 0 or a.shape[0] == 0:
-        return [hashlib.sha256(a.tobytes()).hexdigest()]
-    edges = np.linspace(0, a.shape[0], min(SLABS, a.shape[0]) + 1).astype(int)
-    return [hashlib.sha256(a[lo:hi].tobytes()).hexdigest() for lo, hi in zip(edges[:-1], edges[1:])]
-
-
 def _record(out: dict, case: str, arrays: dict) -> None:
     for name in sorted(arrays):
         a = np.asarray(arrays[name])
-        out[f"{case}/{name}"] = {"dtype": str(a.dtype), "shape": list(a.shape), "slabs": _digest(a)}
+        out[f"{case}/{name}"] = {"dtype": str(a.dtype), "shape": list(a.shape), "slabs": digest(a, SLABS)}
 
 
 def _dataset(ds) -> dict:

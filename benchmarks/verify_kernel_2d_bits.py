@@ -46,12 +46,13 @@ LINEAR = ("regime", "stability", "growth_rate", "frequency", "damping_ratio", "e
 SLABS = 16
 
 
-def _digest(a: np.ndarray) -> list[str]:
-    """sha256 of the raw bytes of ``a`` in up to SLABS slabs along its first axis."""
+def digest(a: np.ndarray, slabs: int = SLABS) -> list[str]:
+    """sha256 of the raw bytes of ``a`` in up to ``slabs`` slabs along its first axis (a
+    mismatch is then located to a slab); also verify_batch_bits.py's."""
     a = np.ascontiguousarray(a)
     if a.ndim == 0 or a.shape[0] == 0:
         return [hashlib.sha256(a.tobytes()).hexdigest()]
-    edges = np.linspace(0, a.shape[0], min(SLABS, a.shape[0]) + 1).astype(int)
+    edges = np.linspace(0, a.shape[0], min(slabs, a.shape[0]) + 1).astype(int)
     return [hashlib.sha256(a[lo:hi].tobytes()).hexdigest() for lo, hi in zip(edges[:-1], edges[1:])]
 
 
@@ -59,7 +60,7 @@ def _record(out: dict, case: str, res) -> None:
     names = res.data_vars if hasattr(res, "data_vars") else res
     for name in sorted(names):
         v = np.asarray(res[name])
-        out[f"{case}/{name}"] = {"dtype": str(v.dtype), "shape": list(v.shape), "sha256": _digest(v)}
+        out[f"{case}/{name}"] = {"dtype": str(v.dtype), "shape": list(v.shape), "sha256": digest(v)}
 
 
 def _loguniform(rng, lo, hi, n):
