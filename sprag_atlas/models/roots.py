@@ -722,6 +722,13 @@ def _newton_refine(a, b, c, d, al1, be1, al2, be2):
 
 
 @_helper
+def backward_stable(a, b, c, d, al1, be1, al2, be2):
+    """Whether the factors satisfy every coefficient equation to 8 ulps of its terms
+    (the test of :func:`refine_factors`)."""
+    return _within(*_factor_residuals(a, b, c, d, al1, be1, al2, be2), _REFINED)
+
+
+@_helper
 def refine_factors(a, b, c, d, al1, be1, al2, be2):
     """Newton-refine a starting factorisation supplied by the caller; returns
     ``(ok, alpha1, beta1, alpha2, beta2)`` with ``ok`` True when every coefficient

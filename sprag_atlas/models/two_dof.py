@@ -56,7 +56,7 @@ from .criteria import EXACT_ZERO, U, add, certain_sign, mul, scale
 from .geometry import GEOMETRY_EPS, GEOMETRY_ERROR_ULPS
 from .geometry_kernels import geometry
 from .one_dof import ILL_CONDITIONED_KAPPA
-from .roots import quartic_factor, refine_factors, roots_from_factors
+from .roots import backward_stable, quartic_factor, refine_factors, roots_from_factors
 
 NAN = np.nan
 _GERR = GEOMETRY_ERROR_ULPS * U
@@ -420,11 +420,10 @@ def roots_2d(c2, sc, s2, epsc2, mu0, sigma, beta, gamma, s2v, kappa_a0, code, sg
     if beta == 0.0:
         r0, i0, r1, i1, r2, i2, r3, i3 = _roots_beta0(sigma, gamma, c2, epsc2, s2v, code)
     else:
-        al1, be1, al2, be2 = structured_factors(b, a2, a1, a0, k11, k22, cc)
         # K11 - K22 from the inputs: the difference of the rounded K11 and K22 loses
         # digits where the modes are close
         dk = ((sigma - s2) + (c2 - gamma)) / sigma
-        al1, be1, al2, be2 = modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+        al1, be1, al2, be2 = modal_factors(b, a2, a1, a0, k11, k22, dk, cc)
         r0, i0, r1, i1, r2, i2, r3, i3 = roots_from_factors(al1, be1, al2, be2)
     rr = (r0, r1, r2, r3)
     ri = (i0, i1, i2, i3)
@@ -584,8 +583,88 @@ def structured_factors(b, a2, a1, a0, k11, k22, cc):
     return quartic_factor(b, a2, a1, a0)
 
 
+@njit(nogil=True, cache=True, inline="always")
+def modal_start(b, a2, a1, a0, k11, k22, cc):
+    """A start for :func:`modal_solve`: the undamped modes with the damping split
+    between them to second order (ours).
+
+    With factors l^2 + alpha_i l + beta_i, the l^3 and l equations give
+    alpha1 = b (beta1 - K22)/(beta1 - beta2), alpha2 = b - alpha1, and the l^2 and
+    l^0 ones make beta1, beta2 the roots of x^2 - (a2 - alpha1 alpha2) x + a0.  From
+    the undamped modes (alpha1 alpha2 = 0: Eq. 49's kappa) the alphas are right to
+    first order in b; one more pass through the betas with alpha1 alpha2 from them
+    makes them right to second order.  Where the undamped modes are coupled
+    (kappa = m +- i y complex, mode-coupling flutter at beta = 0) the factors are
+    l^2 -+ 2P l + R with R = |kappa| = sqrt(a0), P^2 = (R - m)/2 = y^2/(2 (R + m)),
+    the damping split equally.  The decoupled factorisation (b, K11, 0, K22), exact
+    at C = 0, where its backward error is the smaller.
+    """
+    c = k11 * k22 - a0
+    dd = (k11 - k22) ** 2 + 4.0 * c
+    e_dec = abs(c) / max(a0, 1e-300)
+    if dd > 0.0:
+        kb = 0.5 * (k11 + k22 + math.sqrt(dd))
+        ks = a0 / kb
+        if kb != ks:
+            m1 = b * (kb - k22) / (kb - ks)
+            m2 = b - m1
+            sb = a2 - m1 * m2
+            q = sb * sb - 4.0 * a0
+            if sb > 0.0 and q > 0.0:
+                kb2 = 0.5 * (sb + math.sqrt(q))
+                ks2 = a0 / kb2
+                if kb2 != ks2:
+                    kb, ks = kb2, ks2
+                    m1 = b * (kb - k22) / (kb - ks)
+                    m2 = b - m1
+            e_mod = (abs(m1 * ks + m2 * kb - a1) / max(abs(a1), 1e-300)
+                     + abs(m1 * m2 + kb + ks - a2) / max(a2, 1e-300))
+            if e_mod < e_dec:
+                return m1, kb, m2, ks
+    elif dd < 0.0:
+        r = math.sqrt(a0)
+        pp = 2.0 * math.sqrt(-0.125 * dd / (r + 0.5 * (k11 + k22)))
+        m1 = 0.5 * b + pp
+        m2 = 0.5 * b - pp
+        e_mod = abs(b * r - a1) / max(abs(a1), 1e-300) + abs(2.0 * r + m1 * m2 - a2) / max(a2, 1e-300)
+        if e_mod < e_dec:
+            return m1, r, m2, r
+    return b, k11, 0.0, k22
+
+
 @njit(nogil=True, cache=True, error_model="numpy")
+def modal_factors(b, a2, a1, a0, k11, k22, dk, cc):
+    """The factorisation of p that the roots come from: :func:`modal_solve` from
+    :func:`modal_start`; where that does not converge to a perturbed normal mode,
+    :func:`structured_factors` polished by :func:`modal_refine`.
+
+    Both end at the modal form's fixed point where it converges; the direct start
+    saves the Newton steps on the coefficients (:func:`.roots.refine_factors`), two or
+    three at most points, that served only as a start for the polish.  Its result is
+    kept only where it is also backward stable in the coefficients (the test of
+    :func:`.roots.refine_factors`): far from its start, the modal form's own stopping
+    test (rounding level relative to its terms) can pass where large terms cancel, e.g.
+    a strongly overdamped factor, and the roots are then less accurate than the
+    coefficients allow.
+    """
+    if cc != 0.0 and max(abs(b), a2, abs(a1), a0) < _STRUCTURED_RANGE:
+        al1, be1, al2, be2 = modal_start(b, a2, a1, a0, k11, k22, cc)
+        ok, al1, be1, al2, be2 = modal_solve(b, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+        if ok and backward_stable(b, a2, a1, a0, al1, be1, al2, be2):
+            return al1, be1, al2, be2
+    al1, be1, al2, be2 = structured_factors(b, a2, a1, a0, k11, k22, cc)
+    return modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+
+
+@njit(nogil=True, cache=True, inline="always")
 def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
+    """:func:`modal_solve`'s factors where it converged, else the given ones."""
+    _ok, al1, be1, al2, be2 = modal_solve(b, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+    return al1, be1, al2, be2
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def modal_solve(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
     """Polish a factorisation of p in the model's own variables (a modal perturbation form).
 
     The quartic's coefficients a2 = K11 + K22, a1 = b K22, a0 = K11 K22 - C round away
@@ -616,7 +695,7 @@ def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
         al1, be1, al2, be2 = al2, be2, al1, be1
     d2 = be2 - k22
     if not abs(d2) <= 0.5 * k22:
-        return al1, be1, al2, be2
+        return False, al1, be1, al2, be2
     offset = abs(be1 - k11) <= 0.5 * k11
     d1 = be1 - k11 if offset else be1  # d1 holds beta1 itself in the absolute form
     done, a2n, d1n, d2n = _modal_newton(b, k11, k22, dk, cc, a0, al2, d1, d2, offset)
@@ -639,8 +718,8 @@ def modal_refine(b, k11, k22, dk, cc, a0, al1, be1, al2, be2):
             a2 = 0.5 * b - math.sqrt(2.0 * t)
         done, a2n, d1n, d2n = _modal_newton(b, k11, k22, dk, cc, a0, a2, d1, d2, offset)
     if not (done and abs(d2n) <= 0.5 * k22):
-        return al1, be1, al2, be2
-    return b - a2n, (k11 + d1n if offset else d1n), a2n, k22 + d2n
+        return False, al1, be1, al2, be2
+    return True, b - a2n, (k11 + d1n if offset else d1n), a2n, k22 + d2n
 
 
 @njit(nogil=True, cache=True, inline="always")

@@ -3,14 +3,19 @@
     python tests/reference/make_kernel_2d.py      # writes tests/reference/kernel_2d.npz
 
 Every output of the 2-DOF model (labels, roots, growth rate, frequency, damping ratio,
-N/L, stability, ill_conditioned) as the kernels computed them at main 8570ea1, before
-the kernel was made faster (spine, issue 30): on a coarse copy of the benchmarks' grid
+N/L, stability, ill_conditioned) as the kernels computed them once the roots came from
+the modal form's Newton started directly (``two_dof.modal_factors``, issue 30): on a coarse copy of the benchmarks' grid
 (benchmarks/bench_kernels.py, bench_end_to_end.py: eps -3..2, sigma 0.01..10 log,
 beta -2..2, mu0 0.7, gamma 1) and at random points of both geometry kinds over the
 supported ranges (fixed seed; beta of both signs and 0), and at a quarter of the
 extreme points of tests/reference/extremes_2d.npz.  These are not accuracy
 references (tests/test_extremes.py has those): they pin the bits, so that a speed-up
 that changes any of them fails tests/test_kernel_2d_bits.py.
+
+tests/reference/kernel_2d_8570ea1.npz holds the same cases as main 8570ea1 computed
+them, before the kernel was made faster (the refinement on the quartic's coefficients
+first, then the modal polish): the test checks that a change of method that does
+change bits keeps every label and flag and moves no value beyond rounding.
 """
 
 from __future__ import annotations
