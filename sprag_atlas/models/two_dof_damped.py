@@ -59,7 +59,7 @@ from . import regimes as R
 from .criteria import EXACT_ZERO, U, add, certain_sign, mul
 from .geometry import GEOMETRY_ERROR_ULPS
 from .one_dof import ILL_CONDITIONED_KAPPA
-from .roots import _factor_residuals, quartic_factor, refine_factors, roots_from_factors
+from .roots import _factor_residuals, backward_stable, quartic_factor, refine_factors, roots_from_factors
 from .two_dof import (
     _STRUCTURED_RANGE,
     _leading_is_real,
@@ -260,8 +260,71 @@ def structured_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, cc):
     return quartic_factor(a3, a2, a1, a0)
 
 
+@njit(nogil=True, cache=True, inline="always")
+def modal_start_damped(a3, a2, a1, a0, d1, d2, k11, k22):
+    """:func:`.two_dof.modal_start` for the damped p: the undamped modes with the
+    damping split between them to second order (alpha1 = (d1 (beta1 - K22) +
+    d2 (beta1 - K11))/(beta1 - beta2) from the l^3 and l equations, the betas the roots
+    of x^2 - (a2 - alpha1 alpha2) x + a0, once from Eq. 49's kappa and once more), or,
+    where the undamped modes are coupled, l^2 -+ 2P l + R with the damping a3 split
+    equally; the decoupled factors where their backward error is the smaller."""
+    c = k11 * k22 - a0
+    dd = (k11 - k22) ** 2 + 4.0 * c
+    e_dec = abs(c) / max(a0, 1e-300)
+    if dd > 0.0:
+        kb = 0.5 * (k11 + k22 + math.sqrt(dd))
+        ks = a0 / kb
+        if kb != ks:
+            m1 = (d1 * (kb - k22) + d2 * (kb - k11)) / (kb - ks)
+            m2 = a3 - m1
+            sb = a2 - m1 * m2
+            q = sb * sb - 4.0 * a0
+            if sb > 0.0 and q > 0.0:
+                kb2 = 0.5 * (sb + math.sqrt(q))
+                ks2 = a0 / kb2
+                if kb2 != ks2:
+                    kb, ks = kb2, ks2
+                    m1 = (d1 * (kb - k22) + d2 * (kb - k11)) / (kb - ks)
+                    m2 = a3 - m1
+            e_mod = (abs(m1 * ks + m2 * kb - a1) / max(abs(a1), 1e-300)
+                     + abs(m1 * m2 + kb + ks - a2) / max(a2, 1e-300))
+            if e_mod < e_dec:
+                return m1, kb, m2, ks
+    elif dd < 0.0:
+        r = math.sqrt(a0)
+        pp = 2.0 * math.sqrt(-0.125 * dd / (r + 0.5 * (k11 + k22)))
+        m1 = 0.5 * a3 + pp
+        m2 = 0.5 * a3 - pp
+        e_mod = abs(a3 * r - a1) / max(abs(a1), 1e-300) + abs(2.0 * r + m1 * m2 - a2) / max(a2, 1e-300)
+        if e_mod < e_dec:
+            return m1, r, m2, r
+    return d1, k11, d2, k22
+
+
 @njit(nogil=True, cache=True, error_model="numpy")
+def modal_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, dk, cc):
+    """:func:`.two_dof.modal_factors` for the damped p: :func:`modal_solve_damped` from
+    :func:`modal_start_damped`, kept where it converged and is backward stable in the
+    coefficients; elsewhere :func:`structured_factors_damped` polished by
+    :func:`modal_refine_damped`."""
+    if cc != 0.0 and max(abs(a3), a2, abs(a1), a0) < _STRUCTURED_RANGE:
+        al1, be1, al2, be2 = modal_start_damped(a3, a2, a1, a0, d1, d2, k11, k22)
+        ok, al1, be1, al2, be2 = modal_solve_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+        if ok and backward_stable(a3, a2, a1, a0, al1, be1, al2, be2):
+            return al1, be1, al2, be2
+    al1, be1, al2, be2 = structured_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, cc)
+    return modal_refine_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+
+
+@njit(nogil=True, cache=True, inline="always")
 def modal_refine_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2):
+    """:func:`modal_solve_damped`'s factors where it converged, else the given ones."""
+    _ok, al1, be1, al2, be2 = modal_solve_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+    return al1, be1, al2, be2
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def modal_solve_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2):
     """Polish a factorisation of p in the modes' own variables: the normal mode's factor
     l^2 + (d2 + e) l + (K22 + D2), the belt-wise one l^2 + (d1 - e) l + beta1 with
     beta1 = K11 + D1 (so the l^3 equation holds by construction).  The other three
@@ -283,13 +346,13 @@ def modal_refine_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2):
         al1, be1, al2, be2 = al2, be2, al1, be1
     q2 = be2 - k22
     if not abs(q2) <= 0.5 * k22:
-        return al1, be1, al2, be2
+        return False, al1, be1, al2, be2
     offset = abs(be1 - k11) <= 0.5 * k11
     q1 = be1 - k11 if offset else be1
     done, e, q1, q2 = _modal_newton_damped(d1, d2, k11, k22, dk, cc, a0, al2 - d2, q1, q2, offset)
     if not (done and abs(q2) <= 0.5 * k22):
-        return al1, be1, al2, be2
-    return d1 - e, (k11 + q1 if offset else q1), d2 + e, k22 + q2
+        return False, al1, be1, al2, be2
+    return True, d1 - e, (k11 + q1 if offset else q1), d2 + e, k22 + q2
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -435,9 +498,8 @@ def roots_2d_damped(c2, sc, s2, epsc2, epsc2_err, mu0, sigma, beta, gamma, zx, z
     factorisation's backward error) certify the type of the rightmost root; what they
     cannot certify is UNDECIDED, for exact arbitration."""
     d1, d2, a3, a2, a1, a0, k11, k22, cc = coefficients_damped(sigma, gamma, c2, s2, sc, mu0, zy, s2v, b1)
-    al1, be1, al2, be2 = structured_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, cc)
     dk = ((sigma - s2) + (c2 - gamma)) / sigma
-    al1, be1, al2, be2 = modal_refine_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2)
+    al1, be1, al2, be2 = modal_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, dk, cc)
     r0, i0, r1, i1, r2, i2, r3, i3 = roots_from_factors(al1, be1, al2, be2)
     rr = (r0, r1, r2, r3)
     ri = (i0, i1, i2, i3)
