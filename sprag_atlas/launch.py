@@ -16,6 +16,7 @@ entry point's watchdog ends it, with the same line and status
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
@@ -38,6 +39,21 @@ def _raise(signum, frame) -> None:
     raise Caught(signum)
 
 
+#: the settings OpenBLAS reads for its thread count, in its order of precedence
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+def one_blas_thread(environ=os.environ) -> None:
+    """Give numpy's OpenBLAS one thread, unless the user chose a count (any of
+    :data:`BLAS_THREAD_VARIABLES` set): the command's parallelism is its own worker
+    threads, and its linear algebra is on 2x2 and 4x4 matrices, which OpenBLAS does not
+    split.  Its extra threads only compete with the workers: on the 2-DOF sweep of
+    8e6 points, 0.14 s more CPU and 0.03-0.04 s more wall time (medians of 8 runs each).
+    dask.distributed's nanny sets the same for its workers.  Before numpy is imported."""
+    if not any(environ.get(name) for name in BLAS_THREAD_VARIABLES):
+        environ["OPENBLAS_NUM_THREADS"] = "1"
+
+
 def _report(signum: int) -> int:
     from .ending import report
 
@@ -51,6 +67,7 @@ def main() -> None:
     :func:`sprag_atlas.cli.end_process` ends it: streams flushed, ``atexit`` handlers
     run, no teardown of the imported modules (measured: 0.2-0.4 s of a 2-DOF sweep of
     8e6 points, 0.1-0.2 s of ``point``)."""
+    one_blas_thread()
     guarded = []
     for name in _SIGNALS:
         signum = getattr(signal, name, None)

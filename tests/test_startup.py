@@ -181,3 +181,34 @@ def test_the_version_is_read_without_importlib_metadata():
             "import importlib.metadata as md\n"
             "assert v == md.version('sprag-atlas'), (v, md.version('sprag-atlas'))\n")
     _python(code)
+
+
+def test_the_entry_point_gives_openblas_one_thread_unless_the_user_chose():
+    from sprag_atlas.launch import BLAS_THREAD_VARIABLES, one_blas_thread
+
+    env = {}
+    one_blas_thread(env)
+    assert env == {"OPENBLAS_NUM_THREADS": "1"}
+    for name in BLAS_THREAD_VARIABLES:
+        env = {name: "3"}
+        one_blas_thread(env)
+        assert env == {name: "3"}, name  # the user's count stands, OMP_NUM_THREADS too
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task") or (os.cpu_count() or 1) < 2,
+                    reason="counts the process's threads in /proc; OpenBLAS starts one a core")
+@pytest.mark.timeout(120)
+def test_numpy_starts_no_blas_threads_after_the_entry_points_setting():
+    # OpenBLAS starts its threads when numpy is imported: one a core without the setting
+    probe = ("import os, sys\nfrom sprag_atlas.launch import one_blas_thread\n"
+             "if sys.argv[1] == 'set':\n    one_blas_thread()\n"
+             "import numpy\nprint(len(os.listdir('/proc/self/task')))\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS",
+                                                            "OMP_NUM_THREADS")}
+    counts = {}
+    for mode in ("set", "unset"):
+        proc = subprocess.run([sys.executable, "-c", probe, mode], capture_output=True, text=True,
+                              timeout=120, env=env)
+        assert proc.returncode == 0, proc.stderr
+        counts[mode] = int(proc.stdout.split()[-1])
+    assert counts["set"] == 1 and counts["unset"] > 1, counts
