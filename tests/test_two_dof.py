@@ -349,3 +349,44 @@ def test_exact_label_falls_back_to_companion_eigenvalues(monkeypatch):
     monkeypatch.setattr(mpmath, "polyroots", no_convergence)
     assert exact.regime_2d(GEOMETRY_EPS, 0.3, 0.7, 0.5, -0.2, 2.0) == want
     assert exact.regime_2d(GEOMETRY_EPS, 0.0, 0.7, 1e-300, -1.0, 1.0) == R.SOURCE
+
+
+def test_modal_factors_keep_the_old_path_where_the_direct_start_fails():
+    # two_dof.modal_factors: the modal Newton from modal_start where it converges and is
+    # backward stable in the coefficients; elsewhere structured_factors then modal_refine,
+    # bit for bit. Where the direct start is kept, its factors are the old path's to
+    # rounding (the same fixed point). Over the atlas's usual box and wider, both kinds.
+    from sprag_atlas.models import two_dof as T
+    from sprag_atlas.models.geometry_kernels import geometry
+    from sprag_atlas.models.roots import backward_stable, roots_from_factors
+
+    rng = np.random.default_rng(41)
+    kept = fell_back = 0
+    worst = 0.0
+    for _ in range(3000):
+        kind = int(rng.integers(2))
+        g = rng.uniform(-3.0, 1.9) if kind == GEOMETRY_EPS else rng.uniform(0.5, 179.5)
+        mu0, sigma, gamma = 10 ** rng.uniform(-1.5, 0.5), 10 ** rng.uniform(-4, 4), 10 ** rng.uniform(-4, 4)
+        beta = rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(-6, 2)
+        c2, sc, s2, epsc2, err, _scale = geometry(kind, g, mu0)
+        s2v, s2e = T.sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, err)
+        if not s2v > s2e:
+            continue
+        b, a2, a1, a0, k22, _inv = T.coefficients_2d(sigma, beta, gamma, c2, s2, s2v)
+        k11 = (sigma + c2) / sigma
+        cc = (sc + mu0 * gamma) * sc / (sigma * sigma)
+        dk = ((sigma - s2) + (c2 - gamma)) / sigma
+        new = T.modal_factors(b, a2, a1, a0, k11, k22, dk, cc)
+        old = T.modal_refine(b, k11, k22, dk, cc, a0, *T.structured_factors(b, a2, a1, a0, k11, k22, cc))
+        ok, *direct = T.modal_solve(b, k11, k22, dk, cc, a0, *T.modal_start(b, a2, a1, a0, k11, k22, cc))
+        if cc != 0.0 and ok and backward_stable(b, a2, a1, a0, *direct):
+            kept += 1
+            assert new == tuple(direct)
+            zn, zo = roots_from_factors(*new), roots_from_factors(*old)
+            worst = max(worst, root_set_distance([complex(*zo[i:i + 2]) for i in range(0, 8, 2)],
+                                                 [complex(*zn[i:i + 2]) for i in range(0, 8, 2)]))
+        else:
+            fell_back += 1
+            assert new == old, (kind, g, mu0, sigma, beta, gamma)  # bit for bit
+    assert kept > 1000 and fell_back > 0, (kept, fell_back)
+    assert worst <= 1e-13, worst  # (2539 kept, 247 fell back; the largest difference 1.9e-15)

@@ -215,3 +215,45 @@ def test_regime_only_labels_are_those_of_the_full_evaluation():
     only = evaluate_points("2d", ("regime",), **kw)["regime"]
     full = evaluate_points("2d", FULL, **kw)["regime"]
     assert np.array_equal(only, full)
+
+
+def test_damped_modal_factors_keep_the_old_path_where_the_direct_start_fails():
+    # two_dof_damped.modal_factors_damped, as tests/test_two_dof.py checks the undamped
+    # one: the direct start's factors where they are kept (converged, backward stable)
+    # give the old path's roots to rounding; elsewhere the old path's factors, bit for bit
+    from sprag_atlas.models import two_dof as T
+    from sprag_atlas.models import two_dof_damped as TD
+    from sprag_atlas.models.geometry_kernels import geometry
+    from sprag_atlas.models.roots import backward_stable, roots_from_factors
+
+    rng = np.random.default_rng(43)
+    kept = fell_back = 0
+    worst = 0.0
+    for _ in range(3000):
+        theta = rng.uniform(0.5, 179.5)
+        mu0, sigma, gamma = 10 ** rng.uniform(-1.5, 0.5), 10 ** rng.uniform(-4, 4), 10 ** rng.uniform(-4, 4)
+        c2, sc, s2, epsc2, err, _scale = geometry(GEOMETRY_THETA, theta, mu0)
+        s2v, s2e = T.sprag_quantity_2d(sigma, gamma, c2, s2, epsc2, err)
+        if not s2v > s2e:
+            continue
+        d1_target = rng.choice([-1.0, 1.0]) * 10 ** rng.uniform(-6, 2)
+        zy = 10 ** rng.uniform(-6, 1)
+        d1, d2, a3, a2, a1, a0, k11, k22, cc = TD.coefficients_damped(sigma, gamma, c2, s2, sc, mu0, zy, s2v,
+                                                                      d1_target * s2v)
+        dk = ((sigma - s2) + (c2 - gamma)) / sigma
+        new = TD.modal_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, dk, cc)
+        old = TD.modal_refine_damped(d1, d2, k11, k22, dk, cc, a0,
+                                     *TD.structured_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, cc))
+        ok, *direct = TD.modal_solve_damped(d1, d2, k11, k22, dk, cc, a0,
+                                            *TD.modal_start_damped(a3, a2, a1, a0, d1, d2, k11, k22))
+        if cc != 0.0 and ok and backward_stable(a3, a2, a1, a0, *direct):
+            kept += 1
+            assert new == tuple(direct)
+            zn, zo = roots_from_factors(*new), roots_from_factors(*old)
+            worst = max(worst, D.root_set_distance([complex(*zo[i:i + 2]) for i in range(0, 8, 2)],
+                                                   [complex(*zn[i:i + 2]) for i in range(0, 8, 2)]))
+        else:
+            fell_back += 1
+            assert new == old, (theta, mu0, sigma, d1, zy, gamma)  # bit for bit
+    assert kept > 1000 and fell_back > 0, (kept, fell_back)
+    assert worst <= 1e-13, worst  # (2549 kept, 326 fell back; the largest difference 2.6e-15)
