@@ -378,7 +378,7 @@ def test_modal_factors_keep_the_old_path_where_the_direct_start_fails():
         dk = ((sigma - s2) + (c2 - gamma)) / sigma
         new = T.modal_factors(b, a2, a1, a0, k11, k22, dk, cc)
         old = T.modal_refine(b, k11, k22, dk, cc, a0, *T.structured_factors(b, a2, a1, a0, k11, k22, cc))
-        ok, *direct = T.modal_solve(b, k11, k22, dk, cc, a0, *T.modal_start(b, a2, a1, a0, k11, k22, cc))
+        ok, *direct = T.modal_solve(b, k11, k22, dk, cc, a0, *T.modal_start(b, a2, a1, a0, b, 0.0, k11, k22))
         if cc != 0.0 and ok and backward_stable(b, a2, a1, a0, *direct):
             kept += 1
             assert new == tuple(direct)

@@ -245,7 +245,7 @@ def test_damped_modal_factors_keep_the_old_path_where_the_direct_start_fails():
         old = TD.modal_refine_damped(d1, d2, k11, k22, dk, cc, a0,
                                      *TD.structured_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, cc))
         ok, *direct = TD.modal_solve_damped(d1, d2, k11, k22, dk, cc, a0,
-                                            *TD.modal_start_damped(a3, a2, a1, a0, d1, d2, k11, k22))
+                                            *T.modal_start(a3, a2, a1, a0, d1, d2, k11, k22))
         if cc != 0.0 and ok and backward_stable(a3, a2, a1, a0, *direct):
             kept += 1
             assert new == tuple(direct)

@@ -584,20 +584,32 @@ def structured_factors(b, a2, a1, a0, k11, k22, cc):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def modal_start(b, a2, a1, a0, k11, k22, cc):
-    """A start for :func:`modal_solve`: the undamped modes with the damping split
-    between them to second order (ours).
+def _damping_split(a3, d1, d2, k11, k22, kb, ks):
+    """(alpha1, alpha2) of the factors l^2 + alpha_i l + beta_i with beta1 = kb,
+    beta2 = ks, from the l^3 and l equations of p = (l^2 + d1 l + K11)(l^2 + d2 l + K22) - C:
+    alpha1 = (d1 (kb - K22) + d2 (kb - K11))/(kb - ks), alpha2 = a3 - alpha1."""
+    m1 = (d1 * (kb - k22) + d2 * (kb - k11)) / (kb - ks)
+    return m1, a3 - m1
 
-    With factors l^2 + alpha_i l + beta_i, the l^3 and l equations give
-    alpha1 = b (beta1 - K22)/(beta1 - beta2), alpha2 = b - alpha1, and the l^2 and
-    l^0 ones make beta1, beta2 the roots of x^2 - (a2 - alpha1 alpha2) x + a0.  From
-    the undamped modes (alpha1 alpha2 = 0: Eq. 49's kappa) the alphas are right to
-    first order in b; one more pass through the betas with alpha1 alpha2 from them
-    makes them right to second order.  Where the undamped modes are coupled
-    (kappa = m +- i y complex, mode-coupling flutter at beta = 0) the factors are
-    l^2 -+ 2P l + R with R = |kappa| = sqrt(a0), P^2 = (R - m)/2 = y^2/(2 (R + m)),
-    the damping split equally.  The decoupled factorisation (b, K11, 0, K22), exact
-    at C = 0, where its backward error is the smaller.
+
+@njit(nogil=True, cache=True, inline="always")
+def modal_start(a3, a2, a1, a0, d1, d2, k11, k22):
+    """A start for :func:`modal_solve` (and the damped model's
+    :func:`.two_dof_damped.modal_solve_damped`): the undamped modes with the damping
+    split between them to second order (ours).  ``d1``, ``d2``: the dampings of
+    p = (l^2 + d1 l + K11)(l^2 + d2 l + K22) - C (the undamped model: d1 = b, d2 = 0),
+    ``a3`` = d1 + d2.
+
+    With factors l^2 + alpha_i l + beta_i, the l^3 and l equations give the alphas from
+    the betas (:func:`_damping_split`), and the l^2 and l^0 ones make beta1, beta2 the
+    roots of x^2 - (a2 - alpha1 alpha2) x + a0.  From the undamped modes
+    (alpha1 alpha2 = 0: Eq. 49's kappa) the alphas are right to first order in the
+    damping; one more pass through the betas with alpha1 alpha2 from them makes them
+    right to second order.  Where the undamped modes are coupled (kappa = m +- i y
+    complex, mode-coupling flutter at beta = 0) the factors are l^2 -+ 2P l + R with
+    R = |kappa| = sqrt(a0), P^2 = (R - m)/2 = y^2/(2 (R + m)), the damping a3 split
+    equally.  The decoupled factorisation (d1, K11, d2, K22), exact at C = 0, where its
+    backward error is the smaller.
     """
     c = k11 * k22 - a0
     dd = (k11 - k22) ** 2 + 4.0 * c
@@ -606,8 +618,7 @@ def modal_start(b, a2, a1, a0, k11, k22, cc):
         kb = 0.5 * (k11 + k22 + math.sqrt(dd))
         ks = a0 / kb
         if kb != ks:
-            m1 = b * (kb - k22) / (kb - ks)
-            m2 = b - m1
+            m1, m2 = _damping_split(a3, d1, d2, k11, k22, kb, ks)
             sb = a2 - m1 * m2
             q = sb * sb - 4.0 * a0
             if sb > 0.0 and q > 0.0:
@@ -615,8 +626,7 @@ def modal_start(b, a2, a1, a0, k11, k22, cc):
                 ks2 = a0 / kb2
                 if kb2 != ks2:
                     kb, ks = kb2, ks2
-                    m1 = b * (kb - k22) / (kb - ks)
-                    m2 = b - m1
+                    m1, m2 = _damping_split(a3, d1, d2, k11, k22, kb, ks)
             e_mod = (abs(m1 * ks + m2 * kb - a1) / max(abs(a1), 1e-300)
                      + abs(m1 * m2 + kb + ks - a2) / max(a2, 1e-300))
             if e_mod < e_dec:
@@ -624,12 +634,12 @@ def modal_start(b, a2, a1, a0, k11, k22, cc):
     elif dd < 0.0:
         r = math.sqrt(a0)
         pp = 2.0 * math.sqrt(-0.125 * dd / (r + 0.5 * (k11 + k22)))
-        m1 = 0.5 * b + pp
-        m2 = 0.5 * b - pp
-        e_mod = abs(b * r - a1) / max(abs(a1), 1e-300) + abs(2.0 * r + m1 * m2 - a2) / max(a2, 1e-300)
+        m1 = 0.5 * a3 + pp
+        m2 = 0.5 * a3 - pp
+        e_mod = abs(a3 * r - a1) / max(abs(a1), 1e-300) + abs(2.0 * r + m1 * m2 - a2) / max(a2, 1e-300)
         if e_mod < e_dec:
             return m1, r, m2, r
-    return b, k11, 0.0, k22
+    return d1, k11, d2, k22
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
@@ -648,7 +658,7 @@ def modal_factors(b, a2, a1, a0, k11, k22, dk, cc):
     coefficients allow.
     """
     if cc != 0.0 and max(abs(b), a2, abs(a1), a0) < _STRUCTURED_RANGE:
-        al1, be1, al2, be2 = modal_start(b, a2, a1, a0, k11, k22, cc)
+        al1, be1, al2, be2 = modal_start(b, a2, a1, a0, b, 0.0, k11, k22)
         ok, al1, be1, al2, be2 = modal_solve(b, k11, k22, dk, cc, a0, al1, be1, al2, be2)
         if ok and backward_stable(b, a2, a1, a0, al1, be1, al2, be2):
             return al1, be1, al2, be2

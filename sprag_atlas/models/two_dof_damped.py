@@ -64,6 +64,7 @@ from .two_dof import (
     _STRUCTURED_RANGE,
     _leading_is_real,
     geometry_derivatives,
+    modal_start,
     point_2d_geometry,
     sprag_quantity_2d,
 )
@@ -260,55 +261,14 @@ def structured_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, cc):
     return quartic_factor(a3, a2, a1, a0)
 
 
-@njit(nogil=True, cache=True, inline="always")
-def modal_start_damped(a3, a2, a1, a0, d1, d2, k11, k22):
-    """:func:`.two_dof.modal_start` for the damped p: the undamped modes with the
-    damping split between them to second order (alpha1 = (d1 (beta1 - K22) +
-    d2 (beta1 - K11))/(beta1 - beta2) from the l^3 and l equations, the betas the roots
-    of x^2 - (a2 - alpha1 alpha2) x + a0, once from Eq. 49's kappa and once more), or,
-    where the undamped modes are coupled, l^2 -+ 2P l + R with the damping a3 split
-    equally; the decoupled factors where their backward error is the smaller."""
-    c = k11 * k22 - a0
-    dd = (k11 - k22) ** 2 + 4.0 * c
-    e_dec = abs(c) / max(a0, 1e-300)
-    if dd > 0.0:
-        kb = 0.5 * (k11 + k22 + math.sqrt(dd))
-        ks = a0 / kb
-        if kb != ks:
-            m1 = (d1 * (kb - k22) + d2 * (kb - k11)) / (kb - ks)
-            m2 = a3 - m1
-            sb = a2 - m1 * m2
-            q = sb * sb - 4.0 * a0
-            if sb > 0.0 and q > 0.0:
-                kb2 = 0.5 * (sb + math.sqrt(q))
-                ks2 = a0 / kb2
-                if kb2 != ks2:
-                    kb, ks = kb2, ks2
-                    m1 = (d1 * (kb - k22) + d2 * (kb - k11)) / (kb - ks)
-                    m2 = a3 - m1
-            e_mod = (abs(m1 * ks + m2 * kb - a1) / max(abs(a1), 1e-300)
-                     + abs(m1 * m2 + kb + ks - a2) / max(a2, 1e-300))
-            if e_mod < e_dec:
-                return m1, kb, m2, ks
-    elif dd < 0.0:
-        r = math.sqrt(a0)
-        pp = 2.0 * math.sqrt(-0.125 * dd / (r + 0.5 * (k11 + k22)))
-        m1 = 0.5 * a3 + pp
-        m2 = 0.5 * a3 - pp
-        e_mod = abs(a3 * r - a1) / max(abs(a1), 1e-300) + abs(2.0 * r + m1 * m2 - a2) / max(a2, 1e-300)
-        if e_mod < e_dec:
-            return m1, r, m2, r
-    return d1, k11, d2, k22
-
-
 @njit(nogil=True, cache=True, error_model="numpy")
 def modal_factors_damped(a3, a2, a1, a0, d1, d2, k11, k22, dk, cc):
     """:func:`.two_dof.modal_factors` for the damped p: :func:`modal_solve_damped` from
-    :func:`modal_start_damped`, kept where it converged and is backward stable in the
+    :func:`.two_dof.modal_start`, kept where it converged and is backward stable in the
     coefficients; elsewhere :func:`structured_factors_damped` polished by
     :func:`modal_refine_damped`."""
     if cc != 0.0 and max(abs(a3), a2, abs(a1), a0) < _STRUCTURED_RANGE:
-        al1, be1, al2, be2 = modal_start_damped(a3, a2, a1, a0, d1, d2, k11, k22)
+        al1, be1, al2, be2 = modal_start(a3, a2, a1, a0, d1, d2, k11, k22)
         ok, al1, be1, al2, be2 = modal_solve_damped(d1, d2, k11, k22, dk, cc, a0, al1, be1, al2, be2)
         if ok and backward_stable(a3, a2, a1, a0, al1, be1, al2, be2):
             return al1, be1, al2, be2
